@@ -1,0 +1,21 @@
+# Language level, ccache, warnings and sanitizers, applied to every spa target through spa_options.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+find_program(SPA_CCACHE ccache)
+if(SPA_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${SPA_CCACHE})
+endif()
+
+add_library(spa_options INTERFACE)
+target_compile_options(spa_options INTERFACE -Wall -Wextra -Wpedantic)
+if(SPA_WARNINGS_AS_ERRORS)
+  target_compile_options(spa_options INTERFACE -Werror)
+endif()
+if(SPA_SANITIZE)
+  target_compile_options(spa_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                               -fno-sanitize-recover=undefined)
+  target_link_options(spa_options INTERFACE -fsanitize=address,undefined)
+endif()

@@ -1,0 +1,12 @@
+# Every dependency comes from Debian 12's archive (see scripts/setup.sh).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(spdlog 1.10 REQUIRED)
+find_package(CLI11 2.1 REQUIRED)
+find_package(Threads REQUIRED)
+if(SPA_BUILD_LEARN)
+  find_package(Torch REQUIRED)
+endif()
+if(SPA_BUILD_TESTS)
+  find_package(Catch2 2.13 REQUIRED)
+endif()

@@ -1,0 +1,195 @@
+#include "flocking/flocking_config.hpp"
+
+#include <cmath>
+
+namespace spa {
+
+namespace {
+
+// namespace-scope initializer lists keep their backing arrays for the whole program
+const std::initializer_list<std::pair<const char*, FlockCentre>> kFlockCentreNames = {
+    {"others", FlockCentre::kOthers}, {"all", FlockCentre::kAll}};
+const std::initializer_list<std::pair<const char*, ProximityUnit>> kProximityUnitNames = {
+    {"px", ProximityUnit::kPx}, {"units", ProximityUnit::kUnits}};
+const std::initializer_list<std::pair<const char*, ProximityPenalty>> kProximityPenaltyNames = {
+    {"every_step", ProximityPenalty::kEveryStep}, {"terminal_only", ProximityPenalty::kTerminalOnly}};
+
+bool positive(double x) { return std::isfinite(x) && x > 0.0; }
+bool non_negative(double x) { return std::isfinite(x) && x >= 0.0; }
+
+}  // namespace
+
+void FlockingConfig::validate() const {
+  // geometry
+  require(num_agents >= 1, "env.num_agents", num_agents, ">= 1");
+  require(num_obstacles >= 0, "env.num_obstacles", num_obstacles, ">= 0");
+  require(positive(unit_px), "env.unit_px", unit_px, "a finite number > 0");
+  require(positive(map_size), "env.map_size", map_size, "a finite number > 0 (units)");
+  require(positive(agent_radius), "env.agent_radius", agent_radius, "a finite number > 0 (units)");
+  require(positive(agent_mass), "env.agent_mass", agent_mass, "a finite number > 0");
+  require(positive(target_size), "env.target_size", target_size, "a finite number > 0 (units)");
+  require(target_size <= map_size, "env.target_size", target_size,
+          "<= env.map_size = " + std::to_string(map_size));
+  require(std::isfinite(target_inset) && target_inset >= 0.5 * target_size &&
+              target_inset <= 0.5 * map_size,
+          "env.target_inset", target_inset,
+          "in [env.target_size / 2, env.map_size / 2] so that the target lies inside the map");
+  require(non_negative(spawn_radius), "env.spawn_radius", spawn_radius,
+          "a finite number >= 0 (units)");
+  require(2.0 * (spawn_radius + agent_radius) <= map_size, "env.spawn_radius", spawn_radius,
+          "2 * (env.spawn_radius + env.agent_radius) <= env.map_size so that the spawn disc fits in "
+          "the map");
+  require(non_negative(min_agent_spacing), "env.min_agent_spacing", min_agent_spacing,
+          "a finite number >= 0 (units)");
+  if (num_agents >= 2) {
+    // necessary conditions only: two points of a disc are at most a diameter apart, and discs of
+    // radius spacing/2 around the agents cannot cover more than the grown spawn disc
+    require(min_agent_spacing <= 2.0 * spawn_radius, "env.min_agent_spacing", min_agent_spacing,
+            "<= 2 * env.spawn_radius when env.num_agents >= 2");
+    const double half = 0.5 * min_agent_spacing;
+    require(num_agents * half * half <= (spawn_radius + half) * (spawn_radius + half),
+            "env.min_agent_spacing", min_agent_spacing,
+            "small enough that env.num_agents agents fit in the spawn disc");
+  }
+  require(positive(obstacle_size_min), "env.obstacle_size_min", obstacle_size_min,
+          "a finite number > 0 (units)");
+  require(std::isfinite(obstacle_size_max) && obstacle_size_max >= obstacle_size_min,
+          "env.obstacle_size_max", obstacle_size_max,
+          ">= env.obstacle_size_min = " + std::to_string(obstacle_size_min));
+  require(obstacle_size_max <= map_size, "env.obstacle_size_max", obstacle_size_max,
+          "<= env.map_size so that an obstacle fits in the map");
+  require(non_negative(obstacle_spawn_clearance), "env.obstacle_spawn_clearance",
+          obstacle_spawn_clearance, "a finite number >= 0 (units)");
+  require(obstacle_max_draws >= 1, "env.obstacle_max_draws", obstacle_max_draws, ">= 1");
+  require(obstacle_max_restarts >= 1, "env.obstacle_max_restarts", obstacle_max_restarts, ">= 1");
+  require(spawn_max_draws >= 1, "env.spawn_max_draws", spawn_max_draws, ">= 1");
+
+  // dynamics
+  require(positive(max_accel), "env.max_accel", max_accel, "a finite number > 0 (units/step^2)");
+  require(positive(max_speed), "env.max_speed", max_speed, "a finite number > 0 (units/step)");
+  require(positive(dt), "env.dt", dt, "a finite number > 0 (steps)");
+
+  // sensing
+  require(num_rays >= 1, "env.num_rays", num_rays, ">= 1");
+  require(non_negative(ray_spacing_deg) && (num_rays - 1) * ray_spacing_deg <= 360.0,
+          "env.ray_spacing_deg", ray_spacing_deg,
+          "in [0, 360 / (env.num_rays - 1)] degrees so that the rays span at most a full turn");
+  require(positive(detect_range), "env.detect_range", detect_range, "a finite number > 0 (units)");
+  require(non_negative(heading_min_speed_px), "env.heading_min_speed_px", heading_min_speed_px,
+          "a finite number >= 0 (px/step)");
+  require(flock_centre == FlockCentre::kOthers || flock_centre == FlockCentre::kAll,
+          "env.flock_centre", static_cast<int>(flock_centre), "others | all");
+
+  // termination
+  require(positive(arrival_distance), "env.arrival_distance", arrival_distance,
+          "a finite number > 0 (units)");
+  require(episode_steps >= 1, "env.episode_steps", episode_steps, ">= 1");
+
+  // reward
+  require(non_negative(rho_trans), "env.rho_trans", rho_trans, "a finite number >= 0");
+  require(non_negative(rho_flock), "env.rho_flock", rho_flock, "a finite number >= 0");
+  require(non_negative(rho_col), "env.rho_col", rho_col, "a finite number >= 0");
+  require(non_negative(rho_cross), "env.rho_cross", rho_cross, "a finite number >= 0");
+  require(non_negative(rho_step), "env.rho_step", rho_step, "a finite number >= 0");
+  require(non_negative(rho_stab), "env.rho_stab", rho_stab, "a finite number >= 0");
+  require(non_negative(flock_threshold), "env.flock_threshold", flock_threshold,
+          "a finite number >= 0 (units)");
+  // readings are capped at detect_range, so a larger threshold would penalise every step
+  require(non_negative(collision_threshold) && collision_threshold <= detect_range,
+          "env.collision_threshold", collision_threshold,
+          "in [0, env.detect_range] (units)");
+  require(non_negative(crossing_threshold), "env.crossing_threshold", crossing_threshold,
+          "a finite number >= 0 (units)");
+  require(proximity_unit == ProximityUnit::kPx || proximity_unit == ProximityUnit::kUnits,
+          "env.proximity_unit", static_cast<int>(proximity_unit), "px | units");
+  require(proximity_penalty == ProximityPenalty::kEveryStep ||
+              proximity_penalty == ProximityPenalty::kTerminalOnly,
+          "env.proximity_penalty", static_cast<int>(proximity_penalty),
+          "every_step | terminal_only");
+}
+
+void to_json(Json& j, const FlockingConfig& c) {
+  j = Json{
+      {"num_agents", c.num_agents},
+      {"num_obstacles", c.num_obstacles},
+      {"unit_px", c.unit_px},
+      {"map_size", c.map_size},
+      {"agent_radius", c.agent_radius},
+      {"agent_mass", c.agent_mass},
+      {"target_size", c.target_size},
+      {"target_inset", c.target_inset},
+      {"spawn_radius", c.spawn_radius},
+      {"min_agent_spacing", c.min_agent_spacing},
+      {"obstacle_size_min", c.obstacle_size_min},
+      {"obstacle_size_max", c.obstacle_size_max},
+      {"obstacle_spawn_clearance", c.obstacle_spawn_clearance},
+      {"obstacle_max_draws", c.obstacle_max_draws},
+      {"obstacle_max_restarts", c.obstacle_max_restarts},
+      {"spawn_max_draws", c.spawn_max_draws},
+      {"max_accel", c.max_accel},
+      {"max_speed", c.max_speed},
+      {"dt", c.dt},
+      {"num_rays", c.num_rays},
+      {"ray_spacing_deg", c.ray_spacing_deg},
+      {"detect_range", c.detect_range},
+      {"heading_min_speed_px", c.heading_min_speed_px},
+      {"flock_centre", enum_name(c.flock_centre, kFlockCentreNames)},
+      {"arrival_distance", c.arrival_distance},
+      {"episode_steps", c.episode_steps},
+      {"rho_trans", c.rho_trans},
+      {"rho_flock", c.rho_flock},
+      {"rho_col", c.rho_col},
+      {"rho_cross", c.rho_cross},
+      {"rho_step", c.rho_step},
+      {"rho_stab", c.rho_stab},
+      {"flock_threshold", c.flock_threshold},
+      {"collision_threshold", c.collision_threshold},
+      {"crossing_threshold", c.crossing_threshold},
+      {"proximity_unit", enum_name(c.proximity_unit, kProximityUnitNames)},
+      {"proximity_penalty", enum_name(c.proximity_penalty, kProximityPenaltyNames)},
+  };
+}
+
+void from_json(const Json& j, FlockingConfig& c) {
+  ConfigReader r(j, "env");
+  r.field("num_agents", c.num_agents)
+      .field("num_obstacles", c.num_obstacles)
+      .field("unit_px", c.unit_px)
+      .field("map_size", c.map_size)
+      .field("agent_radius", c.agent_radius)
+      .field("agent_mass", c.agent_mass)
+      .field("target_size", c.target_size)
+      .field("target_inset", c.target_inset)
+      .field("spawn_radius", c.spawn_radius)
+      .field("min_agent_spacing", c.min_agent_spacing)
+      .field("obstacle_size_min", c.obstacle_size_min)
+      .field("obstacle_size_max", c.obstacle_size_max)
+      .field("obstacle_spawn_clearance", c.obstacle_spawn_clearance)
+      .field("obstacle_max_draws", c.obstacle_max_draws)
+      .field("obstacle_max_restarts", c.obstacle_max_restarts)
+      .field("spawn_max_draws", c.spawn_max_draws)
+      .field("max_accel", c.max_accel)
+      .field("max_speed", c.max_speed)
+      .field("dt", c.dt)
+      .field("num_rays", c.num_rays)
+      .field("ray_spacing_deg", c.ray_spacing_deg)
+      .field("detect_range", c.detect_range)
+      .field("heading_min_speed_px", c.heading_min_speed_px)
+      .enum_field("flock_centre", c.flock_centre, kFlockCentreNames)
+      .field("arrival_distance", c.arrival_distance)
+      .field("episode_steps", c.episode_steps)
+      .field("rho_trans", c.rho_trans)
+      .field("rho_flock", c.rho_flock)
+      .field("rho_col", c.rho_col)
+      .field("rho_cross", c.rho_cross)
+      .field("rho_step", c.rho_step)
+      .field("rho_stab", c.rho_stab)
+      .field("flock_threshold", c.flock_threshold)
+      .field("collision_threshold", c.collision_threshold)
+      .field("crossing_threshold", c.crossing_threshold)
+      .enum_field("proximity_unit", c.proximity_unit, kProximityUnitNames)
+      .enum_field("proximity_penalty", c.proximity_penalty, kProximityPenaltyNames);
+  r.finish();
+}
+
+}  // namespace spa

@@ -1,0 +1,75 @@
+#pragma once
+// Every number of the flocking task (SPEC sections 1-5) as a documented default.
+// Lengths are in units (1 unit = unit_px pixels) unless a field says otherwise; the env converts
+// them to pixels once, when it is built from a validated config.
+
+#include <cstdint>
+
+#include "core/config_io.hpp"
+
+namespace spa {
+
+enum class FlockCentre { kOthers, kAll };
+enum class ProximityUnit { kPx, kUnits };
+enum class ProximityPenalty { kEveryStep, kTerminalOnly };
+
+struct FlockingConfig {
+  // geometry (SPEC 1)
+  int num_agents = 3;                  ///< n
+  int num_obstacles = 10;              ///< m; the first ceil(m/2) are discs, the rest squares
+  double unit_px = 20.0;               ///< pixels per unit
+  double map_size = 36.0;              ///< G, side of the square map, units
+  double agent_radius = 0.2;           ///< D_agent, units
+  double agent_mass = 1.0;             ///< m
+  double target_size = 0.15;           ///< D_target, side of the target square, units
+  double target_inset = 1.0;           ///< distance of the target centre from its edge, units
+  double spawn_radius = 1.5;           ///< radius of the spawn disc, units
+  double min_agent_spacing = 1.0;      ///< minimum pairwise centre distance at spawn, units
+  double obstacle_size_min = 3.0;      ///< lower bound of a disc's diameter / a square's side, units
+  double obstacle_size_max = 5.0;      ///< upper bound of a disc's diameter / a square's side, units
+  double obstacle_spawn_clearance = 2.0;  ///< minimum gap between an obstacle and the spawn disc, units
+  int obstacle_max_draws = 20000;      ///< centre draws per obstacle before the whole set restarts
+  int obstacle_max_restarts = 1000;    ///< restarts of the whole obstacle set before reset throws
+  int spawn_max_draws = 100000;        ///< redraws of the agent set before reset throws
+
+  // dynamics (SPEC 2)
+  double max_accel = 0.5;              ///< a_max, units/step^2; F_max = agent_mass * max_accel
+  double max_speed = 0.5;              ///< v_max, units/step
+  double dt = 1.0;                     ///< time step, steps
+
+  // sensing (SPEC 3)
+  int num_rays = 7;                    ///< rangefinders, symmetric about the heading
+  double ray_spacing_deg = 30.0;       ///< angle between neighbouring rays, degrees
+  double detect_range = 4.0;           ///< d_detect, units
+  double heading_min_speed_px = 1e-6;  ///< below this speed (px/step) the heading points at the target
+  FlockCentre flock_centre = FlockCentre::kOthers;  ///< `others` or `all` agents' mean centre
+
+  // termination (SPEC 4)
+  double arrival_distance = 3.0;       ///< d_arr, units (the paper: n units)
+  int episode_steps = 100;             ///< T_episode, steps
+
+  // reward (SPEC 5); each weight is divided by map_size: rho_trans = 0.25 means 0.25/G
+  double rho_trans = 0.25;             ///< weight of r_trans (px), times 1/map_size
+  double rho_flock = 0.5;              ///< weight of r_flock (px), times 1/map_size
+  double rho_col = 40.0;               ///< weight of r_col (proximity_unit), times 1/map_size
+  double rho_cross = 20.0;             ///< weight of r_cross (proximity_unit), times 1/map_size
+  double rho_step = 1.0;               ///< weight of r_step (-1 per step), times 1/map_size
+  double rho_stab = 1.0;               ///< weight of r_stab (units/step^2), times 1/map_size
+  double flock_threshold = 1.5;        ///< th_f, units (the paper: n/2 units)
+  double collision_threshold = 0.5;    ///< th_col, units
+  double crossing_threshold = 1.0;     ///< th_cross, units
+  ProximityUnit proximity_unit = ProximityUnit::kPx;  ///< length unit of r_col and r_cross
+  ProximityPenalty proximity_penalty = ProximityPenalty::kEveryStep;  ///< when r_col, r_cross are paid
+
+  /// Throws std::invalid_argument naming the field, its value and what was expected.
+  void validate() const;
+
+  /// Observation dimension per agent: 2 + 2(n-1) + num_rays + 2.
+  int observation_dim() const { return 2 + 2 * (num_agents - 1) + num_rays + 2; }
+};
+
+/// JSON round trip; from_json rejects unknown keys and wrong types (section name "env").
+void to_json(Json& j, const FlockingConfig& c);
+void from_json(const Json& j, FlockingConfig& c);
+
+}  // namespace spa

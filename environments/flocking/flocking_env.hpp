@@ -1,0 +1,95 @@
+#pragma once
+// The flocking simulator of SPEC sections 1-5. The pure parts are free functions of a constant
+// FlockingModel and a mutable FlockingState (reset_state, step_state, observe); FlockingEnv is a
+// thin owner of one model, one state and the reused StepResult buffers.
+
+#include <cstdint>
+#include <memory>
+
+#include "core/multi_agent_env.hpp"
+#include "flocking/flocking_config.hpp"
+#include "flocking/flocking_state.hpp"
+
+namespace spa {
+
+// --- pure functions -------------------------------------------------------------------------
+
+/// Draws an episode from the seed alone (SPEC 1 draw order) into `state`, reusing its buffers.
+/// Throws std::runtime_error when the spawn or obstacle draw limits of the model are exhausted.
+void reset_state(const FlockingModel& model, std::uint64_t seed, FlockingState& state);
+FlockingState reset_state(const FlockingModel& model, std::uint64_t seed);
+
+/// One env step: validates and clips `actions` [n, 2] (u0 clipped to [-1, 1], u1 wrapped into
+/// [-1, 1)), moves the agents, classifies the outcome (SPEC 4) and fills `out` (resized only
+/// when its shapes differ). Throws std::invalid_argument on a wrong shape or a non-finite action
+/// (the state is then unchanged) and std::logic_error when the episode has already ended.
+void step_state(const FlockingModel& model, FlockingState& state, const AgentArray& actions,
+                StepResult& out);
+
+/// Observations [n, obs_dim] of the current state (SPEC 3); `observations` is resized if needed.
+void observe(const FlockingModel& model, const FlockingState& state, AgentArray& observations);
+
+/// Writes agent i's observation into row[0 .. obs_dim) and returns its smallest rangefinder
+/// reading in px (the surface distance, capped at the detect range, 0 inside an obstacle).
+double observe_agent(const FlockingModel& model, const FlockingState& state, int i, double* row);
+
+/// Unit vector of agent i's heading: its velocity direction, or the direction to the target when
+/// its speed is below heading_min_speed (or zero); (1, 0) when it also sits on the target centre.
+Eigen::Vector2d heading(const FlockingModel& model, const FlockingState& state, int i);
+
+/// d_f of agent i in px: distance to the flock centre (SPEC 3; 0 for a lone agent with `others`).
+double flock_distance(const FlockingModel& model, const FlockingState& state, int i);
+
+/// d_tar of agent i in px: centre distance to the target centre.
+double target_distance(const FlockingState& state, int i);
+
+/// Whether agent i's disc overlaps an obstacle or reaches beyond a wall (SPEC 4, outcome 1).
+bool agent_collides(const FlockingModel& model, const FlockingState& state, int i);
+
+/// The outcome of the current state after a move at step state.t, in SPEC 4's precedence.
+Outcome classify_outcome(const FlockingModel& model, const FlockingState& state);
+
+/// Sets prev_target_distance and prev_flock_distance from the current positions (what reset does;
+/// useful after building a state by hand).
+void update_previous_distances(const FlockingModel& model, FlockingState& state);
+
+/// Throws std::invalid_argument unless every array of `state` has the model's shape.
+void check_state_shapes(const FlockingModel& model, const FlockingState& state);
+
+// --- the env --------------------------------------------------------------------------------
+
+class FlockingEnv final : public MultiAgentEnv {
+ public:
+  /// Validates the config (std::invalid_argument). The env needs reset() before step().
+  explicit FlockingEnv(const FlockingConfig& config = FlockingConfig{});
+
+  int num_agents() const override { return model_.num_agents; }
+  const BoxSpec& observation_spec() const override { return observation_spec_; }
+  const BoxSpec& action_spec() const override { return action_spec_; }
+  int max_episode_steps() const override { return model_.episode_steps; }
+
+  const AgentArray& reset(std::uint64_t seed) override;
+  const StepResult& step(const AgentArray& actions) override;
+  std::unique_ptr<MultiAgentEnv> clone() const override;
+
+  const FlockingConfig& config() const { return config_; }
+  const FlockingModel& model() const { return model_; }
+  const FlockingState& state() const { return state_; }
+  /// The last result; after reset() only its observations are meaningful (t = 0, running).
+  const StepResult& last_result() const { return result_; }
+
+  /// Replaces the state with a hand-built one (tests, replays) and recomputes the observations;
+  /// stepping continues from it. Throws std::invalid_argument on shapes that do not match.
+  const AgentArray& set_state(const FlockingState& state);
+
+ private:
+  FlockingConfig config_;
+  FlockingModel model_;
+  FlockingState state_;
+  StepResult result_;
+  BoxSpec observation_spec_;
+  BoxSpec action_spec_;
+  bool has_episode_ = false;
+};
+
+}  // namespace spa

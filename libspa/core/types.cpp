@@ -1,0 +1,22 @@
+#include "core/types.hpp"
+
+namespace spa {
+
+const char* outcome_name(Outcome outcome) {
+  switch (outcome) {
+    case Outcome::kRunning: return "running";
+    case Outcome::kSuccess: return "success";
+    case Outcome::kCollision: return "collision";
+    case Outcome::kCrossing: return "crossing";
+    case Outcome::kTimeout: return "timeout";
+  }
+  return "unknown";
+}
+
+const std::array<std::string_view, kNumRewardTerms>& reward_term_names() {
+  static const std::array<std::string_view, kNumRewardTerms> names = {"trans", "flock", "col",
+                                                                      "cross", "step",  "stab"};
+  return names;
+}
+
+}  // namespace spa

@@ -1,0 +1,18 @@
+# spa::learn: the only target that includes torch. Its public headers for the CLI
+# (learn_config.hpp, trainer.hpp, trained_policy.hpp) do not include torch.
+add_library(spa_learn
+  learn_config.cpp
+  replay_buffer.cpp
+  checkpoint_file.cpp
+  flat_adam.cpp
+  batched_mlp.cpp
+  learner.cpp
+  behaviour_cloning.cpp
+  trained_policy.cpp
+  trainer.cpp
+)
+add_library(spa::learn ALIAS spa_learn)
+target_include_directories(spa_learn PUBLIC ${PROJECT_SOURCE_DIR}/libspa)
+target_link_libraries(spa_learn PUBLIC spa::core ${TORCH_LIBRARIES} PRIVATE spa_options)
+# torch/torch.h costs ~20 s per translation unit; parse it once
+target_precompile_headers(spa_learn PRIVATE <torch/torch.h>)

@@ -1,0 +1,176 @@
+#include "learn/batched_mlp.hpp"
+
+#include <cmath>
+
+namespace spa {
+
+namespace {
+
+// reuses `t` when it already has the shape: the tapes are filled once per update
+torch::Tensor& ensure(torch::Tensor& t, torch::IntArrayRef sizes, const torch::TensorOptions& o) {
+  if (!t.defined() || t.sizes() != sizes) t = torch::empty(sizes, o);
+  return t;
+}
+
+}  // namespace
+
+BatchedMlpImpl::BatchedMlpImpl(BatchedMlpOptions options) : options_(std::move(options)) {
+  reset();
+}
+
+void BatchedMlpImpl::reset() {
+  const std::int64_t n = options_.num_agents();
+  TORCH_CHECK(n >= 1 && options_.in_features() >= 1 && options_.out_features() >= 1,
+              "BatchedMlp: agents, in and out features must be >= 1, got ", n, ", ",
+              options_.in_features(), ", ", options_.out_features());
+  std::vector<std::int64_t> widths = {options_.in_features()};
+  for (auto h : options_.hidden()) widths.push_back(h);
+  widths.push_back(options_.out_features());
+
+  std::int64_t total = 0;
+  for (std::size_t k = 0; k + 1 < widths.size(); ++k) total += n * (widths[k] + 1) * widths[k + 1];
+  flat_ = torch::zeros({total}, torch::kFloat32);
+  grad_flat_ = torch::zeros({total}, torch::kFloat32);
+
+  weights_.clear();
+  biases_.clear();
+  weight_grads_.clear();
+  bias_grads_.clear();
+  segments_.clear();
+  std::int64_t offset = 0;
+  for (std::size_t k = 0; k + 1 < widths.size(); ++k) {
+    const std::int64_t in = widths[k], out = widths[k + 1];
+    auto view = [&](torch::Tensor& flat, std::int64_t at, std::int64_t rows) {
+      return flat.narrow(0, at, n * rows * out).view({n, rows, out});
+    };
+    weights_.push_back(register_parameter("weight_" + std::to_string(k), view(flat_, offset, in),
+                                          /*requires_grad=*/false));
+    weight_grads_.push_back(view(grad_flat_, offset, in));
+    segments_.push_back({offset, in * out});
+    offset += n * in * out;
+    biases_.push_back(register_parameter("bias_" + std::to_string(k), view(flat_, offset, 1),
+                                         /*requires_grad=*/false));
+    bias_grads_.push_back(view(grad_flat_, offset, 1));
+    segments_.push_back({offset, out});
+    offset += n * out;
+  }
+}
+
+void BatchedMlpImpl::reset_parameters(Rng& rng) {
+  const std::int64_t n = options_.num_agents();
+  float* p = flat_.data_ptr<float>();
+  for (std::int64_t a = 0; a < n; ++a) {
+    for (std::int64_t k = 0; k < num_layers(); ++k) {
+      const auto fan_in = weights_[k].size(1);
+      const double bound = 1.0 / std::sqrt(static_cast<double>(fan_in));
+      const Segment& w = segments_[2 * k];
+      const Segment& b = segments_[2 * k + 1];
+      for (std::int64_t e = 0; e < w.per_agent; ++e)
+        p[w.offset + a * w.per_agent + e] = static_cast<float>(rng.uniform(-bound, bound));
+      for (std::int64_t e = 0; e < b.per_agent; ++e)
+        p[b.offset + a * b.per_agent + e] = static_cast<float>(rng.uniform(-bound, bound));
+    }
+  }
+}
+
+torch::Tensor BatchedMlpImpl::forward(const torch::Tensor& x) {
+  // x [n, rows, in] -> [n, rows, out]
+  TORCH_CHECK(x.dim() == 3 && x.size(0) == options_.num_agents() &&
+                  x.size(2) == options_.in_features(),
+              "BatchedMlp::forward: expected [", options_.num_agents(), ", rows, ",
+              options_.in_features(), "], got ", x.sizes());
+  torch::Tensor h = x;
+  for (std::int64_t k = 0; k < num_layers(); ++k) {
+    h = torch::baddbmm(biases_[k], h, weights_[k]);
+    if (k + 1 < num_layers() || options_.tanh_output()) h = torch::tanh(h);
+  }
+  return h;
+}
+
+const torch::Tensor& BatchedMlpImpl::forward(const torch::Tensor& x, MlpTape& tape) {
+  // x [n, rows, in] -> tape.act.back() [n, rows, out]
+  TORCH_CHECK(x.dim() == 3 && x.size(0) == options_.num_agents() &&
+                  x.size(2) == options_.in_features(),
+              "BatchedMlp::forward: expected [", options_.num_agents(), ", rows, ",
+              options_.in_features(), "], got ", x.sizes());
+  const std::int64_t layers = num_layers(), n = x.size(0), rows = x.size(1);
+  tape.act.resize(layers + 1);
+  tape.act[0] = x;
+  for (std::int64_t k = 0; k < layers; ++k) {
+    const bool last = k + 1 == layers;
+    auto& out = ensure(tape.act[k + 1], {n, rows, weights_[k].size(2)}, x.options());
+    if (last && options_.tanh_output()) {
+      auto& pre = ensure(tape.out_pre, out.sizes(), x.options());
+      at::baddbmm_out(pre, biases_[k], tape.act[k], weights_[k]);
+      at::tanh_out(out, pre);
+    } else {
+      at::baddbmm_out(out, biases_[k], tape.act[k], weights_[k]);
+      if (!last) out.tanh_();
+    }
+  }
+  return tape.act.back();
+}
+
+torch::Tensor BatchedMlpImpl::backward(MlpTape& tape, const torch::Tensor& grad_out,
+                                       bool param_grads, bool input_grad, std::int64_t rows,
+                                       bool grad_is_pre) {
+  // grad_out [n, rows, out] -> dL/dx [n, rows, in]; parameter gradients into grad_flat()
+  const std::int64_t layers = num_layers();
+  TORCH_CHECK(static_cast<std::int64_t>(tape.act.size()) == layers + 1,
+              "BatchedMlp::backward: the tape holds no forward pass");
+  const std::int64_t n = options_.num_agents();
+  if (rows < 0) rows = tape.act[0].size(1);
+  TORCH_CHECK(grad_out.dim() == 3 && grad_out.size(0) == n && grad_out.size(1) == rows &&
+                  grad_out.size(2) == options_.out_features(),
+              "BatchedMlp::backward: expected grad_out [", n, ", ", rows, ", ",
+              options_.out_features(), "], got ", grad_out.sizes());
+  auto first_rows = [&](const torch::Tensor& t) {
+    return t.size(1) == rows ? t : t.narrow(1, 0, rows);
+  };
+  tape.grad_pre.resize(layers);
+  tape.grad_in.resize(layers);
+  torch::Tensor g = grad_out;
+  for (std::int64_t k = layers - 1; k >= 0; --k) {
+    const bool last = k + 1 == layers;
+    const bool has_tanh = !last || options_.tanh_output();
+    torch::Tensor g_pre = g;
+    if (has_tanh && !(last && grad_is_pre)) {
+      // d tanh(z)/dz = 1 - tanh(z)^2, from the kept output
+      g_pre = ensure(tape.grad_pre[k], g.sizes(), g.options());
+      at::tanh_backward_out(g_pre, g, first_rows(tape.act[k + 1]));
+    }
+    const torch::Tensor in = first_rows(tape.act[k]);
+    if (param_grads) {
+      at::bmm_out(weight_grads_[k], in.transpose(1, 2), g_pre);
+      at::sum_out(bias_grads_[k], g_pre, {1}, /*keepdim=*/true);
+    }
+    if (k == 0 && !input_grad) return {};
+    auto& g_in = ensure(tape.grad_in[k], {n, rows, weights_[k].size(1)}, g.options());
+    at::bmm_out(g_in, g_pre, weights_[k].transpose(1, 2));
+    g = g_in;
+  }
+  return g;
+}
+
+BatchedMlp copy_of(const BatchedMlp& net) {
+  BatchedMlp copy(net->options());
+  torch::NoGradGuard no_grad;
+  copy->flat().copy_(net->flat());
+  return copy;
+}
+
+torch::nn::Sequential unbatched_agent(const BatchedMlp& net, std::int64_t agent) {
+  torch::NoGradGuard no_grad;
+  torch::nn::Sequential seq;
+  for (std::int64_t k = 0; k < net->num_layers(); ++k) {
+    const auto& w = net->weight(k);
+    torch::nn::Linear linear(w.size(1), w.size(2));
+    linear->weight.copy_(w[agent].t());
+    linear->bias.copy_(net->bias(k)[agent].view({-1}));
+    seq->push_back(linear);
+    if (k + 1 < net->num_layers() || net->options().tanh_output()) seq->push_back(torch::nn::Tanh());
+  }
+  return seq;
+}
+
+}  // namespace spa

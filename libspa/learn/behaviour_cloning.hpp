@@ -1,0 +1,45 @@
+#pragma once
+// Behaviour cloning (SPEC 7, the paper's BC baseline): each actor regresses mu's action on mu's
+// own data, || pi_i(o_i) - mu(o_i) ||^2 with the same box distance as the cloning losses (the
+// angle's difference wraps modulo 2; mu's angle lies anywhere in [-1, 1), and a plain difference
+// would pull the actor across the box for two nearby headings either side of +-pi).
+
+#include <cstdint>
+#include <vector>
+
+#include "learn/batched_mlp.hpp"
+#include "learn/checkpoint_file.hpp"
+#include "learn/flat_adam.hpp"
+#include "learn/learn_config.hpp"
+#include "learn/replay_buffer.hpp"
+
+namespace spa {
+
+class BehaviourCloning {
+ public:
+  BehaviourCloning(const LearnerConfig& cfg, int num_agents, int obs_dim, int act_dim,
+                   Rng& init_rng);
+
+  /// One regression step of every actor on its own mini-batch; returns the mean over agents of
+  /// mean_b || pi_i(o_i) - mu(o_i) ||^2 before the step.
+  double update(const ReplayBuffer& buffer, Rng& sample_rng);
+  double update(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices);
+
+  BatchedMlp& actor() { return actor_; }
+  FlatAdam& adam() { return adam_; }
+
+  void save(CheckpointWriter& out) const;
+  void load(const CheckpointReader& in);
+
+ private:
+  LearnerConfig cfg_;
+  std::int64_t n_, obs_dim_, act_dim_, batch_;
+  BatchedMlp actor_;
+  FlatAdam adam_;
+  torch::Tensor actor_in_, grad_out_;
+  std::vector<float> mu_;
+  std::vector<std::int64_t> indices_;
+  MlpTape tape_;
+};
+
+}  // namespace spa

@@ -1,0 +1,60 @@
+#include "learn/flat_adam.hpp"
+
+#include <cmath>
+
+namespace spa {
+
+FlatAdam::FlatAdam(std::int64_t size, AdamOptions options)
+    : options_(options), m_(static_cast<std::size_t>(size), 0.0f),
+      v_(static_cast<std::size_t>(size), 0.0f) {}
+
+void FlatAdam::step(float* params, const float* grads) {
+  ++steps_;
+  const double bias_correction1 = 1.0 - std::pow(options_.beta1, static_cast<double>(steps_));
+  const double bias_correction2 = 1.0 - std::pow(options_.beta2, static_cast<double>(steps_));
+  const float b1 = static_cast<float>(options_.beta1);
+  const float b2 = static_cast<float>(options_.beta2);
+  const float one_minus_b1 = static_cast<float>(1.0 - options_.beta1);
+  const float one_minus_b2 = static_cast<float>(1.0 - options_.beta2);
+  const float inv_sqrt_bc2 = static_cast<float>(1.0 / std::sqrt(bias_correction2));
+  const float eps = static_cast<float>(options_.eps);
+  const float step_size = static_cast<float>(options_.lr / bias_correction1);
+  float* m = m_.data();
+  float* v = v_.data();
+  const std::int64_t size = this->size();
+  for (std::int64_t k = 0; k < size; ++k) {
+    const float g = grads[k];
+    m[k] = b1 * m[k] + one_minus_b1 * g;
+    v[k] = b2 * v[k] + one_minus_b2 * g * g;
+    params[k] -= step_size * m[k] / (std::sqrt(v[k]) * inv_sqrt_bc2 + eps);
+  }
+}
+
+void soft_update(float* target, const float* online, std::int64_t size, double tau) {
+  const float t = static_cast<float>(tau);
+  for (std::int64_t k = 0; k < size; ++k) target[k] += t * (online[k] - target[k]);
+}
+
+double clip_grad_norm_per_agent(float* grads, const std::vector<AgentSegment>& segments,
+                                int num_agents, double max_norm) {
+  double mean_norm = 0.0;
+  for (int a = 0; a < num_agents; ++a) {
+    double sq = 0.0;
+    for (const auto& s : segments) {
+      const float* g = grads + s.offset + a * s.per_agent;
+      for (std::int64_t e = 0; e < s.per_agent; ++e) sq += static_cast<double>(g[e]) * g[e];
+    }
+    const double norm = std::sqrt(sq);
+    mean_norm += norm / num_agents;
+    // the same 1e-6 guard as torch's clip_grad_norm_
+    const double scale = max_norm / (norm + 1e-6);
+    if (scale >= 1.0) continue;
+    for (const auto& s : segments) {
+      float* g = grads + s.offset + a * s.per_agent;
+      for (std::int64_t e = 0; e < s.per_agent; ++e) g[e] = static_cast<float>(g[e] * scale);
+    }
+  }
+  return mean_norm;
+}
+
+}  // namespace spa

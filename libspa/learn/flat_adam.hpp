@@ -1,0 +1,54 @@
+#pragma once
+// Adam over one flat parameter array, as a single loop over raw floats. It computes what
+// torch::optim::Adam computes (same moments, bias corrections and epsilon placement) but in one
+// pass instead of ~7 tensor operators per parameter tensor, which on small networks is most of
+// the optimiser's cost. Also the two other per-update passes over every parameter: the soft
+// target update and the optional per-agent gradient-norm clipping.
+
+#include <cstdint>
+#include <vector>
+
+namespace spa {
+
+struct AdamOptions {
+  double lr = 1e-3;
+  double beta1 = 0.9;
+  double beta2 = 0.999;
+  double eps = 1e-8;
+};
+
+class FlatAdam {
+ public:
+  FlatAdam(std::int64_t size, AdamOptions options);
+
+  /// params[k] -= lr / (1 - b1^t) * m[k] / (sqrt(v[k]) / sqrt(1 - b2^t) + eps).
+  void step(float* params, const float* grads);
+
+  std::int64_t size() const { return static_cast<std::int64_t>(m_.size()); }
+  std::int64_t steps() const { return steps_; }
+  // checkpoint access
+  std::vector<float>& first_moment() { return m_; }
+  std::vector<float>& second_moment() { return v_; }
+  void set_steps(std::int64_t steps) { steps_ = steps; }
+
+ private:
+  AdamOptions options_;
+  std::vector<float> m_, v_;
+  std::int64_t steps_ = 0;
+};
+
+/// target <- target + tau (online - target), over `size` floats.
+void soft_update(float* target, const float* online, std::int64_t size, double tau);
+
+/// One parameter tensor's place in a flat array: agent a owns [offset + a * per_agent, +per_agent).
+struct AgentSegment {
+  std::int64_t offset, per_agent;
+};
+
+/// Scales each agent's gradient so that its global L2 norm is at most max_norm (as
+/// torch::nn::utils::clip_grad_norm_ with one call per agent network). Returns the mean over
+/// agents of the norms before clipping.
+double clip_grad_norm_per_agent(float* grads, const std::vector<AgentSegment>& segments,
+                                int num_agents, double max_norm);
+
+}  // namespace spa

@@ -1,0 +1,117 @@
+#pragma once
+// Configuration of the learners (SPEC section 7) and of a training run. Plain structs whose
+// defaults are the paper's hyper-parameters; no torch here, so the CLI can include this cheaply.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/config_io.hpp"
+
+namespace spa {
+
+/// Which target the critic regresses on.
+enum class CriticTarget {
+  kMaddpg,  ///< y = r + gamma (1 - term) Q'(o', pi'(o'))                       (paper eq. 2)
+  kSpa,     ///< y = r + gamma (1 - term) max(Q'(o', pi'(o')), Q'(o', mu_i, pi'_-i))  (eq. y^SPA)
+};
+
+/// Which loss the actor minimises.
+enum class ActorLoss {
+  kMaddpg,  ///< -Q(o, .. pi_i(o_i) ..)                                         (paper eq. 3)
+  kDac,     ///< + alpha_i mean[ |pi_i - mu|^2 1{Q_mu > Q_pi} ]  (dynamic action cloning, eq. spawhole)
+  kNaive,   ///< + alpha_i mean[ |pi_i - mu|^2 ]                  (L^naiveSPA)
+};
+
+/// Which actions Q_mu (the DAC mask's reference) uses.
+enum class MuReference {
+  kOwn,  ///< only agent i's action replaced by mu(o_i), the others from the buffer (SPEC default)
+  kAll,  ///< every agent's action replaced by mu(o_j) (the paper's literal a_j = mu(o_j))
+};
+
+struct LearnerConfig {
+  /// Preset that fixes critic_target / actor_loss: maddpg | spa-marl | spa-marl-actor |
+  /// spa-marl-critic | naive-spa | bc | custom (custom: the two flags are taken as given).
+  std::string algo = "spa-marl";
+  CriticTarget critic_target = CriticTarget::kSpa;  ///< see CriticTarget
+  ActorLoss actor_loss = ActorLoss::kDac;           ///< see ActorLoss
+  MuReference mu_reference = MuReference::kOwn;     ///< see MuReference
+
+  std::vector<int> actor_hidden = {64, 64, 64};   ///< hidden layer widths of each actor (tanh)
+  std::vector<int> critic_hidden = {64, 64, 64};  ///< hidden layer widths of each critic (tanh)
+
+  double actor_lr = 1e-3;    ///< Adam learning rate of the actors, per update
+  double critic_lr = 1e-3;   ///< Adam learning rate of the critics, per update
+  double adam_beta1 = 0.9;   ///< Adam first-moment decay, dimensionless
+  double adam_beta2 = 0.999; ///< Adam second-moment decay, dimensionless
+  double adam_eps = 1e-8;    ///< Adam denominator epsilon, dimensionless
+
+  double gamma = 0.95;  ///< discount per env step, dimensionless
+  double tau = 0.0004;  ///< soft target update rate per update, dimensionless
+
+  int batch_size = 32;             ///< transitions per agent mini-batch (each agent samples its own)
+  int buffer_capacity = 300000;    ///< replay capacity, transitions (all agents of one step = 1)
+  int update_every = 4;            ///< env steps between two updates of every agent
+  int warmup_transitions = 1000;   ///< transitions stored before the first update
+
+  double noise_sigma = 0.1;       ///< std of the Gaussian exploration noise on u, normalised units
+  double noise_decay = 1.0;       ///< sigma multiplier per training episode (1 = constant)
+  double noise_sigma_min = 0.0;   ///< floor of the decayed sigma, normalised units
+
+  /// Index of the periodic action component (the angle u1 = phi / pi): its difference in the
+  /// cloning distance is wrapped modulo 2 into [-1, 1). -1 = no periodic component.
+  int angle_component = 1;
+
+  double grad_clip_norm = 0.0;    ///< max global gradient norm per agent and network; 0 = off
+  double preact_penalty = 0.0;    ///< coef x mean square of the actor's pre-tanh output; 0 = off
+
+  /// Throws std::invalid_argument naming "learner.<field>", its value and what was expected.
+  void validate() const;
+};
+
+struct TrainConfig {
+  std::int64_t episodes = 200000;  ///< E, training episodes (RL algos; BC uses bc_episodes)
+  std::uint64_t seed = 0;          ///< run seed, < 2^30: networks, noise, sampling, episode seeds
+  int eval_every = 1000;           ///< training episodes between two evaluations (0 = never)
+  int eval_episodes = 100;         ///< episodes of each periodic evaluation
+  /// Periodic evaluation k uses seeds eval_seed_base + k, distinct from the final evaluation's
+  /// default base (1e9) and, being < 2^62, from every training seed (bit 62 set).
+  std::uint64_t eval_seed_base = 2'000'000'000ULL;
+  int save_every = 10000;          ///< training episodes between two periodic checkpoints (0 = end only)
+  int threads = 1;                 ///< torch intra-op threads and evaluation threads
+  int progress_window = 100;       ///< episodes in the progress callback's recent means
+  int bc_episodes = 8000;          ///< BC: episodes of mu collected into the buffer
+  std::int64_t bc_iterations = 1000000;  ///< BC: regression iterations (one batch per agent each)
+  int bc_eval_every = 10000;       ///< BC: iterations between two evaluations (0 = never)
+  int bc_save_every = 100000;      ///< BC: iterations between two periodic checkpoints (0 = end only)
+
+  /// Throws std::invalid_argument naming "train.<field>", its value and what was expected.
+  void validate() const;
+};
+
+/// The algos apply_algo_preset accepts, in documentation order.
+const std::vector<std::string>& algo_names();
+
+/// Sets cfg.algo and the flags the preset implies (SPEC 7 mapping):
+///   maddpg: maddpg/maddpg; spa-marl: spa/dac; spa-marl-actor: maddpg/dac;
+///   spa-marl-critic: spa/maddpg; naive-spa: spa/naive (SPA-MARL with the
+///   mask removed); bc: flags unused; custom: unchanged.
+/// Throws std::invalid_argument listing the valid algos.
+void apply_algo_preset(const std::string& algo, LearnerConfig& cfg);
+
+/// True for the algos trained by behaviour cloning instead of the RL loop.
+bool is_behaviour_cloning(const LearnerConfig& cfg);
+
+/// JSON round trip; from_json rejects unknown keys and wrong types (sections "learner", "train").
+/// Reading a preset `algo` also sets the flags it implies unless the JSON names them too (then
+/// validate() reports a conflict).
+void to_json(Json& j, const LearnerConfig& c);
+void from_json(const Json& j, LearnerConfig& c);
+void to_json(Json& j, const TrainConfig& c);
+void from_json(const Json& j, TrainConfig& c);
+
+const char* critic_target_name(CriticTarget v);
+const char* actor_loss_name(ActorLoss v);
+const char* mu_reference_name(MuReference v);
+
+}  // namespace spa

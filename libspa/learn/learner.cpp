@@ -1,0 +1,355 @@
+// MADDPG and SPA-MARL (SPEC section 7), all agents at once.
+//
+// Reading guide. Every tensor is agent-major: [n_agents, rows, features], agent i's mini-batch in
+// row block i. An update is, for every agent: sample, critic target, critic loss and step, actor
+// loss and step; then the soft update of all target networks. SPEC 7 orders each agent's critic
+// step before its actor step. Running all critics first and then all actors is the same
+// computation: agent i's critic step reads only the target networks and the buffer, and its
+// actor step reads only its own critic, its own actor and the buffer (the other agents' actions
+// come from the buffer), so no agent's step sees another agent's new parameters.
+//
+// The backward passes are written out (BatchedMlp::backward): each loss below is followed by its
+// gradient with respect to the network output, which is all the chain rule needs from it.
+// tests/learner_test.cpp checks the result against autograd on n separate networks.
+
+#include "learn/learner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "learn/action_box.hpp"
+
+namespace spa {
+
+namespace {
+
+std::vector<std::int64_t> widths(const std::vector<int>& v) { return {v.begin(), v.end()}; }
+
+const LearnerConfig& validated(const LearnerConfig& cfg) {
+  cfg.validate();
+  return cfg;
+}
+
+void save_floats(CheckpointWriter& out, const std::string& name, const float* p, std::int64_t n) {
+  out.put(name, p, static_cast<std::size_t>(n) * sizeof(float));
+}
+
+void load_floats(const CheckpointReader& in, const std::string& name, float* p, std::int64_t n) {
+  in.get(name, p, static_cast<std::size_t>(n) * sizeof(float));
+}
+
+}  // namespace
+
+Learner::Learner(const LearnerConfig& cfg, int num_agents, int obs_dim, int act_dim,
+                 Rng& init_rng)
+    : cfg_(validated(cfg)), n_(num_agents), obs_dim_(obs_dim), act_dim_(act_dim),
+      batch_(cfg.batch_size),
+      actor_(BatchedMlpOptions(num_agents, obs_dim, widths(cfg.actor_hidden), act_dim)
+                 .tanh_output(true)),
+      critic_(BatchedMlpOptions(num_agents, num_agents * (obs_dim + act_dim),
+                                widths(cfg.critic_hidden), 1)),
+      target_actor_(nullptr), target_critic_(nullptr),
+      actor_adam_(actor_->flat().numel(),
+                  {cfg.actor_lr, cfg.adam_beta1, cfg.adam_beta2, cfg.adam_eps}),
+      critic_adam_(critic_->flat().numel(),
+                   {cfg.critic_lr, cfg.adam_beta1, cfg.adam_beta2, cfg.adam_eps}) {
+  actor_->reset_parameters(init_rng);
+  critic_->reset_parameters(init_rng);
+  // target networks start as copies of the online ones
+  target_actor_ = copy_of(actor_);
+  target_critic_ = copy_of(critic_);
+
+  const std::int64_t n = n_, B = batch_, O = obs_dim_, A = act_dim_, D = n * (O + A);
+  const std::int64_t next_rows = cfg_.critic_target == CriticTarget::kSpa ? 2 * B : B;
+  const std::int64_t actor_rows = cfg_.actor_loss == ActorLoss::kDac ? 2 * B : B;
+  critic_in_ = torch::zeros({n, B, D});
+  actor_in_ = torch::zeros({n, B, O});
+  target_actor_in_ = torch::zeros({n, n * B, O});
+  next_critic_in_ = torch::zeros({n, next_rows, D});
+  actor_q_in_ = torch::zeros({n, actor_rows, D});
+  grad_q_ = torch::zeros({n, B, 1});
+  // d(-mean_b Q_pi)/dQ_pi, the same for every update
+  grad_q_pi_ = torch::full({n, B, 1}, -1.0 / static_cast<double>(B));
+  grad_actor_pre_ = torch::zeros({n, B, A});
+  act_in_ = torch::zeros({n, 1, O});
+  reward_.resize(n * B);
+  not_terminated_.resize(n * B);
+  mu_own_.resize(n * B * A);
+}
+
+UpdateStats Learner::update(const ReplayBuffer& buffer, Rng& sample_rng) {
+  // --- sample: each agent its own mini-batch (Algorithm 1) ---
+  buffer.sample_indices(sample_rng, static_cast<int>(batch_), indices_);
+  return update(buffer, indices_);
+}
+
+UpdateStats Learner::update(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices) {
+  TORCH_CHECK(static_cast<std::int64_t>(indices.size()) == n_ * batch_,
+              "Learner::update: expected ", n_ * batch_, " indices, got ", indices.size());
+  TORCH_CHECK(buffer.num_agents() == n_ && buffer.obs_dim() == obs_dim_ &&
+                  buffer.act_dim() == act_dim_,
+              "Learner::update: buffer shapes differ from the learner's");
+  // no autograd anywhere: the gradients are computed by hand
+  c10::InferenceMode inference;
+  UpdateStats stats;
+  gather_batch(buffer, indices);
+  update_critics(buffer, indices, stats);
+  update_actors(buffer, indices, stats);
+
+  // --- target networks: theta' <- tau theta + (1 - tau) theta' ---
+  soft_update(target_actor_->flat().data_ptr<float>(), actor_->flat().data_ptr<float>(),
+              actor_->flat().numel(), cfg_.tau);
+  soft_update(target_critic_->flat().data_ptr<float>(), critic_->flat().data_ptr<float>(),
+              critic_->flat().numel(), cfg_.tau);
+  return stats;
+}
+
+void Learner::gather_batch(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices) {
+  // critic_in_       [n, B, D]      (o, a) of agent i's samples, D = n (obs + act)
+  // actor_in_        [n, B, O]      o_i of agent i's samples
+  // target_actor_in_ [n, n B, O]    row j: o'_j of every agent's samples (agent i's at i B)
+  // next_critic_in_  [n, R, D]      o' of agent i's samples, in each half (R = B or 2 B)
+  const std::int64_t n = n_, B = batch_, O = obs_dim_, A = act_dim_;
+  const std::int64_t nO = n * O, nA = n * A, D = nO + nA;
+  const std::int64_t R = next_critic_in_.size(1);
+  float* critic_in = critic_in_.data_ptr<float>();
+  float* actor_in = actor_in_.data_ptr<float>();
+  float* target_actor_in = target_actor_in_.data_ptr<float>();
+  float* next_critic_in = next_critic_in_.data_ptr<float>();
+  for (std::int64_t i = 0; i < n; ++i) {
+    for (std::int64_t b = 0; b < B; ++b) {
+      const std::int64_t t = indices[i * B + b];
+      const std::int64_t row = i * B + b;
+      std::memcpy(critic_in + row * D, buffer.obs(t), nO * sizeof(float));
+      std::memcpy(critic_in + row * D + nO, buffer.actions(t), nA * sizeof(float));
+      std::memcpy(actor_in + row * O, buffer.obs(t) + i * O, O * sizeof(float));
+      for (std::int64_t j = 0; j < n; ++j)
+        std::memcpy(target_actor_in + (j * n * B + row) * O, buffer.next_obs(t) + j * O,
+                    O * sizeof(float));
+      for (std::int64_t half = 0; half * B < R; ++half)
+        std::memcpy(next_critic_in + (i * R + half * B + b) * D, buffer.next_obs(t),
+                    nO * sizeof(float));
+      reward_[row] = buffer.rewards(t)[i];
+      // terminated: no bootstrap; truncated (timeout): bootstrap as from any other state
+      not_terminated_[row] = buffer.terminated(t) ? 0.0f : 1.0f;
+      std::memcpy(mu_own_.data() + row * A, buffer.mu_action(t) + i * A, A * sizeof(float));
+    }
+  }
+}
+
+void Learner::update_critics(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices,
+                             UpdateStats& stats) {
+  const std::int64_t n = n_, B = batch_, A = act_dim_;
+  const std::int64_t nO = n * obs_dim_, nA = n * A, D = nO + nA;
+  const bool spa_target = cfg_.critic_target == CriticTarget::kSpa;
+  const std::int64_t halves = spa_target ? 2 : 1, R = halves * B;
+
+  // --- critic target: a'_j = pi'_j(o'_j) for every agent j on agent i's samples ---
+  const auto& next_actions = target_actor_->forward(target_actor_in_, target_actor_tape_);
+  // next_actions [n_j, n_i B, A] -> the action columns of next_critic_in_ [n_i, halves, B, n_j, A]
+  next_critic_in_.narrow(2, nO, nA)
+      .view({n, halves, B, n, A})
+      .copy_(next_actions.view({n, n, B, A}).permute({1, 2, 0, 3}).unsqueeze(1).expand(
+          {n, halves, B, n, A}));
+  if (spa_target) {
+    // SPA-MARL: the second half replaces agent i's own action by mu(o'_i); a'_{j!=i} = pi'_j
+    float* next_critic_in = next_critic_in_.data_ptr<float>();
+    for (std::int64_t i = 0; i < n; ++i)
+      for (std::int64_t b = 0; b < B; ++b)
+        std::memcpy(next_critic_in + (i * R + B + b) * D + nO + i * A,
+                    buffer.mu_next_action(indices[i * B + b]) + i * A, A * sizeof(float));
+  }
+  const auto& q_next = target_critic_->forward(next_critic_in_, target_critic_tape_);  // [n, R, 1]
+
+  // y_i = r_i + gamma (1 - terminated) Q'_i;  SPA: Q'_i = max(Q'_i(pi'), Q'_i(mu_i, pi'_-i))
+  const float* qn = q_next.data_ptr<float>();
+  trace_.target.resize(n * B);
+  const auto gamma = static_cast<float>(cfg_.gamma);
+  for (std::int64_t i = 0; i < n; ++i) {
+    for (std::int64_t b = 0; b < B; ++b) {
+      float q = qn[i * R + b];
+      if (spa_target) q = std::max(q, qn[i * R + B + b]);
+      trace_.target[i * B + b] = reward_[i * B + b] + gamma * not_terminated_[i * B + b] * q;
+    }
+  }
+
+  // --- critic loss: mean_b (Q_i(o, a) - y_i)^2;  dL/dQ = 2 (Q - y) / B ---
+  const auto& q = critic_->forward(critic_in_, critic_tape_);  // [n, B, 1]
+  const float* qp = q.data_ptr<float>();
+  float* grad = grad_q_.data_ptr<float>();
+  trace_.q.assign(qp, qp + n * B);
+  double loss = 0.0;
+  for (std::int64_t k = 0; k < n * B; ++k) {
+    const float diff = qp[k] - trace_.target[k];
+    loss += static_cast<double>(diff) * diff;
+    grad[k] = 2.0f * diff / static_cast<float>(B);
+  }
+  stats.critic_loss = loss / static_cast<double>(n * B);
+  critic_->backward(critic_tape_, grad_q_, /*param_grads=*/true, /*input_grad=*/false);
+  if (cfg_.grad_clip_norm > 0)
+    clip_grad_norm_per_agent(critic_->grad_flat().data_ptr<float>(), critic_->segments(),
+                             static_cast<int>(n), cfg_.grad_clip_norm);
+  critic_adam_.step(critic_->flat().data_ptr<float>(), critic_->grad_flat().data_ptr<float>());
+}
+
+void Learner::update_actors(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices,
+                            UpdateStats& stats) {
+  const std::int64_t n = n_, B = batch_, A = act_dim_;
+  const std::int64_t nO = n * obs_dim_, nA = n * A, D = nO + nA;
+  const bool dac = cfg_.actor_loss == ActorLoss::kDac;
+  const bool clone = cfg_.actor_loss != ActorLoss::kMaddpg;
+  const std::int64_t halves = dac ? 2 : 1;
+
+  // --- actor: pi_i(o_i) [n, B, A] ---
+  const auto& pi = actor_->forward(actor_in_, actor_tape_);
+
+  // critic inputs [n, halves, B, D]: (o, a) from the buffer; half 0 puts pi_i(o_i) in agent i's
+  // slot (Q_pi); the DAC half puts mu there (Q_mu), or mu(o_j) in every slot (mu_reference all)
+  actor_q_in_.view({n, halves, B, D}).copy_(critic_in_.unsqueeze(1).expand({n, halves, B, D}));
+  if (dac) {
+    float* q_in = actor_q_in_.data_ptr<float>();
+    for (std::int64_t i = 0; i < n; ++i) {
+      for (std::int64_t b = 0; b < B; ++b) {
+        float* actions = q_in + (i * 2 * B + B + b) * D + nO;
+        if (cfg_.mu_reference == MuReference::kOwn)
+          std::memcpy(actions + i * A, mu_own_.data() + (i * B + b) * A, A * sizeof(float));
+        else
+          std::memcpy(actions, buffer.mu_action(indices[i * B + b]), nA * sizeof(float));
+      }
+    }
+  }
+  // the diagonal of [n_i, B, n_j, A] over (i, j) is agent i's own action slot
+  actor_q_in_.narrow(1, 0, B).narrow(2, nO, nA).view({n, B, n, A}).diagonal(0, 0, 2).copy_(
+      pi.permute({1, 2, 0}));
+  const auto& q = critic_->forward(actor_q_in_, critic_actor_tape_);  // [n, halves B, 1]
+  const float* qp = q.data_ptr<float>();
+
+  // alpha_i = mean_b |Q_pi|, a number (detached: no gradient flows through it);
+  // the DAC mask clones only where the critic rates mu's action above the actor's
+  trace_.q_pi.resize(n * B);
+  trace_.q_mu.assign(dac ? n * B : 0, 0.0f);
+  trace_.mask.resize(n * B);
+  trace_.alpha.assign(n, 0.0);
+  double q_sum = 0.0, mask_sum = 0.0;
+  for (std::int64_t i = 0; i < n; ++i) {
+    double abs_sum = 0.0;
+    for (std::int64_t b = 0; b < B; ++b) {
+      const float q_pi = qp[i * halves * B + b];
+      trace_.q_pi[i * B + b] = q_pi;
+      abs_sum += std::fabs(q_pi);
+      q_sum += q_pi;
+      float m = clone ? 1.0f : 0.0f;
+      if (dac) {
+        const float q_mu = qp[i * halves * B + B + b];
+        trace_.q_mu[i * B + b] = q_mu;
+        m = q_mu > q_pi ? 1.0f : 0.0f;
+      }
+      trace_.mask[i * B + b] = m;
+      mask_sum += m;
+    }
+    if (clone) trace_.alpha[i] = abs_sum / static_cast<double>(B);
+  }
+
+  // --- actor loss: -mean_b Q_pi + alpha_i mean_b[ |pi_i - mu|^2 mask ] + c mean(pre^2) ---
+  // dL/da_i of the first term, through the critic: backward of dL/dQ_pi = -1/B on half 0
+  const auto grad_critic_in =
+      critic_->backward(critic_actor_tape_, grad_q_pi_, /*param_grads=*/false,
+                        /*input_grad=*/true, /*rows=*/B);  // [n, B, D]
+  const float* g_in = grad_critic_in.data_ptr<float>();
+  const float* u = pi.data_ptr<float>();
+  const float* pre = actor_tape_.out_pre.data_ptr<float>();
+  float* g_pre = grad_actor_pre_.data_ptr<float>();
+  const double inv_b = 1.0 / static_cast<double>(B);
+  const double preact_scale = 2.0 * cfg_.preact_penalty / static_cast<double>(B * A);
+  double clone_sum = 0.0, preact_sum = 0.0;
+  for (std::int64_t i = 0; i < n; ++i) {
+    for (std::int64_t b = 0; b < B; ++b) {
+      const std::int64_t row = i * B + b;
+      const float m = trace_.mask[row];
+      for (std::int64_t c = 0; c < A; ++c) {
+        const std::int64_t k = row * A + c;
+        double g = g_in[row * D + nO + i * A + c];
+        if (clone) {
+          // the distance in the box; the angle's difference wraps modulo 2 (d/dpi of it is 1)
+          const double diff = box_difference(u[k], mu_own_[k], c == cfg_.angle_component);
+          clone_sum += trace_.alpha[i] * m * diff * diff * inv_b;
+          g += trace_.alpha[i] * m * 2.0 * diff * inv_b;
+        }
+        preact_sum += static_cast<double>(pre[k]) * pre[k];
+        // through the output tanh, plus the optional pre-tanh penalty
+        g_pre[k] = static_cast<float>(g * (1.0 - static_cast<double>(u[k]) * u[k]) +
+                                      preact_scale * pre[k]);
+      }
+    }
+  }
+  actor_->backward(actor_tape_, grad_actor_pre_, /*param_grads=*/true, /*input_grad=*/false,
+                   /*rows=*/-1, /*grad_is_pre=*/true);
+  if (cfg_.grad_clip_norm > 0)
+    clip_grad_norm_per_agent(actor_->grad_flat().data_ptr<float>(), actor_->segments(),
+                             static_cast<int>(n), cfg_.grad_clip_norm);
+  actor_adam_.step(actor_->flat().data_ptr<float>(), actor_->grad_flat().data_ptr<float>());
+
+  const double per_agent = 1.0 / static_cast<double>(n);
+  double alpha_mean = 0.0;
+  for (double a : trace_.alpha) alpha_mean += a * per_agent;
+  stats.q_mean = q_sum / static_cast<double>(n * B);
+  stats.alpha = alpha_mean;
+  stats.clone_fraction = mask_sum / static_cast<double>(n * B);
+  stats.actor_loss = -stats.q_mean + clone_sum * per_agent +
+                     cfg_.preact_penalty * preact_sum / static_cast<double>(n * B * A);
+}
+
+void Learner::act(const AgentArray& observations, AgentArray& actions) {
+  // observations [n, O] -> actions [n, A]
+  TORCH_CHECK(observations.rows() == n_ && observations.cols() == obs_dim_,
+              "Learner::act: expected observations [", n_, ", ", obs_dim_, "], got [",
+              observations.rows(), ", ", observations.cols(), "]");
+  c10::InferenceMode inference;
+  float* in = act_in_.data_ptr<float>();
+  for (std::int64_t k = 0; k < n_ * obs_dim_; ++k) in[k] = static_cast<float>(observations.data()[k]);
+  const auto& out = actor_->forward(act_in_, act_tape_);
+  const float* o = out.data_ptr<float>();
+  actions.resize(n_, act_dim_);
+  for (std::int64_t k = 0; k < n_ * act_dim_; ++k) actions.data()[k] = o[k];
+}
+
+void Learner::save(CheckpointWriter& out) const {
+  auto put = [&](const std::string& name, const BatchedMlp& net) {
+    save_floats(out, name, net->flat().data_ptr<float>(), net->flat().numel());
+  };
+  put("learner.actor", actor_);
+  put("learner.critic", critic_);
+  put("learner.target_actor", target_actor_);
+  put("learner.target_critic", target_critic_);
+  auto put_adam = [&](const std::string& name, const FlatAdam& adam) {
+    auto& a = const_cast<FlatAdam&>(adam);
+    save_floats(out, name + ".m", a.first_moment().data(), a.size());
+    save_floats(out, name + ".v", a.second_moment().data(), a.size());
+    const std::int64_t steps = a.steps();
+    out.put(name + ".steps", &steps, sizeof(steps));
+  };
+  put_adam("learner.actor_adam", actor_adam_);
+  put_adam("learner.critic_adam", critic_adam_);
+}
+
+void Learner::load(const CheckpointReader& in) {
+  auto get = [&](const std::string& name, BatchedMlp& net) {
+    load_floats(in, name, net->flat().data_ptr<float>(), net->flat().numel());
+  };
+  get("learner.actor", actor_);
+  get("learner.critic", critic_);
+  get("learner.target_actor", target_actor_);
+  get("learner.target_critic", target_critic_);
+  auto get_adam = [&](const std::string& name, FlatAdam& adam) {
+    load_floats(in, name + ".m", adam.first_moment().data(), adam.size());
+    load_floats(in, name + ".v", adam.second_moment().data(), adam.size());
+    std::int64_t steps = 0;
+    in.get(name + ".steps", &steps, sizeof(steps));
+    adam.set_steps(steps);
+  };
+  get_adam("learner.actor_adam", actor_adam_);
+  get_adam("learner.critic_adam", critic_adam_);
+}
+
+}  // namespace spa

@@ -1,0 +1,87 @@
+#pragma once
+// The learner of SPEC section 7: MADDPG, with SPA-MARL's two changes (the critic target and the
+// dynamic action cloning actor loss) behind the flags of LearnerConfig. Internal to spa::learn
+// (it includes torch); the trainer is the public face.
+
+#include <cstdint>
+#include <vector>
+
+#include "learn/batched_mlp.hpp"
+#include "learn/checkpoint_file.hpp"
+#include "learn/flat_adam.hpp"
+#include "learn/learn_config.hpp"
+#include "learn/replay_buffer.hpp"
+
+namespace spa {
+
+/// Means over agents of one update's losses and diagnostics.
+struct UpdateStats {
+  double critic_loss = 0.0;     ///< mean (Q - y)^2
+  double actor_loss = 0.0;      ///< the full actor loss, including the cloning and penalty terms
+  double alpha = 0.0;           ///< alpha_i = mean |Q_pi| (0 for the maddpg actor loss)
+  double clone_fraction = 0.0;  ///< fraction of samples cloned (DAC mask; 1 for naive, 0 for maddpg)
+  double q_mean = 0.0;          ///< mean Q_pi
+};
+
+/// Per-sample values of the last update, agent-major ([n * batch], agent i's sample b at
+/// i * batch + b), kept for tests and diagnostics.
+struct UpdateTrace {
+  std::vector<float> target;  ///< y
+  std::vector<float> q;       ///< Q_i(o, a) before the critic step
+  std::vector<float> q_pi;    ///< Q_i(o, .. pi_i(o_i) ..) after the critic step
+  std::vector<float> q_mu;    ///< Q_mu (dac only)
+  std::vector<float> mask;    ///< 1{Q_mu > Q_pi} (dac), 1 (naive), 0 (maddpg)
+  std::vector<double> alpha;  ///< [n]
+};
+
+class Learner {
+ public:
+  /// Networks sized from the env's spaces; initial weights drawn from init_rng. The config
+  /// must be valid (validate() is called).
+  Learner(const LearnerConfig& cfg, int num_agents, int obs_dim, int act_dim, Rng& init_rng);
+
+  /// One update of every agent, each from its own mini-batch drawn with sample_rng.
+  UpdateStats update(const ReplayBuffer& buffer, Rng& sample_rng);
+  /// The same from given indices [n * batch] (agent i's sample b at i * batch + b).
+  UpdateStats update(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices);
+
+  /// Deterministic actions: observations [n, obs_dim] -> actions [n, act_dim] in [-1, 1].
+  void act(const AgentArray& observations, AgentArray& actions);
+
+  BatchedMlp& actor() { return actor_; }
+  BatchedMlp& critic() { return critic_; }
+  BatchedMlp& target_actor() { return target_actor_; }
+  BatchedMlp& target_critic() { return target_critic_; }
+  FlatAdam& actor_adam() { return actor_adam_; }
+  FlatAdam& critic_adam() { return critic_adam_; }
+  const UpdateTrace& trace() const { return trace_; }
+  const LearnerConfig& config() const { return cfg_; }
+
+  /// Networks, target networks and optimiser states under the "learner." records.
+  void save(CheckpointWriter& out) const;
+  /// Restores what save() wrote; std::invalid_argument when shapes differ.
+  void load(const CheckpointReader& in);
+
+ private:
+  void gather_batch(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices);
+  void update_critics(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices,
+                      UpdateStats& stats);
+  void update_actors(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices,
+                     UpdateStats& stats);
+
+  LearnerConfig cfg_;
+  std::int64_t n_, obs_dim_, act_dim_, batch_;
+  BatchedMlp actor_, critic_, target_actor_, target_critic_;
+  FlatAdam actor_adam_, critic_adam_;
+
+  // mini-batch tensors, filled through raw pointers (shapes in gather_batch)
+  torch::Tensor critic_in_, actor_in_, target_actor_in_, next_critic_in_, actor_q_in_;
+  torch::Tensor grad_q_, grad_q_pi_, grad_actor_pre_, act_in_;
+  std::vector<float> reward_, not_terminated_, mu_own_;
+  std::vector<std::int64_t> indices_;
+  MlpTape target_actor_tape_, target_critic_tape_, critic_tape_, actor_tape_, critic_actor_tape_,
+      act_tape_;
+  UpdateTrace trace_;
+};
+
+}  // namespace spa

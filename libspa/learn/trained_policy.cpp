@@ -1,0 +1,92 @@
+#include "learn/trained_policy.hpp"
+
+#include <stdexcept>
+
+#include "core/config_io.hpp"
+#include "learn/batched_mlp.hpp"
+#include "learn/checkpoint_file.hpp"
+#include "learn/trainer.hpp"
+
+namespace spa {
+
+struct ActorPolicy::Impl {
+  BatchedMlp actor{nullptr};
+  torch::Tensor input;  // [n, 1, obs_dim]
+  MlpTape tape;
+};
+
+ActorPolicy::ActorPolicy(ActorWeights weights, std::string name)
+    : weights_(std::move(weights)), name_(std::move(name)), impl_(std::make_unique<Impl>()) {
+  const auto& w = weights_;
+  if (w.num_agents < 1 || w.obs_dim < 1 || w.act_dim < 1)
+    throw std::invalid_argument("ActorPolicy: agents " + std::to_string(w.num_agents) +
+                                ", obs_dim " + std::to_string(w.obs_dim) + ", act_dim " +
+                                std::to_string(w.act_dim) + ": expected all >= 1");
+  impl_->actor = BatchedMlp(
+      BatchedMlpOptions(w.num_agents, w.obs_dim, {w.hidden.begin(), w.hidden.end()}, w.act_dim)
+          .tanh_output(true));
+  auto& flat = impl_->actor->flat();
+  if (flat.numel() != static_cast<std::int64_t>(w.params.size()))
+    throw std::invalid_argument("ActorPolicy: " + std::to_string(w.params.size()) +
+                                " parameters given, the shapes need " +
+                                std::to_string(flat.numel()));
+  std::copy(w.params.begin(), w.params.end(), flat.data_ptr<float>());
+  impl_->input = torch::zeros({w.num_agents, 1, w.obs_dim});
+}
+
+ActorPolicy::~ActorPolicy() = default;
+
+void ActorPolicy::act(const AgentArray& observations, AgentArray& actions) {
+  const auto& w = weights_;
+  if (observations.rows() != w.num_agents || observations.cols() != w.obs_dim)
+    throw std::invalid_argument("ActorPolicy::act: observations have shape [" +
+                                std::to_string(observations.rows()) + ", " +
+                                std::to_string(observations.cols()) + "], expected [" +
+                                std::to_string(w.num_agents) + ", " + std::to_string(w.obs_dim) +
+                                "]");
+  c10::InferenceMode inference;
+  float* in = impl_->input.data_ptr<float>();
+  for (Eigen::Index k = 0; k < observations.size(); ++k)
+    in[k] = static_cast<float>(observations.data()[k]);
+  const auto& out = impl_->actor->forward(impl_->input, impl_->tape);
+  const float* o = out.data_ptr<float>();
+  actions.resize(w.num_agents, w.act_dim);
+  for (Eigen::Index k = 0; k < actions.size(); ++k) actions.data()[k] = o[k];
+}
+
+std::unique_ptr<Policy> ActorPolicy::clone() const {
+  return std::make_unique<ActorPolicy>(weights_, name_);
+}
+
+std::unique_ptr<ActorPolicy> load_trained_policy(const std::filesystem::path& checkpoint_or_run_dir,
+                                                 const MultiAgentEnv* env) {
+  const auto path = std::filesystem::is_directory(checkpoint_or_run_dir)
+                        ? latest_checkpoint(checkpoint_or_run_dir)
+                        : checkpoint_or_run_dir;
+  CheckpointReader in(path);
+  Json shape;
+  try {
+    shape = Json::parse(in.get_text("policy.json"));
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument("checkpoint '" + path.string() + "' has a bad policy record: " +
+                                e.what());
+  }
+  ActorWeights w;
+  w.num_agents = shape.at("num_agents").get<int>();
+  w.obs_dim = shape.at("obs_dim").get<int>();
+  w.act_dim = shape.at("act_dim").get<int>();
+  w.hidden = shape.at("hidden").get<std::vector<int>>();
+  w.params.resize(in.size_of("policy.actor") / sizeof(float));
+  in.get("policy.actor", w.params.data(), w.params.size() * sizeof(float));
+  if (env && (env->num_agents() != w.num_agents || env->observation_spec().dim() != w.obs_dim ||
+              env->action_spec().dim() != w.act_dim))
+    throw std::invalid_argument(
+        "checkpoint '" + path.string() + "' holds actors for " + std::to_string(w.num_agents) +
+        " agents, obs_dim " + std::to_string(w.obs_dim) + ", act_dim " +
+        std::to_string(w.act_dim) + "; the env has " + std::to_string(env->num_agents()) +
+        " agents, obs_dim " + std::to_string(env->observation_spec().dim()) + ", act_dim " +
+        std::to_string(env->action_spec().dim()));
+  return std::make_unique<ActorPolicy>(std::move(w), shape.value("name", std::string("trained")));
+}
+
+}  // namespace spa

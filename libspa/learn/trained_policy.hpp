@@ -1,0 +1,51 @@
+#pragma once
+// A trained policy for evaluation: the actors of a checkpoint behind spa::Policy. Deterministic
+// (no exploration noise), acting under torch::InferenceMode. No torch in this header.
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/multi_agent_env.hpp"
+#include "core/policy.hpp"
+
+namespace spa {
+
+/// The actors' shapes and parameters as plain data (the flat layout of BatchedMlp).
+struct ActorWeights {
+  int num_agents = 0;
+  int obs_dim = 0;
+  int act_dim = 0;
+  std::vector<int> hidden;
+  std::vector<float> params;
+};
+
+class ActorPolicy final : public Policy {
+ public:
+  /// Throws std::invalid_argument when params do not match the shapes.
+  ActorPolicy(ActorWeights weights, std::string name);
+  ~ActorPolicy() override;
+
+  std::string name() const override { return name_; }
+  /// observations [n, obs_dim] -> actions [n, act_dim] in [-1, 1]; std::invalid_argument on a
+  /// wrong shape.
+  void act(const AgentArray& observations, AgentArray& actions) override;
+  std::unique_ptr<Policy> clone() const override;
+
+  const ActorWeights& weights() const { return weights_; }
+
+ private:
+  struct Impl;
+  ActorWeights weights_;
+  std::string name_;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Loads the actors of a checkpoint file, or of a run directory's checkpoints/latest.ckpt.
+/// With `env`, checks that its agent count and spaces match the actors'. Throws
+/// std::invalid_argument on a missing, corrupted or mismatched checkpoint.
+std::unique_ptr<ActorPolicy> load_trained_policy(const std::filesystem::path& checkpoint_or_run_dir,
+                                                 const MultiAgentEnv* env = nullptr);
+
+}  // namespace spa

@@ -1,0 +1,101 @@
+#pragma once
+// The training loop of Algorithm 1 (and the BC pipeline), with its run-directory outputs:
+//   metrics/train.csv   one row per training episode
+//   metrics/eval.csv    one row per periodic evaluation (the seven metrics and standard errors)
+//   checkpoints/        latest.ckpt (complete: resumable) and periodic policy snapshots
+//   results.json        the final summary
+// No torch in this header: the CLI includes it.
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "core/evaluator.hpp"
+#include "core/multi_agent_env.hpp"
+#include "core/policy.hpp"
+#include "learn/learn_config.hpp"
+#include "learn/trained_policy.hpp"
+
+namespace spa {
+
+/// Seed of training episode `episode` of run `run_seed`: 2^62 | run_seed << 32 | episode.
+/// Bit 62 keeps it out of every evaluation range (evaluation seeds are < 2^62).
+std::uint64_t training_episode_seed(std::uint64_t run_seed, std::int64_t episode);
+
+/// run_dir / "checkpoints" / "latest.ckpt".
+std::filesystem::path latest_checkpoint(const std::filesystem::path& run_dir);
+
+/// What the progress callback receives, after every episode (and every 1000 BC iterations).
+struct TrainProgress {
+  std::string phase;                  ///< "train" (RL), "collect" or "fit" (BC)
+  std::int64_t episode = 0;           ///< episodes completed
+  std::int64_t episodes_total = 0;    ///< train.episodes (BC: train.bc_episodes)
+  std::int64_t iteration = 0;         ///< BC fit iterations done
+  std::int64_t iterations_total = 0;  ///< train.bc_iterations (0 for RL)
+  std::int64_t env_steps = 0;         ///< env steps taken in training episodes
+  std::int64_t updates = 0;           ///< updates of every agent (RL)
+  double episodes_per_s = 0.0;        ///< since this run() started, wall clock
+  double iterations_per_s = 0.0;      ///< BC fit, since this run() started
+  double recent_success_rate = 0.0;   ///< over the last train.progress_window episodes
+  double recent_mean_reward = 0.0;    ///< over those episodes, of the mean-over-agents return
+  double critic_loss = 0.0;           ///< mean over the last episode's updates (NaN if none)
+  double actor_loss = 0.0;            ///< same; BC fit: the regression loss
+  double alpha = 0.0;                 ///< same, mean alpha_i
+  double clone_fraction = 0.0;        ///< same, fraction of samples under the DAC mask
+  double noise_sigma = 0.0;           ///< exploration sigma of the last episode
+  bool has_eval = false;              ///< whether last_eval holds an evaluation
+  EvalMetrics last_eval;              ///< the latest periodic evaluation
+};
+
+using ProgressCallback = std::function<void(const TrainProgress&)>;
+
+enum class TrainStatus { kCompleted, kInterrupted };
+
+struct TrainResult {
+  TrainStatus status = TrainStatus::kCompleted;
+  std::int64_t episodes = 0;
+  std::int64_t env_steps = 0;
+  std::int64_t updates = 0;
+  std::int64_t iterations = 0;        ///< BC fit iterations
+  std::filesystem::path checkpoint;   ///< the checkpoint written last
+  bool has_eval = false;
+  EvalMetrics last_eval;
+  double wall_s = 0.0;
+};
+
+class Trainer {
+ public:
+  /// Validates both configs (std::invalid_argument) and checks that run_dir exists. Copies of
+  /// the env prototype and mu are taken; mu is any Policy (the APF controller in the paper). The
+  /// networks are sized from the env's specs.
+  Trainer(const LearnerConfig& learner, const TrainConfig& train, const MultiAgentEnv& env,
+          const Policy& mu, std::filesystem::path run_dir);
+  ~Trainer();
+  Trainer(const Trainer&) = delete;
+  Trainer& operator=(const Trainer&) = delete;
+
+  /// Restores the complete state of a checkpoint (a file, or a run dir's latest.ckpt), so that
+  /// run() continues bit-identically to an uninterrupted run; the metrics files are cut back to
+  /// what they held at the checkpoint. The configs may differ from the checkpoint's only in
+  /// budget and bookkeeping fields (train.episodes, bc_iterations, threads, save intervals,
+  /// progress_window); anything else, other shapes, or a truncated or corrupted file throws
+  /// std::invalid_argument.
+  void resume(const std::filesystem::path& checkpoint_or_run_dir);
+
+  /// Trains until the budget is spent or *stop becomes true (checked after every env step and
+  /// every BC iteration; the step is finished, a checkpoint written, kInterrupted returned).
+  /// Logs through spdlog; never prints otherwise.
+  TrainResult run(const ProgressCallback& progress = {}, const std::atomic<bool>* stop = nullptr);
+
+  /// The current actors as a deterministic policy.
+  std::unique_ptr<ActorPolicy> policy() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace spa

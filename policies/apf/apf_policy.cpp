@@ -1,0 +1,153 @@
+#include "apf/apf_policy.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace spa {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegToRad = kPi / 180.0;
+
+}  // namespace
+
+ApfPolicy::ApfPolicy(const ApfConfig& apf, const FlockingConfig& env) : apf_(apf), env_(env) {
+  apf_.validate();
+  env_.validate();
+
+  // observation layout (SPEC 3): target, others, readings, velocity
+  num_others_ = env_.num_agents - 1;
+  others_offset_ = 2;
+  rays_offset_ = others_offset_ + 2 * num_others_;
+  velocity_offset_ = rays_offset_ + env_.num_rays;
+
+  // normalised observation -> units: positions were divided by G * unit_px px = G units,
+  // readings by d_detect units, velocities by v_max units/step
+  position_scale_ = env_.map_size;
+  range_scale_ = env_.detect_range;
+  speed_scale_px_ = env_.max_speed * env_.unit_px;
+  // `others` averages the n - 1 others; `all` also averages self, whose offset is 0
+  centre_divisor_ =
+      env_.flock_centre == FlockCentre::kAll ? env_.num_agents : std::max(num_others_, 1);
+  force_max_ = env_.agent_mass * env_.max_accel;
+
+  // ray k sits at (k - (num_rays - 1) / 2) * spacing from the heading, counter-clockwise
+  rays_.reserve(env_.num_rays);
+  for (int k = 0; k < env_.num_rays; ++k) {
+    const double angle_deg = (k - 0.5 * (env_.num_rays - 1)) * env_.ray_spacing_deg;
+    const double delta = apf_.collision_delta_per_30deg * std::abs(angle_deg) / 30.0;
+    require(delta <= 1.0, "apf.collision_delta_per_30deg", apf_.collision_delta_per_30deg,
+            "a value with 1 - delta_k >= 0 for every ray (the outermost ray is " +
+                std::to_string(std::abs(angle_deg)) + " deg from the heading)");
+    rays_.push_back({std::cos(angle_deg * kDegToRad), std::sin(angle_deg * kDegToRad),
+                     apf_.beta_col * (1.0 - delta)});
+  }
+}
+
+std::unique_ptr<Policy> ApfPolicy::clone() const { return std::make_unique<ApfPolicy>(*this); }
+
+void ApfPolicy::act(const AgentArray& observations, AgentArray& actions) {
+  const int dim = env_.observation_dim();
+  if (observations.cols() != dim)
+    throw std::invalid_argument("ApfPolicy::act: observations have " +
+                                std::to_string(observations.cols()) + " columns: expected " +
+                                std::to_string(dim));
+  actions.resize(observations.rows(), 2);
+  // AgentArray is row-major: row i is contiguous
+  for (Eigen::Index i = 0; i < observations.rows(); ++i)
+    act_one(observations.data() + i * dim, actions.data() + i * 2);
+}
+
+void ApfPolicy::act_one(const double* obs, double* action) const {
+  force_to_action(apf_force(obs), action);
+}
+
+Eigen::Vector2d ApfPolicy::heading(const double* obs) const {
+  // same rule as the env (SPEC 3), so the ray directions are those the env cast
+  const double vx = obs[velocity_offset_] * speed_scale_px_;
+  const double vy = obs[velocity_offset_ + 1] * speed_scale_px_;
+  const double speed = std::sqrt(vx * vx + vy * vy);  // bounded inputs: hypot is not needed
+  // speed > 0 too: heading_min_speed_px may be 0, and a zero velocity has no direction
+  if (speed >= env_.heading_min_speed_px && speed > 0.0) return {vx / speed, vy / speed};
+  const double tx = obs[0];
+  const double ty = obs[1];
+  const double d = std::sqrt(tx * tx + ty * ty);
+  // on the target with no velocity there is no direction at all: take +x (angle 0)
+  if (d > 0.0) return {tx / d, ty / d};
+  return {1.0, 0.0};
+}
+
+ApfForces ApfPolicy::apf_forces(const double* obs) const {
+  ApfForces f;
+
+  // navigation: beta_nav * min(d_tar, d_arr) * e_target
+  const Eigen::Vector2d to_target(obs[0] * position_scale_, obs[1] * position_scale_);
+  const double d_tar = to_target.norm();
+  if (d_tar > 0.0)
+    f.nav = (apf_.beta_nav * std::min(d_tar, apf_.arrival_distance) / d_tar) * to_target;
+
+  // flocking and crossing both read the other agents' offsets (units)
+  Eigen::Vector2d offset_sum = Eigen::Vector2d::Zero();
+  const double d_cross = apf_.crossing_safe_distance;
+  for (int j = 0; j < num_others_; ++j) {
+    const Eigen::Vector2d rel(obs[others_offset_ + 2 * j] * position_scale_,
+                              obs[others_offset_ + 2 * j + 1] * position_scale_);
+    offset_sum += rel;
+    const double d_j = rel.norm();
+    if (d_j >= d_cross) continue;
+    // coincident agents have no direction to push apart along: no force (the env has already
+    // ended the episode by crossing); otherwise d is capped below so the force stays finite
+    if (d_j == 0.0) continue;
+    const double d = std::max(d_j, apf_.repulsion_min_distance);
+    const double magnitude = apf_.beta_cross * 2.0 * (1.0 / d - 1.0 / d_cross) / (d * d);
+    f.cross -= (magnitude / d_j) * rel;  // away from j
+  }
+
+  // flocking: a constant pull of beta_flock * d_fs once outside d_fs of the flock centre
+  if (num_others_ > 0) {
+    const Eigen::Vector2d to_centre = offset_sum / centre_divisor_;
+    const double d_f = to_centre.norm();
+    if (d_f > apf_.flock_safe_distance)
+      f.flock = (apf_.beta_flock * apf_.flock_safe_distance / d_f) * to_centre;
+  }
+
+  // collision: per ray with d_k < d_col, beta_col (1 - delta_k)(1/d_k - 1/d_col)/d_k^2,
+  // pointing against the ray
+  const Eigen::Vector2d h = heading(obs);
+  const double d_col = apf_.collision_safe_distance;
+  for (int k = 0; k < env_.num_rays; ++k) {
+    const double reading = obs[rays_offset_ + k];
+    // a reading at the cap saw nothing (matters only if d_col >= d_detect)
+    if (reading >= 1.0) continue;
+    const double d_k = reading * range_scale_;
+    if (d_k >= d_col) continue;
+    const double d = std::max(d_k, apf_.repulsion_min_distance);
+    const Ray& ray = rays_[k];
+    const double magnitude = ray.gain * (1.0 / d - 1.0 / d_col) / (d * d);
+    // ray direction in the world: the heading rotated by the ray's angle
+    const Eigen::Vector2d dir(h.x() * ray.cos_rel - h.y() * ray.sin_rel,
+                              h.y() * ray.cos_rel + h.x() * ray.sin_rel);
+    f.col -= magnitude * dir;
+  }
+  return f;
+}
+
+void ApfPolicy::force_to_action(const Eigen::Vector2d& force, double* action) const {
+  const double norm = force.norm();
+  if (!(norm > 0.0)) {
+    // no force: zero thrust, angle 0 by convention
+    action[0] = -1.0;
+    action[1] = 0.0;
+    return;
+  }
+  const double magnitude = std::min(norm * apf_.force_scale, force_max_);
+  action[0] = 2.0 * magnitude / force_max_ - 1.0;
+  // atan2 is in [-pi, pi]; the box is [-1, 1), so +pi (exactly west) becomes -1
+  double u1 = std::atan2(force.y(), force.x()) / kPi;
+  if (u1 >= 1.0) u1 -= 2.0;
+  action[1] = u1;
+}
+
+}  // namespace spa

@@ -1,0 +1,85 @@
+#pragma once
+// The paper's sub-optimal policy mu: an artificial-potential-field controller (SPEC section 6).
+// A pure function of one agent's observation (SPEC section 3) and the two configs: it recovers
+// distances from the normalised observation and never sees the simulator's state.
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "apf/apf_config.hpp"
+#include "core/policy.hpp"
+#include "flocking/flocking_config.hpp"
+
+namespace spa {
+
+/// The four APF forces of one agent, in APF units (dimensionless), world frame (y up).
+struct ApfForces {
+  Eigen::Vector2d nav = Eigen::Vector2d::Zero();    ///< F_nav, towards the target
+  Eigen::Vector2d flock = Eigen::Vector2d::Zero();  ///< F_flock, towards the flock centre
+  Eigen::Vector2d col = Eigen::Vector2d::Zero();    ///< sum over rays of F_col,k
+  Eigen::Vector2d cross = Eigen::Vector2d::Zero();  ///< sum over other agents of F_cross,j
+
+  Eigen::Vector2d total() const { return nav + flock + col + cross; }
+};
+
+class ApfPolicy final : public Policy {
+ public:
+  /// Validates both configs (std::invalid_argument naming the field), and that every ray keeps
+  /// 1 - delta_k >= 0 so that no obstacle attracts.
+  ApfPolicy(const ApfConfig& apf, const FlockingConfig& env);
+
+  std::string name() const override { return "apf"; }
+
+  /// observations [n_agents, observation_dim] -> actions [n_agents, 2] in [-1, 1] x [-1, 1).
+  /// Throws std::invalid_argument when the column count is not env.observation_dim().
+  void act(const AgentArray& observations, AgentArray& actions) override;
+
+  std::unique_ptr<Policy> clone() const override;
+
+  /// One agent: obs [observation_dim] -> action [2] = (u0, u1) in the normalised box.
+  /// No allocation; safe to call concurrently on one object.
+  void act_one(const double* obs, double* action) const;
+
+  /// The joint force F = F_nav + F_flock + sum_k F_col,k + sum_j F_cross,j in APF units.
+  Eigen::Vector2d apf_force(const double* obs) const { return apf_forces(obs).total(); }
+
+  /// F term by term (for tests and diagnostics).
+  ApfForces apf_forces(const double* obs) const;
+
+  /// Unit heading recovered from the observation: the velocity's direction, or the target's
+  /// when |v| < heading_min_speed_px px/step, or +x when the agent also sits on the target.
+  Eigen::Vector2d heading(const double* obs) const;
+
+  /// A force in APF units -> (u0, u1): magnitude min(|F| * force_scale, F_max), angle atan2(F),
+  /// u0 = 2 * magnitude / F_max - 1, u1 = angle / pi wrapped into [-1, 1). F = 0 gives (-1, 0).
+  void force_to_action(const Eigen::Vector2d& force, double* action) const;
+
+  const ApfConfig& apf_config() const { return apf_; }
+  const FlockingConfig& env_config() const { return env_; }
+
+ private:
+  // one rangefinder, fixed by the configs: its direction in the heading's frame and its gain
+  struct Ray {
+    double cos_rel;  // cos of the angle from the heading (counter-clockwise)
+    double sin_rel;
+    double gain;     // beta_col * (1 - delta_k)
+  };
+
+  ApfConfig apf_;
+  FlockingConfig env_;
+  std::vector<Ray> rays_;    // [num_rays], in observation order
+  int num_others_ = 0;       // n - 1
+  int others_offset_ = 2;    // observation index of the first other agent's x
+  int rays_offset_ = 0;      // observation index of the first reading
+  int velocity_offset_ = 0;  // observation index of v_x
+  double position_scale_ = 0.0;  // observation -> units: map_size
+  double range_scale_ = 0.0;     // reading -> units: detect_range
+  double speed_scale_px_ = 0.0;  // observation -> px/step: max_speed * unit_px
+  double centre_divisor_ = 1.0;  // sum of the others' offsets / this = flock centre offset
+  double force_max_ = 0.0;       // F_max = agent_mass * max_accel
+};
+
+}  // namespace spa

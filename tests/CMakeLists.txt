@@ -1,0 +1,31 @@
+add_library(spa_test_main STATIC test_main.cpp)
+target_link_libraries(spa_test_main PUBLIC Catch2::Catch2)
+
+# --- spa::core ---
+spa_add_test(NAME core_test
+  SOURCES rng_test.cpp config_io_test.cpp evaluator_test.cpp
+  LIBS spa::core spa::env spa::apf)
+
+# --- spa::env ---
+spa_add_test(NAME env_test
+  SOURCES flocking_config_test.cpp geometry_test.cpp flocking_env_test.cpp episode_render_test.cpp
+  LIBS spa::env)
+
+# --- spa::apf ---
+spa_add_test(NAME apf_test
+  SOURCES apf_config_test.cpp apf_policy_test.cpp
+  LIBS spa::apf spa::env)
+include(${CMAKE_CURRENT_SOURCE_DIR}/plot_tests.cmake)
+
+# --- property-based fuzzing of config parsers and env steps ---
+spa_add_test(NAME fuzz_test SOURCES fuzz_test.cpp LIBS spa::env spa::apf)
+if(TARGET spa::learn)
+  target_link_libraries(fuzz_test PRIVATE spa::learn)
+  target_compile_definitions(fuzz_test PRIVATE SPA_HAVE_LEARN)
+endif()
+
+# --- spa::learn and spa-cli ---
+if(SPA_BUILD_LEARN)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/learn_tests.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.cmake)
+endif()

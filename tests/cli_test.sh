@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# CLI smoke and error-path tests. Usage: cli_test.sh SPA_CLI CASE
+# Each case runs spa-cli in a fresh temporary directory and checks exit code, message and files.
+set -uo pipefail
+cli="$1"
+case_name="$2"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+
+fail() { echo "FAIL [$case_name]: $*" >&2; exit 1; }
+# expect CODE PATTERN CMD...: runs CMD, requires the exit code and PATTERN in its output
+expect() {
+  local code="$1" pattern="$2"
+  shift 2
+  local out rc
+  out="$("$@" 2>&1)"
+  rc=$?
+  [ "$rc" -eq "$code" ] || fail "exit $rc, expected $code: $* -> $out"
+  echo "$out" | grep -qE -- "$pattern" || fail "output lacks /$pattern/: $* -> $out"
+}
+no_files() { [ -z "$(ls -A "$work")" ] || fail "files were written: $(ls -A "$work")"; }
+
+case "$case_name" in
+  evaluate_apf)
+    expect 0 "success_rate" "$cli" evaluate --policy apf --episodes 50 --threads 2 --out ev
+    [ -s ev/metrics.json ] || fail "no metrics.json"
+    [ "$(wc -l < ev/episodes.csv)" -eq 51 ] || fail "episodes.csv should have 51 lines"
+    # the same evaluation with one thread is byte-identical
+    expect 0 "success_rate" "$cli" evaluate --policy apf --episodes 50 --threads 1 --out ev1
+    cmp ev/episodes.csv ev1/episodes.csv || fail "1 and 2 threads differ"
+    # refusing to overwrite, then --force
+    expect 2 "already exists" "$cli" evaluate --policy apf --episodes 5 --out ev
+    [ "$(wc -l < ev/episodes.csv)" -eq 51 ] || fail "episodes.csv was overwritten"
+    expect 0 "success_rate" "$cli" evaluate --policy apf --episodes 5 --out ev --force
+    ;;
+  config_defaults)
+    expect 0 '"env"' "$cli" config --print-defaults
+    "$cli" config --print-defaults > d.json || fail "print-defaults failed"
+    expect 0 '"num_agents": 3' "$cli" config --config d.json
+    expect 0 '"num_obstacles": 4' "$cli" config --config d.json --set env.num_obstacles=4
+    ;;
+  bad_episodes)
+    expect 2 "episodes" "$cli" evaluate --policy apf --episodes 0
+    no_files ;;
+  bad_unknown_key)
+    echo '{"env": {"num_agentz": 3}}' > bad.json
+    expect 2 "env.num_agentz" "$cli" evaluate --policy apf --config bad.json --episodes 5 --out o
+    [ ! -e o ] || fail "output directory was created" ;;
+  bad_negative_radius)
+    expect 2 "env.agent_radius" "$cli" evaluate --policy apf --set env.agent_radius=-1 --episodes 5 --out o
+    [ ! -e o ] || fail "output directory was created" ;;
+  bad_missing_file)
+    expect 2 "nope.json" "$cli" evaluate --policy apf --config nope.json --out o
+    [ ! -e o ] || fail "output directory was created" ;;
+  bad_set_key)
+    expect 2 "env.nope" "$cli" evaluate --policy apf --set env.nope=1 --out o
+    [ ! -e o ] || fail "output directory was created" ;;
+  bad_policy)
+    expect 2 "policy" "$cli" evaluate --policy dqn --out o
+    [ ! -e o ] || fail "output directory was created" ;;
+  bad_flag)
+    expect 2 "frobnicate" "$cli" evaluate --frobnicate
+    expect 2 "subcommand" "$cli"
+    no_files ;;
+  render_apf)
+    expect 0 "wrote" "$cli" render --policy apf --seed 3 --out ep.svg --json ep.json
+    grep -q "<svg" ep.svg || fail "not an SVG"
+    grep -q '"steps"' ep.json || fail "no steps in the JSON"
+    expect 2 "already exists" "$cli" render --policy apf --seed 3 --out ep.svg ;;
+  *) fail "unknown case" ;;
+esac
+echo "PASS [$case_name]"

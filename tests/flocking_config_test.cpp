@@ -1,0 +1,175 @@
+// FlockingConfig: defaults validate, JSON round trip, unknown keys, every validate() error path.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "flocking/flocking_config.hpp"
+
+using spa::FlockingConfig;
+using spa::Json;
+
+namespace {
+
+// the message of the std::invalid_argument that `f` throws, or "" when it does not throw
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("the defaults are the SPEC's numbers and validate", "[config]") {
+  const FlockingConfig c;
+  CHECK_NOTHROW(c.validate());
+  CHECK(c.num_agents == 3);
+  CHECK(c.num_obstacles == 10);
+  CHECK(c.observation_dim() == 15);
+  CHECK(c.flock_centre == spa::FlockCentre::kOthers);
+  CHECK(c.proximity_unit == spa::ProximityUnit::kPx);
+  CHECK(c.proximity_penalty == spa::ProximityPenalty::kEveryStep);
+}
+
+TEST_CASE("to_json writes enums as strings and from_json reads them back", "[config]") {
+  FlockingConfig c;
+  c.num_agents = 4;
+  c.detect_range = 3.5;
+  c.flock_centre = spa::FlockCentre::kAll;
+  c.proximity_unit = spa::ProximityUnit::kUnits;
+  c.proximity_penalty = spa::ProximityPenalty::kTerminalOnly;
+  c.obstacle_max_restarts = 7;
+  Json j = c;
+  CHECK(j.at("flock_centre") == "all");
+  CHECK(j.at("proximity_unit") == "units");
+  CHECK(j.at("proximity_penalty") == "terminal_only");
+  CHECK(j.at("num_agents") == 4);
+
+  const FlockingConfig back = j.get<FlockingConfig>();
+  CHECK(Json(back) == j);
+  CHECK(back.num_agents == 4);
+  CHECK(back.detect_range == 3.5);
+  CHECK(back.flock_centre == spa::FlockCentre::kAll);
+  CHECK(back.proximity_unit == spa::ProximityUnit::kUnits);
+  CHECK(back.proximity_penalty == spa::ProximityPenalty::kTerminalOnly);
+  CHECK(back.obstacle_max_restarts == 7);
+
+  // the defaults round-trip too, and every key of the struct is written
+  CHECK(Json(Json(FlockingConfig{}).get<FlockingConfig>()) == Json(FlockingConfig{}));
+  CHECK(Json(FlockingConfig{}).size() == 37);
+}
+
+TEST_CASE("a JSON file only overrides the keys it names", "[config]") {
+  const FlockingConfig c = Json{{"num_obstacles", 4}}.get<FlockingConfig>();
+  CHECK(c.num_obstacles == 4);
+  CHECK(c.num_agents == 3);
+  CHECK(c.map_size == 36.0);
+}
+
+TEST_CASE("from_json rejects unknown keys, wrong types and unknown enum names", "[config]") {
+  const std::string unknown = message_of([] { Json{{"num_agent", 3}}.get<FlockingConfig>(); });
+  CHECK_THAT(unknown, Catch::Contains("env.num_agent"));
+  const std::string type = message_of([] { Json{{"num_agents", "three"}}.get<FlockingConfig>(); });
+  CHECK_THAT(type, Catch::Contains("env.num_agents"));
+  CHECK_THAT(type, Catch::Contains("integer"));
+  const std::string name = message_of([] { Json{{"flock_centre", "mine"}}.get<FlockingConfig>(); });
+  CHECK_THAT(name, Catch::Contains("env.flock_centre"));
+  CHECK_THAT(name, Catch::Contains("others | all"));
+  const std::string penalty =
+      message_of([] { Json{{"proximity_penalty", "never"}}.get<FlockingConfig>(); });
+  CHECK_THAT(penalty, Catch::Contains("every_step | terminal_only"));
+  CHECK_THAT(message_of([] { Json::array().get<FlockingConfig>(); }), Catch::Contains("env"));
+}
+
+TEST_CASE("every validate() error names its field", "[config]") {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  using Edit = std::function<void(FlockingConfig&)>;
+  const std::vector<std::pair<std::string, Edit>> cases = {
+      {"env.num_agents", [](FlockingConfig& c) { c.num_agents = 0; }},
+      {"env.num_obstacles", [](FlockingConfig& c) { c.num_obstacles = -1; }},
+      {"env.unit_px", [](FlockingConfig& c) { c.unit_px = 0; }},
+      {"env.unit_px", [&](FlockingConfig& c) { c.unit_px = inf; }},
+      {"env.map_size", [](FlockingConfig& c) { c.map_size = -36; }},
+      {"env.map_size", [&](FlockingConfig& c) { c.map_size = nan; }},
+      {"env.agent_radius", [](FlockingConfig& c) { c.agent_radius = 0; }},
+      {"env.agent_mass", [](FlockingConfig& c) { c.agent_mass = 0; }},
+      {"env.target_size", [](FlockingConfig& c) { c.target_size = 0; }},
+      {"env.target_size", [](FlockingConfig& c) { c.target_size = 40; }},
+      {"env.target_inset", [](FlockingConfig& c) { c.target_inset = 0.05; }},  // < size / 2
+      {"env.target_inset", [](FlockingConfig& c) { c.target_inset = 19; }},    // > G / 2
+      {"env.spawn_radius", [](FlockingConfig& c) { c.spawn_radius = -1; }},
+      {"env.spawn_radius", [](FlockingConfig& c) { c.spawn_radius = 18; }},  // disc > map
+      {"env.min_agent_spacing", [](FlockingConfig& c) { c.min_agent_spacing = -1; }},
+      {"env.min_agent_spacing", [](FlockingConfig& c) { c.min_agent_spacing = 3.5; }},  // > 2R
+      {"env.min_agent_spacing",
+       [](FlockingConfig& c) {  // 2 R allows two agents, not 100 of them
+         c.num_agents = 100;
+         c.min_agent_spacing = 2.9;
+       }},
+      {"env.obstacle_size_min", [](FlockingConfig& c) { c.obstacle_size_min = 0; }},
+      {"env.obstacle_size_max", [](FlockingConfig& c) { c.obstacle_size_max = 2; }},  // < min
+      {"env.obstacle_size_max",
+       [](FlockingConfig& c) {
+         c.obstacle_size_min = 30;
+         c.obstacle_size_max = 40;
+       }},  // > map
+      {"env.obstacle_spawn_clearance", [](FlockingConfig& c) { c.obstacle_spawn_clearance = -1; }},
+      {"env.obstacle_max_draws", [](FlockingConfig& c) { c.obstacle_max_draws = 0; }},
+      {"env.obstacle_max_restarts", [](FlockingConfig& c) { c.obstacle_max_restarts = 0; }},
+      {"env.spawn_max_draws", [](FlockingConfig& c) { c.spawn_max_draws = 0; }},
+      {"env.max_accel", [](FlockingConfig& c) { c.max_accel = 0; }},
+      {"env.max_speed", [](FlockingConfig& c) { c.max_speed = -0.5; }},
+      {"env.dt", [](FlockingConfig& c) { c.dt = 0; }},
+      {"env.num_rays", [](FlockingConfig& c) { c.num_rays = 0; }},
+      {"env.ray_spacing_deg", [](FlockingConfig& c) { c.ray_spacing_deg = -30; }},
+      {"env.ray_spacing_deg", [](FlockingConfig& c) { c.ray_spacing_deg = 61; }},  // 6 * 61 > 360
+      {"env.detect_range", [](FlockingConfig& c) { c.detect_range = 0; }},
+      {"env.heading_min_speed_px", [](FlockingConfig& c) { c.heading_min_speed_px = -1; }},
+      {"env.flock_centre",
+       [](FlockingConfig& c) { c.flock_centre = static_cast<spa::FlockCentre>(9); }},
+      {"env.arrival_distance", [](FlockingConfig& c) { c.arrival_distance = 0; }},
+      {"env.episode_steps", [](FlockingConfig& c) { c.episode_steps = 0; }},
+      {"env.rho_trans", [](FlockingConfig& c) { c.rho_trans = -1; }},
+      {"env.rho_flock", [&](FlockingConfig& c) { c.rho_flock = nan; }},
+      {"env.rho_col", [](FlockingConfig& c) { c.rho_col = -40; }},
+      {"env.rho_cross", [](FlockingConfig& c) { c.rho_cross = -20; }},
+      {"env.rho_step", [&](FlockingConfig& c) { c.rho_step = inf; }},
+      {"env.rho_stab", [](FlockingConfig& c) { c.rho_stab = -1; }},
+      {"env.flock_threshold", [](FlockingConfig& c) { c.flock_threshold = -1; }},
+      {"env.collision_threshold", [](FlockingConfig& c) { c.collision_threshold = -0.5; }},
+      {"env.collision_threshold", [](FlockingConfig& c) { c.collision_threshold = 5; }},  // > d_detect
+      {"env.crossing_threshold", [](FlockingConfig& c) { c.crossing_threshold = -1; }},
+      {"env.proximity_unit",
+       [](FlockingConfig& c) { c.proximity_unit = static_cast<spa::ProximityUnit>(9); }},
+      {"env.proximity_penalty",
+       [](FlockingConfig& c) { c.proximity_penalty = static_cast<spa::ProximityPenalty>(9); }},
+  };
+  for (const auto& [field, edit] : cases) {
+    FlockingConfig c;
+    edit(c);
+    const std::string msg = message_of([&] { c.validate(); });
+    INFO("field " << field << ", message '" << msg << "'");
+    CHECK_THAT(msg, Catch::StartsWith("invalid " + field + " = "));
+    CHECK_THAT(msg, Catch::Contains("expected"));
+  }
+}
+
+TEST_CASE("validate() accepts the edges of the valid ranges", "[config]") {
+  FlockingConfig c;
+  c.num_agents = 1;
+  c.num_obstacles = 0;
+  c.obstacle_size_min = c.obstacle_size_max = 4;
+  c.spawn_radius = 0.5 * c.map_size - c.agent_radius;  // the spawn disc exactly fits
+  c.min_agent_spacing = 0;
+  c.num_rays = 1;
+  c.collision_threshold = c.detect_range;
+  CHECK_NOTHROW(c.validate());
+}

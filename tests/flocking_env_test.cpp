@@ -1,0 +1,615 @@
+// The flocking env on hand-built states. Default config unless a test says otherwise:
+// unit 20 px, map 720 px, agent radius 4 px, F_max 10 px/step^2, v_max 10 px/step,
+// d_detect 80 px, th_col 10 px, th_cross 20 px, th_f 30 px, d_arr 60 px, weights rho / 36.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <set>
+#include <vector>
+
+#include "core/rng.hpp"
+#include "flocking/flocking_env.hpp"
+#include "flocking/geometry.hpp"
+
+using Eigen::Vector2d;
+using spa::AgentArray;
+using spa::FlockingConfig;
+using spa::FlockingEnv;
+using spa::FlockingState;
+using spa::Outcome;
+
+namespace {
+
+// two obstacles (one disc, one square) so that hand-built states stay small
+FlockingConfig small_config() {
+  FlockingConfig c;
+  c.num_obstacles = 2;
+  return c;
+}
+
+// agents at `pos` with velocities `vel`, obstacles parked in the far corner area (more than
+// 84 px = d_detect + agent radius from every agent the tests place below x, y < 400)
+FlockingState hand_state(const spa::FlockingModel& m, const std::vector<Vector2d>& pos,
+                         const std::vector<Vector2d>& vel, const Vector2d& target) {
+  FlockingState s;
+  const int n = static_cast<int>(pos.size());
+  s.positions.resize(n, 2);
+  s.velocities.resize(n, 2);
+  for (int i = 0; i < n; ++i) {
+    s.positions.row(i) << pos[i].x(), pos[i].y();
+    s.velocities.row(i) << vel[i].x(), vel[i].y();
+  }
+  s.target = target;
+  s.disc_centres.resize(1, 2);
+  s.disc_centres.row(0) << 620, 620;
+  s.disc_radii.setConstant(1, 20);
+  s.square_centres.resize(1, 2);
+  s.square_centres.row(0) << 620, 100;
+  s.square_half_sides.setConstant(1, 20);
+  spa::update_previous_distances(m, s);
+  return s;
+}
+
+// u0 = -1 is zero thrust: agents coast on their velocities
+AgentArray coast(int n) {
+  AgentArray a(n, 2);
+  a.col(0).setConstant(-1.0);
+  a.col(1).setZero();
+  return a;
+}
+
+const Vector2d kZero(0, 0);
+
+}  // namespace
+
+// --- actions and dynamics -------------------------------------------------------------------
+
+TEST_CASE("force mapping F = (u0 + 1)/2 F_max, phi = u1 pi, and the angle wraps", "[env]") {
+  FlockingEnv env(small_config());
+  const auto& m = env.model();
+  REQUIRE(m.max_force == Approx(10.0));  // 1 * 0.5 units/step^2 * 20 px
+  REQUIRE(m.max_speed == Approx(10.0));
+  const Vector2d target(380, 380);
+  env.set_state(hand_state(m, {{100, 100}, {200, 200}, {300, 100}}, {kZero, kZero, kZero}, target));
+
+  AgentArray a(3, 2);
+  a << 0.0, 0.5,   // F = 5, phi = pi/2: straight up
+      1.0, 1.0,    // F = 10, u1 = 1 wraps to -1: phi = -pi, straight left
+      -1.0, 0.3;   // F = 0
+  const auto& r = env.step(a);
+  const auto& s = env.state();
+  CHECK(s.velocities(0, 0) == Approx(0).margin(1e-12));
+  CHECK(s.velocities(0, 1) == Approx(5));
+  CHECK(s.positions(0, 1) == Approx(105));
+  CHECK(s.velocities(1, 0) == Approx(-10));
+  CHECK(s.velocities(1, 1) == Approx(0).margin(1e-12));
+  CHECK(s.positions(1, 0) == Approx(190));
+  CHECK(s.velocities(2, 0) == 0.0);
+  CHECK(s.positions(2, 0) == 300.0);
+  // F in units/step^2 and r_stab = -F / unit
+  CHECK(r.force[0] == Approx(0.25));
+  CHECK(r.force[1] == Approx(0.5));
+  CHECK(r.force[2] == 0.0);
+  CHECK(r.reward_terms(0, spa::kStab) == Approx(-0.25));
+  CHECK(r.reward_terms(1, spa::kStab) == Approx(-0.5));
+  CHECK(r.reward_terms(2, spa::kStab) == 0.0);
+}
+
+TEST_CASE("out-of-box actions: u0 is clipped, u1 wraps periodically", "[env]") {
+  FlockingEnv clipped(small_config());
+  FlockingEnv inside(small_config());
+  const auto state = hand_state(clipped.model(), {{100, 100}, {200, 200}, {300, 100}},
+                                {kZero, kZero, kZero}, {380, 380});
+  clipped.set_state(state);
+  inside.set_state(state);
+  AgentArray a(3, 2), b(3, 2);
+  a << 5.0, 2.5,  -7.0, 0.2,  1.5, -1.5;
+  b << 1.0, 0.5,  -1.0, 0.2,  1.0, 0.5;  // 2.5 and -1.5 both wrap to 0.5
+  clipped.step(a);
+  inside.step(b);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(clipped.state().velocities(i, 0) == Approx(inside.state().velocities(i, 0)).margin(1e-12));
+    CHECK(clipped.state().velocities(i, 1) == Approx(inside.state().velocities(i, 1)).margin(1e-12));
+  }
+  CHECK(clipped.state().velocities(0, 1) == Approx(10));
+  CHECK(clipped.last_result().force[0] == Approx(0.5));
+}
+
+TEST_CASE("speed is clipped to v_max after the velocity update", "[env]") {
+  FlockingEnv env(small_config());
+  env.set_state(hand_state(env.model(), {{100, 100}, {200, 200}, {300, 100}},
+                           {{8, 0}, kZero, kZero}, {380, 380}));
+  AgentArray a = coast(3);
+  a.row(0) << 1.0, 0.5;  // +10 px/step up: v = (8, 10), |v| = sqrt(164) = 12.806
+  env.step(a);
+  const auto& s = env.state();
+  // rescaled to 10: (8, 10) * 10 / sqrt(164) = (6.24695, 7.80869)
+  CHECK(s.velocities(0, 0) == Approx(80 / std::sqrt(164.0)));
+  CHECK(s.velocities(0, 1) == Approx(100 / std::sqrt(164.0)));
+  CHECK(s.positions(0, 0) == Approx(100 + 80 / std::sqrt(164.0)));
+  CHECK(s.positions(0, 1) == Approx(100 + 100 / std::sqrt(164.0)));
+}
+
+TEST_CASE("bad actions throw invalid_argument and leave the state unchanged", "[env]") {
+  FlockingEnv env(small_config());
+  env.reset(1);
+  const FlockingState before = env.state();
+  AgentArray a = coast(3);
+  a(1, 1) = std::numeric_limits<double>::quiet_NaN();
+  try {
+    env.step(a);
+    FAIL("no throw");
+  } catch (const std::invalid_argument& e) {
+    CHECK_THAT(e.what(), Catch::Contains("agent 1"));
+    CHECK_THAT(e.what(), Catch::Contains("nan"));
+  }
+  a(1, 1) = 0;
+  a(2, 0) = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH(env.step(a), Catch::Contains("agent 2") && Catch::Contains("inf"));
+  CHECK_THROWS_AS(env.step(AgentArray::Zero(2, 2)), std::invalid_argument);
+  CHECK_THROWS_WITH(env.step(AgentArray::Zero(3, 3)), Catch::Contains("[3, 3]"));
+  CHECK((env.state().positions == before.positions).all());
+  CHECK(env.state().t == 0);
+}
+
+TEST_CASE("step before reset and after the end throws logic_error", "[env]") {
+  FlockingEnv env(small_config());
+  CHECK_THROWS_AS(env.step(coast(3)), std::logic_error);
+  // agent 0 coasting into the left wall: collision on the first step
+  env.set_state(hand_state(env.model(), {{5, 300}, {200, 200}, {300, 100}},
+                           {{-5, 0}, kZero, kZero}, {380, 380}));
+  CHECK(env.step(coast(3)).outcome == Outcome::kCollision);
+  CHECK_THROWS_AS(env.step(coast(3)), std::logic_error);
+  env.reset(3);
+  CHECK_NOTHROW(env.step(coast(3)));
+}
+
+// --- reward terms ---------------------------------------------------------------------------
+
+TEST_CASE("r_trans, r_flock, r_step and the weighted sum", "[env][reward]") {
+  FlockingEnv env(small_config());
+  // agent 0 moves by (6, 8) toward the target (400, 500): d_tar 500 -> |(294, 392)| = 490
+  // its flock centre (others) is (150, 150): d_f = |(50, 50)| = 70.7107 -> |(44, 42)| = 60.8276
+  env.set_state(hand_state(env.model(), {{100, 100}, {100, 200}, {200, 100}},
+                           {{6, 8}, kZero, kZero}, {400, 500}));
+  const auto& r = env.step(coast(3));
+  REQUIRE(r.outcome == Outcome::kRunning);
+  CHECK(r.reward_terms(0, spa::kTrans) == Approx(10));
+  CHECK(r.reward_terms(0, spa::kFlock) == Approx(std::sqrt(5000.0) - std::sqrt(3700.0)));
+  CHECK(r.reward_terms(0, spa::kFlock) == Approx(9.883053));
+  CHECK(r.reward_terms(0, spa::kCol) == 0.0);
+  CHECK(r.reward_terms(0, spa::kCross) == 0.0);
+  CHECK(r.reward_terms(0, spa::kStep) == -1.0);
+  CHECK(r.reward_terms(0, spa::kStab) == 0.0);
+  // (0.25 * 10 + 0.5 * 9.883053 - 1) / 36
+  CHECK(r.rewards[0] == Approx((2.5 + 0.5 * 9.883053 - 1.0) / 36.0));
+  // agent 1 stays: d_tar |(300, 300)| both times; its flock centre moves (150, 100) -> (153, 104):
+  // d_f = |(50, -100)| = 111.8034 -> |(53, -96)| = 109.6586
+  CHECK(r.reward_terms(1, spa::kTrans) == Approx(0).margin(1e-9));
+  CHECK(r.reward_terms(1, spa::kFlock) == Approx(std::sqrt(12500.0) - std::sqrt(12025.0)));
+  // flock distance after the move, in units: 60.8276 / 20
+  CHECK(r.flock_distance[0] == Approx(std::sqrt(3700.0) / 20));
+}
+
+TEST_CASE("r_flock is zero inside th_f (the relu)", "[env][reward]") {
+  FlockingEnv env(small_config());
+  // agent 0's flock centre is (320, 320): d_f = |(20, 20)| = 28.28 < 30 before the move;
+  // after moving by (-6, -8) to (294, 292): |(26, 28)| = sqrt(1460) = 38.2099
+  env.set_state(hand_state(env.model(), {{300, 300}, {300, 340}, {340, 300}},
+                           {{-6, -8}, kZero, kZero}, {380, 380}));
+  const auto& r = env.step(coast(3));
+  CHECK(r.reward_terms(0, spa::kFlock) == Approx(0.0 - (std::sqrt(1460.0) - 30.0)));
+  CHECK(r.reward_terms(0, spa::kFlock) == Approx(-8.209946));
+}
+
+TEST_CASE("flock centre: others or all", "[env][reward]") {
+  FlockingConfig c = small_config();
+  const std::vector<Vector2d> pos = {{100, 100}, {100, 200}, {200, 100}};
+  FlockingEnv others(c);
+  others.set_state(hand_state(others.model(), pos, {kZero, kZero, kZero}, {380, 380}));
+  // others: (150, 150), |(50, 50)| = 70.7107 px = 3.53553 units
+  CHECK(others.step(coast(3)).flock_distance[0] == Approx(std::sqrt(5000.0) / 20));
+  c.flock_centre = spa::FlockCentre::kAll;
+  FlockingEnv all(c);
+  all.set_state(hand_state(all.model(), pos, {kZero, kZero, kZero}, {380, 380}));
+  // all: (133.33, 133.33), |(33.33, 33.33)| = 47.1405 px = 2.35702 units
+  CHECK(all.step(coast(3)).flock_distance[0] == Approx(std::sqrt(2.0) * 100.0 / 3.0 / 20));
+}
+
+TEST_CASE("r_col from the smallest rangefinder reading, in px or units", "[env][reward]") {
+  FlockingConfig c = small_config();
+  // agent 0 rests 10 px from the left wall, heading north (to the target at (10, 700)); its
+  // 90-degree ray points west: reading 10 - 4 = 6 px < th_col = 10: r_col = 6 - 10 = -4 px
+  const std::vector<Vector2d> pos = {{10, 360}, {200, 200}, {300, 100}};
+  FlockingEnv px(c);
+  px.set_state(hand_state(px.model(), pos, {kZero, kZero, kZero}, {10, 700}));
+  const auto& r = px.step(coast(3));
+  REQUIRE(r.outcome == Outcome::kRunning);
+  CHECK(r.reward_terms(0, spa::kCol) == Approx(-4));
+  CHECK(r.reward_terms(1, spa::kCol) == 0.0);
+  CHECK(r.rewards[0] == Approx((40.0 * -4.0 - 1.0) / 36.0 + 0.25 * r.reward_terms(0, spa::kTrans) / 36.0 +
+                               0.5 * r.reward_terms(0, spa::kFlock) / 36.0));
+  c.proximity_unit = spa::ProximityUnit::kUnits;
+  FlockingEnv units(c);
+  units.set_state(hand_state(units.model(), pos, {kZero, kZero, kZero}, {10, 700}));
+  CHECK(units.step(coast(3)).reward_terms(0, spa::kCol) == Approx(-0.2));
+}
+
+TEST_CASE("r_cross sums d_ij - th_cross over the close agents", "[env][reward]") {
+  FlockingConfig c = small_config();
+  // d01 = 15, d02 = 12, d12 = |(12, -15)| = sqrt(369) = 19.2094, all < 20, none < 8
+  const std::vector<Vector2d> pos = {{300, 300}, {300, 315}, {312, 300}};
+  FlockingEnv px(c);
+  px.set_state(hand_state(px.model(), pos, {kZero, kZero, kZero}, {380, 380}));
+  const auto& r = px.step(coast(3));
+  REQUIRE(r.outcome == Outcome::kRunning);
+  CHECK(r.reward_terms(0, spa::kCross) == Approx((15 - 20) + (12 - 20)));
+  CHECK(r.reward_terms(1, spa::kCross) == Approx((15 - 20) + (std::sqrt(369.0) - 20)));
+  CHECK(r.reward_terms(2, spa::kCross) == Approx((12 - 20) + (std::sqrt(369.0) - 20)));
+  CHECK(r.reward_terms(2, spa::kCross) == Approx(-8.790627));
+  c.proximity_unit = spa::ProximityUnit::kUnits;
+  FlockingEnv units(c);
+  units.set_state(hand_state(units.model(), pos, {kZero, kZero, kZero}, {380, 380}));
+  CHECK(units.step(coast(3)).reward_terms(0, spa::kCross) == Approx(-13.0 / 20));
+}
+
+TEST_CASE("terminal_only pays r_col and r_cross only on the terminating step", "[env][reward]") {
+  FlockingConfig c = small_config();
+  c.proximity_penalty = spa::ProximityPenalty::kTerminalOnly;
+  FlockingEnv env(c);
+  // the r_cross layout above, still running: nothing is paid
+  env.set_state(hand_state(env.model(), {{300, 300}, {300, 315}, {312, 300}},
+                           {kZero, kZero, kZero}, {380, 380}));
+  const auto& r = env.step(coast(3));
+  REQUIRE(r.outcome == Outcome::kRunning);
+  CHECK(r.reward_terms(0, spa::kCross) == 0.0);
+  // agents 0 and 1 6 px apart: crossing; agent 0 pays 6 - 20 = -14 px
+  env.set_state(hand_state(env.model(), {{300, 300}, {306, 300}, {200, 200}},
+                           {kZero, kZero, kZero}, {380, 380}));
+  const auto& t = env.step(coast(3));
+  REQUIRE(t.outcome == Outcome::kCrossing);
+  CHECK(t.reward_terms(0, spa::kCross) == Approx(-14));
+  CHECK(t.reward_terms(2, spa::kCross) == 0.0);
+}
+
+// --- termination ----------------------------------------------------------------------------
+
+TEST_CASE("termination precedence: collision > crossing > success > timeout", "[env][termination]") {
+  FlockingEnv env(small_config());
+  const auto& m = env.model();
+
+  SECTION("collision and crossing in one step: collision") {
+    // agent 0 coasts from x = 6 to x = 2: its disc reaches past the wall; agents 1, 2 are 5 px apart
+    env.set_state(hand_state(m, {{6, 300}, {300, 300}, {305, 300}}, {{-4, 0}, kZero, kZero},
+                             {380, 380}));
+    const auto& r = env.step(coast(3));
+    CHECK(r.outcome == Outcome::kCollision);
+    CHECK(r.terminated);
+    CHECK_FALSE(r.truncated);
+  }
+  SECTION("crossing and success in one step: crossing") {
+    // all within d_arr = 60 of the target (300, 300); agents 0 and 1 are 5 px < 8 px apart
+    env.set_state(hand_state(m, {{300, 300}, {305, 300}, {300, 340}}, {kZero, kZero, kZero},
+                             {300, 300}));
+    CHECK(env.step(coast(3)).outcome == Outcome::kCrossing);
+  }
+  SECTION("success on the last step: success, not timeout") {
+    FlockingState s = hand_state(m, {{300, 300}, {330, 300}, {300, 340}}, {kZero, kZero, kZero},
+                                 {300, 300});
+    s.t = m.episode_steps - 1;
+    env.set_state(s);
+    const auto& r = env.step(coast(3));
+    CHECK(r.outcome == Outcome::kSuccess);
+    CHECK(r.t == 100);
+    CHECK(r.terminated);
+    CHECK_FALSE(r.truncated);
+  }
+  SECTION("the last step without an event: timeout, a truncation") {
+    FlockingState s = hand_state(m, {{100, 100}, {200, 200}, {300, 100}}, {kZero, kZero, kZero},
+                                 {380, 380});
+    s.t = m.episode_steps - 1;
+    env.set_state(s);
+    const auto& r = env.step(coast(3));
+    CHECK(r.outcome == Outcome::kTimeout);
+    CHECK(r.truncated);
+    CHECK_FALSE(r.terminated);
+  }
+  SECTION("success needs every agent within d_arr") {
+    // agent 2 at 61 px from the target
+    env.set_state(hand_state(m, {{300, 300}, {330, 300}, {300, 361}}, {kZero, kZero, kZero},
+                             {300, 300}));
+    CHECK(env.step(coast(3)).outcome == Outcome::kRunning);
+  }
+  SECTION("a disc touching a wall or an obstacle is not a collision; overlapping is") {
+    FlockingState s = hand_state(m, {{4, 300}, {200, 200}, {300, 100}}, {kZero, kZero, kZero},
+                                 {380, 380});
+    CHECK_FALSE(spa::agent_collides(m, s, 0));
+    s.positions(0, 0) = 3.9;
+    CHECK(spa::agent_collides(m, s, 0));
+    // the disc obstacle at (620, 620), r 20: touching at 24 px, overlapping at 23.9
+    s.positions.row(0) << 620, 644;
+    CHECK_FALSE(spa::agent_collides(m, s, 0));
+    s.positions.row(0) << 620, 643.9;
+    CHECK(spa::agent_collides(m, s, 0));
+    // the square obstacle [600, 640] x [80, 120]: face at x = 596 + 4
+    s.positions.row(0) << 596, 100;
+    CHECK_FALSE(spa::agent_collides(m, s, 0));
+    s.positions.row(0) << 596.1, 100;
+    CHECK(spa::agent_collides(m, s, 0));
+  }
+  SECTION("crossing is strict at 2 agent radii") {
+    env.set_state(hand_state(m, {{200, 300}, {208, 300}, {300, 100}}, {kZero, kZero, kZero},
+                             {380, 380}));
+    CHECK(env.step(coast(3)).outcome == Outcome::kRunning);
+    env.set_state(hand_state(m, {{200, 300}, {207.9, 300}, {300, 100}}, {kZero, kZero, kZero},
+                             {380, 380}));
+    CHECK(env.step(coast(3)).outcome == Outcome::kCrossing);
+  }
+}
+
+// --- observations ---------------------------------------------------------------------------
+
+TEST_CASE("observation layout: target, others, rays, velocity", "[env][obs]") {
+  FlockingEnv env(small_config());
+  const auto& m = env.model();
+  REQUIRE(m.obs_dim == 15);
+  FlockingState s = hand_state(m, {{100, 200}, {172, 272}, {28, 128}}, {{5, 0}, kZero, kZero},
+                               {460, 560});
+  // agent 0 heads east; a disc 50 px ahead (r 20) and a square [90, 110] x [140, 160] below it
+  s.disc_centres.row(0) << 150, 200;
+  s.square_centres.row(0) << 100, 150;
+  s.square_half_sides[0] = 10;
+  const AgentArray& obs = env.set_state(s);
+  REQUIRE(obs.rows() == 3);
+  REQUIRE(obs.cols() == 15);
+  // 1. target minus own centre over 720: (360, 360) / 720
+  CHECK(obs(0, 0) == Approx(0.5));
+  CHECK(obs(0, 1) == Approx(0.5));
+  // 2. other agents in index order: agent 1 (72, 72) / 720, agent 2 (-72, -72) / 720
+  CHECK(obs(0, 2) == Approx(0.1));
+  CHECK(obs(0, 3) == Approx(0.1));
+  CHECK(obs(0, 4) == Approx(-0.1));
+  CHECK(obs(0, 5) == Approx(-0.1));
+  // agent 1 sees agent 0 then agent 2
+  CHECK(obs(1, 2) == Approx(-0.1));
+  CHECK(obs(1, 4) == Approx(-0.2));
+  CHECK(obs(1, 5) == Approx(-0.2));
+  // 3. rays at -90 ... 90 from east: -90 points south to the square's top face y = 160:
+  //    40 - 4 = 36 px, 36 / 80 = 0.45; 0 deg hits the disc at x = 130: 30 - 4 = 26, 0.325;
+  //    the other rays miss everything within 84 px (walls are >= 100 px away)
+  const double expected_rays[7] = {0.45, 1, 1, 0.325, 1, 1, 1};
+  for (int k = 0; k < 7; ++k) {
+    INFO("ray " << k);
+    CHECK(obs(0, 6 + k) == Approx(expected_rays[k]));
+  }
+  // 4. velocity over v_max: (5, 0) / 10
+  CHECK(obs(0, 13) == Approx(0.5));
+  CHECK(obs(0, 14) == 0.0);
+  CHECK(obs(1, 13) == 0.0);
+  // the spec's bounds
+  const auto& spec = env.observation_spec();
+  REQUIRE(spec.dim() == 15);
+  CHECK(spec.low[6] == 0.0);
+  CHECK(spec.high[6] == 1.0);
+  CHECK(spec.low[0] == -1.0);
+  CHECK(env.action_spec().dim() == 2);
+}
+
+TEST_CASE("heading: velocity direction, or the target when at rest; walls are seen", "[env][obs]") {
+  FlockingEnv env(small_config());
+  const auto& m = env.model();
+  // at rest 10 px from the left wall, the target due north: rays 4, 5, 6 (30, 60, 90 deg) point
+  // north-west, west-north-west and west: 10 / sin(30) = 20, 10 / cos(30) = 11.547, 10 px from
+  // the centre, minus the 4 px radius, over 80
+  FlockingState s = hand_state(m, {{10, 360}, {200, 200}, {300, 100}}, {kZero, kZero, kZero},
+                               {10, 700});
+  const AgentArray& obs = env.set_state(s);
+  const Vector2d h = spa::heading(m, s, 0);
+  CHECK(h.x() == Approx(0).margin(1e-12));
+  CHECK(h.y() == Approx(1));
+  const double expected_rays[7] = {1, 1, 1, 1, 16.0 / 80, (10 / std::cos(M_PI / 6) - 4) / 80, 6.0 / 80};
+  for (int k = 0; k < 7; ++k) {
+    INFO("ray " << k);
+    CHECK(obs(0, 6 + k) == Approx(expected_rays[k]));
+  }
+  // below 1e-6 px/step the target still decides; above it the velocity does
+  s.velocities.row(0) << 9e-7, 0;
+  CHECK(spa::heading(m, s, 0).y() == Approx(1));
+  s.velocities.row(0) << 0, -2e-6;
+  CHECK(spa::heading(m, s, 0).y() == Approx(-1));
+  s.velocities.row(0) << 3, 4;
+  CHECK(spa::heading(m, s, 0).x() == Approx(0.6));
+  CHECK(spa::heading(m, s, 0).y() == Approx(0.8));
+  // diagonal target from (100, 100) to (460, 460)
+  s.positions.row(1) << 100, 100;
+  s.target = {460, 460};
+  CHECK(spa::heading(m, s, 1).x() == Approx(std::sqrt(0.5)));
+}
+
+TEST_CASE("rays read 0 from inside an obstacle and cap at d_detect", "[env][obs]") {
+  FlockingEnv env(small_config());
+  const auto& m = env.model();
+  FlockingState s = hand_state(m, {{620, 630}, {620, 110}, {300, 100}}, {kZero, kZero, kZero},
+                               {380, 380});
+  const AgentArray& obs = env.set_state(s);
+  for (int k = 0; k < 7; ++k) {
+    CHECK(obs(0, 6 + k) == 0.0);  // inside the disc
+    CHECK(obs(1, 6 + k) == 0.0);  // inside the square
+    CHECK(obs(2, 6 + k) == 1.0);  // nothing within 84 px
+  }
+  // a surface distance exactly d_detect reads 1: a disc 80 + 4 + 20 px ahead
+  s.positions.row(2) << 300, 300;
+  s.velocities.row(2) << 1, 0;
+  s.disc_centres.row(0) << 404, 300;
+  CHECK(env.set_state(s)(2, 9) == Approx(1.0));
+  s.disc_centres.row(0) << 403, 300;
+  CHECK(env.set_state(s)(2, 9) == Approx(79.0 / 80));
+}
+
+// --- reset ----------------------------------------------------------------------------------
+
+TEST_CASE("reset is a pure function of the seed", "[env][reset]") {
+  FlockingEnv a;
+  FlockingEnv b;
+  a.reset(5);
+  a.step(coast(3));
+  a.reset(42);
+  b.reset(42);
+  const auto& sa = a.state();
+  const auto& sb = b.state();
+  CHECK((sa.positions == sb.positions).all());
+  CHECK((sa.disc_centres == sb.disc_centres).all());
+  CHECK((sa.disc_radii == sb.disc_radii).all());
+  CHECK((sa.square_centres == sb.square_centres).all());
+  CHECK((sa.square_half_sides == sb.square_half_sides).all());
+  CHECK(sa.target == sb.target);
+  CHECK(sa.t == 0);
+  CHECK((a.last_result().observations == b.last_result().observations).all());
+  const FlockingState other = spa::reset_state(a.model(), 43);
+  CHECK((other.positions != sa.positions).any());
+  CHECK((other.disc_centres != sa.disc_centres).any());
+  CHECK(other.target != sa.target);
+}
+
+TEST_CASE("reset constraints hold over many seeds", "[env][reset]") {
+  FlockingEnv env;
+  const auto& m = env.model();
+  namespace geo = spa::geometry;
+  REQUIRE(m.num_discs == 5);
+  REQUIRE(m.num_squares == 5);
+  std::set<int> edges;
+  for (std::uint64_t seed = 0; seed < 500; ++seed) {
+    env.reset(seed);
+    const auto& s = env.state();
+    INFO("seed " << seed);
+    REQUIRE(s.positions.rows() == 3);
+    REQUIRE(s.disc_radii.size() == 5);
+    REQUIRE(s.square_half_sides.size() == 5);
+    CHECK((s.velocities == 0.0).all());
+    // target: 20 px inside one edge, 20 .. 700 px along it
+    const bool bottom = s.target.y() == 20, top = s.target.y() == 700;
+    const bool left = s.target.x() == 20, right = s.target.x() == 700;
+    CHECK((bottom || top || left || right));
+    edges.insert(bottom ? 0 : right ? 1 : top ? 2 : 3);
+    CHECK(s.target.minCoeff() >= 20);
+    CHECK(s.target.maxCoeff() <= 700);
+    // spawn disc (30 px + 4 px bodies) inside the map; agents in it, 20 px apart
+    CHECK(geo::disc_inside_map(s.spawn_centre, 34, 720));
+    for (int i = 0; i < 3; ++i) {
+      const Vector2d p(s.positions(i, 0), s.positions(i, 1));
+      CHECK((p - s.spawn_centre).norm() <= 30 + 1e-9);
+      for (int j = i + 1; j < 3; ++j)
+        CHECK((p - Vector2d(s.positions(j, 0), s.positions(j, 1))).norm() >= 20);
+    }
+    // obstacles: sizes in [60, 100] px, inside the map, >= 40 px from the spawn bodies' disc,
+    // not touching the target, not overlapping each other
+    for (int k = 0; k < 5; ++k) {
+      const Vector2d c(s.disc_centres(k, 0), s.disc_centres(k, 1));
+      const double r = s.disc_radii[k];
+      CHECK(r >= 30);
+      CHECK(r <= 50);
+      CHECK(geo::disc_inside_map(c, r, 720));
+      CHECK((c - s.spawn_centre).norm() - r - 34 >= 40);
+      CHECK(geo::point_square_distance(c, s.target, 1.5) > r);
+      for (int j = 0; j < k; ++j)
+        CHECK_FALSE(geo::discs_overlap(c, r, {s.disc_centres(j, 0), s.disc_centres(j, 1)},
+                                       s.disc_radii[j]));
+    }
+    for (int k = 0; k < 5; ++k) {
+      const Vector2d c(s.square_centres(k, 0), s.square_centres(k, 1));
+      const double h = s.square_half_sides[k];
+      CHECK(h >= 30);
+      CHECK(h <= 50);
+      CHECK(geo::square_inside_map(c, h, 720));
+      CHECK(geo::point_square_distance(s.spawn_centre, c, h) - 34 >= 40);
+      CHECK_FALSE(geo::squares_overlap(c, h, s.target, 1.5 + 1e-9));
+      for (int j = 0; j < 5; ++j)
+        CHECK_FALSE(geo::disc_square_overlap({s.disc_centres(j, 0), s.disc_centres(j, 1)},
+                                             s.disc_radii[j], c, h));
+      for (int j = 0; j < k; ++j)
+        CHECK_FALSE(geo::squares_overlap(c, h, {s.square_centres(j, 0), s.square_centres(j, 1)},
+                                         s.square_half_sides[j]));
+    }
+    // the first observation is of the spawn: no agent starts in contact with anything
+    CHECK(spa::classify_outcome(m, s) != Outcome::kCollision);
+    CHECK(spa::classify_outcome(m, s) != Outcome::kCrossing);
+  }
+  CHECK(edges.size() == 4);
+}
+
+TEST_CASE("an impossible obstacle set throws runtime_error naming the limit", "[env][reset]") {
+  FlockingConfig c;
+  c.num_obstacles = 200;  // 100 discs of >= 3 units cannot fit with 100 squares in 36 x 36
+  c.obstacle_max_draws = 50;
+  c.obstacle_max_restarts = 3;
+  FlockingEnv env(c);
+  CHECK_THROWS_WITH(env.reset(0), Catch::Contains("env.obstacle_max_restarts"));
+}
+
+// --- buffers, clone, determinism ------------------------------------------------------------
+
+TEST_CASE("the step result buffers are reused, and clone is independent", "[env]") {
+  FlockingEnv env;
+  env.reset(11);
+  const double* obs = env.last_result().observations.data();
+  const double* rew = env.last_result().rewards.data();
+  for (int t = 0; t < 5; ++t) {
+    const auto& r = env.step(coast(3));
+    CHECK(r.observations.data() == obs);
+    CHECK(r.rewards.data() == rew);
+    if (r.terminated || r.truncated) break;
+  }
+  auto copy = env.clone();
+  CHECK(copy->num_agents() == 3);
+  CHECK(copy->max_episode_steps() == 100);
+  const AgentArray o1 = copy->reset(99);
+  env.reset(99);
+  CHECK((o1 == env.last_result().observations).all());
+}
+
+namespace {
+
+// FNV-1a over the bytes of a double array
+void fnv1a(std::uint64_t& h, const double* data, Eigen::Index count) {
+  const auto* bytes = reinterpret_cast<const unsigned char*>(data);
+  for (std::size_t b = 0; b < static_cast<std::size_t>(count) * sizeof(double); ++b) {
+    h ^= bytes[b];
+    h *= 0x100000001b3ULL;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("determinism: a fixed seed and action sequence give a fixed hash", "[env][determinism]") {
+  // Episodes from seeds 7, 8, ...; actions u ~ U[-1.2, 1.2)^2 from Rng(99) (so clipping and
+  // wrapping are exercised); 2000 steps; FNV-1a over every observation, reward and reward term.
+  // The constant was printed by this test once (its INFO line; x86-64, glibc 2.36 libm, g++ 12.2
+  // -O3, 99 episodes); a change means the simulation changed, or the platform's libm rounds
+  // cos/sin/sqrt differently.
+  FlockingEnv env;
+  spa::Rng rng(99);
+  std::uint64_t seed = 7;
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  const AgentArray& first = env.reset(seed);
+  fnv1a(h, first.data(), first.size());
+  AgentArray a(3, 2);
+  int episodes = 1;
+  for (int step = 0; step < 2000; ++step) {
+    for (int i = 0; i < 3; ++i) a.row(i) << rng.uniform(-1.2, 1.2), rng.uniform(-1.2, 1.2);
+    const auto& r = env.step(a);
+    fnv1a(h, r.observations.data(), r.observations.size());
+    fnv1a(h, r.rewards.data(), r.rewards.size());
+    fnv1a(h, r.reward_terms.data(), r.reward_terms.size());
+    if (r.terminated || r.truncated) {
+      const AgentArray& o = env.reset(++seed);
+      fnv1a(h, o.data(), o.size());
+      ++episodes;
+    }
+  }
+  INFO("hash 0x" << std::hex << h << std::dec << " over " << episodes << " episodes");
+  CHECK(episodes > 10);
+  CHECK(h == 0x4a5a7aa6833cf799ULL);
+}

@@ -1,0 +1,126 @@
+#pragma once
+// A tiny stand-in env and sub-optimal policy for the learner tests: n point agents on the unit
+// square steer towards a target. Deterministic from the seed, cheap, and shaped like the real
+// task: observations [target - own, others - own, velocity], actions (thrust u0, angle u1).
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "core/multi_agent_env.hpp"
+#include "core/policy.hpp"
+#include "core/rng.hpp"
+
+namespace spa::test {
+
+class PointFlockEnv final : public MultiAgentEnv {
+ public:
+  explicit PointFlockEnv(int n = 3, int max_steps = 20) : n_(n), max_steps_(max_steps) {
+    const int obs_dim = 2 + 2 * (n - 1) + 2;
+    obs_spec_.low.assign(obs_dim, -1.0);
+    obs_spec_.high.assign(obs_dim, 1.0);
+    act_spec_.low = {-1.0, -1.0};
+    act_spec_.high = {1.0, 1.0};
+  }
+  int num_agents() const override { return n_; }
+  const BoxSpec& observation_spec() const override { return obs_spec_; }
+  const BoxSpec& action_spec() const override { return act_spec_; }
+  int max_episode_steps() const override { return max_steps_; }
+
+  const AgentArray& reset(std::uint64_t seed) override {
+    Rng rng(seed);
+    target_ = {rng.uniform(0.1, 0.9), rng.uniform(0.1, 0.9)};
+    const double cx = rng.uniform(0.3, 0.7), cy = rng.uniform(0.3, 0.7);
+    pos_ = AgentArray(n_, 2);
+    vel_ = AgentArray::Zero(n_, 2);
+    for (int i = 0; i < n_; ++i) {
+      pos_(i, 0) = cx + rng.uniform(-0.1, 0.1);
+      pos_(i, 1) = cy + rng.uniform(-0.1, 0.1);
+    }
+    result_ = StepResult{};
+    result_.rewards = Eigen::ArrayXd::Zero(n_);
+    result_.force = Eigen::ArrayXd::Zero(n_);
+    result_.flock_distance = Eigen::ArrayXd::Zero(n_);
+    result_.reward_terms = AgentArray::Zero(n_, kNumRewardTerms);
+    observe();
+    return result_.observations;
+  }
+
+  const StepResult& step(const AgentArray& actions) override {
+    result_.t += 1;
+    bool out = false, arrived = true;
+    for (int i = 0; i < n_; ++i) {
+      const double d0 = distance(i);
+      const double thrust = (std::clamp(actions(i, 0), -1.0, 1.0) + 1.0) * 0.5 * 0.02;
+      const double phi = actions(i, 1) * M_PI;
+      vel_(i, 0) = 0.9 * vel_(i, 0) + thrust * std::cos(phi);
+      vel_(i, 1) = 0.9 * vel_(i, 1) + thrust * std::sin(phi);
+      pos_.row(i) += vel_.row(i);
+      const double d1 = distance(i);
+      result_.rewards[i] = 10.0 * (d0 - d1) - 0.01;
+      result_.force[i] = thrust;
+      out = out || pos_(i, 0) < 0 || pos_(i, 0) > 1 || pos_(i, 1) < 0 || pos_(i, 1) > 1;
+      arrived = arrived && d1 < 0.08;
+    }
+    result_.outcome = out       ? Outcome::kCollision
+                      : arrived ? Outcome::kSuccess
+                      : result_.t >= max_steps_ ? Outcome::kTimeout
+                                                : Outcome::kRunning;
+    result_.terminated = out || arrived;
+    result_.truncated = result_.outcome == Outcome::kTimeout;
+    observe();
+    return result_;
+  }
+
+  std::unique_ptr<MultiAgentEnv> clone() const override {
+    return std::make_unique<PointFlockEnv>(*this);
+  }
+
+ private:
+  double distance(int i) const {
+    return std::hypot(target_[0] - pos_(i, 0), target_[1] - pos_(i, 1));
+  }
+  void observe() {
+    AgentArray& o = result_.observations;
+    o.resize(n_, obs_spec_.dim());
+    for (int i = 0; i < n_; ++i) {
+      int c = 0;
+      o(i, c++) = target_[0] - pos_(i, 0);
+      o(i, c++) = target_[1] - pos_(i, 1);
+      for (int j = 0; j < n_; ++j) {
+        if (j == i) continue;
+        o(i, c++) = pos_(j, 0) - pos_(i, 0);
+        o(i, c++) = pos_(j, 1) - pos_(i, 1);
+      }
+      o(i, c++) = vel_(i, 0) * 20.0;
+      o(i, c++) = vel_(i, 1) * 20.0;
+      result_.flock_distance[i] = 0.0;
+    }
+  }
+
+  int n_, max_steps_;
+  BoxSpec obs_spec_, act_spec_;
+  std::array<double, 2> target_{};
+  AgentArray pos_, vel_;
+  StepResult result_;
+};
+
+/// mu for PointFlockEnv: thrust proportional to the target distance, heading at the target.
+class SteerToTarget final : public Policy {
+ public:
+  std::string name() const override { return "steer"; }
+  void act(const AgentArray& obs, AgentArray& actions) override {
+    actions.resize(obs.rows(), 2);
+    for (Eigen::Index i = 0; i < obs.rows(); ++i) {
+      const double d = std::hypot(obs(i, 0), obs(i, 1));
+      actions(i, 0) = std::min(1.0, 4.0 * d) * 2.0 - 1.0;
+      actions(i, 1) = std::atan2(obs(i, 1), obs(i, 0)) / M_PI;
+      if (actions(i, 1) >= 1.0) actions(i, 1) = -1.0;
+    }
+  }
+  std::unique_ptr<Policy> clone() const override { return std::make_unique<SteerToTarget>(); }
+};
+
+}  // namespace spa::test

@@ -1,0 +1,79 @@
+#include <catch2/catch.hpp>
+
+#include <set>
+
+#include "learn/replay_buffer.hpp"
+
+namespace {
+
+void add_step(spa::ReplayBuffer& b, double value, bool term, bool trunc) {
+  spa::AgentArray obs = spa::AgentArray::Constant(2, 3, value);
+  spa::AgentArray act = spa::AgentArray::Constant(2, 2, -value);
+  Eigen::ArrayXd rew = Eigen::ArrayXd::Constant(2, value * 10);
+  b.add(obs, act, rew, obs + 1, act * 0.5, act * 0.25, term, trunc);
+}
+
+}  // namespace
+
+TEST_CASE("replay buffer: rows are contiguous, agents in a row", "[replay_buffer]") {
+  spa::ReplayBuffer b(4, 2, 3, 2);
+  spa::AgentArray obs(2, 3);
+  obs << 1, 2, 3, 4, 5, 6;
+  spa::AgentArray act(2, 2);
+  act << 0.1, 0.2, 0.3, 0.4;
+  Eigen::ArrayXd rew(2);
+  rew << -1, -2;
+  b.add(obs, act, rew, obs * 2, act * 3, act * 4, true, false);
+  REQUIRE(b.size() == 1);
+  for (int k = 0; k < 6; ++k) {
+    CHECK(b.obs(0)[k] == Approx(k + 1));
+    CHECK(b.next_obs(0)[k] == Approx(2 * (k + 1)));
+  }
+  CHECK(b.actions(0)[3] == Approx(0.4));
+  CHECK(b.mu_action(0)[1] == Approx(0.6));
+  CHECK(b.mu_next_action(0)[2] == Approx(1.2));
+  CHECK(b.rewards(0)[1] == Approx(-2));
+  CHECK(b.terminated(0));
+  CHECK_FALSE(b.truncated(0));
+}
+
+TEST_CASE("replay buffer: terminated and truncated are stored apart; the ring overwrites",
+          "[replay_buffer]") {
+  spa::ReplayBuffer b(3, 2, 3, 2);
+  add_step(b, 1, false, true);
+  add_step(b, 2, true, false);
+  add_step(b, 3, false, false);
+  add_step(b, 4, false, true);  // overwrites row 0
+  CHECK(b.size() == 3);
+  CHECK(b.next_index() == 1);
+  CHECK(b.obs(0)[0] == Approx(4));
+  CHECK(b.truncated(0));
+  CHECK_FALSE(b.terminated(0));
+  CHECK(b.terminated(1));
+  CHECK_FALSE(b.truncated(1));
+  CHECK_THROWS_AS(b.add(spa::AgentArray::Zero(3, 3), spa::AgentArray::Zero(2, 2),
+                        Eigen::ArrayXd::Zero(2), spa::AgentArray::Zero(2, 3),
+                        spa::AgentArray::Zero(2, 2), spa::AgentArray::Zero(2, 2), false, false),
+                  std::invalid_argument);
+}
+
+TEST_CASE("replay buffer: each agent samples its own, uniform mini-batch", "[replay_buffer]") {
+  spa::ReplayBuffer b(1000, 3, 3, 2);
+  for (int k = 0; k < 1000; ++k) add_step(b, k, false, false);
+  spa::Rng rng(7);
+  std::vector<std::int64_t> idx;
+  std::vector<int> counts(10, 0);
+  int same = 0;
+  for (int rep = 0; rep < 200; ++rep) {
+    b.sample_indices(rng, 32, idx);
+    REQUIRE(idx.size() == 96);
+    std::set<std::int64_t> a0(idx.begin(), idx.begin() + 32), a1(idx.begin() + 32, idx.begin() + 64);
+    same += a0 == a1;
+    for (auto t : idx) {
+      REQUIRE((t >= 0 && t < 1000));
+      ++counts[t / 100];
+    }
+  }
+  CHECK(same == 0);
+  for (int c : counts) CHECK(std::abs(c - 1920) < 250);  // 19200 draws over 10 bins
+}

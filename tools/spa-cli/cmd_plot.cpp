@@ -1,0 +1,129 @@
+// spa-cli plot: convergence curves of training runs (the paper's Fig. 6 and 7): success rate on a
+// fifth-root axis and reward on a symmetric-log axis against training episodes, one colour per
+// algorithm, the mean over seeds as a line and their spread as a band.
+
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "core/config_io.hpp"
+#include "plot/run_curves.hpp"
+#include "plot/svg_chart.hpp"
+
+namespace spa::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct PlotOptions {
+  std::vector<std::string> inputs;  ///< run directories and sweep directories, in any mix
+  std::string out;                  ///< output directory
+  bool force = false;
+  std::string spread = "minmax";    ///< minmax | se
+  double reward_linthresh = 1.0;    ///< reward units: where the symlog axis turns logarithmic
+  std::string trajectory_seed;      ///< empty: no trajectory figure (see the hook below)
+};
+
+// --- trajectory figure: a hook for later ---
+// A trajectory figure (the paper's Fig. 4: one evaluation episode per algorithm, drawn over the
+// map) will be added here: validate the request with everything else before any file is
+// written, then render it into `files` as DIR/trajectory.svg. Until then the flag is refused,
+// so that nobody mistakes a missing figure for a plotted one.
+void add_trajectory_figure(const PlotOptions& opt, const std::vector<RunCurve>& /*runs*/,
+                           std::vector<std::pair<std::string, std::string>>& /*files*/) {
+  if (opt.trajectory_seed.empty()) return;
+  throw std::invalid_argument("--trajectory-seed " + opt.trajectory_seed +
+                              ": trajectory figures are not implemented yet");
+}
+
+void run_plot(const PlotOptions& opt) {
+  const std::vector<std::string> metrics{"success_rate", "reward"};
+  require(opt.reward_linthresh > 0.0, "--reward-linthresh", opt.reward_linthresh, "> 0");
+  const Spread spread = opt.spread == "se" ? Spread::kStandardError : Spread::kMinMax;
+
+  // read and validate everything, and render every file, before anything is written
+  const std::vector<fs::path> inputs(opt.inputs.begin(), opt.inputs.end());
+  const RunSelection selection = read_runs(inputs, metrics);
+  for (const auto& dir : selection.not_started)
+    spdlog::warn("{}: no evaluation in metrics/eval.csv yet, left out", dir.string());
+  const std::vector<AlgoCurves> curves = group_curves(selection.runs, metrics, spread);
+  for (const auto& c : curves) {
+    spdlog::info("{}: {} run(s), {} evaluation point(s), episodes {}..{}", c.algo, c.runs.size(),
+                 c.episodes.size(), c.episodes.front(), c.episodes.back());
+    if (c.dropped_points > 0)
+      spdlog::warn("{}: {} evaluation row(s) left out because not every run has them (a run cut short?)",
+                   c.algo, c.dropped_points);
+  }
+
+  LineChart success = curve_chart(curves, "success_rate", "Success rate (fifth-root scale)",
+                                  "success rate", AxisTransform{AxisScale::kFifthRoot, 1.0});
+  success.y_min = 0.0;  // a rate: the whole [0, 1], so that figures of different runs compare
+  success.y_max = 1.0;
+  LineChart reward = curve_chart(curves, "reward", "Reward (symlog scale)", "reward",
+                                 AxisTransform{AxisScale::kSymlog, opt.reward_linthresh});
+  const std::string subtitle = "line: mean over seeds; band: " + spread_description(spread);
+
+  const auto single = [&](LineChart chart) {
+    Figure fig;
+    fig.title = chart.title;
+    fig.subtitle = subtitle;
+    chart.title.clear();
+    fig.panels.push_back(std::move(chart));
+    return render_svg(fig);
+  };
+  Figure convergence;
+  convergence.title = "Convergence curves";
+  convergence.subtitle = subtitle;
+  convergence.panels = {success, reward};
+
+  std::vector<std::pair<std::string, std::string>> files{
+      {"convergence.svg", render_svg(convergence)},
+      {"success_rate.svg", single(success)},
+      {"reward.svg", single(reward)},
+      {"curves.csv", curves_csv(curves)},
+  };
+  add_trajectory_figure(opt, selection.runs, files);
+
+  const fs::path out(opt.out);
+  std::vector<std::string> names;
+  std::string listed;
+  for (const auto& [name, content] : files) {
+    names.push_back(name);
+    listed += (listed.empty() ? "" : ", ") + name;
+  }
+  prepare_output_dir(out, names, opt.force);
+  for (const auto& [name, content] : files) write_file_atomic(out / name, content);
+  spdlog::info("wrote {} to {}", listed, out.string());
+}
+
+}  // namespace
+
+void setup_plot(CLI::App& app) {
+  auto opt = std::make_shared<PlotOptions>();
+  auto* cmd = app.add_subcommand(
+      "plot", "convergence curves (success rate, reward) of training runs, grouped by algorithm");
+  cmd->add_option("dirs", opt->inputs, "run directories (RUN/metrics/eval.csv) and sweep directories (SWEEP/runs/*/)")
+      ->required();
+  cmd->add_option("--out", opt->out, "output directory for convergence.svg, success_rate.svg, reward.svg, curves.csv")
+      ->required();
+  cmd->add_flag("--force", opt->force, "overwrite those files in --out");
+  cmd->add_option("--spread", opt->spread,
+                  "band around the mean: minmax = lowest to highest seed, se = mean ± standard error over seeds")
+      ->check(CLI::IsMember({"minmax", "se"}))
+      ->capture_default_str();
+  cmd->add_option("--reward-linthresh", opt->reward_linthresh,
+                  "reward units where the symlog reward axis turns from linear to logarithmic")
+      ->capture_default_str();
+  cmd->add_option("--trajectory-seed", opt->trajectory_seed,
+                  "evaluation seed of an episode to draw as a trajectory figure (not implemented yet)");
+  cmd->callback([opt]() { run_plot(*opt); });
+}
+
+}  // namespace spa::cli

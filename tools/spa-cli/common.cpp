@@ -1,0 +1,79 @@
+#include "common.hpp"
+
+#include "apf/apf_policy.hpp"
+#include "flocking/flocking_env.hpp"
+#include "learn/trained_policy.hpp"
+
+namespace spa::cli {
+
+namespace fs = std::filesystem;
+
+void add_config_flags(CLI::App& cmd, ConfigFlags& flags) {
+  cmd.add_option("--config", flags.config_file,
+                 "JSON file overriding defaults (sections env, apf, eval, ...; see `config --print-defaults`)");
+  cmd.add_option("--env-config", flags.env_config_file, "JSON file overriding env fields only");
+  cmd.add_option("--set", flags.overrides, "override one field, e.g. --set env.num_obstacles=5 (repeatable)")
+      ->take_all();
+}
+
+ExperimentConfig load_experiment(const ConfigFlags& flags, ExperimentConfig base) {
+  std::optional<fs::path> file, env_file;
+  if (!flags.config_file.empty()) file = flags.config_file;
+  if (!flags.env_config_file.empty()) env_file = flags.env_config_file;
+  return load_experiment(file, flags.overrides, env_file, std::move(base));
+}
+
+void add_policy_flags(CLI::App& cmd, PolicySource& source) {
+  cmd.add_option("--policy", source.name, "built-in policy: apf")->capture_default_str();
+  cmd.add_option("--run", source.run_dir, "a training run directory: evaluate its trained actors");
+  cmd.add_option("--checkpoint", source.checkpoint,
+                 "with --run: 'latest', 'final' or a checkpoint file name in RUN/checkpoints")
+      ->capture_default_str();
+}
+
+LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags) {
+  LoadedPolicy loaded;
+  if (!source.run_dir.empty()) {
+    const fs::path run(source.run_dir);
+    if (!fs::exists(run / "config.json"))
+      throw std::invalid_argument("--run " + source.run_dir + ": not a run directory (no config.json)");
+    // the run's own config is the base, so the env matches the one it was trained on
+    loaded.config = load_experiment(flags, experiment_from_json(read_json_file(run / "config.json")));
+    fs::path ckpt = run;
+    if (source.checkpoint != "latest") {
+      ckpt = fs::exists(run / "checkpoints" / source.checkpoint) ? run / "checkpoints" / source.checkpoint
+                                                                 : fs::path(source.checkpoint);
+      if (!fs::exists(ckpt))
+        throw std::invalid_argument("invalid --checkpoint = " + source.checkpoint + ": no such file in " +
+                                    (run / "checkpoints").string());
+    }
+    const FlockingEnv env(loaded.config.env);
+    loaded.policy = load_trained_policy(ckpt, &env);
+    loaded.label = loaded.config.learner.algo + "-s" + std::to_string(loaded.config.train.seed);
+    return loaded;
+  }
+  if (source.name != "apf")
+    throw std::invalid_argument("invalid --policy = " + source.name + ": expected apf (or --run DIR)");
+  loaded.config = load_experiment(flags);
+  loaded.policy = std::make_unique<ApfPolicy>(loaded.config.apf, loaded.config.env);
+  loaded.label = "apf";
+  return loaded;
+}
+
+void prepare_output_dir(const fs::path& dir, const std::vector<std::string>& files, bool force) {
+  if (fs::exists(dir) && !fs::is_directory(dir))
+    throw std::invalid_argument("output '" + dir.string() + "' exists and is not a directory");
+  for (const auto& f : files)
+    if (!force && fs::exists(dir / f))
+      throw std::invalid_argument("'" + (dir / f).string() +
+                                  "' already exists; choose another --out or pass --force");
+  fs::create_directories(dir);
+}
+
+void prepare_output_file(const fs::path& file, bool force) {
+  if (!force && fs::exists(file))
+    throw std::invalid_argument("'" + file.string() + "' already exists; choose another path or pass --force");
+  if (file.has_parent_path()) fs::create_directories(file.parent_path());
+}
+
+}  // namespace spa::cli

@@ -1,0 +1,53 @@
+#pragma once
+// Pieces several subcommands share: building a policy by name, preparing output locations so
+// that nothing is overwritten by accident, and adding the shared config flags.
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/policy.hpp"
+#include "experiment.hpp"
+
+namespace spa::cli {
+
+/// Flags every config-reading subcommand takes.
+struct ConfigFlags {
+  std::string config_file;             ///< --config: a JSON file with any of the sections
+  std::string env_config_file;         ///< --env-config: a JSON file with env fields only
+  std::vector<std::string> overrides;  ///< --set key=value, repeatable
+};
+
+void add_config_flags(CLI::App& cmd, ConfigFlags& flags);
+ExperimentConfig load_experiment(const ConfigFlags& flags, ExperimentConfig base = {});
+
+/// Where a policy comes from: a built-in name ("apf") or a training run directory.
+struct PolicySource {
+  std::string name = "apf";
+  std::string run_dir;
+  std::string checkpoint = "latest";
+};
+
+void add_policy_flags(CLI::App& cmd, PolicySource& source);
+
+/// A policy and the experiment config it runs under. For a run, the run's config.json is the
+/// base and the flags override it (usually only eval.* and env.* make sense).
+struct LoadedPolicy {
+  ExperimentConfig config;
+  std::unique_ptr<Policy> policy;
+  std::string label;
+};
+LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags);
+
+/// Refuses (std::invalid_argument) if any of `files` exists in `dir` and !force; creates `dir`.
+void prepare_output_dir(const std::filesystem::path& dir, const std::vector<std::string>& files,
+                        bool force);
+
+/// Refuses (std::invalid_argument) if `file` exists and !force; creates its parent directory.
+void prepare_output_file(const std::filesystem::path& file, bool force);
+
+}  // namespace spa::cli

@@ -1,0 +1,74 @@
+#include "experiment.hpp"
+
+namespace spa::cli {
+
+Json to_json(const ExperimentConfig& c) {
+  Json j;
+  j["env"] = c.env;
+  j["apf"] = c.apf;
+  j["eval"] = c.eval;
+  j["learner"] = c.learner;
+  j["train"] = c.train;
+  return j;
+}
+
+namespace {
+
+/// Applies the sections present in `patch` over `c` (each from_json assigns only the keys it
+/// finds, so the rest keep their current values); unknown sections or keys throw.
+void apply_patch(const Json& patch, ExperimentConfig& c) {
+  ConfigReader r(patch, "");
+  if (const Json* s = r.section("env")) from_json(*s, c.env);
+  if (const Json* s = r.section("apf")) from_json(*s, c.apf);
+  if (const Json* s = r.section("eval")) from_json(*s, c.eval);
+  if (const Json* s = r.section("learner")) from_json(*s, c.learner);
+  if (const Json* s = r.section("train")) from_json(*s, c.train);
+  r.finish();
+}
+
+void validate(const ExperimentConfig& c) {
+  c.env.validate();
+  c.apf.validate();
+  c.eval.validate();
+  c.learner.validate();
+  c.train.validate();
+}
+
+}  // namespace
+
+ExperimentConfig experiment_from_json(const Json& doc) {
+  ExperimentConfig c;
+  apply_patch(doc, c);
+  validate(c);
+  return c;
+}
+
+ExperimentConfig load_experiment(const std::optional<std::filesystem::path>& config_file,
+                                 const std::vector<std::string>& overrides,
+                                 const std::optional<std::filesystem::path>& env_config_file,
+                                 ExperimentConfig base) {
+  ExperimentConfig c = std::move(base);
+  // layered as patches, not merged documents: a file that sets learner.algo then sets the
+  // flags that preset implies, instead of conflicting with the defaults' flags
+  if (config_file) apply_patch(read_json_file(*config_file), c);
+  if (env_config_file) apply_patch(Json{{"env", read_json_file(*env_config_file)}}, c);
+  for (const auto& assignment : overrides) {
+    // apply_override checks that the key exists and the value's type fits
+    Json doc = to_json(c);
+    apply_override(doc, assignment);
+    const std::string key = assignment.substr(0, assignment.find('='));
+    const Json::json_pointer ptr("/" + [&] {
+      std::string p = key;
+      for (auto& ch : p)
+        if (ch == '.') ch = '/';
+      return p;
+    }());
+    Json patch;
+    patch[ptr] = doc[ptr];
+    apply_patch(patch, c);
+  }
+  validate(c);
+  return c;
+}
+
+}  // namespace spa::cli

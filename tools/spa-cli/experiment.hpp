@@ -1,0 +1,38 @@
+#pragma once
+// The whole configuration of one experiment, composed from every component's config struct,
+// as one JSON document with a section per component: env, apf, eval (and learner, train).
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "apf/apf_config.hpp"
+#include "core/evaluator.hpp"
+#include "flocking/flocking_config.hpp"
+#include "learn/learn_config.hpp"
+
+namespace spa::cli {
+
+struct ExperimentConfig {
+  FlockingConfig env;
+  ApfConfig apf;
+  EvalConfig eval;
+  LearnerConfig learner;
+  TrainConfig train;
+};
+
+Json to_json(const ExperimentConfig& c);
+
+/// Defaults, overridden by the JSON file (only the keys it has), then by each "--set a.b=v";
+/// unknown keys anywhere are errors; every section is validated. Throws std::invalid_argument.
+/// `base` is the starting point (the defaults, or a run's config.json).
+ExperimentConfig load_experiment(const std::optional<std::filesystem::path>& config_file,
+                                 const std::vector<std::string>& overrides,
+                                 const std::optional<std::filesystem::path>& env_config_file = {},
+                                 ExperimentConfig base = {});
+
+/// Parses a document holding every section (config.json of a run); validates.
+ExperimentConfig experiment_from_json(const Json& doc);
+
+}  // namespace spa::cli
