@@ -14,3 +14,6 @@ spa_add_test(NAME learn_test
   LIBS spa::learn)
 # the torch precompiled header of spa_learn, parsed once for both targets
 target_precompile_headers(learn_test REUSE_FROM spa_learn)
+# an executable compiles as -fPIE, the library as -fPIC; GCC uses a PCH only under the same
+# setting, and -fPIC code links into a PIE just as well
+target_compile_options(learn_test PRIVATE -fPIC)

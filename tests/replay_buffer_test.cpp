@@ -7,9 +7,10 @@
 namespace {
 
 void add_step(spa::ReplayBuffer& b, double value, bool term, bool trunc) {
-  spa::AgentArray obs = spa::AgentArray::Constant(2, 3, value);
-  spa::AgentArray act = spa::AgentArray::Constant(2, 2, -value);
-  Eigen::ArrayXd rew = Eigen::ArrayXd::Constant(2, value * 10);
+  const int n = b.num_agents();
+  spa::AgentArray obs = spa::AgentArray::Constant(n, 3, value);
+  spa::AgentArray act = spa::AgentArray::Constant(n, 2, -value);
+  Eigen::ArrayXd rew = Eigen::ArrayXd::Constant(n, value * 10);
   b.add(obs, act, rew, obs + 1, act * 0.5, act * 0.25, term, trunc);
 }
 

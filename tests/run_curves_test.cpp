@@ -42,7 +42,7 @@ void write(const fs::path& path, const std::string& text) {
 fs::path make_run(const fs::path& dir, const std::string& algo, int seed, const std::string& rows) {
   write(dir / "config.json",
         R"({"learner": {"algo": ")" + algo + R"("}, "train": {"seed": )" + std::to_string(seed) + "}}");
-  write(dir / "metrics" / "eval.csv", "reward,collision_rate,episodes,success_rate_se,success_rate\n" + rows);
+  write(dir / "metrics" / "eval.csv", "reward,collision_rate,episode,success_rate_se,success_rate\n" + rows);
   return dir;
 }
 
@@ -67,7 +67,7 @@ TEST_CASE("a run is read by column name, whatever the column order", "[run_curve
 
 TEST_CASE("a run without config.json is labelled by its directory name", "[run_curves]") {
   TempDir tmp;
-  write(tmp.path() / "my-run" / "metrics" / "eval.csv", "episodes,success_rate,reward\n100,0.5,-3\n");
+  write(tmp.path() / "my-run" / "metrics" / "eval.csv", "episode,success_rate,reward\n100,0.5,-3\n");
   const spa::RunCurve run = spa::read_run(tmp.path() / "my-run" / "");  // trailing separator
   CHECK(run.algo == "my-run");
   CHECK_FALSE(run.seed.has_value());
@@ -80,7 +80,7 @@ TEST_CASE("a run without config.json is labelled by its directory name", "[run_c
 TEST_CASE("a repeated evaluation point keeps its later row", "[run_curves]") {
   TempDir tmp;
   write(tmp.path() / "r" / "metrics" / "eval.csv",
-        "episodes,success_rate,reward\n100,0.1,-3\n200,0.2,-2\n200,0.3,-1\n");
+        "episode,success_rate,reward\n100,0.1,-3\n200,0.2,-2\n200,0.3,-1\n");
   const spa::RunCurve run = spa::read_run(tmp.path() / "r");
   CHECK(run.episodes == std::vector<double>{100, 200});
   CHECK(run.metrics.at("success_rate") == std::vector<double>{0.1, 0.3});
@@ -168,7 +168,7 @@ TEST_CASE("sweep members that have not evaluated yet are listed, not read", "[ru
   CHECK(sel.not_started.size() == 2);
 
   // a member with a broken CSV is still an error
-  write(tmp.path() / "sw" / "runs" / "broken" / "metrics" / "eval.csv", "episodes,reward\n100,-1\n");
+  write(tmp.path() / "sw" / "runs" / "broken" / "metrics" / "eval.csv", "episode,reward\n100,-1\n");
   CHECK_THROWS_WITH(spa::read_runs({tmp.path() / "sw"}),
                     Catch::Contains("broken") && Catch::Contains("no column 'success_rate'"));
 }
@@ -195,26 +195,26 @@ TEST_CASE("bad input is refused with the path and the problem", "[run_curves]") 
     CHECK_THROWS_WITH(spa::read_run(p / "r"), Catch::Contains("eval.csv") && Catch::Contains("is empty"));
   }
   SECTION("an eval.csv with a header only, named directly") {
-    write(p / "r" / "metrics" / "eval.csv", "episodes,success_rate,reward\n");
+    write(p / "r" / "metrics" / "eval.csv", "episode,success_rate,reward\n");
     CHECK_THROWS_WITH(spa::read_runs({p / "r"}), Catch::Contains("eval.csv") && Catch::Contains("no evaluation rows"));
   }
   SECTION("a missing column") {
-    write(p / "r" / "metrics" / "eval.csv", "episodes,success_rate\n100,0.5\n");
+    write(p / "r" / "metrics" / "eval.csv", "episode,success_rate\n100,0.5\n");
     CHECK_THROWS_WITH(spa::read_run(p / "r"),
                       Catch::Contains((p / "r" / "metrics" / "eval.csv").string()) &&
                           Catch::Contains("no column 'reward'"));
   }
   SECTION("a value that is not a number, with its line") {
-    write(p / "r" / "metrics" / "eval.csv", "episodes,success_rate,reward\n100,0.5,-1\n200,abc,-1\n");
+    write(p / "r" / "metrics" / "eval.csv", "episode,success_rate,reward\n100,0.5,-1\n200,abc,-1\n");
     CHECK_THROWS_WITH(spa::read_run(p / "r"), Catch::Contains("line 3") && Catch::Contains("'abc'"));
   }
   SECTION("a short row") {
-    write(p / "r" / "metrics" / "eval.csv", "episodes,success_rate,reward\n100,0.5\n");
+    write(p / "r" / "metrics" / "eval.csv", "episode,success_rate,reward\n100,0.5\n");
     CHECK_THROWS_WITH(spa::read_run(p / "r"), Catch::Contains("line 2") && Catch::Contains("no 'reward'"));
   }
   SECTION("a config.json that is not JSON") {
     write(p / "r" / "config.json", "{not json");
-    write(p / "r" / "metrics" / "eval.csv", "episodes,success_rate,reward\n100,0.5,-1\n");
+    write(p / "r" / "metrics" / "eval.csv", "episode,success_rate,reward\n100,0.5,-1\n");
     CHECK_THROWS_WITH(spa::read_run(p / "r"), Catch::Contains("config.json") && Catch::Contains("not valid JSON"));
   }
   SECTION("runs of one algorithm with no common point") {

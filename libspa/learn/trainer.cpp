@@ -285,6 +285,7 @@ struct Trainer::Impl {
     while (static_cast<int>(recent.size()) > tc.progress_window) recent.pop_front();
     ++episode;
     in_episode = false;
+    episode_actions.clear();
   }
 
   // --- evaluation and outputs ----------------------------------------------------------------
@@ -338,7 +339,8 @@ struct Trainer::Impl {
                 {"iteration", iteration},
                 {"in_episode", in_episode},
                 {"episode_actions", episode_actions},
-                {"obs", std::vector<double>(obs.data(), obs.data() + obs.size())},
+                {"obs", in_episode ? std::vector<double>(obs.data(), obs.data() + obs.size())
+                                   : std::vector<double>()},
                 {"tally", tally.to_json()},
                 {"recent", recent},
                 {"explore_rng", rng_json(explore_rng)},
@@ -464,7 +466,9 @@ struct Trainer::Impl {
       }
       if (iteration % kFitProgressEvery == 0 || iteration == tc.bc_iterations) {
         if (report) report(progress());
-        tally = EpisodeTally{};  // fit progress: means over the last report's iterations
+        // fit progress: means since the last multiple of kFitProgressEvery (a function of the
+        // iteration alone, so that the checkpointed state does not depend on the budget)
+        if (iteration % kFitProgressEvery == 0) tally = EpisodeTally{};
       }
       if (stop && stop->load()) return false;
     }

@@ -93,7 +93,7 @@ void read_eval_csv(const fs::path& path, const std::vector<std::string>& metrics
     throw std::invalid_argument(quoted(path) + " has a header but no evaluation rows");
 
   const std::vector<std::string> header = split_csv_line(lines.front().second);
-  std::vector<std::string> wanted{"episodes"};
+  std::vector<std::string> wanted{"episode"};  // training episodes seen at that evaluation
   wanted.insert(wanted.end(), metrics.begin(), metrics.end());
   std::vector<std::size_t> column;
   for (const auto& name : wanted) {

@@ -7,6 +7,9 @@ add_executable(spa-cli
   cmd_config.cpp
   cmd_render.cpp
   cmd_train.cpp
+  cmd_plot.cpp
+  cmd_sweep.cpp
+  sweep.cpp
 )
 target_include_directories(spa-cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(spa-cli PRIVATE spa::core spa::env spa::apf spa::learn CLI11::CLI11 spa_options)
+target_link_libraries(spa-cli PRIVATE spa::core spa::env spa::apf spa::learn spa::plot CLI11::CLI11 spa_options)

@@ -17,9 +17,11 @@ namespace {
 struct EvaluateOptions {
   PolicySource source;
   ConfigFlags config;
-  int episodes = 0;            ///< 0: eval.episodes of the config (2 500)
+  int episodes = 0;            ///< unless given: eval.episodes of the config (2 500)
   std::string seed_base;       ///< empty: eval.seed_base of the config
-  int threads = -1;            ///< -1: eval.threads of the config (0 = all cores)
+  int threads = 0;             ///< unless given: eval.threads of the config (0 = all cores)
+  CLI::Option* episodes_flag = nullptr;
+  CLI::Option* threads_flag = nullptr;
   std::string out;             ///< empty: runs/eval-<policy> or RUN/eval
   bool force = false;
 };
@@ -27,12 +29,12 @@ struct EvaluateOptions {
 void run_evaluate(const EvaluateOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   ConfigFlags flags = opt.config;
-  if (opt.episodes != 0) {
+  if (opt.episodes_flag->count() > 0) {
     require(opt.episodes > 0, "--episodes", opt.episodes, ">= 1");
     flags.overrides.push_back("eval.episodes=" + std::to_string(opt.episodes));
   }
   if (!opt.seed_base.empty()) flags.overrides.push_back("eval.seed_base=" + opt.seed_base);
-  if (opt.threads != -1) {
+  if (opt.threads_flag->count() > 0) {
     require(opt.threads >= 0, "--threads", opt.threads, ">= 0 (0 = all cores)");
     flags.overrides.push_back("eval.threads=" + std::to_string(opt.threads));
   }
@@ -69,9 +71,9 @@ void setup_evaluate(CLI::App& app) {
   auto* cmd = app.add_subcommand("evaluate", "evaluate a policy over N seeded episodes (seven metrics)");
   add_policy_flags(*cmd, opt->source);
   add_config_flags(*cmd, opt->config);
-  cmd->add_option("--episodes", opt->episodes, "number of episodes (default: eval.episodes = 2500)");
+  opt->episodes_flag = cmd->add_option("--episodes", opt->episodes, "number of episodes (default: eval.episodes = 2500)");
   cmd->add_option("--seed-base", opt->seed_base, "episode k uses seed S + k (default: eval.seed_base)");
-  cmd->add_option("--threads", opt->threads, "worker threads, 0 = all cores (default: eval.threads)");
+  opt->threads_flag = cmd->add_option("--threads", opt->threads, "worker threads, 0 = all cores (default: eval.threads)");
   cmd->add_option("--out", opt->out, "output directory (default: runs/eval-<policy>, or RUN/eval)");
   cmd->add_flag("--force", opt->force, "overwrite metrics.json / episodes.csv in --out");
   cmd->callback([opt]() { run_evaluate(*opt); });

@@ -4,6 +4,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -13,6 +14,8 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "core/config_io.hpp"
+#include "flocking/episode_render.hpp"
+#include "flocking/flocking_env.hpp"
 #include "plot/run_curves.hpp"
 #include "plot/svg_chart.hpp"
 
@@ -28,19 +31,69 @@ struct PlotOptions {
   bool force = false;
   std::string spread = "minmax";    ///< minmax | se
   double reward_linthresh = 1.0;    ///< reward units: where the symlog axis turns logarithmic
-  std::string trajectory_seed;      ///< empty: no trajectory figure (see the hook below)
+  std::string trajectory_seed;      ///< empty: no trajectory figure
+  std::vector<std::string> trajectory_policies;  ///< two of: apf, a run directory
 };
 
-// --- trajectory figure: a hook for later ---
-// A trajectory figure (the paper's Fig. 4: one evaluation episode per algorithm, drawn over the
-// map) will be added here: validate the request with everything else before any file is
-// written, then render it into `files` as DIR/trajectory.svg. Until then the flag is refused,
-// so that nobody mistakes a missing figure for a plotted one.
-void add_trajectory_figure(const PlotOptions& opt, const std::vector<RunCurve>& /*runs*/,
-                           std::vector<std::pair<std::string, std::string>>& /*files*/) {
+// --- trajectory figure (the paper's Fig. 4): two policies side by side on one seed ---
+
+/// "apf" or a run directory; by default the first run of the first two algorithms given, or the
+/// APF controller beside the only algorithm.
+std::vector<std::string> trajectory_policies(const PlotOptions& opt, const std::vector<RunCurve>& runs) {
+  if (!opt.trajectory_policies.empty()) {
+    if (opt.trajectory_policies.size() != 2)
+      throw std::invalid_argument("--trajectory-policies needs exactly two entries (apf or a run directory), got " +
+                                  std::to_string(opt.trajectory_policies.size()));
+    return opt.trajectory_policies;
+  }
+  std::vector<std::string> picked;
+  std::vector<std::string> algos;
+  for (const auto& r : runs) {
+    if (std::find(algos.begin(), algos.end(), r.algo) != algos.end()) continue;
+    algos.push_back(r.algo);
+    picked.push_back(r.dir.string());
+    if (picked.size() == 2) break;
+  }
+  if (picked.size() == 1) picked.insert(picked.begin(), "apf");
+  return picked;
+}
+
+void add_trajectory_figure(const PlotOptions& opt, const std::vector<RunCurve>& runs,
+                           std::vector<std::pair<std::string, std::string>>& files) {
   if (opt.trajectory_seed.empty()) return;
-  throw std::invalid_argument("--trajectory-seed " + opt.trajectory_seed +
-                              ": trajectory figures are not implemented yet");
+  std::uint64_t seed = 0;
+  try {
+    std::size_t used = 0;
+    seed = std::stoull(opt.trajectory_seed, &used);
+    if (used != opt.trajectory_seed.size()) throw std::invalid_argument("trailing characters");
+  } catch (const std::exception&) {
+    throw std::invalid_argument("invalid --trajectory-seed = " + opt.trajectory_seed +
+                                ": expected a non-negative integer");
+  }
+  const auto names = trajectory_policies(opt, runs);
+  std::vector<LoadedPolicy> loaded;
+  for (const auto& name : names) {
+    PolicySource source;
+    if (name == "apf") source.name = "apf";
+    else source.run_dir = name;
+    loaded.push_back(load_policy(source, ConfigFlags{}));
+  }
+  // both panels play the left policy's env, so that they show the same scenario
+  const Json left_env = loaded[0].config.env, right_env = loaded[1].config.env;
+  if (left_env != right_env)
+    spdlog::warn("the two policies were trained on different env configs; both panels use the first one's");
+  FlockingEnv env(loaded[0].config.env);
+  const EpisodeTrace left = record_episode(env, *loaded[0].policy, seed);
+  const EpisodeTrace right = record_episode(env, *loaded[1].policy, seed);
+  RenderOptions ro;
+  ro.title = "Trajectories, seed " + std::to_string(seed);
+  auto panel_title = [](const char* tag, const LoadedPolicy& p, const EpisodeTrace& t) {
+    return std::string(tag) + " " + p.label + ": " + outcome_name(t.outcome) + ", " +
+           std::to_string(t.length()) + " steps";
+  };
+  files.emplace_back("trajectory.svg",
+                     render_svg_side_by_side(left, right, ro, panel_title("(a)", loaded[0], left),
+                                             panel_title("(b)", loaded[1], right)));
 }
 
 void run_plot(const PlotOptions& opt) {
@@ -111,7 +164,7 @@ void setup_plot(CLI::App& app) {
       "plot", "convergence curves (success rate, reward) of training runs, grouped by algorithm");
   cmd->add_option("dirs", opt->inputs, "run directories (RUN/metrics/eval.csv) and sweep directories (SWEEP/runs/*/)")
       ->required();
-  cmd->add_option("--out", opt->out, "output directory for convergence.svg, success_rate.svg, reward.svg, curves.csv")
+  cmd->add_option("--out", opt->out, "output directory for convergence.svg, success_rate.svg, reward.svg, curves.csv (and trajectory.svg)")
       ->required();
   cmd->add_flag("--force", opt->force, "overwrite those files in --out");
   cmd->add_option("--spread", opt->spread,
@@ -122,7 +175,11 @@ void setup_plot(CLI::App& app) {
                   "reward units where the symlog reward axis turns from linear to logarithmic")
       ->capture_default_str();
   cmd->add_option("--trajectory-seed", opt->trajectory_seed,
-                  "evaluation seed of an episode to draw as a trajectory figure (not implemented yet)");
+                  "also draw trajectory.svg: this seed's episode played by two policies side by side");
+  cmd->add_option("--trajectory-policies", opt->trajectory_policies,
+                  "the two policies of trajectory.svg, each apf or a run directory (default: the first "
+                  "run of the first two algorithms, or apf beside the only one)")
+      ->delimiter(',');
   cmd->callback([opt]() { run_plot(*opt); });
 }
 

@@ -26,9 +26,11 @@ namespace {
 
 struct TrainOptions {
   std::string algo = "spa-marl";
-  std::int64_t episodes = 0;  ///< 0: train.episodes of the config
+  std::int64_t episodes = 0;  ///< unless given: train.episodes of the config
   std::string seed;           ///< empty: train.seed of the config
-  int threads = 0;            ///< 0: train.threads of the config
+  int threads = 0;            ///< unless given: train.threads of the config
+  CLI::Option* episodes_flag = nullptr;
+  CLI::Option* threads_flag = nullptr;
   ConfigFlags config;
   std::string name;           ///< empty: <algo>-s<seed>-<timestamp>
   std::string runs_dir = "runs";
@@ -119,19 +121,19 @@ void run_train(const TrainOptions& opt) {
       throw std::invalid_argument("--resume continues a run with its own config.json; "
                                   "only --episodes and --threads may change");
     cfg = experiment_from_json(read_json_file(run_dir / "config.json"));
-    if (opt.episodes > 0) cfg.train.episodes = opt.episodes;
-    if (opt.threads > 0) cfg.train.threads = opt.threads;
+    if (opt.episodes_flag->count() > 0) cfg.train.episodes = opt.episodes;
+    if (opt.threads_flag->count() > 0) cfg.train.threads = opt.threads;
     cfg.train.validate();
   } else {
     ConfigFlags flags = opt.config;
     // the preset goes first, so that --set can still change the flags it implies
     flags.overrides.insert(flags.overrides.begin(), "learner.algo=" + opt.algo);
-    if (opt.episodes != 0) {
+    if (opt.episodes_flag->count() > 0) {
       require(opt.episodes > 0, "--episodes", opt.episodes, ">= 1");
       flags.overrides.push_back("train.episodes=" + std::to_string(opt.episodes));
     }
     if (!opt.seed.empty()) flags.overrides.push_back("train.seed=" + opt.seed);
-    if (opt.threads != 0) {
+    if (opt.threads_flag->count() > 0) {
       require(opt.threads > 0, "--threads", opt.threads, ">= 1");
       flags.overrides.push_back("train.threads=" + std::to_string(opt.threads));
     }
@@ -210,9 +212,9 @@ void setup_train(CLI::App& app, int argc, char** argv) {
   std::string algos;
   for (const auto& a : algo_names()) algos += (algos.empty() ? "" : " | ") + a;
   cmd->add_option("--algo", opt->algo, "algorithm preset: " + algos)->capture_default_str();
-  cmd->add_option("--episodes", opt->episodes, "training episodes (default: train.episodes = 200000)");
+  opt->episodes_flag = cmd->add_option("--episodes", opt->episodes, "training episodes (default: train.episodes = 200000)");
   cmd->add_option("--seed", opt->seed, "run seed (default: train.seed = 0)");
-  cmd->add_option("--threads", opt->threads, "torch and evaluation threads (default: train.threads = 1)");
+  opt->threads_flag = cmd->add_option("--threads", opt->threads, "torch and evaluation threads (default: train.threads = 1)");
   add_config_flags(*cmd, opt->config);
   cmd->add_option("--name", opt->name, "run name (default: <algo>-s<seed>-<date>-<time>)");
   cmd->add_option("--runs-dir", opt->runs_dir, "where run directories go")->capture_default_str();

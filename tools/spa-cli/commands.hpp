@@ -10,5 +10,7 @@ void setup_evaluate(CLI::App& app);
 void setup_config(CLI::App& app);
 void setup_render(CLI::App& app);
 void setup_train(CLI::App& app, int argc, char** argv);
+void setup_plot(CLI::App& app);
+void setup_sweep(CLI::App& app);
 
 }  // namespace spa::cli

@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
   spa::cli::setup_config(app);
   spa::cli::setup_render(app);
   spa::cli::setup_train(app, argc, argv);
+  spa::cli::setup_plot(app);
+  spa::cli::setup_sweep(app);
 
   try {
     app.parse(argc, argv);

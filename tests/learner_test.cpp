@@ -1,0 +1,413 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "learn/action_box.hpp"
+#include "learn/learner.hpp"
+
+using spa::LearnerConfig;
+
+namespace {
+
+double wrap(double x) { return spa::wrap_unit(x); }
+
+// --- hand-computable networks --------------------------------------------------------------
+// Two agents, obs_dim 1, act_dim 2, one hidden unit. Critic i: Q_i = tanh(a_i,u0) (its own
+// thrust slot). Actor: all weights 0, output bias beta, so pi = tanh(beta) everywhere.
+constexpr double kBeta0 = 0.2, kBeta1 = 0.95;
+
+void make_hand_networks(spa::Learner& L) {
+  torch::NoGradGuard no_grad;
+  for (auto* net : {&L.critic(), &L.target_critic()}) {
+    (*net)->flat().zero_();
+    for (int i = 0; i < 2; ++i) {
+      // critic input: [o_0, o_1, a_0 (u0, u1), a_1 (u0, u1)]
+      (*net)->weight(0)[i][2 + 2 * i][0].fill_(1.0);
+      (*net)->weight(1)[i][0][0].fill_(1.0);
+    }
+  }
+  for (auto* net : {&L.actor(), &L.target_actor()}) {
+    (*net)->flat().zero_();
+    for (int i = 0; i < 2; ++i) {
+      (*net)->bias(1)[i][0][0].fill_(kBeta0);
+      (*net)->bias(1)[i][0][1].fill_(kBeta1);
+    }
+  }
+}
+
+LearnerConfig hand_config(const std::string& algo) {
+  LearnerConfig c;
+  spa::apply_algo_preset(algo, c);
+  c.actor_hidden = {1};
+  c.critic_hidden = {1};
+  c.batch_size = 2;
+  c.warmup_transitions = 2;
+  c.buffer_capacity = 4;
+  c.critic_lr = 1e-12;  // keeps the critic as set while the actor loss reads it
+  return c;
+}
+
+// t0 truncated (timeout), t1 terminated; the rewards are [1, 2] and [3, 4]
+spa::ReplayBuffer hand_buffer() {
+  spa::ReplayBuffer b(4, 2, 1, 2);
+  spa::AgentArray obs(2, 1), act(2, 2), mu(2, 2), mu_next(2, 2);
+  obs << 0.1, 0.2;
+  act << 0.3, 0.0, -0.2, 0.5;
+  mu << 0.9, -0.9, -0.5, 0.1;
+  mu_next << 0.5, 0.0, -0.5, 0.0;
+  Eigen::ArrayXd r(2);
+  r << 1, 2;
+  b.add(obs, act, r, obs, mu, mu_next, false, true);
+  mu << 0.0, 0.0, -0.5, 0.1;
+  r << 3, 4;
+  b.add(obs, act, r, obs, mu, mu_next, true, false);
+  return b;
+}
+
+const std::vector<std::int64_t> kHandIndices = {0, 1, 0, 1};
+
+}  // namespace
+
+TEST_CASE("learner: MADDPG target bootstraps on truncation, not termination", "[learner]") {
+  auto cfg = hand_config("maddpg");
+  spa::Rng rng(1);
+  spa::Learner L(cfg, 2, 1, 2, rng);
+  make_hand_networks(L);
+  auto buffer = hand_buffer();
+  const auto stats = L.update(buffer, kHandIndices);
+  const double q_next = std::tanh(std::tanh(kBeta0));  // Q'(o', pi'(o'))
+  const auto& y = L.trace().target;
+  CHECK(y[0] == Approx(1 + 0.95 * q_next));  // agent 0, t0 truncated
+  CHECK(y[1] == Approx(3));                  // agent 0, t1 terminated
+  CHECK(y[2] == Approx(2 + 0.95 * q_next));
+  CHECK(y[3] == Approx(4));
+  // critic loss: Q_i(o, a) = tanh(a_i,u0) from the buffer
+  const double q0 = std::tanh(0.3), q1 = std::tanh(-0.2);
+  const double loss = (std::pow(q0 - y[0], 2) + std::pow(q0 - y[1], 2) + std::pow(q1 - y[2], 2) +
+                       std::pow(q1 - y[3], 2)) / 4;
+  CHECK(stats.critic_loss == Approx(loss));
+  // MADDPG actor loss: -Q(o, pi_i(o_i)), no cloning
+  CHECK(stats.actor_loss == Approx(-q_next).epsilon(1e-5));
+  CHECK(stats.alpha == 0.0);
+  CHECK(stats.clone_fraction == 0.0);
+}
+
+TEST_CASE("learner: the SPA target takes the max with mu's next action", "[learner]") {
+  auto cfg = hand_config("spa-marl");
+  spa::Rng rng(1);
+  spa::Learner L(cfg, 2, 1, 2, rng);
+  make_hand_networks(L);
+  auto buffer = hand_buffer();
+  L.update(buffer, kHandIndices);
+  const double q_pi = std::tanh(std::tanh(kBeta0));
+  const auto& y = L.trace().target;
+  // agent 0: mu(o'_0) thrust 0.5 rates higher than pi'; agent 1: -0.5 rates lower
+  CHECK(std::tanh(0.5) > q_pi);
+  CHECK(y[0] == Approx(1 + 0.95 * std::tanh(0.5)));
+  CHECK(y[1] == Approx(3));
+  CHECK(y[2] == Approx(2 + 0.95 * q_pi));
+  CHECK(y[3] == Approx(4));
+}
+
+TEST_CASE("learner: DAC clones only where Q_mu > Q_pi, alpha = mean |Q_pi|, angle wraps",
+          "[learner]") {
+  auto cfg = hand_config("spa-marl");
+  spa::Rng rng(1);
+  spa::Learner L(cfg, 2, 1, 2, rng);
+  make_hand_networks(L);
+  auto buffer = hand_buffer();
+  const auto stats = L.update(buffer, kHandIndices);
+  const auto& tr = L.trace();
+  const double pi0 = std::tanh(kBeta0), pi1 = std::tanh(kBeta1);
+  const double q_pi = std::tanh(pi0);
+  // Q_mu = tanh(mu_i,u0): agent 0 t0 0.9 (> Q_pi), t1 0.0 (<); agent 1 -0.5 (<) twice
+  CHECK(tr.mask == std::vector<float>{1, 0, 0, 0});
+  CHECK(tr.q_mu[0] == Approx(std::tanh(0.9)).epsilon(1e-5));
+  CHECK(tr.alpha[0] == Approx(q_pi).epsilon(1e-5));
+  CHECK(tr.alpha[1] == Approx(q_pi).epsilon(1e-5));
+  // the angle difference 0.7398 - (-0.9) = 1.64 wraps to -0.36
+  const double d0 = pi0 - 0.9, d1 = wrap(pi1 - (-0.9));
+  CHECK(d1 == Approx(pi1 + 0.9 - 2));
+  const double clone0 = q_pi * (d0 * d0 + d1 * d1) * 1.0 / 2.0;  // alpha * mean_b(dist * mask)
+  CHECK(stats.actor_loss == Approx((-q_pi + clone0 + -q_pi) / 2).epsilon(1e-5));
+  CHECK(stats.clone_fraction == Approx(0.25));
+  CHECK(stats.alpha == Approx(q_pi).epsilon(1e-5));
+}
+
+TEST_CASE("learner: naive SPA clones every sample", "[learner]") {
+  auto cfg = hand_config("naive-spa");
+  spa::Rng rng(1);
+  spa::Learner L(cfg, 2, 1, 2, rng);
+  make_hand_networks(L);
+  auto buffer = hand_buffer();
+  const auto stats = L.update(buffer, kHandIndices);
+  const double pi0 = std::tanh(kBeta0), pi1 = std::tanh(kBeta1), q_pi = std::tanh(pi0);
+  auto dist = [&](double m0, double m1) {
+    return std::pow(pi0 - m0, 2) + std::pow(wrap(pi1 - m1), 2);
+  };
+  const double clone0 = q_pi * (dist(0.9, -0.9) + dist(0.0, 0.0)) / 2;
+  const double clone1 = q_pi * (dist(-0.5, 0.1) + dist(-0.5, 0.1)) / 2;
+  CHECK(stats.clone_fraction == 1.0);
+  CHECK(stats.actor_loss == Approx((-q_pi + clone0 - q_pi + clone1) / 2).epsilon(1e-5));
+}
+
+// --- the batched update against n separate networks with autograd ----------------------------
+
+namespace {
+
+struct Reference {
+  // per agent: actors without their output tanh (so the pre-activation is at hand)
+  std::vector<torch::nn::Sequential> actor_pre, critic, target_actor_pre, target_critic;
+  std::vector<std::unique_ptr<torch::optim::Adam>> actor_opt, critic_opt;
+  std::vector<torch::Tensor> actor_grads, critic_grads;  // flattened, per agent, last update
+};
+
+torch::nn::Sequential without_output_tanh(const spa::BatchedMlp& net, int a) {
+  auto options = net->options();
+  options.tanh_output(false);
+  spa::BatchedMlp plain(options);
+  plain->flat().copy_(net->flat());
+  return spa::unbatched_agent(plain, a);
+}
+
+Reference make_reference(spa::Learner& L, int n, const LearnerConfig& cfg) {
+  Reference R;
+  for (int a = 0; a < n; ++a) {
+    R.actor_pre.push_back(without_output_tanh(L.actor(), a));
+    R.target_actor_pre.push_back(without_output_tanh(L.target_actor(), a));
+    R.critic.push_back(spa::unbatched_agent(L.critic(), a));
+    R.target_critic.push_back(spa::unbatched_agent(L.target_critic(), a));
+    R.actor_opt.push_back(std::make_unique<torch::optim::Adam>(
+        R.actor_pre.back()->parameters(), torch::optim::AdamOptions(cfg.actor_lr)));
+    R.critic_opt.push_back(std::make_unique<torch::optim::Adam>(
+        R.critic.back()->parameters(), torch::optim::AdamOptions(cfg.critic_lr)));
+  }
+  R.actor_grads.resize(n);
+  R.critic_grads.resize(n);
+  return R;
+}
+
+torch::Tensor rows(const spa::ReplayBuffer& b, const std::vector<std::int64_t>& idx,
+                   const float* (spa::ReplayBuffer::*field)(std::int64_t) const, int width) {
+  auto out = torch::empty({static_cast<std::int64_t>(idx.size()), width});
+  for (std::size_t k = 0; k < idx.size(); ++k)
+    std::copy_n((b.*field)(idx[k]), width, out[k].data_ptr<float>());
+  return out;
+}
+
+torch::Tensor grads_of(torch::nn::Sequential& seq) {
+  std::vector<torch::Tensor> g;
+  for (auto& p : seq->parameters()) g.push_back(p.grad().flatten().clone());
+  return torch::cat(g);
+}
+
+// agent a's parameters of a batched net in the order of its unbatched Sequential
+torch::Tensor agent_flat(const spa::BatchedMlp& net, const torch::Tensor& flat, int a) {
+  std::vector<torch::Tensor> parts;
+  for (std::int64_t k = 0; k < net->num_layers(); ++k) {
+    const auto& ws = net->segments()[2 * k];
+    const auto& bs = net->segments()[2 * k + 1];
+    parts.push_back(flat.narrow(0, ws.offset + a * ws.per_agent, ws.per_agent)
+                        .view({net->weight(k).size(1), net->weight(k).size(2)})
+                        .t()
+                        .flatten());
+    parts.push_back(flat.narrow(0, bs.offset + a * bs.per_agent, bs.per_agent));
+  }
+  return torch::cat(parts);
+}
+
+torch::Tensor params_of(torch::nn::Sequential& seq) {
+  std::vector<torch::Tensor> g;
+  for (auto& p : seq->parameters()) g.push_back(p.detach().flatten());
+  return torch::cat(g);
+}
+
+// SPEC 7, one agent after the other: critic then actor; then every target network
+void reference_update(Reference& R, const LearnerConfig& cfg, const spa::ReplayBuffer& buf,
+                      const std::vector<std::int64_t>& indices, int n, int O, int A,
+                      bool detach_alpha = true) {
+  const auto B = static_cast<std::int64_t>(cfg.batch_size);
+  for (int i = 0; i < n; ++i) {
+    std::vector<std::int64_t> idx(indices.begin() + i * B, indices.begin() + (i + 1) * B);
+    auto o = rows(buf, idx, &spa::ReplayBuffer::obs, n * O);
+    auto a = rows(buf, idx, &spa::ReplayBuffer::actions, n * A);
+    auto o2 = rows(buf, idx, &spa::ReplayBuffer::next_obs, n * O);
+    auto mu = rows(buf, idx, &spa::ReplayBuffer::mu_action, n * A);
+    auto mu2 = rows(buf, idx, &spa::ReplayBuffer::mu_next_action, n * A);
+    auto r = torch::empty({B}), nt = torch::empty({B});
+    for (std::int64_t b = 0; b < B; ++b) {
+      r[b] = buf.rewards(idx[b])[i];
+      nt[b] = buf.terminated(idx[b]) ? 0.0 : 1.0;
+    }
+    torch::Tensor y;
+    {
+      torch::NoGradGuard ng;
+      std::vector<torch::Tensor> a2;
+      for (int j = 0; j < n; ++j)
+        a2.push_back(torch::tanh(R.target_actor_pre[j]->forward(o2.slice(1, j * O, (j + 1) * O))));
+      auto q = R.target_critic[i]->forward(torch::cat({o2, torch::cat(a2, 1)}, 1)).squeeze(1);
+      if (cfg.critic_target == spa::CriticTarget::kSpa) {
+        a2[i] = mu2.slice(1, i * A, (i + 1) * A);
+        q = torch::max(q, R.target_critic[i]->forward(torch::cat({o2, torch::cat(a2, 1)}, 1)).squeeze(1));
+      }
+      y = r + cfg.gamma * nt * q;
+    }
+    R.critic_opt[i]->zero_grad();
+    auto critic_loss = (R.critic[i]->forward(torch::cat({o, a}, 1)).squeeze(1) - y).pow(2).mean();
+    critic_loss.backward();
+    if (cfg.grad_clip_norm > 0)
+      torch::nn::utils::clip_grad_norm_(R.critic[i]->parameters(), cfg.grad_clip_norm);
+    R.critic_grads[i] = grads_of(R.critic[i]);
+    R.critic_opt[i]->step();
+
+    auto pre = R.actor_pre[i]->forward(o.slice(1, i * O, (i + 1) * O));
+    auto pi = torch::tanh(pre);
+    std::vector<torch::Tensor> parts;
+    for (int j = 0; j < n; ++j) parts.push_back(a.slice(1, j * A, (j + 1) * A));
+    parts[i] = pi;
+    auto q_pi = R.critic[i]->forward(torch::cat({o, torch::cat(parts, 1)}, 1)).squeeze(1);
+    auto loss = -q_pi.mean();
+    if (cfg.actor_loss != spa::ActorLoss::kMaddpg) {
+      auto alpha = detach_alpha ? q_pi.abs().mean().detach() : q_pi.abs().mean();
+      auto mu_i = mu.slice(1, i * A, (i + 1) * A);
+      auto diff = pi - mu_i;
+      auto d1 = diff.select(1, 1);
+      auto dist = diff.select(1, 0).pow(2) + (d1 - 2 * torch::floor((d1 + 1) / 2)).pow(2);
+      auto mask = torch::ones({B});
+      if (cfg.actor_loss == spa::ActorLoss::kDac) {
+        torch::NoGradGuard ng;
+        auto mu_parts = parts;
+        if (cfg.mu_reference == spa::MuReference::kOwn) mu_parts[i] = mu_i;
+        else for (int j = 0; j < n; ++j) mu_parts[j] = mu.slice(1, j * A, (j + 1) * A);
+        auto q_mu = R.critic[i]->forward(torch::cat({o, torch::cat(mu_parts, 1)}, 1)).squeeze(1);
+        mask = (q_mu > q_pi.detach()).to(torch::kFloat32);
+      }
+      loss = loss + alpha * (dist * mask).mean();
+    }
+    if (cfg.preact_penalty > 0) loss = loss + cfg.preact_penalty * pre.pow(2).mean();
+    R.actor_opt[i]->zero_grad();
+    loss.backward();
+    if (cfg.grad_clip_norm > 0)
+      torch::nn::utils::clip_grad_norm_(R.actor_pre[i]->parameters(), cfg.grad_clip_norm);
+    R.actor_grads[i] = grads_of(R.actor_pre[i]);
+    R.actor_opt[i]->step();
+  }
+  torch::NoGradGuard ng;
+  for (int i = 0; i < n; ++i) {
+    auto soft = [&](torch::nn::Sequential& target, torch::nn::Sequential& online) {
+      auto tp = target->parameters();
+      auto op = online->parameters();
+      for (std::size_t k = 0; k < tp.size(); ++k) tp[k].add_(cfg.tau * (op[k] - tp[k]));
+    };
+    soft(R.target_actor_pre[i], R.actor_pre[i]);
+    soft(R.target_critic[i], R.critic[i]);
+  }
+}
+
+spa::ReplayBuffer random_buffer(int n, int O, int A, int size, std::uint64_t seed) {
+  spa::ReplayBuffer b(size, n, O, A);
+  spa::Rng rng(seed);
+  for (int t = 0; t < size; ++t) {
+    spa::AgentArray obs(n, O), obs2(n, O), act(n, A), mu(n, A), mu2(n, A);
+    Eigen::ArrayXd r(n);
+    for (auto* m : {&obs, &obs2}) for (Eigen::Index k = 0; k < m->size(); ++k) m->data()[k] = rng.uniform(-1, 1);
+    for (auto* m : {&act, &mu, &mu2}) for (Eigen::Index k = 0; k < m->size(); ++k) m->data()[k] = rng.uniform(-1, 1);
+    for (int i = 0; i < n; ++i) r[i] = rng.uniform(-2, 2);
+    b.add(obs, act, r, obs2, mu, mu2, rng.uniform() < 0.3, rng.uniform() < 0.3);
+  }
+  return b;
+}
+
+void check_against_reference(LearnerConfig cfg) {
+  const int n = 3, O = 4, A = 2;
+  cfg.actor_hidden = {16, 16};
+  cfg.critic_hidden = {16, 16};
+  cfg.batch_size = 8;
+  cfg.warmup_transitions = 8;
+  cfg.buffer_capacity = 64;
+  cfg.tau = 0.05;  // large enough for the target update to show
+  spa::Rng init(21);
+  spa::Learner L(cfg, n, O, A, init);
+  auto R = make_reference(L, n, cfg);
+  auto buffer = random_buffer(n, O, A, 64, 5);
+  spa::Rng sample(9);
+  std::vector<std::int64_t> idx;
+  for (int step = 0; step < 3; ++step) {
+    buffer.sample_indices(sample, cfg.batch_size, idx);
+    L.update(buffer, idx);
+    reference_update(R, cfg, buffer, idx, n, O, A);
+    for (int a = 0; a < n; ++a) {
+      INFO("update " << step << ", agent " << a);
+      CHECK(torch::allclose(agent_flat(L.critic(), L.critic()->grad_flat(), a), R.critic_grads[a],
+                            1e-4, 1e-6));
+      CHECK(torch::allclose(agent_flat(L.actor(), L.actor()->grad_flat(), a), R.actor_grads[a],
+                            1e-4, 1e-6));
+      CHECK(torch::allclose(agent_flat(L.critic(), L.critic()->flat(), a), params_of(R.critic[a]),
+                            1e-4, 1e-5));
+      CHECK(torch::allclose(agent_flat(L.actor(), L.actor()->flat(), a), params_of(R.actor_pre[a]),
+                            1e-4, 1e-5));
+      CHECK(torch::allclose(agent_flat(L.target_critic(), L.target_critic()->flat(), a),
+                            params_of(R.target_critic[a]), 1e-4, 1e-5));
+      CHECK(torch::allclose(agent_flat(L.target_actor(), L.target_actor()->flat(), a),
+                            params_of(R.target_actor_pre[a]), 1e-4, 1e-5));
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("learner: the batched update equals n separate networks updated one by one",
+          "[learner]") {
+  for (const char* algo : {"maddpg", "spa-marl", "spa-marl-actor", "spa-marl-critic", "naive-spa"}) {
+    INFO(algo);
+    LearnerConfig cfg;
+    spa::apply_algo_preset(algo, cfg);
+    check_against_reference(cfg);
+  }
+  SECTION("mu_reference all, pre-tanh penalty and gradient clipping") {
+    LearnerConfig cfg;
+    cfg.mu_reference = spa::MuReference::kAll;
+    cfg.preact_penalty = 0.01;
+    cfg.grad_clip_norm = 0.05;
+    check_against_reference(cfg);
+  }
+}
+
+TEST_CASE("learner: alpha is detached (no gradient flows through it)", "[learner]") {
+  LearnerConfig cfg;
+  spa::apply_algo_preset("naive-spa", cfg);
+  const int n = 3, O = 4, A = 2;
+  cfg.actor_hidden = {16};
+  cfg.critic_hidden = {16};
+  cfg.batch_size = 8;
+  cfg.warmup_transitions = 8;
+  cfg.buffer_capacity = 64;
+  spa::Rng init(4);
+  spa::Learner L(cfg, n, O, A, init);
+  auto detached = make_reference(L, n, cfg);
+  auto attached = make_reference(L, n, cfg);
+  auto buffer = random_buffer(n, O, A, 64, 8);
+  spa::Rng sample(2);
+  std::vector<std::int64_t> idx;
+  buffer.sample_indices(sample, cfg.batch_size, idx);
+  L.update(buffer, idx);
+  reference_update(detached, cfg, buffer, idx, n, O, A, true);
+  reference_update(attached, cfg, buffer, idx, n, O, A, false);
+  const auto ours = agent_flat(L.actor(), L.actor()->grad_flat(), 0);
+  CHECK(torch::allclose(ours, detached.actor_grads[0], 1e-4, 1e-6));
+  CHECK((ours - attached.actor_grads[0]).abs().max().item<float>() > 1e-4);
+}
+
+TEST_CASE("learner: acting is deterministic and inside the box", "[learner]") {
+  LearnerConfig cfg;
+  spa::Rng init(3);
+  spa::Learner L(cfg, 3, 15, 2, init);
+  spa::AgentArray obs = spa::AgentArray::Random(3, 15), a, b;
+  L.act(obs, a);
+  L.act(obs, b);
+  CHECK(a.rows() == 3);
+  CHECK(a.cols() == 2);
+  CHECK((a == b).all());
+  CHECK((a.abs() <= 1.0).all());
+  CHECK_THROWS(L.act(spa::AgentArray::Zero(2, 15), a));
+}

@@ -1,0 +1,222 @@
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <fstream>
+#include <sstream>
+
+#include "learn/trainer.hpp"
+#include "learn_test_support.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+int lines(const fs::path& p) {
+  const auto text = slurp(p);
+  return static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("spa_trainer_test_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+spa::LearnerConfig tiny_learner(const std::string& algo) {
+  spa::LearnerConfig c;
+  spa::apply_algo_preset(algo, c);
+  c.actor_hidden = {16, 16};
+  c.critic_hidden = {16, 16};
+  c.batch_size = 8;
+  c.warmup_transitions = 40;
+  c.buffer_capacity = 2000;
+  return c;
+}
+
+spa::TrainConfig tiny_train(std::int64_t episodes) {
+  spa::TrainConfig t;
+  t.episodes = episodes;
+  t.seed = 3;
+  t.eval_every = 5;
+  t.eval_episodes = 3;
+  t.save_every = 6;
+  t.bc_episodes = 6;
+  t.bc_iterations = 300;
+  t.bc_eval_every = 100;
+  t.bc_save_every = 150;
+  return t;
+}
+
+// sets *flag on its k-th step (per instance: the evaluator's copies count their own steps)
+class StopAtStep final : public spa::MultiAgentEnv {
+ public:
+  StopAtStep(std::atomic<bool>* flag, int k) : flag_(flag), k_(k) {}
+  int num_agents() const override { return env_.num_agents(); }
+  const spa::BoxSpec& observation_spec() const override { return env_.observation_spec(); }
+  const spa::BoxSpec& action_spec() const override { return env_.action_spec(); }
+  int max_episode_steps() const override { return env_.max_episode_steps(); }
+  const spa::AgentArray& reset(std::uint64_t seed) override { return env_.reset(seed); }
+  const spa::StepResult& step(const spa::AgentArray& a) override {
+    if (++steps_ == k_) flag_->store(true);
+    return env_.step(a);
+  }
+  std::unique_ptr<spa::MultiAgentEnv> clone() const override {
+    return std::make_unique<StopAtStep>(flag_, k_);  // a fresh count
+  }
+
+ private:
+  spa::test::PointFlockEnv env_;
+  std::atomic<bool>* flag_;
+  int k_;
+  int steps_ = 0;
+};
+
+}  // namespace
+
+TEST_CASE("trainer: training seeds are disjoint from evaluation seeds", "[trainer]") {
+  const auto s = spa::training_episode_seed(7, 123);
+  CHECK(s == ((std::uint64_t{1} << 62) | (std::uint64_t{7} << 32) | 123));
+  CHECK(s >= (std::uint64_t{1} << 62));
+}
+
+TEST_CASE("trainer: every algo runs at a tiny budget and writes its outputs", "[trainer]") {
+  spa::test::PointFlockEnv env;
+  spa::test::SteerToTarget mu;
+  for (const char* algo : {"maddpg", "spa-marl", "spa-marl-actor", "spa-marl-critic", "naive-spa",
+                           "bc"}) {
+    INFO(algo);
+    const auto dir = fresh_dir(algo);
+    spa::Trainer trainer(tiny_learner(algo), tiny_train(12), env, mu, dir);
+    int reports = 0;
+    spa::TrainProgress last;
+    const auto result = trainer.run([&](const spa::TrainProgress& p) {
+      ++reports;
+      last = p;
+    });
+    CHECK(result.status == spa::TrainStatus::kCompleted);
+    CHECK(fs::exists(dir / "results.json"));
+    CHECK(fs::exists(dir / "checkpoints" / "latest.ckpt"));
+    const bool bc = std::string(algo) == "bc";
+    CHECK(lines(dir / "metrics" / "train.csv") == 1 + (bc ? 6 : 12));
+    // RL: evaluations at 5, 10 and the final one at 12; BC: at 100, 200, 300 iterations
+    CHECK(lines(dir / "metrics" / "eval.csv") == 1 + 3);
+    CHECK(reports > 0);
+    CHECK(last.has_eval);
+    if (bc) {
+      CHECK(result.iterations == 300);
+      CHECK(last.phase == "fit");
+    } else {
+      CHECK(result.updates > 0);
+      CHECK(fs::exists(dir / "checkpoints" / "episode_000000006.ckpt"));
+      CHECK(std::isfinite(last.critic_loss));
+    }
+    auto policy = spa::load_trained_policy(dir, &env);
+    spa::AgentArray actions;
+    policy->act(env.reset(1), actions);
+    CHECK((actions.abs() <= 1.0).all());
+  }
+}
+
+TEST_CASE("trainer: N episodes straight equal N/2 + resume + N/2, byte for byte", "[trainer]") {
+  spa::test::PointFlockEnv env;
+  spa::test::SteerToTarget mu;
+  for (const char* algo : {"spa-marl", "bc"}) {
+    INFO(algo);
+    const auto lc = tiny_learner(algo);
+    auto train_full = tiny_train(16);
+    auto train_half = tiny_train(8);
+    if (std::string(algo) == "bc") {
+      train_half.bc_iterations = 140;  // stops inside the fit phase
+    }
+    const auto straight = fresh_dir(std::string("straight_") + algo);
+    spa::Trainer(lc, train_full, env, mu, straight).run();
+
+    const auto split = fresh_dir(std::string("split_") + algo);
+    spa::Trainer(lc, train_half, env, mu, split).run();
+    {
+      spa::Trainer resumed(lc, train_full, env, mu, split);
+      resumed.resume(split);
+      resumed.run();
+    }
+    for (const char* file : {"metrics/train.csv", "metrics/eval.csv", "checkpoints/latest.ckpt"}) {
+      INFO(file);
+      const bool same = slurp(straight / file) == slurp(split / file);
+      CHECK(same);
+    }
+  }
+}
+
+TEST_CASE("trainer: a stop flag mid-episode checkpoints, and resuming is exact", "[trainer]") {
+  spa::test::SteerToTarget mu;
+  spa::test::PointFlockEnv env;
+  const auto lc = tiny_learner("spa-marl");
+  const auto tc = tiny_train(10);
+  const auto straight = fresh_dir("stop_straight");
+  spa::Trainer(lc, tc, env, mu, straight).run();
+
+  std::atomic<bool> stop{false};
+  StopAtStep stopping(&stop, 37);
+  const auto dir = fresh_dir("stop_split");
+  const auto r = spa::Trainer(lc, tc, stopping, mu, dir).run({}, &stop);
+  CHECK(r.status == spa::TrainStatus::kInterrupted);
+  CHECK(r.env_steps == 37);
+  CHECK_THAT(slurp(dir / "results.json"), Catch::Contains("interrupted"));
+  spa::Trainer resumed(lc, tc, env, mu, dir);
+  resumed.resume(dir / "checkpoints" / "latest.ckpt");
+  CHECK(resumed.run().status == spa::TrainStatus::kCompleted);
+  for (const char* file : {"metrics/train.csv", "metrics/eval.csv", "checkpoints/latest.ckpt"}) {
+    INFO(file);
+    const bool same = slurp(straight / file) == slurp(dir / file);
+    CHECK(same);
+  }
+}
+
+TEST_CASE("trainer: corrupted, truncated and mismatched checkpoints are rejected", "[trainer]") {
+  spa::test::PointFlockEnv env;
+  spa::test::SteerToTarget mu;
+  const auto lc = tiny_learner("spa-marl");
+  const auto tc = tiny_train(6);
+  const auto dir = fresh_dir("bad");
+  spa::Trainer(lc, tc, env, mu, dir).run();
+  const auto good = dir / "checkpoints" / "latest.ckpt";
+  auto try_resume = [&](const spa::LearnerConfig& l, const spa::MultiAgentEnv& e,
+                        const fs::path& ckpt) {
+    const auto other = fresh_dir("bad_resume");
+    spa::Trainer t(l, tc, e, mu, other);
+    t.resume(ckpt);
+  };
+
+  const auto truncated = dir / "truncated.ckpt";
+  fs::copy_file(good, truncated);
+  fs::resize_file(truncated, fs::file_size(good) / 2);
+  CHECK_THROWS_WITH(try_resume(lc, env, truncated), Catch::Contains("truncated"));
+
+  const auto corrupted = dir / "corrupted.ckpt";
+  fs::copy_file(good, corrupted);
+  {
+    std::fstream f(corrupted, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(fs::file_size(good) / 2));
+    f.put('\x7f');
+  }
+  CHECK_THROWS_WITH(try_resume(lc, env, corrupted), Catch::Contains("corrupted"));
+
+  auto other_gamma = lc;
+  other_gamma.gamma = 0.9;
+  CHECK_THROWS_WITH(try_resume(other_gamma, env, good),
+                    Catch::Contains("learner.gamma") && Catch::Contains("another configuration"));
+  spa::test::PointFlockEnv two_agents(2);
+  CHECK_THROWS_WITH(try_resume(lc, two_agents, good), Catch::Contains("num_agents"));
+  CHECK_THROWS_WITH(try_resume(lc, env, dir / "checkpoints" / "episode_000000006.ckpt"),
+                    Catch::Contains("policy snapshot"));
+  CHECK_THROWS_AS(spa::load_trained_policy(good, &two_agents), std::invalid_argument);
+  CHECK_THROWS_AS(spa::load_trained_policy(truncated), std::invalid_argument);
+  CHECK_THROWS_WITH(spa::Trainer(lc, tc, env, mu, dir / "missing"), Catch::Contains("does not exist"));
+}

@@ -1,0 +1,203 @@
+// spa-cli sweep: every (algorithm, seed) trained and evaluated as its own child process, the APF
+// controller evaluated once, the results pooled over seeds; here, or as Slurm batch scripts.
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <set>
+#include <thread>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "learn/learn_config.hpp"
+#include "sweep.hpp"
+
+namespace spa::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct SweepOptions {
+  std::vector<std::string> algos;
+  std::vector<std::string> seeds;  ///< parsed here, so that "-1" or "x" get our message
+  std::int64_t episodes = 0;       ///< 0: train.episodes of the config
+  int eval_episodes = 2500;
+  int jobs = 0;                    ///< 0 (flag absent): cores / threads_per_run
+  bool jobs_given = false;
+  int threads_per_run = 1;
+  ConfigFlags config;
+  std::string out = "sweep";
+  std::string emit;                ///< empty: run here; "slurm": write batch scripts
+  bool aggregate_only = false;
+  bool force = false;
+  std::vector<std::string> plan_flags_given;  ///< flags that --aggregate-only takes from the manifest
+};
+
+std::uint64_t parse_seed(const std::string& s) {
+  const bool digits = !s.empty() && s.size() <= 19 && s.find_first_not_of("0123456789") == std::string::npos;
+  if (!digits)
+    throw std::invalid_argument("invalid --seeds entry '" + s + "': expected a non-negative integer");
+  return std::stoull(s);
+}
+
+SweepManifest manifest_from_options(const SweepOptions& opt) {
+  SweepManifest m;
+  if (opt.algos.empty()) throw std::invalid_argument("--algos is required: a comma-separated list of algorithms");
+  std::string known;
+  for (const auto& a : algo_names()) known += (known.empty() ? "" : ", ") + a;
+  for (const auto& a : opt.algos) {
+    if (std::find(algo_names().begin(), algo_names().end(), a) == algo_names().end())
+      throw std::invalid_argument("invalid --algos entry '" + a + "': expected one of " + known);
+    if (std::find(m.algos.begin(), m.algos.end(), a) != m.algos.end())
+      throw std::invalid_argument("--algos names '" + a + "' twice");
+    m.algos.push_back(a);
+  }
+  for (const auto& s : opt.seeds) {
+    const std::uint64_t seed = parse_seed(s);
+    if (std::find(m.seeds.begin(), m.seeds.end(), seed) != m.seeds.end())
+      throw std::invalid_argument("--seeds names " + s + " twice");
+    m.seeds.push_back(seed);
+  }
+  if (m.seeds.empty()) throw std::invalid_argument("--seeds is empty: expected a comma-separated list of seeds");
+  require(opt.episodes >= 0, "--episodes", opt.episodes, ">= 1 (or 0 for train.episodes of the config)");
+  require(opt.eval_episodes >= 1, "--eval-episodes", opt.eval_episodes, ">= 1");
+  for (const auto& o : opt.config.overrides) {
+    const std::string key = o.substr(0, o.find('='));
+    if (key == "learner.algo" || key == "train.seed")
+      throw std::invalid_argument("--set " + o + ": a sweep sets " + key + " per run; use --algos / --seeds");
+  }
+  m.episodes = opt.episodes;
+  m.eval_episodes = opt.eval_episodes;
+  m.config = opt.config;
+  // children (and Slurm nodes) may run elsewhere than the current directory
+  if (!m.config.config_file.empty()) m.config.config_file = fs::absolute(m.config.config_file).string();
+  if (!m.config.env_config_file.empty())
+    m.config.env_config_file = fs::absolute(m.config.env_config_file).string();
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  m.spa_cli = ec ? "/proc/self/exe" : self.string();
+  return m;
+}
+
+/// Every child's flags, resolved once here so that a bad key or value is a usage error before
+/// anything is written, not a failure of each child.
+void validate_children(const SweepManifest& m, int threads) {
+  for (const auto& member : sweep_members(m)) member_config(m, member, threads);
+  ConfigFlags apf = m.config;
+  apf.overrides.push_back("eval.episodes=" + std::to_string(m.eval_episodes));
+  load_experiment(apf);
+}
+
+/// Refuses a sweep directory whose manifest describes another sweep, unless forced.
+void check_manifest(const fs::path& dir, const SweepManifest& m, bool force) {
+  const fs::path file = dir / "sweep.json";
+  if (fs::exists(dir) && !fs::is_directory(dir))
+    throw std::invalid_argument("--out '" + dir.string() + "' exists and is not a directory");
+  if (!fs::exists(file)) return;
+  const SweepManifest stored = manifest_from_json(read_json_file(file), file.string());
+  const std::string diff = manifest_difference(stored, m);
+  if (!diff.empty()) {
+    if (!force)
+      throw std::invalid_argument("'" + file.string() + "' was written for another sweep (" + diff +
+                                  "); restart it with the same arguments, choose another --out, or pass --force");
+    spdlog::warn("--force: replacing the manifest of another sweep ({})", diff);
+  }
+  if (stored.spa_cli != m.spa_cli)
+    spdlog::warn("the sweep was started by {}; continuing with {}", stored.spa_cli, m.spa_cli);
+}
+
+void run_aggregate_only(const SweepOptions& opt) {
+  if (!opt.plan_flags_given.empty())
+    throw std::invalid_argument("--aggregate-only reads the sweep from DIR/sweep.json; drop " +
+                                opt.plan_flags_given.front());
+  const fs::path dir(opt.out);
+  const fs::path file = dir / "sweep.json";
+  if (!fs::exists(file))
+    throw std::invalid_argument("--aggregate-only: no sweep manifest '" + file.string() + "'");
+  const SweepManifest m = manifest_from_json(read_json_file(file), file.string());
+  const auto missing = aggregate_sweep(m, dir);
+  std::fputs(("wrote " + (dir / "aggregate.csv").string() + " and " + (dir / "results.json").string() + "\n").c_str(),
+             stdout);
+  if (!missing.empty()) {
+    std::string names;
+    for (const auto& n : missing) names += (names.empty() ? "" : ", ") + n;
+    throw std::runtime_error("the aggregate lacks " + std::to_string(missing.size()) + " evaluation(s): " + names);
+  }
+}
+
+void run_sweep(const SweepOptions& opt) {
+  if (opt.aggregate_only) {
+    run_aggregate_only(opt);
+    return;
+  }
+  require(opt.emit.empty() || opt.emit == "slurm", "--emit", opt.emit, "slurm");
+  require(opt.threads_per_run >= 1, "--threads-per-run", opt.threads_per_run, ">= 1");
+  if (opt.jobs_given) require(opt.jobs >= 1, "--jobs", opt.jobs, ">= 1");
+  const SweepManifest m = manifest_from_options(opt);
+  validate_children(m, opt.threads_per_run);
+  const fs::path dir(opt.out);
+  check_manifest(dir, m, opt.force);
+
+  if (opt.emit == "slurm") {
+    const std::string submit = write_slurm_scripts(m, dir, opt.jobs_given ? opt.jobs : 0, opt.threads_per_run);
+    spdlog::info("wrote {}/sweep.sbatch ({} array tasks), aggregate.sbatch and submit.sh",
+                 fs::absolute(dir).lexically_normal().string(), m.algos.size() * m.seeds.size());
+    std::fputs(("submit with: " + submit + "\n").c_str(), stdout);
+    return;
+  }
+  LocalSweepOptions local;
+  local.threads_per_run = opt.threads_per_run;
+  local.force = opt.force;
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  local.jobs = opt.jobs_given ? opt.jobs : std::max(1, cores / opt.threads_per_run);
+  run_sweep_locally(m, dir, local);
+}
+
+}  // namespace
+
+void setup_sweep(CLI::App& app) {
+  auto opt = std::make_shared<SweepOptions>();
+  auto* cmd = app.add_subcommand("sweep", "train and evaluate every (algorithm, seed), pool the results over seeds");
+  std::string algos;
+  for (const auto& a : algo_names()) algos += (algos.empty() ? "" : ",") + a;
+  std::vector<CLI::Option*> plan;
+  plan.push_back(cmd->add_option("--algos", opt->algos, "comma-separated algorithms, from: " + algos)
+                     ->delimiter(','));
+  plan.push_back(cmd->add_option("--seeds", opt->seeds, "comma-separated run seeds, e.g. 0,1,2")->delimiter(','));
+  plan.push_back(cmd->add_option("--episodes", opt->episodes,
+                                 "training episodes of every run (default: train.episodes = 200000)"));
+  plan.push_back(cmd->add_option("--eval-episodes", opt->eval_episodes,
+                                 "episodes of each run's final evaluation and of the APF one")
+                     ->capture_default_str());
+  auto* jobs = cmd->add_option("--jobs", opt->jobs,
+                               "child processes at a time (default: cores / --threads-per-run); with "
+                               "--emit slurm, the array's limit of tasks at a time (default: none)");
+  plan.push_back(jobs);
+  plan.push_back(cmd->add_option("--threads-per-run", opt->threads_per_run,
+                                 "--threads of every train and evaluate child (Slurm: --cpus-per-task)")
+                     ->capture_default_str());
+  add_config_flags(*cmd, opt->config);
+  for (const char* name : {"--config", "--env-config", "--set"}) plan.push_back(cmd->get_option(name));
+  cmd->add_option("--out", opt->out, "the sweep directory (runs/, logs/, apf/, aggregate.csv, results.json)")
+      ->capture_default_str();
+  plan.push_back(cmd->add_option("--emit", opt->emit,
+                                 "slurm: write sweep.sbatch, aggregate.sbatch and submit.sh instead of running"));
+  cmd->add_flag("--aggregate-only", opt->aggregate_only,
+                "only pool the evaluations present in --out, as its sweep.json describes");
+  plan.push_back(cmd->add_flag("--force", opt->force,
+                               "continue a sweep directory written for other arguments, retraining the runs "
+                               "whose configuration differs"));
+  cmd->callback([opt, jobs, plan]() {
+    opt->jobs_given = jobs->count() > 0;
+    opt->plan_flags_given.clear();
+    for (const auto* o : plan)
+      if (o->count() > 0) opt->plan_flags_given.push_back(o->get_name());
+    run_sweep(*opt);
+  });
+}
+
+}  // namespace spa::cli

@@ -1,0 +1,655 @@
+#include "sweep.hpp"
+
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/spdlog.h>
+
+#include <cerrno>
+#include <cmath>
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <deque>
+#include <fcntl.h>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <sys/prctl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "interrupt.hpp"
+#include "learn/trainer.hpp"
+
+namespace spa::cli {
+
+namespace fs = std::filesystem;
+
+// --- manifest ------------------------------------------------------------------------------
+
+Json to_json(const SweepManifest& m) {
+  return Json{{"algos", m.algos},
+              {"seeds", m.seeds},
+              {"episodes", m.episodes},
+              {"eval_episodes", m.eval_episodes},
+              {"config_file", m.config.config_file},
+              {"env_config_file", m.config.env_config_file},
+              {"overrides", m.config.overrides},
+              {"spa_cli", m.spa_cli}};
+}
+
+SweepManifest manifest_from_json(const Json& j, const std::string& where) {
+  SweepManifest m;
+  try {
+    m.algos = j.at("algos").get<std::vector<std::string>>();
+    m.seeds = j.at("seeds").get<std::vector<std::uint64_t>>();
+    m.episodes = j.at("episodes").get<std::int64_t>();
+    m.eval_episodes = j.at("eval_episodes").get<int>();
+    m.config.config_file = j.at("config_file").get<std::string>();
+    m.config.env_config_file = j.at("env_config_file").get<std::string>();
+    m.config.overrides = j.at("overrides").get<std::vector<std::string>>();
+    m.spa_cli = j.at("spa_cli").get<std::string>();
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument("malformed sweep manifest " + where + ": " + e.what());
+  }
+  return m;
+}
+
+std::string manifest_difference(const SweepManifest& stored, const SweepManifest& now) {
+  Json a = to_json(stored), b = to_json(now);
+  // the binary may move or be rebuilt without changing what the sweep is
+  a.erase("spa_cli");
+  b.erase("spa_cli");
+  for (auto it = a.begin(); it != a.end(); ++it)
+    if (*it != b[it.key()]) return it.key() + " = " + it->dump() + " there, " + b[it.key()].dump() + " now";
+  return {};
+}
+
+std::vector<SweepMember> sweep_members(const SweepManifest& m) {
+  std::vector<SweepMember> members;
+  for (const auto& algo : m.algos)
+    for (const auto seed : m.seeds) members.push_back({algo, seed, algo + "-s" + std::to_string(seed)});
+  return members;
+}
+
+ExperimentConfig member_config(const SweepManifest& m, const SweepMember& member, int threads) {
+  // the layering of run_train: preset first, the user's flags, then the explicit flags
+  ConfigFlags flags = m.config;
+  flags.overrides.insert(flags.overrides.begin(), "learner.algo=" + member.algo);
+  if (m.episodes > 0) flags.overrides.push_back("train.episodes=" + std::to_string(m.episodes));
+  flags.overrides.push_back("train.seed=" + std::to_string(member.seed));
+  flags.overrides.push_back("train.threads=" + std::to_string(threads));
+  return load_experiment(flags);
+}
+
+namespace {
+
+void write_manifest(const fs::path& dir, const SweepManifest& m) {
+  fs::create_directories(dir / "logs");
+  fs::create_directories(dir / "runs");
+  Json j = to_json(m);
+  char stamp[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%S", std::localtime(&now));
+  j["written"] = stamp;
+  write_file_atomic(dir / "sweep.json", j.dump(2) + "\n");
+}
+
+// --- child command lines -------------------------------------------------------------------
+
+void append_config_flags(const ConfigFlags& c, std::vector<std::string>& args) {
+  if (!c.config_file.empty()) args.insert(args.end(), {"--config", c.config_file});
+  if (!c.env_config_file.empty()) args.insert(args.end(), {"--env-config", c.env_config_file});
+  // one --set per value: a value is never mistaken for a second key of the same flag
+  for (const auto& o : c.overrides) args.insert(args.end(), {"--set", o});
+}
+
+/// The flags of a fresh `train` that do not depend on the member.
+std::vector<std::string> shared_train_flags(const SweepManifest& m, int threads) {
+  std::vector<std::string> args;
+  if (m.episodes > 0) args.insert(args.end(), {"--episodes", std::to_string(m.episodes)});
+  args.insert(args.end(), {"--threads", std::to_string(threads)});
+  append_config_flags(m.config, args);
+  return args;
+}
+
+std::vector<std::string> fresh_train_args(const SweepManifest& m, const SweepMember& member,
+                                          const fs::path& dir, int threads) {
+  std::vector<std::string> args{"train",      "--algo", member.algo, "--seed", std::to_string(member.seed),
+                                "--runs-dir", (dir / "runs").string(), "--name", member.name,
+                                // a directory that left nothing usable is replaced
+                                "--force"};
+  const auto shared = shared_train_flags(m, threads);
+  args.insert(args.end(), shared.begin(), shared.end());
+  return args;
+}
+
+std::vector<std::string> evaluate_run_args(const SweepManifest& m, const fs::path& run, int threads) {
+  // --force: an evaluation is only started when the one there is missing or stale
+  return {"evaluate", "--run",   run.string(),           "--episodes", std::to_string(m.eval_episodes),
+          "--threads", std::to_string(threads), "--out", (run / "eval").string(), "--force"};
+}
+
+std::vector<std::string> evaluate_apf_args(const SweepManifest& m, const fs::path& dir, int threads) {
+  std::vector<std::string> args{"evaluate", "--policy", "apf", "--episodes", std::to_string(m.eval_episodes),
+                                "--threads", std::to_string(threads), "--out", (dir / "apf").string(),
+                                "--force"};
+  // the same env and APF settings as the runs were trained and evaluated with
+  append_config_flags(m.config, args);
+  return args;
+}
+
+// --- what a run directory holds ------------------------------------------------------------
+
+bool training_completed(const fs::path& run) {
+  try {
+    const Json j = read_json_file(run / "results.json");
+    return j.value("status", "") == "completed";
+  } catch (const std::exception&) {
+    return false;  // absent or half-written: not finished
+  }
+}
+
+/// The evaluation in `eval_dir` if it exists and covers `episodes` episodes.
+std::optional<EvalMetrics> read_evaluation(const fs::path& eval_dir, int episodes) {
+  try {
+    if (!fs::exists(eval_dir / "metrics.json")) return std::nullopt;
+    EvalMetrics m = metrics_from_json(read_json_file(eval_dir / "metrics.json").at("metrics"));
+    if (m.episodes != episodes) return std::nullopt;
+    return m;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+/// Empty when RUN/config.json is what the sweep would train now (threads aside), else the first
+/// difference; throws std::invalid_argument when it cannot be read.
+std::string run_config_difference(const fs::path& run, const ExperimentConfig& expected) {
+  Json there = read_json_file(run / "config.json");
+  Json now = to_json(expected);
+  // threads change speed, not results
+  for (Json* j : {&there, &now})
+    if (j->contains("train") && (*j)["train"].is_object()) (*j)["train"].erase("threads");
+  if (there == now) return {};
+  const Json patch = Json::diff(there, now);
+  if (patch.empty()) return {};
+  const Json& op = patch.front();
+  const Json::json_pointer ptr(op.at("path").get<std::string>());
+  std::string key = ptr.to_string().substr(1);
+  for (auto& ch : key)
+    if (ch == '/') ch = '.';
+  const std::string a = there.contains(ptr) ? there.at(ptr).dump() : "(absent)";
+  const std::string b = now.contains(ptr) ? now.at(ptr).dump() : "(absent)";
+  return key + " = " + a + " there, " + b + " now";
+}
+
+// --- child processes -----------------------------------------------------------------------
+
+/// Starts `/proc/self/exe args...` (this very binary) with stdin from /dev/null and stdout and
+/// stderr appended to `log`. No shell is involved, so no argument is ever re-split or expanded.
+pid_t spawn_child(const std::string& self, const std::vector<std::string>& args, const fs::path& log) {
+  const int log_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (log_fd < 0) throw std::runtime_error("cannot open log '" + log.string() + "': " + std::strerror(errno));
+  const int null_fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  std::string header = "=== ";
+  {
+    char stamp[32];
+    const std::time_t now = std::time(nullptr);
+    std::strftime(stamp, sizeof stamp, "%Y-%m-%d %H:%M:%S", std::localtime(&now));
+    header += stamp;
+  }
+  header += " " + shell_quote(self);
+  for (const auto& a : args) header += " " + shell_quote(a);
+  header += "\n";
+  if (::write(log_fd, header.data(), header.size()) < 0) { /* the header is a courtesy */ }
+
+  // argv is built before fork: after it the child may only call async-signal-safe functions
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(self.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t parent = ::getpid();
+
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    const int err = errno;
+    ::close(log_fd);
+    if (null_fd >= 0) ::close(null_fd);
+    throw std::runtime_error(std::string("fork failed: ") + std::strerror(err));
+  }
+  if (pid == 0) {
+    // if the sweep dies without forwarding, the child still gets to checkpoint
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(127);
+    if (null_fd >= 0) ::dup2(null_fd, STDIN_FILENO);
+    ::dup2(log_fd, STDOUT_FILENO);
+    ::dup2(log_fd, STDERR_FILENO);
+    ::execv("/proc/self/exe", argv.data());
+    static const char msg[] = "spa-cli sweep: execv(/proc/self/exe) failed\n";
+    if (::write(STDERR_FILENO, msg, sizeof msg - 1) < 0) { /* nothing left to report to */ }
+    ::_exit(127);
+  }
+  ::close(log_fd);
+  if (null_fd >= 0) ::close(null_fd);
+  return pid;
+}
+
+std::string describe_status(int status) {
+  if (WIFEXITED(status)) return "exit " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) return std::string("killed by signal ") + strsignal(WTERMSIG(status));
+  return "status " + std::to_string(status);
+}
+
+std::string self_path() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("/proc/self/exe") : p.string();
+}
+
+struct Task {
+  enum Kind { kTrain, kResume, kEvaluate, kApf } kind;
+  int member = -1;  ///< index into the members; -1 for apf
+  std::string label;
+  std::vector<std::string> args;
+  fs::path log;
+};
+
+const char* kind_name(Task::Kind k) {
+  switch (k) {
+    case Task::kTrain: return "train";
+    case Task::kResume: return "resume";
+    case Task::kEvaluate: return "evaluate";
+    case Task::kApf: return "evaluate";
+  }
+  return "?";
+}
+
+}  // namespace
+
+// --- the local sweep -----------------------------------------------------------------------
+
+void run_sweep_locally(const SweepManifest& m, const fs::path& dir, const LocalSweepOptions& opt) {
+  const auto members = sweep_members(m);
+  const int threads = opt.threads_per_run;
+
+  // plan first: every refusal happens before anything is written or started
+  struct Plan {
+    std::string note;           // why it is skipped, resumed or restarted
+    std::optional<Task> first;  // train / resume / evaluate; none when finished
+  };
+  std::vector<Plan> plans(members.size());
+  int finished_units = 0;  // trainings and evaluations found done
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const auto& mb = members[i];
+    const fs::path run = dir / "runs" / mb.name;
+    const fs::path log = dir / "logs" / (mb.name + ".log");
+    const ExperimentConfig expected = member_config(m, mb, threads);
+    bool usable = fs::exists(run / "config.json");
+    if (usable) {
+      std::string diff;
+      try {
+        diff = run_config_difference(run, expected);
+      } catch (const std::invalid_argument&) {
+        usable = false;  // an unreadable config.json: nothing to continue from
+      }
+      if (!diff.empty()) {
+        if (!opt.force)
+          throw std::invalid_argument("run '" + run.string() + "' was trained with another configuration (" +
+                                      diff + "); pass --force to retrain it");
+        usable = false;
+        plans[i].note = "retraining (config changed: " + diff + ")";
+      }
+    }
+    Plan& p = plans[i];
+    if (usable && training_completed(run)) {
+      ++finished_units;
+      if (read_evaluation(run / "eval", m.eval_episodes)) {
+        ++finished_units;
+        p.note = "skipped: finished (results.json and eval/metrics.json present)";
+      } else {
+        p.note = "training finished; evaluating";
+        p.first = Task{Task::kEvaluate, int(i), mb.name, evaluate_run_args(m, run, threads), log};
+      }
+    } else if (usable && fs::exists(latest_checkpoint(run))) {
+      p.note = "resuming from " + latest_checkpoint(run).string();
+      p.first = Task{Task::kResume, int(i), mb.name,
+                     {"train", "--resume", run.string(), "--threads", std::to_string(threads)}, log};
+    } else {
+      if (p.note.empty()) p.note = fs::exists(run) ? "restarting (nothing usable left)" : "new";
+      p.first = Task{Task::kTrain, int(i), mb.name, fresh_train_args(m, mb, dir, threads), log};
+    }
+  }
+  std::optional<Task> apf;
+  if (read_evaluation(dir / "apf", m.eval_episodes))
+    ++finished_units;
+  else
+    apf = Task{Task::kApf, -1, "apf", evaluate_apf_args(m, dir, threads), dir / "logs" / "apf.log"};
+
+  write_manifest(dir, m);
+  auto file_sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>((dir / "logs" / "sweep.log").string());
+  file_sink->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%l] %v");
+  spdlog::default_logger()->sinks().push_back(file_sink);
+  struct SinkGuard {
+    ~SinkGuard() { spdlog::default_logger()->sinks().pop_back(); }
+  } guard;
+
+  const std::string self = self_path();
+  const int total = 2 * int(members.size()) + 1;  // a training and an evaluation per run, apf
+  int done = finished_units;
+  spdlog::info("sweep {}: {} algorithm(s) x {} seed(s), {} job(s) at a time, {} thread(s) each", dir.string(),
+               m.algos.size(), m.seeds.size(), opt.jobs, threads);
+  std::deque<Task> ready;
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    spdlog::info("{}: {}", members[i].name, plans[i].note);
+    if (plans[i].first) ready.push_back(*plans[i].first);
+  }
+  if (apf) ready.push_back(*apf);
+  else spdlog::info("apf: skipped: evaluated (apf/metrics.json present)");
+
+  const std::atomic<bool>* stop = install_interrupt_handlers();
+  struct Running {
+    Task task;
+    std::chrono::steady_clock::time_point started;
+    bool signalled = false;
+  };
+  std::map<pid_t, Running> running;
+  std::vector<std::string> failures;
+  int interrupted = 0;
+  for (;;) {
+    if (stop->load()) {
+      for (auto& [pid, r] : running)
+        if (!r.signalled) {
+          ::kill(pid, interrupt_signal() ? interrupt_signal() : SIGINT);
+          r.signalled = true;
+        }
+    }
+    while (!stop->load() && int(running.size()) < opt.jobs && !ready.empty()) {
+      Task t = std::move(ready.front());
+      ready.pop_front();
+      const pid_t pid = spawn_child(self, t.args, t.log);
+      spdlog::info("[{}/{} done] started {} {} (pid {}), log {}", done, total, kind_name(t.kind), t.label, pid,
+                   t.log.string());
+      running.emplace(pid, Running{std::move(t), std::chrono::steady_clock::now()});
+    }
+    if (running.empty()) break;
+
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+    if (pid == 0 || (pid < 0 && errno == EINTR)) {
+      // polled rather than blocking, so that a signal arriving between the check above and
+      // the wait cannot leave the children un-forwarded until one of them exits
+      struct timespec nap {0, 50'000'000};
+      ::nanosleep(&nap, nullptr);
+      continue;
+    }
+    if (pid < 0) throw std::runtime_error(std::string("waitpid failed: ") + std::strerror(errno));
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;  // not ours
+    Running r = std::move(it->second);
+    running.erase(it);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - r.started).count();
+    const Task& t = r.task;
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+      ++done;
+      if (t.kind == Task::kTrain || t.kind == Task::kResume) {
+        const fs::path run = dir / "runs" / members[t.member].name;
+        // evaluations jump the queue: finished runs then show up in partial results early
+        ready.push_front(Task{Task::kEvaluate, t.member, t.label, evaluate_run_args(m, run, threads), t.log});
+      }
+      spdlog::info("[{}/{} done] finished {} {} in {:.1f} s", done, total, kind_name(t.kind), t.label, secs);
+    } else if (r.signalled) {
+      ++interrupted;
+      spdlog::warn("[{}/{} done] interrupted {} {} ({}); log {}", done, total, kind_name(t.kind), t.label,
+                   describe_status(status), t.log.string());
+    } else {
+      failures.push_back(std::string(kind_name(t.kind)) + " " + t.label + " (" + describe_status(status) +
+                         "; log " + t.log.string() + ")");
+      spdlog::error("[{}/{} done] FAILED {} {} ({}) after {:.1f} s; see {}", done, total, kind_name(t.kind),
+                    t.label, describe_status(status), secs, t.log.string());
+    }
+  }
+
+  if (stop->load())
+    throw Interrupted("sweep interrupted (" + std::to_string(interrupted) +
+                      " child(ren) stopped; trainings checkpointed); run the same command again to continue");
+
+  const auto missing = aggregate_sweep(m, dir);
+  spdlog::info("wrote {} and {}", (dir / "aggregate.csv").string(), (dir / "results.json").string());
+  if (!failures.empty()) {
+    std::string msg = std::to_string(failures.size()) + " child process(es) failed:";
+    for (const auto& f : failures) msg += "\n  " + f;
+    msg += "\nthe aggregate lacks " + std::to_string(missing.size()) +
+           " evaluation(s); fix the cause and run the same command again to finish";
+    throw std::runtime_error(msg);
+  }
+  if (!missing.empty()) {
+    std::string names;
+    for (const auto& n : missing) names += (names.empty() ? "" : ", ") + n;
+    throw std::runtime_error("evaluations missing after the sweep: " + names);
+  }
+}
+
+// --- aggregation ---------------------------------------------------------------------------
+
+namespace {
+
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, ',')) out.push_back(field);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+/// RUN/metrics/eval.csv column by column, keyed by header name (the episode column as
+/// "episodes", whichever spelling the header uses); null when there is no such file.
+Json read_eval_curve(const fs::path& csv) {
+  std::ifstream in(csv);
+  if (!in) return nullptr;
+  std::string line;
+  if (!std::getline(in, line)) return nullptr;
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  std::vector<std::string> header = split_csv(line);
+  for (auto& h : header)
+    if (h == "episode") h = "episodes";
+  std::vector<Json> columns(header.size(), Json::array());
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const auto fields = split_csv(line);
+    for (std::size_t c = 0; c < header.size(); ++c) {
+      char* end = nullptr;
+      const std::string f = c < fields.size() ? fields[c] : "";
+      const double v = std::strtod(f.c_str(), &end);
+      if (f.empty() || *end != '\0' || !std::isfinite(v)) columns[c].push_back(nullptr);
+      else columns[c].push_back(v);
+    }
+  }
+  Json curve = Json::object();
+  for (std::size_t c = 0; c < header.size(); ++c) curve[header[c]] = std::move(columns[c]);
+  return curve;
+}
+
+std::string csv_number(double x) { return std::isfinite(x) ? fmt::format("{}", x) : ""; }
+
+}  // namespace
+
+std::vector<std::string> aggregate_sweep(const SweepManifest& m, const fs::path& dir) {
+  const auto members = sweep_members(m);
+  std::vector<std::string> missing;
+  Json algorithms = Json::object(), runs = Json::object();
+
+  std::string csv = "algo,runs,se_over";
+  for (const auto& name : metric_names()) csv += "," + name + "," + name + "_se";
+  csv += "\n";
+  auto csv_row = [&csv](const std::string& algo, std::size_t n, const char* over, const EvalMetrics* e) {
+    csv += algo + "," + std::to_string(n) + "," + over;
+    for (std::size_t k = 0; k < metric_names().size(); ++k)
+      csv += e ? "," + csv_number(metric_at(*e, k).mean) + "," + csv_number(metric_at(*e, k).stderr_) : ",,";
+    csv += "\n";
+  };
+
+  for (const auto& algo : m.algos) {
+    std::vector<EvalMetrics> per_seed;
+    Json names = Json::array(), seeds = Json::array(), absent = Json::array();
+    for (const auto& mb : members) {
+      if (mb.algo != algo) continue;
+      const fs::path run = dir / "runs" / mb.name;
+      const auto eval = training_completed(run) ? read_evaluation(run / "eval", m.eval_episodes) : std::nullopt;
+      if (!eval) {
+        missing.push_back(mb.name);
+        absent.push_back(mb.name);
+        continue;
+      }
+      per_seed.push_back(*eval);
+      names.push_back(mb.name);
+      seeds.push_back(mb.seed);
+      runs[mb.name] = {{"algo", mb.algo},
+                       {"seed", mb.seed},
+                       {"dir", (fs::path("runs") / mb.name).string()},
+                       {"metrics", to_json(*eval)},
+                       {"curve", read_eval_curve(run / "metrics" / "eval.csv")}};
+    }
+    const EvalMetrics pooled = pool_over_seeds(per_seed);
+    algorithms[algo] = {{"runs", names},
+                        {"seeds", seeds},
+                        {"missing", absent},
+                        {"stderr_over", "seeds"},
+                        {"metrics", per_seed.empty() ? Json() : to_json(pooled)}};
+    csv_row(algo, per_seed.size(), "seeds", per_seed.empty() ? nullptr : &pooled);
+  }
+
+  // one deterministic controller, one evaluation: its spread is over episodes, not seeds
+  const auto apf = read_evaluation(dir / "apf", m.eval_episodes);
+  if (!apf) missing.push_back("apf");
+  algorithms["apf"] = {{"runs", Json::array()},
+                       {"seeds", Json::array()},
+                       {"missing", apf ? Json::array() : Json::array({"apf"})},
+                       {"dir", "apf"},
+                       {"stderr_over", "episodes"},
+                       {"metrics", apf ? to_json(*apf) : Json()}};
+  csv_row("apf", apf ? 1 : 0, "episodes", apf ? &*apf : nullptr);
+
+  Json order = m.algos;
+  order.push_back("apf");
+  const Json results{{"manifest", to_json(m)},   {"eval_episodes", m.eval_episodes}, {"algos", order},
+                     {"algorithms", algorithms}, {"runs", runs},                     {"missing", missing}};
+  write_file_atomic(dir / "aggregate.csv", csv);
+  write_file_atomic(dir / "results.json", results.dump(2) + "\n");
+  return missing;
+}
+
+// --- Slurm ---------------------------------------------------------------------------------
+
+std::string shell_quote(const std::string& word) {
+  const bool plain = !word.empty() && word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                             "0123456789_-+./=:,@%") == std::string::npos;
+  if (plain) return word;
+  std::string q = "'";
+  for (char ch : word) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
+}
+
+namespace {
+
+std::string join_quoted(const std::vector<std::string>& words) {
+  std::string s;
+  for (const auto& w : words) s += " " + shell_quote(w);
+  return s;
+}
+
+void write_script(const fs::path& path, const std::string& text) {
+  write_file_atomic(path, text);
+  fs::permissions(path, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
+                  fs::perm_options::add);
+}
+
+}  // namespace
+
+std::string write_slurm_scripts(const SweepManifest& m, const fs::path& dir_in, int max_parallel,
+                                int threads_per_run) {
+  const fs::path dir = fs::absolute(dir_in).lexically_normal();
+  const auto members = sweep_members(m);
+  const std::string cli = shell_quote(m.spa_cli), sweep = shell_quote(dir.string());
+  const std::string threads = std::to_string(threads_per_run);
+  write_manifest(dir, m);
+
+  std::string list;
+  for (const auto& mb : members) list += mb.name + " " + mb.algo + " " + std::to_string(mb.seed) + "\n";
+  write_file_atomic(dir / "runs.txt", list);
+
+  std::string array = "0-" + std::to_string(members.size() - 1);
+  if (max_parallel > 0) array += "%" + std::to_string(max_parallel);
+  std::string s;
+  s += "#!/bin/bash\n";
+  s += "# Written by `spa-cli sweep --emit slurm`. One array task per line of runs.txt (name algo seed):\n";
+  s += "# it trains that run (resumes it from its checkpoint, or skips it when finished) and evaluates it.\n";
+  s += "#SBATCH --job-name=spa-sweep\n";
+  s += "#SBATCH --array=" + array + "\n";
+  s += "#SBATCH --ntasks=1\n";
+  s += "#SBATCH --cpus-per-task=" + threads + "\n";
+  s += "#SBATCH --output=" + (dir / "logs" / "slurm-%A_%a.out").string() + "\n";
+  s += "set -euo pipefail\n";
+  s += "spa_cli=" + cli + "\n";
+  s += "sweep=" + sweep + "\n";
+  s += "line=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" \"$sweep/runs.txt\")\n";
+  s += "read -r name algo seed <<<\"$line\" || true\n";
+  s += "if [ -z \"${name:-}\" ]; then echo \"no line $SLURM_ARRAY_TASK_ID in $sweep/runs.txt\" >&2; exit 2; fi\n";
+  s += "run=\"$sweep/runs/$name\"\n";
+  s += "exec >>\"$sweep/logs/$name.log\" 2>&1\n";
+  s += "echo \"=== $(date '+%F %T') slurm task ${SLURM_ARRAY_JOB_ID:-?}_${SLURM_ARRAY_TASK_ID} on $(hostname): $name\"\n";
+  s += "if [ -f \"$run/results.json\" ] && grep -q '\"status\": \"completed\"' \"$run/results.json\"; then\n";
+  s += "  echo \"training finished earlier\"\n";
+  s += "  # the manifest guarantees the evaluation episodes did not change since\n";
+  s += "  [ -f \"$run/eval/metrics.json\" ] && { echo \"evaluation present\"; exit 0; }\n";
+  s += "elif [ -f \"$run/checkpoints/latest.ckpt\" ]; then\n";
+  s += "  \"$spa_cli\" train --resume \"$run\" --threads " + threads + "\n";
+  s += "else\n";
+  s += "  \"$spa_cli\" train --algo \"$algo\" --seed \"$seed\" --runs-dir \"$sweep/runs\" --name \"$name\" --force" +
+       join_quoted(shared_train_flags(m, threads_per_run)) + "\n";
+  s += "fi\n";
+  s += "\"$spa_cli\" evaluate --run \"$run\" --episodes " + std::to_string(m.eval_episodes) + " --threads " +
+       threads + " --out \"$run/eval\" --force\n";
+  write_script(dir / "sweep.sbatch", s);
+
+  std::vector<std::string> apf_flags;
+  append_config_flags(m.config, apf_flags);
+  std::string a;
+  a += "#!/bin/bash\n";
+  a += "# Written by `spa-cli sweep --emit slurm`; runs after every task of sweep.sbatch succeeded:\n";
+  a += "# evaluates the APF controller once, then pools the runs' evaluations into aggregate.csv.\n";
+  a += "#SBATCH --job-name=spa-sweep-aggregate\n";
+  a += "#SBATCH --ntasks=1\n";
+  a += "#SBATCH --cpus-per-task=" + threads + "\n";
+  a += "#SBATCH --output=" + (dir / "logs" / "aggregate-%j.out").string() + "\n";
+  a += "set -euo pipefail\n";
+  a += "spa_cli=" + cli + "\n";
+  a += "sweep=" + sweep + "\n";
+  a += "if [ ! -f \"$sweep/apf/metrics.json\" ]; then\n";
+  a += "  \"$spa_cli\" evaluate --policy apf --episodes " + std::to_string(m.eval_episodes) + " --threads " + threads +
+       " --out \"$sweep/apf\" --force" + join_quoted(apf_flags) + " >>\"$sweep/logs/apf.log\" 2>&1\n";
+  a += "fi\n";
+  a += "\"$spa_cli\" sweep --out \"$sweep\" --aggregate-only\n";
+  write_script(dir / "aggregate.sbatch", a);
+
+  std::string sub;
+  sub += "#!/bin/bash\n";
+  sub += "# Submits the sweep's job array, and the aggregation to run once all of it succeeded.\n";
+  sub += "# Extra arguments go to both sbatch calls (e.g. --partition=P --time=HH:MM:SS).\n";
+  sub += "set -euo pipefail\n";
+  sub += "cd " + sweep + "\n";
+  sub += "jid=$(sbatch --parsable \"$@\" " + shell_quote((dir / "sweep.sbatch").string()) + ") && \\\n";
+  sub += "  ajid=$(sbatch --parsable \"$@\" --dependency=afterok:\"${jid%%;*}\" " +
+         shell_quote((dir / "aggregate.sbatch").string()) + ")\n";
+  sub += "echo \"submitted job array ${jid%%;*} (" + std::to_string(members.size()) +
+         " runs) and aggregation ${ajid%%;*}\"\n";
+  write_script(dir / "submit.sh", sub);
+  return "bash " + shell_quote((dir / "submit.sh").string());
+}
+
+}  // namespace spa::cli

@@ -1,0 +1,86 @@
+#pragma once
+// A sweep: every (algorithm, seed) trained as its own `spa-cli train` child process, each run
+// evaluated by an `spa-cli evaluate` child, the APF controller evaluated once, and the results
+// pooled over seeds. The same plan either runs here (run_sweep_locally) or is written out as
+// Slurm batch scripts (write_slurm_scripts); aggregate_sweep reads whatever either produced.
+//
+// Layout of a sweep directory DIR:
+//   sweep.json              the manifest: what the sweep is (arguments), checked on restart
+//   runs/<algo>-s<seed>/    one `spa-cli train` run directory each, its evaluation in eval/
+//   apf/                    the APF controller's evaluation (metrics.json, episodes.csv)
+//   logs/<name>.log         stdout and stderr of every child of that run (train, evaluate)
+//   logs/sweep.log          the orchestrator's own log
+//   aggregate.csv           one row per algorithm and apf: the seven metrics, mean and std. err.
+//   results.json            per algorithm and per run: metrics, runs, evaluation curves
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "core/config_io.hpp"
+
+namespace spa::cli {
+
+/// What a sweep is: everything that changes its results. Restarting a sweep with a manifest that
+/// differs from the stored one is refused unless forced.
+struct SweepManifest {
+  std::vector<std::string> algos;    ///< learner presets, in report order
+  std::vector<std::uint64_t> seeds;  ///< run seeds (train.seed)
+  std::int64_t episodes = 0;         ///< training episodes; 0 = train.episodes of the config
+  int eval_episodes = 2500;          ///< episodes of each final evaluation
+  ConfigFlags config;                ///< passed to every child; file paths absolute
+  std::string spa_cli;               ///< absolute path of the binary (recorded, not compared)
+};
+
+Json to_json(const SweepManifest& m);
+/// Throws std::invalid_argument naming the file when a field is missing or has the wrong type.
+SweepManifest manifest_from_json(const Json& j, const std::string& where);
+/// Empty when both describe the same sweep, else the first difference, e.g.
+/// "seeds = [0,1,2] there, [0,1] now". spa_cli is not compared.
+std::string manifest_difference(const SweepManifest& stored, const SweepManifest& now);
+
+/// One (algorithm, seed) of the sweep; its run directory is DIR/runs/<name>.
+struct SweepMember {
+  std::string algo;
+  std::uint64_t seed = 0;
+  std::string name;  ///< <algo>-s<seed>
+};
+std::vector<SweepMember> sweep_members(const SweepManifest& m);
+
+/// The resolved config `spa-cli train` builds for a member (the same layering of flags), so that
+/// a run directory's config.json can be checked against what the sweep would train now.
+/// Throws std::invalid_argument for bad flags: this is how a sweep validates its input.
+ExperimentConfig member_config(const SweepManifest& m, const SweepMember& member, int threads);
+
+/// How a sweep runs here.
+struct LocalSweepOptions {
+  int jobs = 1;             ///< child processes at a time
+  int threads_per_run = 1;  ///< --threads of every child
+  bool force = false;       ///< retrain runs whose config.json differs from the manifest's
+};
+
+/// Plans the sweep (skip finished runs, resume checkpointed ones, restart the rest) and runs it.
+/// Planning happens before anything is started, so a run whose config.json contradicts the
+/// manifest throws std::invalid_argument (unless forced) with nothing started. SIGINT / SIGTERM
+/// are forwarded to the children, which are waited for; then Interrupted is thrown. Failed
+/// children do not stop the others; at the end the sweep aggregates what it has and throws
+/// std::runtime_error listing each failure and its log.
+void run_sweep_locally(const SweepManifest& m, const std::filesystem::path& dir,
+                       const LocalSweepOptions& opt);
+
+/// Writes DIR/runs.txt, DIR/sweep.sbatch (a job array: train then evaluate one run per task),
+/// DIR/aggregate.sbatch (APF evaluation, then `spa-cli sweep --aggregate-only`) and DIR/submit.sh;
+/// returns the command that submits them. `max_parallel` > 0 throttles the array ("%J").
+std::string write_slurm_scripts(const SweepManifest& m, const std::filesystem::path& dir,
+                                int max_parallel, int threads_per_run);
+
+/// Writes DIR/aggregate.csv and DIR/results.json from the evaluations present. Returns the runs
+/// (and "apf") that had no usable evaluation; they are listed in results.json as missing.
+std::vector<std::string> aggregate_sweep(const SweepManifest& m, const std::filesystem::path& dir);
+
+/// A word for a POSIX shell: as is when it has only safe characters, else single-quoted.
+std::string shell_quote(const std::string& word);
+
+}  // namespace spa::cli
