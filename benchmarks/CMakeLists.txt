@@ -7,3 +7,12 @@ target_link_libraries(env_benchmark PRIVATE spa::env spa_options)
 
 add_executable(eval_benchmark eval_benchmark.cpp)
 target_link_libraries(eval_benchmark PRIVATE spa::core spa::env spa::apf spa_options)
+
+# --- spa::learn (issue 4): update cost, acting latency, training speed, memory ---
+if(SPA_BUILD_LEARN)
+  add_executable(learn_benchmark learn_benchmark.cpp)
+  target_link_libraries(learn_benchmark PRIVATE spa::learn spa::env spa::apf spa_options)
+  target_compile_definitions(learn_benchmark PRIVATE SPA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_precompile_headers(learn_benchmark REUSE_FROM spa_learn)
+  target_compile_options(learn_benchmark PRIVATE -fPIC)  # the PCH was built -fPIC
+endif()

@@ -68,6 +68,23 @@ case "$case_name" in
     grep -q "<svg" ep.svg || fail "not an SVG"
     grep -q '"steps"' ep.json || fail "no steps in the JSON"
     expect 2 "already exists" "$cli" render --policy apf --seed 3 --out ep.svg ;;
+  train_*)
+    # every --algo trains from the built-in defaults (budget cut down) and its run evaluates
+    algo="${case_name#train_}"
+    expect 0 "done" "$cli" train --algo "$algo" --episodes 6 --name r --runs-dir runs \
+      --set learner.warmup_transitions=100 --set train.eval_every=3 --set train.eval_episodes=4 \
+      --set train.bc_episodes=4 --set train.bc_iterations=300 --set train.bc_eval_every=100
+    for f in config.json command.txt log.txt metrics/train.csv metrics/eval.csv \
+             checkpoints/latest.ckpt results.json; do
+      [ -s "runs/r/$f" ] || fail "runs/r/$f missing or empty"
+    done
+    grep -q "\"algo\": \"$algo\"" runs/r/config.json || fail "config.json lacks the algo"
+    grep -q -- "--algo $algo" runs/r/command.txt || fail "command.txt lacks the command"
+    [ "$(wc -l < runs/r/metrics/eval.csv)" -ge 3 ] || fail "eval.csv has fewer than 2 evaluations"
+    expect 0 "success_rate" "$cli" evaluate --run runs/r --episodes 10
+    [ -s runs/r/eval/metrics.json ] || fail "no RUN/eval/metrics.json"
+    expect 0 "wrote" "$cli" render --run runs/r --seed 1 --out ep.svg
+    ;;
   *) fail "unknown case" ;;
 esac
 echo "PASS [$case_name]"

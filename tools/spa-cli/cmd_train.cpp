@@ -114,9 +114,6 @@ void run_train(const TrainOptions& opt) {
     run_dir = opt.resume;
     if (!fs::exists(run_dir / "config.json"))
       throw std::invalid_argument("--resume " + opt.resume + ": not a run directory (no config.json)");
-    if (!fs::exists(latest_checkpoint(run_dir)))
-      throw std::invalid_argument("--resume " + opt.resume + ": no checkpoint at " +
-                                  latest_checkpoint(run_dir).string());
     if (!opt.config.config_file.empty() || !opt.config.overrides.empty() || !opt.seed.empty())
       throw std::invalid_argument("--resume continues a run with its own config.json; "
                                   "only --episodes and --threads may change");
@@ -167,7 +164,14 @@ void run_train(const TrainOptions& opt) {
                cfg.train.seed);
 
   Trainer trainer(cfg.learner, cfg.train, env, mu, run_dir);
-  if (resuming) trainer.resume(run_dir);
+  if (resuming) {
+    // a run killed before its first checkpoint has nothing to continue from: it starts over
+    if (fs::exists(latest_checkpoint(run_dir)))
+      trainer.resume(run_dir);
+    else
+      spdlog::warn("{} has no checkpoint yet; starting the run over from episode 0",
+                   run_dir.string());
+  }
   const std::atomic<bool>* stop = install_interrupt_handlers();
   ProgressReporter progress;
   const TrainResult result =

@@ -1,0 +1,299 @@
+// Performance of spa::learn (issue 4): microseconds per update of all agents (MADDPG, SPA-MARL,
+// and a straightforward per-agent LibTorch baseline measured here), actor latency at batch 1,
+// end-to-end training speed on the real flocking env with the APF controller as mu, and peak
+// resident memory with a full replay buffer. The Python PyTorch reference is timed in the same
+// run (benchmarks/python/reference_update.py through /usr/bin/python3) when it is installed.
+//
+//   learn_benchmark [--episodes 2000] [--updates 1000] [--skip-python] [--skip-training]
+
+#include <torch/torch.h>
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "apf/apf_policy.hpp"
+#include "flocking/flocking_env.hpp"
+#include "learn/learner.hpp"
+#include "learn/trainer.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr int kN = 3, kObs = 15, kAct = 2;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+template <class F>
+double median_us(int reps, F&& f) {
+  for (int k = 0; k < std::max(20, reps / 10); ++k) f();
+  std::vector<double> t;
+  t.reserve(reps);
+  for (int k = 0; k < reps; ++k) {
+    const auto t0 = Clock::now();
+    f();
+    t.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
+  }
+  return median(t);
+}
+
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
+void fill_random(spa::ReplayBuffer& b, std::int64_t count, spa::Rng& rng) {
+  spa::AgentArray obs(kN, kObs), obs2(kN, kObs), act(kN, kAct), mu(kN, kAct), mu2(kN, kAct);
+  Eigen::ArrayXd r(kN);
+  for (std::int64_t t = 0; t < count; ++t) {
+    for (auto* m : {&obs, &obs2}) for (Eigen::Index k = 0; k < m->size(); ++k) m->data()[k] = rng.uniform(-1, 1);
+    for (auto* m : {&act, &mu, &mu2}) for (Eigen::Index k = 0; k < m->size(); ++k) m->data()[k] = rng.uniform(-1, 1);
+    for (int i = 0; i < kN; ++i) r[i] = rng.uniform(-1, 1);
+    b.add(obs, act, r, obs2, mu, mu2, rng.uniform() < 0.05, rng.uniform() < 0.02);
+  }
+}
+
+// --- the per-agent baseline: how typical MADDPG code is written ------------------------------
+// One torch::nn module and one Adam per network and agent, autograd, one loop iteration per agent.
+struct BaselineAgent {
+  torch::nn::Sequential actor, critic, target_actor, target_critic;
+  std::unique_ptr<torch::optim::Adam> actor_opt, critic_opt;
+};
+
+torch::nn::Sequential mlp(int in, int out, bool tanh_out) {
+  torch::nn::Sequential s(torch::nn::Linear(in, 64), torch::nn::Tanh(), torch::nn::Linear(64, 64),
+                          torch::nn::Tanh(), torch::nn::Linear(64, 64), torch::nn::Tanh(),
+                          torch::nn::Linear(64, out));
+  if (tanh_out) s->push_back(torch::nn::Tanh());
+  return s;
+}
+
+std::vector<BaselineAgent> make_baseline() {
+  std::vector<BaselineAgent> agents(kN);
+  for (auto& a : agents) {
+    a.actor = mlp(kObs, kAct, true);
+    a.critic = mlp(kN * (kObs + kAct), 1, false);
+    a.target_actor = mlp(kObs, kAct, true);
+    a.target_critic = mlp(kN * (kObs + kAct), 1, false);
+    torch::NoGradGuard ng;
+    auto copy = [](torch::nn::Sequential& dst, torch::nn::Sequential& src) {
+      auto d = dst->parameters(), s = src->parameters();
+      for (std::size_t k = 0; k < d.size(); ++k) d[k].copy_(s[k]);
+    };
+    copy(a.target_actor, a.actor);
+    copy(a.target_critic, a.critic);
+    a.actor_opt = std::make_unique<torch::optim::Adam>(a.actor->parameters(), torch::optim::AdamOptions(1e-3));
+    a.critic_opt = std::make_unique<torch::optim::Adam>(a.critic->parameters(), torch::optim::AdamOptions(1e-3));
+  }
+  return agents;
+}
+
+struct BaselineData {
+  torch::Tensor obs, act, rew, obs2, mu, mu2, term;  // [buf, n, ...] like the Python reference
+};
+
+void baseline_update(std::vector<BaselineAgent>& agents, const BaselineData& d, bool spa) {
+  const std::int64_t B = 32, size = d.obs.size(0);
+  for (int i = 0; i < kN; ++i) {
+    auto& ag = agents[i];
+    auto idx = torch::randint(size, {B}, torch::kLong);
+    auto o = d.obs.index_select(0, idx), a = d.act.index_select(0, idx);
+    auto o2 = d.obs2.index_select(0, idx), m = d.mu.index_select(0, idx);
+    auto m2 = d.mu2.index_select(0, idx);
+    auto r = d.rew.index_select(0, idx).select(1, i), nt = 1 - d.term.index_select(0, idx);
+    torch::Tensor y;
+    {
+      torch::NoGradGuard ng;
+      std::vector<torch::Tensor> a2;
+      for (int j = 0; j < kN; ++j) a2.push_back(agents[j].target_actor->forward(o2.select(1, j)));
+      auto q = ag.target_critic->forward(torch::cat({o2.flatten(1), torch::cat(a2, 1)}, 1)).squeeze(1);
+      if (spa) {
+        a2[i] = m2.select(1, i);
+        q = torch::max(q, ag.target_critic->forward(torch::cat({o2.flatten(1), torch::cat(a2, 1)}, 1)).squeeze(1));
+      }
+      y = r + 0.95 * nt * q;
+    }
+    auto q = ag.critic->forward(torch::cat({o.flatten(1), a.flatten(1)}, 1)).squeeze(1);
+    auto critic_loss = (q - y).pow(2).mean();
+    ag.critic_opt->zero_grad();
+    critic_loss.backward();
+    ag.critic_opt->step();
+
+    auto pi = ag.actor->forward(o.select(1, i));
+    std::vector<torch::Tensor> parts;
+    for (int j = 0; j < kN; ++j) parts.push_back(a.select(1, j));
+    parts[i] = pi;
+    auto q_pi = ag.critic->forward(torch::cat({o.flatten(1), torch::cat(parts, 1)}, 1)).squeeze(1);
+    auto loss = -q_pi.mean();
+    if (spa) {
+      torch::Tensor mask;
+      {
+        torch::NoGradGuard ng;
+        parts[i] = m.select(1, i);
+        auto q_mu = ag.critic->forward(torch::cat({o.flatten(1), torch::cat(parts, 1)}, 1)).squeeze(1);
+        mask = (q_mu > q_pi.detach()).to(torch::kFloat32);
+      }
+      auto alpha = q_pi.abs().mean().detach();
+      auto diff = pi - m.select(1, i);
+      auto d1 = diff.select(1, 1);
+      auto dist = diff.select(1, 0).pow(2) + (d1 - 2 * torch::floor((d1 + 1) / 2)).pow(2);
+      loss = loss + alpha * (dist * mask).mean();
+    }
+    ag.actor_opt->zero_grad();
+    loss.backward();
+    ag.actor_opt->step();
+  }
+  torch::NoGradGuard ng;
+  for (auto& ag : agents) {
+    for (auto [net, tgt] : {std::pair{&ag.actor, &ag.target_actor}, std::pair{&ag.critic, &ag.target_critic}}) {
+      auto p = (*net)->parameters(), t = (*tgt)->parameters();
+      for (std::size_t k = 0; k < p.size(); ++k) t[k].mul_(1 - 0.0004).add_(p[k], 0.0004);
+    }
+  }
+}
+
+std::map<std::string, double> python_reference(const std::string& script, int updates) {
+  std::map<std::string, double> out;
+  const std::string cmd = "/usr/bin/python3 " + script + " " + std::to_string(updates) + " 2>&1";
+  std::FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return out;
+  char line[256];
+  while (std::fgets(line, sizeof line, p)) {
+    char name[64];
+    double v = 0;
+    if (std::sscanf(line, "%63s %lf", name, &v) == 2 && std::strstr(name, "_us")) out[name] = v;
+    else if (std::strstr(line, "No module named")) std::printf("  python: %s", line);
+  }
+  pclose(p);
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int episodes = 2000, updates = 1000;
+  bool skip_python = false, skip_training = false;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--episodes" && k + 1 < argc) episodes = std::stoi(argv[++k]);
+    else if (a == "--updates" && k + 1 < argc) updates = std::stoi(argv[++k]);
+    else if (a == "--skip-python") skip_python = true;
+    else if (a == "--skip-training") skip_training = true;
+  }
+  torch::set_num_threads(1);
+  std::printf("spa::learn benchmark (1 thread, 3 agents, obs 15, act 2, MLP 3x64, batch 32)\n\n");
+
+  // --- updates ---
+  spa::Rng rng(1);
+  spa::ReplayBuffer buffer(10000, kN, kObs, kAct);
+  fill_random(buffer, 10000, rng);
+  std::map<std::string, double> us;
+  for (const char* algo : {"maddpg", "spa-marl"}) {
+    spa::LearnerConfig cfg;
+    spa::apply_algo_preset(algo, cfg);
+    spa::Rng init(2), sample(3);
+    spa::Learner learner(cfg, kN, kObs, kAct, init);
+    us[algo] = median_us(updates, [&] { learner.update(buffer, sample); });
+  }
+  BaselineData d;
+  d.obs = torch::rand({10000, kN, kObs});
+  d.act = torch::rand({10000, kN, kAct}) * 2 - 1;
+  d.rew = torch::randn({10000, kN});
+  d.obs2 = torch::rand({10000, kN, kObs});
+  d.mu = torch::rand({10000, kN, kAct}) * 2 - 1;
+  d.mu2 = torch::rand({10000, kN, kAct}) * 2 - 1;
+  d.term = (torch::rand({10000}) < 0.05).to(torch::kFloat32);
+  for (bool spa : {false, true}) {
+    auto agents = make_baseline();
+    us[spa ? "baseline spa-marl" : "baseline maddpg"] =
+        median_us(std::max(100, updates / 4), [&] { baseline_update(agents, d, spa); });
+  }
+  std::map<std::string, double> py;
+  if (!skip_python) {
+    const std::string script = std::string(SPA_SOURCE_DIR) + "/benchmarks/python/reference_update.py";
+    if (std::system("/usr/bin/python3 -c 'import torch' >/dev/null 2>&1") != 0)
+      std::printf("python reference skipped: /usr/bin/python3 has no torch "
+                  "(apt-get install -y python3-torch)\n\n");
+    else
+      py = python_reference(script, 300);
+  }
+  std::printf("%-10s %14s %16s %10s %14s %10s\n", "update", "spa::learn us", "per-agent us",
+              "ratio", "python us", "ratio");
+  for (const char* algo : {"maddpg", "spa-marl"}) {
+    const double base = us[std::string("baseline ") + algo];
+    const auto it = py.find(std::string(algo) + "_us");
+    if (it != py.end())
+      std::printf("%-10s %14.1f %16.1f %9.2fx %14.1f %9.2fx\n", algo, us[algo], base,
+                  base / us[algo], it->second, it->second / us[algo]);
+    else
+      std::printf("%-10s %14.1f %16.1f %9.2fx %14s %10s\n", algo, us[algo], base, base / us[algo],
+                  "-", "-");
+  }
+
+  // --- acting latency at batch 1 ---
+  {
+    spa::LearnerConfig cfg;
+    spa::Rng init(2);
+    spa::Learner learner(cfg, kN, kObs, kAct, init);
+    spa::AgentArray obs = spa::AgentArray::Random(kN, kObs), actions;
+    const double act_us = median_us(5000, [&] { learner.act(obs, actions); });
+    std::printf("\nactor forward, all 3 agents at batch 1: %.1f us\n", act_us);
+  }
+
+  // --- end-to-end training on the flocking env, mu = APF ---
+  if (!skip_training) {
+    spa::FlockingConfig env_cfg;
+    spa::FlockingEnv env(env_cfg);
+    spa::ApfPolicy apf(spa::ApfConfig{}, env_cfg);
+    spa::LearnerConfig lc;
+    spa::TrainConfig tc;
+    tc.episodes = episodes;
+    const auto dir = std::filesystem::temp_directory_path() / "spa_learn_benchmark_run";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    spa::Trainer trainer(lc, tc, env, apf, dir);
+    const auto t0 = Clock::now();
+    const auto r = trainer.run();
+    const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::printf("training spa-marl, default config, %d episodes: %.1f s wall, %.1f episodes/s, "
+                "%lld env steps, %lld updates (%.1f us per env step)\n",
+                episodes, wall, episodes / wall, static_cast<long long>(r.env_steps),
+                static_cast<long long>(r.updates), wall * 1e6 / static_cast<double>(r.env_steps));
+    std::filesystem::remove_all(dir);
+  }
+
+  // --- peak resident memory with a full buffer ---
+  {
+    spa::LearnerConfig cfg;
+    spa::Rng init(2), sample(3);
+    spa::Learner learner(cfg, kN, kObs, kAct, init);
+    spa::ReplayBuffer full(cfg.buffer_capacity, kN, kObs, kAct);
+    fill_random(full, cfg.buffer_capacity, rng);
+    for (int k = 0; k < 100; ++k) learner.update(full, sample);
+    // a checkpoint of it streams from the buffer: no second copy in memory
+    const auto path = std::filesystem::temp_directory_path() / "spa_learn_benchmark.ckpt";
+    {
+      spa::CheckpointWriter w(path);
+      learner.save(w);
+      for (const auto& f : full.fields()) w.put(f.name, f.data, f.bytes);
+      w.commit();
+    }
+    std::printf("full buffer (%d transitions, %.1f MB of storage) + learner + checkpoint write "
+                "(%.1f MB): peak RSS %.1f MB\n",
+                cfg.buffer_capacity, full.bytes_at_capacity() / 1048576.0,
+                std::filesystem::file_size(path) / 1048576.0, peak_rss_mb());
+    std::filesystem::remove(path);
+  }
+  return 0;
+}

@@ -1,0 +1,128 @@
+#!/usr/bin/env bash
+# Reliability of spa-cli train: signals, SIGKILL + resume, hostile input. Usage:
+#   reliability_test.sh SPA_CLI CASE
+set -uo pipefail
+cli="$1"
+case_name="$2"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+
+fail() { echo "FAIL [$case_name]: $*" >&2; exit 1; }
+expect() {
+  local code="$1" pattern="$2"
+  shift 2
+  local out rc
+  out="$("$@" 2>&1)"
+  rc=$?
+  [ "$rc" -eq "$code" ] || fail "exit $rc, expected $code: $* -> $out"
+  echo "$out" | grep -qE -- "$pattern" || fail "output lacks /$pattern/: $* -> $out"
+}
+
+# a small but real training configuration: checkpoints every few episodes
+tiny=(--set learner.warmup_transitions=100 --set train.save_every=4 --set train.eval_every=10
+      --set train.eval_episodes=5 --set learner.buffer_capacity=20000)
+
+# waits until FILE exists (at most ~60 s)
+wait_for() { for _ in $(seq 600); do [ -e "$1" ] && return 0; sleep 0.1; done; fail "timed out waiting for $1"; }
+
+signal_case() {
+  local sig="$1" code="$2"
+  "$cli" train --algo spa-marl --episodes 100000 --name r --runs-dir runs "${tiny[@]}" > log 2>&1 &
+  local pid=$!
+  wait_for runs/r/checkpoints/latest.ckpt
+  sleep 0.5
+  kill -"$sig" "$pid"
+  wait "$pid"
+  local rc=$?
+  [ "$rc" -eq "$code" ] || fail "exit $rc after SIG$sig, expected $code: $(tail -5 log)"
+  grep -q "resume" log || fail "no resume hint in the log"
+  grep -q '"status": "interrupted"' runs/r/results.json || fail "results.json does not say interrupted"
+  # the resumed run continues from the checkpoint and finishes
+  local done_eps
+  done_eps=$(sed -n 's/.*"episodes": \([0-9]*\).*/\1/p' runs/r/results.json | head -1)
+  expect 0 "done" "$cli" train --resume runs/r --episodes $((done_eps + 10))
+}
+
+case "$case_name" in
+  sigint) signal_case INT 130 ;;
+  sigterm) signal_case TERM 143 ;;
+  sigkill_resume)
+    # the reference: 100 episodes straight through
+    expect 0 "done" "$cli" train --algo spa-marl --episodes 100 --name ref --runs-dir runs "${tiny[@]}"
+    # the same run, killed with SIGKILL at random moments (also during checkpoint writes), then
+    # resumed each time; it must end byte-identical to the reference
+    "$cli" train --algo spa-marl --episodes 100 --name k --runs-dir runs "${tiny[@]}" > log 2>&1 &
+    pid=$!
+    wait_for runs/k/config.json
+    kills=0
+    for delay in 0.01 0.3 0.05 0.7 0.15 0.4 0.25 0.6; do
+      sleep "$delay"
+      kill -9 "$pid" 2>/dev/null && kills=$((kills + 1))
+      wait "$pid" 2>/dev/null
+      rc=$?
+      # killed (137) or already finished (0); anything else is a failed resume
+      [ "$rc" -eq 137 ] || [ "$rc" -eq 0 ] || fail "a run exited $rc: $(tail -5 log)"
+      "$cli" train --resume runs/k >> log 2>&1 &
+      pid=$!
+    done
+    wait "$pid"
+    rc=$?
+    [ "$rc" -eq 0 ] || fail "the last resume exited $rc: $(tail -5 log)"
+    echo "killed $kills times"
+    [ "$kills" -ge 3 ] || fail "only $kills kills landed; the run finished too fast to test"
+    cmp runs/ref/metrics/train.csv runs/k/metrics/train.csv || fail "train.csv differs from the uninterrupted run"
+    cmp runs/ref/metrics/eval.csv runs/k/metrics/eval.csv || fail "eval.csv differs from the uninterrupted run"
+    "$cli" evaluate --run runs/ref --episodes 20 --out e1 > /dev/null 2>&1 || fail "evaluate ref"
+    "$cli" evaluate --run runs/k --episodes 20 --out e2 > /dev/null 2>&1 || fail "evaluate k"
+    cmp e1/episodes.csv e2/episodes.csv || fail "the final policies differ"
+    ;;
+  existing_run_dir)
+    expect 0 "done" "$cli" train --algo maddpg --episodes 3 --name r --runs-dir runs "${tiny[@]}"
+    before=$(md5sum runs/r/config.json runs/r/metrics/train.csv)
+    expect 2 "already exists" "$cli" train --algo maddpg --episodes 3 --name r --runs-dir runs
+    [ "$(md5sum runs/r/config.json runs/r/metrics/train.csv)" = "$before" ] || fail "the run was touched"
+    expect 0 "done" "$cli" train --algo maddpg --episodes 3 --name r --runs-dir runs --force "${tiny[@]}"
+    ;;
+  corrupted_checkpoint)
+    expect 0 "done" "$cli" train --algo spa-marl --episodes 8 --name r --runs-dir runs "${tiny[@]}"
+    ckpt=runs/r/checkpoints/latest.ckpt
+    cp "$ckpt" good.ckpt
+    head -c $(( $(stat -c %s good.ckpt) / 2 )) good.ckpt > "$ckpt"
+    before=$(md5sum runs/r/metrics/train.csv)
+    expect 2 "latest.ckpt" "$cli" train --resume runs/r --episodes 20
+    expect 2 "latest.ckpt" "$cli" evaluate --run runs/r --episodes 5 --out e
+    [ ! -e e ] || fail "evaluate wrote output"
+    [ "$(md5sum runs/r/metrics/train.csv)" = "$before" ] || fail "a failed resume touched the metrics"
+    # one flipped byte in the middle
+    cp good.ckpt "$ckpt"
+    printf '\xff' | dd of="$ckpt" bs=1 seek=$(( $(stat -c %s good.ckpt) / 3 )) conv=notrunc 2>/dev/null
+    expect 2 "latest.ckpt" "$cli" train --resume runs/r --episodes 20
+    ;;
+  mismatched_checkpoint)
+    expect 0 "done" "$cli" train --algo spa-marl --episodes 3 --name a --runs-dir runs "${tiny[@]}"
+    expect 0 "done" "$cli" train --algo spa-marl --episodes 3 --name b --runs-dir runs "${tiny[@]}" \
+      --set 'learner.actor_hidden=[32,32]' --set env.num_agents=2
+    cp runs/b/checkpoints/latest.ckpt runs/a/checkpoints/latest.ckpt
+    expect 2 "another configuration|holds actors" "$cli" train --resume runs/a --episodes 10
+    expect 2 "another configuration|holds actors" "$cli" evaluate --run runs/a --episodes 5 --out e
+    [ ! -e e ] || fail "evaluate wrote output"
+    ;;
+  hostile_input)
+    expect 2 "algo" "$cli" train --algo dqn --episodes 3 --runs-dir runs
+    expect 2 "learner.gama" "$cli" train --algo maddpg --set learner.gama=0.9 --runs-dir runs
+    expect 2 "learner.gamma" "$cli" train --algo maddpg --set learner.gamma=abc --runs-dir runs
+    expect 2 "buffer_capacity|batch_size" "$cli" train --algo maddpg --set learner.buffer_capacity=8 --runs-dir runs
+    expect 2 "env.num_agents" "$cli" train --algo maddpg --set env.num_agents=0 --runs-dir runs
+    expect 2 "env.agent_radius" "$cli" train --algo maddpg --set env.agent_radius=-0.2 --runs-dir runs
+    expect 2 "episodes" "$cli" train --algo maddpg --episodes 0 --runs-dir runs
+    echo '{"learner": {"lr": 0.1}}' > typo.json
+    expect 2 "learner.lr" "$cli" train --algo maddpg --config typo.json --runs-dir runs
+    echo '{"train": {"seed": -1}}' > neg.json
+    expect 2 "train.seed" "$cli" train --algo maddpg --config neg.json --runs-dir runs
+    expect 2 "no config.json|not a run" "$cli" train --resume nowhere
+    [ ! -e runs ] || fail "a run directory was created: $(ls runs)"
+    ;;
+  *) fail "unknown case" ;;
+esac
+echo "PASS [$case_name]"
