@@ -191,8 +191,34 @@ int main(int argc, char** argv) {
     else if (a == "--skip-python") skip_python = true;
     else if (a == "--skip-training") skip_training = true;
   }
+  const double rss_at_start = peak_rss_mb();
   torch::set_num_threads(1);
   std::printf("spa::learn benchmark (1 thread, 3 agents, obs 15, act 2, MLP 3x64, batch 32)\n\n");
+
+  // --- peak resident memory with a full buffer (first: ru_maxrss is a lifetime peak) ---
+  {
+    spa::LearnerConfig cfg;
+    spa::Rng init(2), sample(3);
+    spa::Learner learner(cfg, kN, kObs, kAct, init);
+    spa::ReplayBuffer full(cfg.buffer_capacity, kN, kObs, kAct);
+    spa::Rng fill_rng(9);
+    fill_random(full, cfg.buffer_capacity, fill_rng);
+    for (int k = 0; k < 100; ++k) learner.update(full, sample);
+    // a checkpoint of it streams from the buffer: no second copy in memory
+    const auto path = std::filesystem::temp_directory_path() / "spa_learn_benchmark.ckpt";
+    {
+      spa::CheckpointWriter w(path);
+      learner.save(w);
+      for (const auto& f : full.fields()) w.put(f.name, f.data, f.bytes);
+      w.commit();
+    }
+    std::printf("peak RSS before anything else: %.1f MB\n", rss_at_start);
+    std::printf("full buffer (%d transitions, %.1f MB of storage) + learner + checkpoint write "
+                "(%.1f MB): peak RSS %.1f MB\n",
+                cfg.buffer_capacity, full.bytes_at_capacity() / 1048576.0,
+                std::filesystem::file_size(path) / 1048576.0, peak_rss_mb());
+    std::filesystem::remove(path);
+  }
 
   // --- updates ---
   spa::Rng rng(1);
@@ -273,27 +299,5 @@ int main(int argc, char** argv) {
     std::filesystem::remove_all(dir);
   }
 
-  // --- peak resident memory with a full buffer ---
-  {
-    spa::LearnerConfig cfg;
-    spa::Rng init(2), sample(3);
-    spa::Learner learner(cfg, kN, kObs, kAct, init);
-    spa::ReplayBuffer full(cfg.buffer_capacity, kN, kObs, kAct);
-    fill_random(full, cfg.buffer_capacity, rng);
-    for (int k = 0; k < 100; ++k) learner.update(full, sample);
-    // a checkpoint of it streams from the buffer: no second copy in memory
-    const auto path = std::filesystem::temp_directory_path() / "spa_learn_benchmark.ckpt";
-    {
-      spa::CheckpointWriter w(path);
-      learner.save(w);
-      for (const auto& f : full.fields()) w.put(f.name, f.data, f.bytes);
-      w.commit();
-    }
-    std::printf("full buffer (%d transitions, %.1f MB of storage) + learner + checkpoint write "
-                "(%.1f MB): peak RSS %.1f MB\n",
-                cfg.buffer_capacity, full.bytes_at_capacity() / 1048576.0,
-                std::filesystem::file_size(path) / 1048576.0, peak_rss_mb());
-    std::filesystem::remove(path);
-  }
   return 0;
 }

@@ -8,6 +8,22 @@ FlatAdam::FlatAdam(std::int64_t size, AdamOptions options)
     : options_(options), m_(static_cast<std::size_t>(size), 0.0f),
       v_(static_cast<std::size_t>(size), 0.0f) {}
 
+namespace {
+
+// one pass over every parameter; errno-free sqrt and the clones let it vectorise
+__attribute__((target_clones("avx2", "default"), optimize("no-math-errno"))) void adam_loop(
+    float* params, const float* grads, float* m, float* v, std::int64_t size, float b1, float b2,
+    float one_minus_b1, float one_minus_b2, float inv_sqrt_bc2, float eps, float step_size) {
+  for (std::int64_t k = 0; k < size; ++k) {
+    const float g = grads[k];
+    m[k] = b1 * m[k] + one_minus_b1 * g;
+    v[k] = b2 * v[k] + one_minus_b2 * g * g;
+    params[k] -= step_size * m[k] / (std::sqrt(v[k]) * inv_sqrt_bc2 + eps);
+  }
+}
+
+}  // namespace
+
 void FlatAdam::step(float* params, const float* grads) {
   ++steps_;
   const double bias_correction1 = 1.0 - std::pow(options_.beta1, static_cast<double>(steps_));
@@ -19,15 +35,8 @@ void FlatAdam::step(float* params, const float* grads) {
   const float inv_sqrt_bc2 = static_cast<float>(1.0 / std::sqrt(bias_correction2));
   const float eps = static_cast<float>(options_.eps);
   const float step_size = static_cast<float>(options_.lr / bias_correction1);
-  float* m = m_.data();
-  float* v = v_.data();
-  const std::int64_t size = this->size();
-  for (std::int64_t k = 0; k < size; ++k) {
-    const float g = grads[k];
-    m[k] = b1 * m[k] + one_minus_b1 * g;
-    v[k] = b2 * v[k] + one_minus_b2 * g * g;
-    params[k] -= step_size * m[k] / (std::sqrt(v[k]) * inv_sqrt_bc2 + eps);
-  }
+  adam_loop(params, grads, m_.data(), v_.data(), size(), b1, b2, one_minus_b1, one_minus_b2,
+            inv_sqrt_bc2, eps, step_size);
 }
 
 void soft_update(float* target, const float* online, std::int64_t size, double tau) {

@@ -577,6 +577,10 @@ std::string write_slurm_scripts(const SweepManifest& m, const fs::path& dir_in, 
   const auto members = sweep_members(m);
   const std::string cli = shell_quote(m.spa_cli), sweep = shell_quote(dir.string());
   const std::string threads = std::to_string(threads_per_run);
+  // #SBATCH lines are not shell words: a quoted path there would not survive sbatch's parsing
+  if (dir.string().find_first_of(" \t\n") != std::string::npos)
+    throw std::invalid_argument("--emit slurm: --out '" + dir.string() + "' contains whitespace, which #SBATCH "
+                                "--output cannot hold; choose another directory");
   write_manifest(dir, m);
 
   std::string list;

@@ -1,0 +1,224 @@
+#!/usr/bin/env bash
+# spa-cli sweep tests, one ctest entry per case. Usage: sweep_test.sh SPA_CLI CASE
+# Each case runs in a fresh temporary directory with tiny budgets (a few episodes, 20 evaluation
+# episodes), so that every child process takes well under a second.
+set -uo pipefail
+cli="$(readlink -f "$1")"
+case_name="$2"
+work="$(mktemp -d)"
+sweep_pid=""
+cleanup() {
+  # a sweep still running (a failed interrupt case) is stopped by its PID; it forwards the signal
+  if [ -n "$sweep_pid" ] && kill -0 "$sweep_pid" 2>/dev/null; then
+    kill -TERM "$sweep_pid" 2>/dev/null
+    wait "$sweep_pid" 2>/dev/null
+  fi
+  rm -rf "$work"
+}
+trap cleanup EXIT
+cd "$work"
+
+fail() { echo "FAIL [$case_name]: $*" >&2; exit 1; }
+# expect CODE PATTERN CMD...: runs CMD, requires the exit code and PATTERN in its output
+expect() {
+  local code="$1" pattern="$2"
+  shift 2
+  local out rc
+  out="$("$@" 2>&1)"
+  rc=$?
+  [ "$rc" -eq "$code" ] || fail "exit $rc, expected $code: $* -> $out"
+  echo "$out" | grep -qE -- "$pattern" || fail "output lacks /$pattern/: $* -> $out"
+  last_out="$out"
+}
+no_files() { [ -z "$(ls -A "$work")" ] || fail "files were written: $(ls -A "$work")"; }
+
+cfg=(--eval-episodes 20 --set train.eval_every=1 --set train.eval_episodes=3
+     --set learner.warmup_transitions=50 --threads-per-run 1)
+tiny=(--episodes 3 "${cfg[@]}")
+runs="spa-marl-s0 spa-marl-s1 maddpg-s0 maddpg-s1"
+
+# check_aggregate DIR: the rows of a finished 2 algos x 2 seeds sweep, and results.json
+check_aggregate() {
+  local dir="$1"
+  [ -s "$dir/aggregate.csv" ] || fail "no $dir/aggregate.csv"
+  head -n 1 "$dir/aggregate.csv" | grep -q "^algo,runs,se_over,success_rate,success_rate_se," ||
+    fail "bad header: $(head -n 1 "$dir/aggregate.csv")"
+  [ "$(wc -l <"$dir/aggregate.csv")" -eq 4 ] || fail "aggregate.csv: expected 3 rows: $(cat "$dir/aggregate.csv")"
+  sed -n 2p "$dir/aggregate.csv" | grep -qE "^spa-marl,2,seeds,[0-9.e-]+," || fail "row 1 is not spa-marl over 2 seeds"
+  sed -n 3p "$dir/aggregate.csv" | grep -qE "^maddpg,2,seeds,[0-9.e-]+," || fail "row 2 is not maddpg over 2 seeds"
+  sed -n 4p "$dir/aggregate.csv" | grep -qE "^apf,1,episodes,[0-9.e-]+," || fail "row 3 is not apf"
+  python3 - "$dir/results.json" <<'EOF' || fail "results.json is incomplete"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["algos"] == ["spa-marl", "maddpg", "apf"], r["algos"]
+assert r["missing"] == [], r["missing"]
+assert sorted(r["runs"]) == ["maddpg-s0", "maddpg-s1", "spa-marl-s0", "spa-marl-s1"], list(r["runs"])
+for name, run in r["runs"].items():
+    assert run["metrics"]["episodes"] == 20, name
+    assert run["curve"]["episodes"] == [1, 2, 3], (name, run["curve"]["episodes"])
+    assert len(run["curve"]["success_rate"]) == 3 and len(run["curve"]["reward"]) == 3, name
+for algo in ("spa-marl", "maddpg"):
+    a = r["algorithms"][algo]
+    assert len(a["runs"]) == 2 and a["seeds"] == [0, 1], a
+    assert a["metrics"]["episodes"] == 40 and "stderr" in a["metrics"]["success_rate"], a["metrics"]
+assert r["algorithms"]["apf"]["metrics"]["episodes"] == 20
+EOF
+}
+
+# wait_for_count FILE PATTERN N SECONDS: until N lines of FILE match PATTERN
+wait_for_count() {
+  local t=0
+  until [ "$(grep -cE -- "$2" "$1" 2>/dev/null)" -ge "$3" ]; do
+    sleep 0.1
+    t=$((t + 1))
+    [ "$t" -lt $(($4 * 10)) ] || fail "timed out waiting for $3 lines /$2/ in $1: $(cat "$1" 2>/dev/null)"
+  done
+}
+
+case "$case_name" in
+  local)
+    expect 0 "9/9 done" "$cli" sweep --algos spa-marl,maddpg --seeds 0,1 --jobs 2 --out sw "${tiny[@]}"
+    check_aggregate sw
+    [ -s sw/sweep.json ] && [ -s sw/apf/metrics.json ] || fail "no manifest or APF evaluation"
+    for r in $runs; do
+      grep -q '"status": "completed"' "sw/runs/$r/results.json" || fail "$r did not complete"
+      [ -s "sw/runs/$r/eval/metrics.json" ] || fail "$r was not evaluated"
+      grep -q -- "--runs-dir sw/runs --name $r" "sw/logs/$r.log" ||
+        fail "logs/$r.log lacks the train command"
+      grep -q "evaluating $r over 20 episodes" "sw/logs/$r.log" || fail "logs/$r.log lacks the evaluation"
+    done
+    # one start and one finish line per child, with counts
+    [ "$(grep -c "started" <<<"$last_out")" -eq 9 ] || fail "expected 9 start lines: $last_out"
+    grep -qE "\[[0-9]/9 done\] finished train maddpg-s1" <<<"$last_out" || fail "no counted finish line"
+    # the aggregation alone gives the same files
+    cp sw/aggregate.csv agg.before
+    expect 0 "wrote" "$cli" sweep --out sw --aggregate-only
+    cmp -s sw/aggregate.csv agg.before || fail "--aggregate-only wrote another aggregate.csv"
+    expect 2 "drop --seeds" "$cli" sweep --out sw --aggregate-only --seeds 0
+    ;;
+  restart)
+    expect 0 "9/9 done" "$cli" sweep --algos spa-marl,maddpg --seeds 0,1 --jobs 2 --out sw "${tiny[@]}"
+    touch -d '2001-01-01 00:00:00' sw/runs/*/results.json sw/runs/*/eval/metrics.json sw/apf/metrics.json
+    for r in $runs; do grep -c "^=== " "sw/logs/$r.log" >"starts.$r"; done
+    # the same command again: nothing runs, every run is skipped
+    expect 0 "spa-marl-s0: skipped: finished" "$cli" sweep --algos spa-marl,maddpg --seeds 0,1 --jobs 2 --out sw "${tiny[@]}"
+    grep -q "started" <<<"$last_out" && fail "a child was started: $last_out"
+    grep -q "apf: skipped" <<<"$last_out" || fail "the APF evaluation was not skipped"
+    for r in $runs; do
+      [ "$(stat -c %Y "sw/runs/$r/results.json")" = "$(date -d '2001-01-01 00:00:00' +%s)" ] ||
+        fail "$r/results.json was rewritten"
+      [ "$(stat -c %Y "sw/runs/$r/eval/metrics.json")" = "$(date -d '2001-01-01 00:00:00' +%s)" ] ||
+        fail "$r/eval/metrics.json was rewritten"
+      [ "$(grep -c "^=== " "sw/logs/$r.log")" = "$(cat "starts.$r")" ] || fail "a child of $r was started"
+    done
+    grep -q "skipped: finished" sw/logs/sweep.log || fail "logs/sweep.log does not say skipped"
+    check_aggregate sw
+    # a missing evaluation is redone, nothing else
+    rm -r sw/runs/maddpg-s1/eval
+    expect 0 "started evaluate maddpg-s1" "$cli" sweep --algos spa-marl,maddpg --seeds 0,1 --jobs 2 --out sw "${tiny[@]}"
+    [ "$(grep -c "started" <<<"$last_out")" -eq 1 ] || fail "more than the evaluation ran: $last_out"
+    check_aggregate sw
+    # other arguments are refused, and change nothing
+    cp sw/sweep.json manifest.before
+    expect 2 "another sweep \(seeds = \[0,1\] there, \[0,1,2\] now\).*--force" \
+      "$cli" sweep --algos spa-marl,maddpg --seeds 0,1,2 --out sw "${tiny[@]}"
+    expect 2 "another sweep \(episodes = 3 there, 4 now\)" \
+      "$cli" sweep --algos spa-marl,maddpg --seeds 0,1 --out sw "${cfg[@]}" --episodes 4
+    cmp -s sw/sweep.json manifest.before || fail "a refused restart rewrote the manifest"
+    # --force retrains the runs whose configuration changed
+    expect 0 "retraining \(config changed: train.episodes = 3 there, 4 now\)" \
+      "$cli" sweep --algos spa-marl,maddpg --seeds 0,1 --jobs 2 --out sw "${cfg[@]}" --episodes 4 --force
+    grep -q '"episodes": 4' sw/sweep.json || fail "--force did not replace the manifest"
+    grep -q '"episodes": 4,' sw/runs/maddpg-s0/results.json || fail "maddpg-s0 was not retrained"
+    ;;
+  interrupt)
+    args=(--algos spa-marl,maddpg --seeds 0,1 --jobs 2 --out sw --episodes 600 --eval-episodes 20
+          --set train.eval_every=200 --set train.eval_episodes=3 --set learner.warmup_transitions=50)
+    for sig in TERM INT; do
+      "$cli" sweep "${args[@]}" >"out.$sig" 2>&1 &
+      sweep_pid=$!
+      # interrupt while two trainings are mid-run
+      wait_for_count "out.$sig" "started (train|resume) " 2 30
+      sleep 1
+      kill -"$sig" "$sweep_pid"
+      wait "$sweep_pid"
+      rc=$?
+      sweep_pid=""
+      want=$([ "$sig" = TERM ] && echo 143 || echo 130)
+      [ "$rc" -eq "$want" ] || fail "SIG$sig: exit $rc, expected $want: $(cat "out.$sig")"
+      grep -q "interrupted train\|interrupted resume" "out.$sig" || fail "SIG$sig: no interrupted child: $(cat "out.$sig")"
+      grep -q "run the same command again" "out.$sig" || fail "SIG$sig: no hint to restart"
+      [ ! -e sw/aggregate.csv ] || fail "SIG$sig: an interrupted sweep aggregated"
+    done
+    ls sw/runs/*/checkpoints/latest.ckpt >/dev/null 2>&1 || fail "no checkpoint was written"
+    grep -l '"status": "interrupted"' sw/runs/*/results.json >/dev/null || fail "no run says interrupted"
+    expect 0 "resuming from" "$cli" sweep "${args[@]}"
+    grep -q "9/9 done\] finished" <<<"$last_out" || fail "the restarted sweep did not finish: $last_out"
+    for r in $runs; do
+      grep -q '"status": "completed"' "sw/runs/$r/results.json" || fail "$r did not complete"
+      grep -q '"episodes": 600,' "sw/runs/$r/results.json" || fail "$r did not train 600 episodes"
+    done
+    grep -qE "^spa-marl,2,seeds," sw/aggregate.csv && grep -qE "^maddpg,2,seeds," sw/aggregate.csv ||
+      fail "bad aggregate: $(cat sw/aggregate.csv)"
+    ;;
+  failure)
+    expect 0 "5/5 done" "$cli" sweep --algos maddpg --seeds 0,1 --jobs 1 --out sw "${tiny[@]}"
+    # a corrupt checkpoint (resume fails) and a run gone (trained again after the failure)
+    rm -r sw/runs/maddpg-s0/results.json sw/runs/maddpg-s0/eval sw/runs/maddpg-s1
+    echo garbage >sw/runs/maddpg-s0/checkpoints/latest.ckpt
+    expect 1 "FAILED resume maddpg-s0 \(exit [0-9]+\).*see sw/logs/maddpg-s0.log" \
+      "$cli" sweep --algos maddpg --seeds 0,1 --jobs 1 --out sw "${tiny[@]}"
+    grep -q "finished evaluate maddpg-s1" <<<"$last_out" || fail "the sweep did not continue: $last_out"
+    grep -qE "resume maddpg-s0 \(exit [0-9]+; log sw/logs/maddpg-s0.log\)" <<<"$last_out" || fail "no summary: $last_out"
+    grep -qE "^maddpg,1,seeds," sw/aggregate.csv || fail "the aggregate should pool the one seed left"
+    grep -q '"missing": \[' sw/results.json && grep -q '"maddpg-s0"' sw/results.json || fail "maddpg-s0 not missing"
+    ;;
+  bad_input)
+    expect 2 "invalid --algos entry 'dqn'" "$cli" sweep --algos spa-marl,dqn --seeds 0 --out sw
+    expect 2 "--seeds is empty" "$cli" sweep --algos spa-marl --out sw
+    expect 2 "invalid --seeds entry ''" "$cli" sweep --algos spa-marl --seeds "" --out sw
+    expect 2 "invalid --seeds entry 'x'" "$cli" sweep --algos spa-marl --seeds 0,x --out sw
+    expect 2 "names 1 twice" "$cli" sweep --algos spa-marl --seeds 1,1 --out sw
+    expect 2 "invalid --jobs = 0" "$cli" sweep --algos spa-marl --seeds 0 --jobs 0 --out sw
+    expect 2 "invalid --threads-per-run = 0" "$cli" sweep --algos spa-marl --seeds 0 --threads-per-run 0 --out sw
+    expect 2 "invalid --eval-episodes = 0" "$cli" sweep --algos spa-marl --seeds 0 --eval-episodes 0 --out sw
+    expect 2 "env.nope" "$cli" sweep --algos spa-marl --seeds 0 --set env.nope=1 --out sw
+    expect 2 "use --algos / --seeds" "$cli" sweep --algos spa-marl --seeds 0 --set train.seed=4 --out sw
+    expect 2 "nope.json" "$cli" sweep --algos spa-marl --seeds 0 --config nope.json --out sw
+    expect 2 "invalid --emit = pbs" "$cli" sweep --algos spa-marl --seeds 0 --emit pbs --out sw
+    expect 2 "no sweep manifest" "$cli" sweep --out sw --aggregate-only
+    expect 2 "frobnicate" "$cli" sweep --algos spa-marl --seeds 0 --frobnicate
+    no_files ;;
+  emit_slurm)
+    expect 0 "submit with: bash $work/sw/submit.sh" \
+      "$cli" sweep --algos spa-marl,maddpg --seeds 0,1 --jobs 2 --out sw --emit slurm "${tiny[@]}" --set "env.num_obstacles=4"
+    for f in sweep.sbatch aggregate.sbatch submit.sh; do
+      [ -x "sw/$f" ] || fail "no executable sw/$f"
+      bash -n "sw/$f" || fail "sw/$f has a syntax error"
+    done
+    [ "$(cat sw/runs.txt)" = "$(printf 'spa-marl-s0 spa-marl 0\nspa-marl-s1 spa-marl 1\nmaddpg-s0 maddpg 0\nmaddpg-s1 maddpg 1')" ] ||
+      fail "bad runs.txt: $(cat sw/runs.txt)"
+    grep -q "^#SBATCH --array=0-3%2$" sw/sweep.sbatch || fail "no throttled array of 4 tasks"
+    grep -q "^#SBATCH --output=$work/sw/logs/" sw/sweep.sbatch || fail "the output path is not absolute"
+    grep -q "^spa_cli=$cli$" sw/sweep.sbatch && grep -q "^spa_cli=$cli$" sw/aggregate.sbatch ||
+      fail "the scripts do not name $cli"
+    grep -q "^sweep=$work/sw$" sw/sweep.sbatch || fail "the sweep directory is not absolute"
+    grep -q "sbatch --parsable .*--dependency=afterok" sw/submit.sh || fail "no dependent aggregation"
+    [ ! -e sw/runs/spa-marl-s0 ] || fail "--emit slurm trained something"
+    # the aggregation of a sweep that has not run says what it lacks
+    expect 1 "lacks 5 evaluation" "$cli" sweep --out sw --aggregate-only
+    # without Slurm, the tasks are plain bash: run each as the array would, from elsewhere
+    for i in 0 1 2 3; do
+      (cd / && SLURM_ARRAY_TASK_ID=$i SLURM_ARRAY_JOB_ID=7 bash "$work/sw/sweep.sbatch") || fail "task $i failed"
+    done
+    (cd / && bash "$work/sw/aggregate.sbatch") >agg.out 2>&1 || fail "aggregate.sbatch failed: $(cat agg.out)"
+    check_aggregate sw
+    grep -q '"num_obstacles": 4' sw/runs/maddpg-s1/config.json || fail "the --set did not reach the run"
+    grep -q '"num_obstacles": 4' sw/apf/metrics.json || fail "the --set did not reach the APF evaluation"
+    # a task of a finished run does nothing
+    (SLURM_ARRAY_TASK_ID=0 bash sw/sweep.sbatch) || fail "re-running task 0 failed"
+    tail -n 2 sw/logs/spa-marl-s0.log | grep -q "evaluation present" || fail "task 0 did not skip its finished run"
+    ;;
+  *) fail "unknown case" ;;
+esac
+echo "PASS [$case_name]"
