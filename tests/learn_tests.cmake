@@ -6,6 +6,7 @@ spa_add_test(NAME learn_test
     replay_buffer_test.cpp
     checkpoint_file_test.cpp
     flat_adam_test.cpp
+    fast_math_test.cpp
     batched_mlp_test.cpp
     learner_test.cpp
     behaviour_cloning_test.cpp

@@ -1,6 +1,8 @@
 #include <catch2/catch.hpp>
 
 #include <atomic>
+#include <cmath>
+#include <limits>
 #include <fstream>
 #include <sstream>
 
@@ -75,6 +77,32 @@ class StopAtStep final : public spa::MultiAgentEnv {
  private:
   spa::test::PointFlockEnv env_;
   std::atomic<bool>* flag_;
+  int k_;
+  int steps_ = 0;
+};
+
+// turns every reward into NaN from its k-th step on (per instance), as a diverging reward
+// model or a bug upstream would
+class NanRewardsAfter final : public spa::MultiAgentEnv {
+ public:
+  explicit NanRewardsAfter(int k) : k_(k) {}
+  int num_agents() const override { return env_.num_agents(); }
+  const spa::BoxSpec& observation_spec() const override { return env_.observation_spec(); }
+  const spa::BoxSpec& action_spec() const override { return env_.action_spec(); }
+  int max_episode_steps() const override { return env_.max_episode_steps(); }
+  const spa::AgentArray& reset(std::uint64_t seed) override { return env_.reset(seed); }
+  const spa::StepResult& step(const spa::AgentArray& a) override {
+    result_ = env_.step(a);
+    if (++steps_ >= k_) result_.rewards.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return result_;
+  }
+  std::unique_ptr<spa::MultiAgentEnv> clone() const override {
+    return std::make_unique<NanRewardsAfter>(k_);
+  }
+
+ private:
+  spa::test::PointFlockEnv env_;
+  spa::StepResult result_;
   int k_;
   int steps_ = 0;
 };
@@ -219,4 +247,23 @@ TEST_CASE("trainer: corrupted, truncated and mismatched checkpoints are rejected
   CHECK_THROWS_AS(spa::load_trained_policy(good, &two_agents), std::invalid_argument);
   CHECK_THROWS_AS(spa::load_trained_policy(truncated), std::invalid_argument);
   CHECK_THROWS_WITH(spa::Trainer(lc, tc, env, mu, dir / "missing"), Catch::Contains("does not exist"));
+}
+
+TEST_CASE("trainer: a non-finite loss stops the run and keeps the last good checkpoint", "[trainer]") {
+  const auto dir = fresh_dir("nan");
+  auto lc = tiny_learner("spa-marl");
+  auto tc = tiny_train(40);
+  tc.save_every = 2;
+  tc.eval_every = 0;
+  // the stand-in env's episodes last at most 20 steps: NaN arrives after a few checkpoints
+  spa::Trainer trainer(lc, tc, NanRewardsAfter(150), spa::test::SteerToTarget(), dir);
+  CHECK_THROWS_AS(trainer.run(), spa::NumericalFault);
+  const auto results = spa::read_json_file(dir / "results.json");
+  CHECK(results.at("status") == "numerical_fault");
+  CHECK(results.at("error").get<std::string>().find("critic loss nan") != std::string::npos);
+  // the checkpoint left behind was written before the fault: it loads, and its actors are finite
+  REQUIRE(fs::exists(dir / "checkpoints" / "latest.ckpt"));
+  auto policy = spa::load_trained_policy(dir);
+  for (float w : policy->weights().params) REQUIRE(std::isfinite(w));
+  CHECK(results.at("episodes").get<int>() > 0);
 }

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "learn/fast_math.hpp"
+
 namespace spa {
 
 namespace {
@@ -10,6 +12,25 @@ namespace {
 torch::Tensor& ensure(torch::Tensor& t, torch::IntArrayRef sizes, const torch::TensorOptions& o) {
   if (!t.defined() || t.sizes() != sizes) t = torch::empty(sizes, o);
   return t;
+}
+
+// tanh through fast_math.hpp (torch's SLEEF tanh was the largest cost of an update); strided
+// views, which the kernels do not handle, fall back to torch
+void tanh_into(torch::Tensor& out, const torch::Tensor& in) {
+  if (out.is_contiguous() && in.is_contiguous() && out.scalar_type() == torch::kFloat32 &&
+      in.scalar_type() == torch::kFloat32 && out.numel() == in.numel())
+    fast_tanh(in.data_ptr<float>(), out.data_ptr<float>(), in.numel());
+  else
+    at::tanh_out(out, in);
+}
+
+void tanh_backward_into(torch::Tensor& out, const torch::Tensor& grad, const torch::Tensor& y) {
+  if (out.is_contiguous() && grad.is_contiguous() && y.is_contiguous() &&
+      out.scalar_type() == torch::kFloat32 && grad.scalar_type() == torch::kFloat32 &&
+      y.scalar_type() == torch::kFloat32 && out.numel() == grad.numel() && y.numel() == grad.numel())
+    fast_tanh_backward(grad.data_ptr<float>(), y.data_ptr<float>(), out.data_ptr<float>(), grad.numel());
+  else
+    at::tanh_backward_out(out, grad, y);
 }
 
 }  // namespace
@@ -82,7 +103,7 @@ torch::Tensor BatchedMlpImpl::forward(const torch::Tensor& x) {
   torch::Tensor h = x;
   for (std::int64_t k = 0; k < num_layers(); ++k) {
     h = torch::baddbmm(biases_[k], h, weights_[k]);
-    if (k + 1 < num_layers() || options_.tanh_output()) h = torch::tanh(h);
+    if (k + 1 < num_layers() || options_.tanh_output()) tanh_into(h, h);
   }
   return h;
 }
@@ -102,10 +123,10 @@ const torch::Tensor& BatchedMlpImpl::forward(const torch::Tensor& x, MlpTape& ta
     if (last && options_.tanh_output()) {
       auto& pre = ensure(tape.out_pre, out.sizes(), x.options());
       at::baddbmm_out(pre, biases_[k], tape.act[k], weights_[k]);
-      at::tanh_out(out, pre);
+      tanh_into(out, pre);
     } else {
       at::baddbmm_out(out, biases_[k], tape.act[k], weights_[k]);
-      if (!last) out.tanh_();
+      if (!last) tanh_into(out, out);
     }
   }
   return tape.act.back();
@@ -137,7 +158,7 @@ torch::Tensor BatchedMlpImpl::backward(MlpTape& tape, const torch::Tensor& grad_
     if (has_tanh && !(last && grad_is_pre)) {
       // d tanh(z)/dz = 1 - tanh(z)^2, from the kept output
       g_pre = ensure(tape.grad_pre[k], g.sizes(), g.options());
-      at::tanh_backward_out(g_pre, g, first_rows(tape.act[k + 1]));
+      tanh_backward_into(g_pre, g, first_rows(tape.act[k + 1]));
     }
     const torch::Tensor in = first_rows(tape.act[k]);
     if (param_grads) {

@@ -250,6 +250,10 @@ struct Trainer::Impl {
     // one update of every agent each update_every env steps, after the warm-up
     if (!bc && buffer->size() >= lc.warmup_transitions && env_steps % lc.update_every == 0) {
       const UpdateStats s = learner->update(*buffer, sample_rng);
+      // a non-finite loss poisons every later update: stop, keeping the last good checkpoint
+      if (!std::isfinite(s.critic_loss) || !std::isfinite(s.actor_loss))
+        numerical_fault("critic loss " + num(s.critic_loss) + ", actor loss " + num(s.actor_loss) +
+                        " at update " + std::to_string(updates + 1));
       ++updates;
       ++tally.updates;
       tally.critic_loss += s.critic_loss;
@@ -354,7 +358,33 @@ struct Trainer::Impl {
                 {"last_eval_at", last_eval_at}};
   }
 
+  /// Logs the fault with where it happened, marks results.json and throws NumericalFault. No
+  /// checkpoint is written after it, so checkpoints/latest.ckpt stays the last good state.
+  [[noreturn]] void numerical_fault(const std::string& what) {
+    const std::string msg = "numerical fault: " + what + " (episode " + std::to_string(episode) +
+                            ", env step " + std::to_string(env_steps) + "); the run stopped, " +
+                            (last_checkpoint.empty() ? std::string("no checkpoint was written yet")
+                                                     : "its last good checkpoint is " + last_checkpoint.string());
+    spdlog::error("{}", msg);
+    Json j{{"status", "numerical_fault"}, {"algo", lc.algo}, {"episodes", episode},
+           {"env_steps", env_steps}, {"updates", updates}, {"bc_iterations", iteration},
+           {"error", msg},
+           {"checkpoint", last_checkpoint.empty() ? Json() : Json(std::filesystem::relative(last_checkpoint, run_dir).string())}};
+    write_file_atomic(run_dir / "results.json", j.dump(2) + "\n");
+    throw NumericalFault(msg);
+  }
+
+  /// Every parameter of every network finite (checked before a checkpoint is written).
+  void check_parameters() {
+    std::vector<BatchedMlp*> nets;
+    if (bc) nets = {&cloner->actor()};
+    else nets = {&learner->actor(), &learner->critic(), &learner->target_actor(), &learner->target_critic()};
+    for (BatchedMlp* net : nets)
+      if (!torch::isfinite((*net)->flat()).all().item<bool>()) numerical_fault("a non-finite network parameter");
+  }
+
   std::filesystem::path save_checkpoint(const std::string& file, bool resumable) {
+    check_parameters();
     const auto path = run_dir / "checkpoints" / file;
     CheckpointWriter out(path, resumable ? kResumable : 0);
     out.put("fingerprint", fingerprint().dump());
@@ -454,6 +484,8 @@ struct Trainer::Impl {
   bool fit(const ProgressCallback& report, const std::atomic<bool>* stop) {
     while (iteration < tc.bc_iterations) {
       const double loss = cloner->update(*buffer, sample_rng);
+      if (!std::isfinite(loss))
+        numerical_fault("regression loss " + num(loss) + " at iteration " + std::to_string(iteration + 1));
       ++iteration;
       tally.actor_loss += loss;
       ++tally.updates;

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "core/evaluator.hpp"
@@ -53,6 +54,13 @@ struct TrainProgress {
 using ProgressCallback = std::function<void(const TrainProgress&)>;
 
 enum class TrainStatus { kCompleted, kInterrupted };
+
+/// A non-finite loss or parameter: the run stopped (results.json says "numerical_fault") and its
+/// checkpoints/latest.ckpt is the last good state, never one written after the fault.
+class NumericalFault : public std::runtime_error {
+ public:
+  explicit NumericalFault(const std::string& what) : std::runtime_error(what) {}
+};
 
 struct TrainResult {
   TrainStatus status = TrainStatus::kCompleted;
