@@ -2,23 +2,14 @@
 # CLI smoke and error-path tests. Usage: cli_test.sh SPA_CLI CASE
 # Each case runs spa-cli in a fresh temporary directory and checks exit code, message and files.
 set -uo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cli="$1"
 case_name="$2"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 cd "$work"
 
-fail() { echo "FAIL [$case_name]: $*" >&2; exit 1; }
-# expect CODE PATTERN CMD...: runs CMD, requires the exit code and PATTERN in its output
-expect() {
-  local code="$1" pattern="$2"
-  shift 2
-  local out rc
-  out="$("$@" 2>&1)"
-  rc=$?
-  [ "$rc" -eq "$code" ] || fail "exit $rc, expected $code: $* -> $out"
-  echo "$out" | grep -qE -- "$pattern" || fail "output lacks /$pattern/: $* -> $out"
-}
+. "$here/test_lib.sh"
 no_files() { [ -z "$(ls -A "$work")" ] || fail "files were written: $(ls -A "$work")"; }
 
 case "$case_name" in

@@ -2,22 +2,14 @@
 # Reliability of spa-cli train: signals, SIGKILL + resume, hostile input. Usage:
 #   reliability_test.sh SPA_CLI CASE
 set -uo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cli="$1"
 case_name="$2"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 cd "$work"
 
-fail() { echo "FAIL [$case_name]: $*" >&2; exit 1; }
-expect() {
-  local code="$1" pattern="$2"
-  shift 2
-  local out rc
-  out="$("$@" 2>&1)"
-  rc=$?
-  [ "$rc" -eq "$code" ] || fail "exit $rc, expected $code: $* -> $out"
-  echo "$out" | grep -qE -- "$pattern" || fail "output lacks /$pattern/: $* -> $out"
-}
+. "$here/test_lib.sh"
 
 # a small but real training configuration: checkpoints every few episodes
 tiny=(--set learner.warmup_transitions=100 --set train.save_every=4 --set train.eval_every=10

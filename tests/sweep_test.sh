@@ -3,6 +3,7 @@
 # Each case runs in a fresh temporary directory with tiny budgets (a few episodes, 20 evaluation
 # episodes), so that every child process takes well under a second.
 set -uo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cli="$(readlink -f "$1")"
 case_name="$2"
 work="$(mktemp -d)"
@@ -18,18 +19,7 @@ cleanup() {
 trap cleanup EXIT
 cd "$work"
 
-fail() { echo "FAIL [$case_name]: $*" >&2; exit 1; }
-# expect CODE PATTERN CMD...: runs CMD, requires the exit code and PATTERN in its output
-expect() {
-  local code="$1" pattern="$2"
-  shift 2
-  local out rc
-  out="$("$@" 2>&1)"
-  rc=$?
-  [ "$rc" -eq "$code" ] || fail "exit $rc, expected $code: $* -> $out"
-  echo "$out" | grep -qE -- "$pattern" || fail "output lacks /$pattern/: $* -> $out"
-  last_out="$out"
-}
+. "$here/test_lib.sh"
 no_files() { [ -z "$(ls -A "$work")" ] || fail "files were written: $(ls -A "$work")"; }
 
 cfg=(--eval-episodes 20 --set train.eval_every=1 --set train.eval_episodes=3

@@ -1,5 +1,7 @@
 #include "flocking/episode_render.hpp"
 
+#include "core/xml.hpp"
+
 #include <algorithm>
 #include <cstdio>
 #include <stdexcept>
@@ -116,21 +118,6 @@ std::string num(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.2f", x);
   return buf;
-}
-
-std::string xml_escape(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
 }
 
 constexpr double kTitleHeight = 24.0;

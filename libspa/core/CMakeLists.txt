@@ -3,6 +3,7 @@ add_library(spa_core
   rng.cpp
   config_io.cpp
   evaluator.cpp
+  xml.cpp
 )
 add_library(spa::core ALIAS spa_core)
 target_include_directories(spa_core PUBLIC ${PROJECT_SOURCE_DIR}/libspa)

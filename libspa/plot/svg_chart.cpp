@@ -1,5 +1,7 @@
 #include "plot/svg_chart.hpp"
 
+#include "core/xml.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -230,20 +232,6 @@ double text_width(const std::string& s, double font_size) {
   return 0.6 * font_size * static_cast<double>(s.size());
 }
 
-std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 std::string num(double v) {
   char buf[32];
@@ -351,7 +339,7 @@ void render_panel(std::ostringstream& out, const LineChart& chart, int index, do
   if (!chart.title.empty())
     out << "<text x=\"" << num(mid_x) << "\" y=\"" << num(y0 + fs + 2.0)
         << "\" text-anchor=\"middle\" font-size=\"" << num(fs + 1.0) << "\" font-weight=\"bold\">"
-        << escape(chart.title) << "</text>\n";
+        << xml_escape(chart.title) << "</text>\n";
 
   // grid first, so that everything else lies on top of it
   out << "<g stroke=\"#e6e6e6\" stroke-width=\"1\">\n";
@@ -419,19 +407,19 @@ void render_panel(std::ostringstream& out, const LineChart& chart, int index, do
   out << "<g fill=\"#333333\" font-size=\"" << num(fs - 1.0) << "\">\n";
   for (const auto& t : a.x_axis.ticks)
     out << "<text x=\"" << num(a.px(t.value)) << "\" y=\"" << num(a.bottom + kTickLength + 3.0 + fs)
-        << "\" text-anchor=\"middle\">" << escape(t.label) << "</text>\n";
+        << "\" text-anchor=\"middle\">" << xml_escape(t.label) << "</text>\n";
   for (const auto& t : a.y_axis.ticks)
     out << "<text x=\"" << num(a.left - kTickLength - 4.0) << "\" y=\"" << num(a.py(t.value) + 0.35 * fs)
-        << "\" text-anchor=\"end\">" << escape(t.label) << "</text>\n";
+        << "\" text-anchor=\"end\">" << xml_escape(t.label) << "</text>\n";
   out << "</g>\n";
 
   if (!chart.x_label.empty())
     out << "<text x=\"" << num(mid_x) << "\" y=\"" << num(y0 + style.panel_height - 6.0)
-        << "\" text-anchor=\"middle\">" << escape(chart.x_label) << "</text>\n";
+        << "\" text-anchor=\"middle\">" << xml_escape(chart.x_label) << "</text>\n";
   if (!chart.y_label.empty()) {
     const double lx = x0 + 6.0 + fs;
     out << "<text x=\"" << num(lx) << "\" y=\"" << num(mid_y) << "\" text-anchor=\"middle\" transform=\"rotate(-90 "
-        << num(lx) << ' ' << num(mid_y) << ")\">" << escape(chart.y_label) << "</text>\n";
+        << num(lx) << ' ' << num(mid_y) << ")\">" << xml_escape(chart.y_label) << "</text>\n";
   }
   out << "</g>\n";
 }
@@ -487,13 +475,13 @@ std::string render_svg(const Figure& figure, const ChartStyle& style) {
   if (!figure.title.empty()) {
     y += fs + 3.0;
     out << "<text x=\"" << num(kOuterMargin) << "\" y=\"" << num(y) << "\" font-size=\"" << num(fs + 3.0)
-        << "\" font-weight=\"bold\">" << escape(figure.title) << "</text>\n";
+        << "\" font-weight=\"bold\">" << xml_escape(figure.title) << "</text>\n";
     y += 4.0;
   }
   if (!figure.subtitle.empty()) {
     y += fs + 1.0;
     out << "<text x=\"" << num(kOuterMargin) << "\" y=\"" << num(y) << "\" fill=\"#555555\">"
-        << escape(figure.subtitle) << "</text>\n";
+        << xml_escape(figure.subtitle) << "</text>\n";
   }
 
   for (std::size_t i = 0; i < figure.panels.size(); ++i) {
@@ -518,7 +506,7 @@ std::string render_svg(const Figure& figure, const ChartStyle& style) {
       out << "<line x1=\"" << num(sx) << "\" y1=\"" << num(cy) << "\" x2=\"" << num(sx + swatch_w) << "\" y2=\""
           << num(cy) << "\" stroke=\"" << e.colour << "\" stroke-width=\"" << kLineWidth + 0.5 << "\"/>\n";
       out << "<text x=\"" << num(sx + swatch_w + 8.0) << "\" y=\"" << num(cy + 0.35 * fs) << "\">"
-          << escape(e.label) << "</text>\n";
+          << xml_escape(e.label) << "</text>\n";
     }
     out << "</g>\n";
   }

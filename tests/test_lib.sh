@@ -1,0 +1,17 @@
+# Helpers shared by the shell test scripts (cli_test.sh, reliability_test.sh, sweep_test.sh).
+# Source it after setting case_name.
+
+fail() { echo "FAIL [$case_name]: $*" >&2; exit 1; }
+
+# expect CODE PATTERN CMD...: runs CMD, requires the exit code and PATTERN in its output;
+# the output is left in $last_out
+expect() {
+  local code="$1" pattern="$2"
+  shift 2
+  local out rc
+  out="$("$@" 2>&1)"
+  rc=$?
+  [ "$rc" -eq "$code" ] || fail "exit $rc, expected $code: $* -> $out"
+  echo "$out" | grep -qE -- "$pattern" || fail "output lacks /$pattern/: $* -> $out"
+  last_out="$out"
+}
