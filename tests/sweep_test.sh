@@ -124,12 +124,20 @@ case "$case_name" in
   interrupt)
     args=(--algos spa-marl,maddpg --seeds 0,1 --jobs 2 --out sw --episodes 600 --eval-episodes 20
           --set train.eval_every=200 --set train.eval_episodes=3 --set learner.warmup_transitions=50)
+    started=0
     for sig in TERM INT; do
       "$cli" sweep "${args[@]}" >"out.$sig" 2>&1 &
       sweep_pid=$!
       # interrupt while two trainings are mid-run
       wait_for_count "out.$sig" "started (train|resume) " 2 30
-      sleep 1
+      # a child signalled while it still loads (before main installs its handlers) dies without
+      # a checkpoint: wait until both have logged their run directory, whatever the load
+      started=$((started + 2))
+      for _ in $(seq 600); do
+        [ "$(cat sw/logs/*-s*.log 2>/dev/null | grep -c 'run directory: ')" -ge "$started" ] && break
+        sleep 0.1
+      done
+      sleep 0.3
       kill -"$sig" "$sweep_pid"
       wait "$sweep_pid"
       rc=$?

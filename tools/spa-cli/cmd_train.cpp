@@ -107,6 +107,8 @@ std::string default_run_name(const ExperimentConfig& cfg) {
 }
 
 void run_train(const TrainOptions& opt) {
+  // first: a Ctrl-C during set-up then stops the run at its first step, with a checkpoint
+  const std::atomic<bool>* stop = install_interrupt_handlers();
   const bool resuming = !opt.resume.empty();
   ExperimentConfig cfg;
   fs::path run_dir;
@@ -172,7 +174,6 @@ void run_train(const TrainOptions& opt) {
       spdlog::warn("{} has no checkpoint yet; starting the run over from episode 0",
                    run_dir.string());
   }
-  const std::atomic<bool>* stop = install_interrupt_handlers();
   ProgressReporter progress;
   const TrainResult result =
       trainer.run([&progress](const TrainProgress& p) { progress(p); }, stop);
