@@ -76,6 +76,31 @@ case "$case_name" in
     [ -s runs/r/eval/metrics.json ] || fail "no RUN/eval/metrics.json"
     expect 0 "wrote" "$cli" render --run runs/r --seed 1 --out ep.svg
     ;;
+  plot)
+    # two tiny runs of two algorithms, plotted with a trajectory figure
+    for a in maddpg spa-marl; do
+      expect 0 "done" "$cli" train --algo "$a" --episodes 6 --name "$a" --runs-dir runs \
+        --set learner.warmup_transitions=100 --set train.eval_every=2 --set train.eval_episodes=3
+    done
+    expect 0 "wrote" "$cli" plot runs/maddpg runs/spa-marl --out figs --trajectory-seed 3
+    for f in convergence.svg success_rate.svg reward.svg curves.csv trajectory.svg; do
+      [ -s "figs/$f" ] || fail "figs/$f missing"
+    done
+    grep -q "<svg" figs/convergence.svg || fail "not an SVG"
+    grep -q "maddpg" figs/convergence.svg && grep -q "spa-marl" figs/convergence.svg || fail "legend lacks an algo"
+    grep -q "^maddpg,2," figs/curves.csv || fail "curves.csv lacks maddpg at episode 2"
+    if command -v rsvg-convert >/dev/null; then
+      rsvg-convert -o c.png figs/convergence.svg || fail "rsvg-convert cannot read convergence.svg"
+      rsvg-convert -o t.png figs/trajectory.svg || fail "rsvg-convert cannot read trajectory.svg"
+    fi
+    before=$(md5sum figs/convergence.svg)
+    expect 2 "already exists" "$cli" plot runs/maddpg --out figs
+    [ "$(md5sum figs/convergence.svg)" = "$before" ] || fail "an existing figure was overwritten"
+    expect 2 "nowhere" "$cli" plot nowhere --out figs2
+    [ ! -e figs2 ] || fail "output written on bad input"
+    expect 2 "trajectory-seed" "$cli" plot runs/maddpg --out figs3 --trajectory-seed x
+    [ ! -e figs3 ] || fail "output written on bad input"
+    ;;
   *) fail "unknown case" ;;
 esac
 echo "PASS [$case_name]"
