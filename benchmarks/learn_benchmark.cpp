@@ -53,14 +53,23 @@ double peak_rss_mb() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
+// random transitions shaped like training's: within an episode o' of a step is the next
+// step's o; episodes end with probability 0.05 (terminated) or 0.02 (truncated) per step
 void fill_random(spa::ReplayBuffer& b, std::int64_t count, spa::Rng& rng) {
   spa::AgentArray obs(kN, kObs), obs2(kN, kObs), act(kN, kAct), mu(kN, kAct), mu2(kN, kAct);
   Eigen::ArrayXd r(kN);
+  auto randomise = [&rng](spa::AgentArray& m) {
+    for (Eigen::Index k = 0; k < m.size(); ++k) m.data()[k] = rng.uniform(-1, 1);
+  };
+  randomise(obs);
   for (std::int64_t t = 0; t < count; ++t) {
-    for (auto* m : {&obs, &obs2}) for (Eigen::Index k = 0; k < m->size(); ++k) m->data()[k] = rng.uniform(-1, 1);
-    for (auto* m : {&act, &mu, &mu2}) for (Eigen::Index k = 0; k < m->size(); ++k) m->data()[k] = rng.uniform(-1, 1);
+    randomise(obs2);
+    for (auto* m : {&act, &mu, &mu2}) randomise(*m);
     for (int i = 0; i < kN; ++i) r[i] = rng.uniform(-1, 1);
-    b.add(obs, act, r, obs2, mu, mu2, rng.uniform() < 0.05, rng.uniform() < 0.02);
+    const bool term = rng.uniform() < 0.05, trunc = !term && rng.uniform() < 0.02;
+    b.add(obs, act, r, obs2, mu, mu2, term, trunc);
+    if (term || trunc) randomise(obs);  // the next episode's first observation
+    else obs = obs2;
   }
 }
 
@@ -212,9 +221,9 @@ int main(int argc, char** argv) {
       for (const auto& f : full.fields()) w.put(f.name, f.data, f.bytes);
       w.commit();
     }
-    std::printf("peak RSS before anything else: %.1f MB\n", rss_at_start);
-    std::printf("full buffer (%d transitions, %.1f MB of storage) + learner + checkpoint write "
-                "(%.1f MB): peak RSS %.1f MB\n",
+    std::printf("peak RSS before anything else: %.1f MiB\n", rss_at_start);
+    std::printf("full buffer (%d transitions, %.1f MiB of per-row storage) + learner + checkpoint "
+                "write (%.1f MiB): peak RSS %.1f MiB\n",
                 cfg.buffer_capacity, full.bytes_at_capacity() / 1048576.0,
                 std::filesystem::file_size(path) / 1048576.0, peak_rss_mb());
     std::filesystem::remove(path);

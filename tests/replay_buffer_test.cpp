@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <cstring>
 #include <set>
 
 #include "learn/replay_buffer.hpp"
@@ -77,4 +78,59 @@ TEST_CASE("replay buffer: each agent samples its own, uniform mini-batch", "[rep
   }
   CHECK(same == 0);
   for (int c : counts) CHECK(std::abs(c - 1920) < 250);  // 19200 draws over 10 bins
+}
+
+TEST_CASE("replay buffer: o' is kept once and read back exactly", "[replay_buffer]") {
+  // capacity 4, 1 agent, obs_dim 2; an episode 1 -> 2 -> 3 (truncated), then a jump to 10 -> 11
+  // that the next row does not continue (9 != 11), then 9 -> 8 (terminated)
+  spa::ReplayBuffer b(4, 1, 2, 1);
+  auto o = [](double v) { return spa::AgentArray::Constant(1, 2, v); };
+  const spa::AgentArray a = spa::AgentArray::Zero(1, 1);
+  const Eigen::ArrayXd r = Eigen::ArrayXd::Zero(1);
+  b.add(o(1), a, r, o(2), a, a, false, false);
+  CHECK(b.next_obs(0)[0] == 2.0f);  // newest row: its o' is pending
+  b.add(o(2), a, r, o(3), a, a, false, true);
+  CHECK(b.next_obs(0)[1] == 2.0f);  // continued: read from row 1's o
+  CHECK(b.next_obs(1)[0] == 3.0f);  // episode end: its own copy
+  b.add(o(10), a, r, o(11), a, a, false, false);
+  b.add(o(9), a, r, o(8), a, a, true, false);
+  CHECK(b.next_obs(2)[0] == 11.0f);  // not continued by row 3 (o = 9): kept
+  CHECK(b.next_obs(3)[0] == 8.0f);
+  // the ring overwrites row 0 with a new episode; the others read as before
+  b.add(o(20), a, r, o(21), a, a, false, false);
+  CHECK(b.obs(0)[0] == 20.0f);
+  CHECK(b.next_obs(0)[0] == 21.0f);
+  CHECK(b.next_obs(1)[0] == 3.0f);
+  CHECK(b.next_obs(2)[0] == 11.0f);
+  CHECK(b.next_obs(3)[0] == 8.0f);
+  // row 0 continued into row 1 across the ring's end
+  b.add(o(21), a, r, o(22), a, a, false, false);
+  CHECK(b.next_obs(0)[0] == 21.0f);
+  CHECK(b.next_obs(1)[0] == 22.0f);
+}
+
+TEST_CASE("replay buffer: fields and layout restore an identical buffer", "[replay_buffer]") {
+  spa::ReplayBuffer a(50, 2, 3, 2), b(50, 2, 3, 2);
+  spa::Rng rng(4);
+  double v = 0;
+  for (int k = 0; k < 130; ++k) {  // wraps the ring twice
+    const bool end = rng.uniform() < 0.2;
+    add_step(a, v, end, false);
+    v = end ? v + 100 : v + 1;  // a new episode starts elsewhere
+  }
+  b.restore_layout(a.layout());
+  auto fa = a.fields(), fb = b.fields();
+  REQUIRE(fa.size() == fb.size());
+  for (std::size_t k = 0; k < fa.size(); ++k) {
+    REQUIRE(fa[k].bytes == fb[k].bytes);
+    std::memcpy(fb[k].data, fa[k].data, fa[k].bytes);
+  }
+  for (std::int64_t t = 0; t < a.size(); ++t)
+    for (int k = 0; k < 6; ++k) REQUIRE(a.next_obs(t)[k] == b.next_obs(t)[k]);
+  // both go on identically
+  add_step(a, v, false, false);
+  add_step(b, v, false, false);
+  for (std::int64_t t = 0; t < a.size(); ++t) REQUIRE(a.next_obs(t)[0] == b.next_obs(t)[0]);
+  CHECK_THROWS_AS(b.restore_layout({1, 2, 3}), std::invalid_argument);
+  CHECK_THROWS_AS(b.restore_layout({10, 3, 0, 0, -1}), std::invalid_argument);  // next != size
 }

@@ -12,7 +12,8 @@ namespace {
 
 constexpr char kMagic[16] = {'S', 'P', 'A', 'M', 'A', 'R', 'L', '-',
                              'C', 'K', 'P', 'T', '\n', 0, 0, 0};
-constexpr std::uint32_t kVersion = 1;
+// 2: the replay buffer keeps each o' once (buffer_layout, end_obs, next_row)
+constexpr std::uint32_t kVersion = 2;
 constexpr std::size_t kHeaderBytes = 16 + 4 + 4 + 8 + 8;
 
 }  // namespace

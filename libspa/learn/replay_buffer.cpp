@@ -1,5 +1,7 @@
 #include "learn/replay_buffer.hpp"
 
+#include <algorithm>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -7,15 +9,18 @@ namespace spa {
 
 namespace {
 
-// writes one [n, dim] double array as floats; the shape is checked by the caller's contract
-void store_rows(const AgentArray& src, int rows, int cols, float* dst, const char* what) {
+void check_shape(const AgentArray& src, int rows, int cols, const char* what) {
   if (src.rows() != rows || src.cols() != cols)
     throw std::invalid_argument(std::string("ReplayBuffer::add: ") + what + " has shape [" +
                                 std::to_string(src.rows()) + ", " + std::to_string(src.cols()) +
                                 "], expected [" + std::to_string(rows) + ", " +
                                 std::to_string(cols) + "]");
+}
+
+// writes one [rows, cols] double array, already shape-checked, as floats
+void store_rows(const AgentArray& src, float* dst) {
   const double* s = src.data();
-  for (int k = 0; k < rows * cols; ++k) dst[k] = static_cast<float>(s[k]);
+  for (Eigen::Index k = 0; k < src.size(); ++k) dst[k] = static_cast<float>(s[k]);
 }
 
 }  // namespace
@@ -28,8 +33,13 @@ ReplayBuffer::ReplayBuffer(std::int64_t capacity, int num_agents, int obs_dim, i
                                 std::to_string(obs_dim) + ", act_dim " + std::to_string(act_dim) +
                                 ": expected all >= 1");
   // new T[] without () leaves the pages untouched until written
+  if (capacity > (std::int64_t{1} << 29))
+    throw std::invalid_argument("ReplayBuffer: capacity " + std::to_string(capacity) +
+                                ": expected at most 2^29 transitions");
   obs_.reset(new float[capacity * n_ * obs_dim_]);
-  next_obs_.reset(new float[capacity * n_ * obs_dim_]);
+  end_obs_.reset(new float[end_capacity() * n_ * obs_dim_]);
+  next_row_.reset(new std::int32_t[capacity]);
+  pending_.assign(static_cast<std::size_t>(n_) * obs_dim_, 0.0f);
   act_.reset(new float[capacity * n_ * act_dim_]);
   mu_.reset(new float[capacity * n_ * act_dim_]);
   mu_next_.reset(new float[capacity * n_ * act_dim_]);
@@ -38,20 +48,55 @@ ReplayBuffer::ReplayBuffer(std::int64_t capacity, int num_agents, int obs_dim, i
   trunc_.reset(new std::uint8_t[capacity]);
 }
 
+std::int32_t ReplayBuffer::push_end_row(const float* row) {
+  const std::int64_t r = end_next_;
+  std::memcpy(end_obs_.get() + r * n_ * obs_dim_, row, sizeof(float) * n_ * obs_dim_);
+  end_next_ = (end_next_ + 1) % end_capacity();
+  end_written_ = std::min(end_written_ + 1, end_capacity());
+  return static_cast<std::int32_t>(r);
+}
+
 void ReplayBuffer::add(const AgentArray& obs, const AgentArray& actions,
                        const Eigen::ArrayXd& rewards, const AgentArray& next_obs,
                        const AgentArray& mu_action, const AgentArray& mu_next_action,
                        bool terminated, bool truncated) {
   const std::int64_t t = next_;
-  store_rows(obs, n_, obs_dim_, obs_.get() + t * n_ * obs_dim_, "obs");
-  store_rows(next_obs, n_, obs_dim_, next_obs_.get() + t * n_ * obs_dim_, "next_obs");
-  store_rows(actions, n_, act_dim_, act_.get() + t * n_ * act_dim_, "actions");
-  store_rows(mu_action, n_, act_dim_, mu_.get() + t * n_ * act_dim_, "mu_action");
-  store_rows(mu_next_action, n_, act_dim_, mu_next_.get() + t * n_ * act_dim_, "mu_next_action");
+  const std::size_t row_floats = static_cast<std::size_t>(n_) * obs_dim_;
+  // every shape is checked before anything changes
+  check_shape(obs, n_, obs_dim_, "obs");
+  check_shape(next_obs, n_, obs_dim_, "next_obs");
+  check_shape(actions, n_, act_dim_, "actions");
+  check_shape(mu_action, n_, act_dim_, "mu_action");
+  check_shape(mu_next_action, n_, act_dim_, "mu_next_action");
   if (rewards.size() != n_)
     throw std::invalid_argument("ReplayBuffer::add: rewards has " +
                                 std::to_string(rewards.size()) + " entries, expected " +
                                 std::to_string(n_));
+  scratch_obs_.resize(row_floats);
+  scratch_next_.resize(row_floats);
+  store_rows(obs, scratch_obs_.data());
+  store_rows(next_obs, scratch_next_.data());
+  const std::vector<float>& o = scratch_obs_;
+
+  // the previous row's o' is this row's o when the episode went on (bit for bit); else keep it
+  if (pending_slot_ >= 0) {
+    if (std::memcmp(pending_.data(), o.data(), sizeof(float) * row_floats) == 0)
+      next_row_[pending_slot_] = kContinues;
+    else
+      next_row_[pending_slot_] = push_end_row(pending_.data());
+    pending_slot_ = -1;
+  }
+  std::memcpy(obs_.get() + t * n_ * obs_dim_, o.data(), sizeof(float) * row_floats);
+  if (terminated || truncated) {
+    next_row_[t] = push_end_row(scratch_next_.data());
+  } else {
+    pending_ = scratch_next_;
+    next_row_[t] = kPending;
+    pending_slot_ = t;
+  }
+  store_rows(actions, act_.get() + t * n_ * act_dim_);
+  store_rows(mu_action, mu_.get() + t * n_ * act_dim_);
+  store_rows(mu_next_action, mu_next_.get() + t * n_ * act_dim_);
   for (int i = 0; i < n_; ++i) rew_[t * n_ + i] = static_cast<float>(rewards[i]);
   term_[t] = terminated ? 1 : 0;
   trunc_[t] = truncated ? 1 : 0;
@@ -70,7 +115,9 @@ std::vector<ReplayBuffer::Field> ReplayBuffer::fields() {
   const std::size_t obs_row = sizeof(float) * n_ * obs_dim_;
   const std::size_t act_row = sizeof(float) * n_ * act_dim_;
   return {{"buffer.obs", obs_.get(), s * obs_row},
-          {"buffer.next_obs", next_obs_.get(), s * obs_row},
+          {"buffer.end_obs", end_obs_.get(), static_cast<std::size_t>(end_written_) * obs_row},
+          {"buffer.next_row", next_row_.get(), s * sizeof(std::int32_t)},
+          {"buffer.pending_obs", pending_.data(), obs_row},
           {"buffer.actions", act_.get(), s * act_row},
           {"buffer.mu_action", mu_.get(), s * act_row},
           {"buffer.mu_next_action", mu_next_.get(), s * act_row},
@@ -79,20 +126,36 @@ std::vector<ReplayBuffer::Field> ReplayBuffer::fields() {
           {"buffer.truncated", trunc_.get(), s}};
 }
 
-void ReplayBuffer::restore_layout(std::int64_t size, std::int64_t next) {
+std::vector<std::int64_t> ReplayBuffer::layout() const {
+  return {size_, next_, end_next_, end_written_, pending_slot_};
+}
+
+void ReplayBuffer::restore_layout(const std::vector<std::int64_t>& layout) {
+  const auto bad = [&] {
+    std::string values;
+    for (auto v : layout) values += (values.empty() ? "" : ", ") + std::to_string(v);
+    return std::invalid_argument("replay buffer layout [" + values + "] does not fit capacity " +
+                                 std::to_string(capacity_));
+  };
+  if (layout.size() != 5) throw bad();
+  const std::int64_t size = layout[0], next = layout[1], end_next = layout[2],
+                     end_written = layout[3], pending = layout[4];
   const bool ok = size >= 0 && size <= capacity_ && next >= 0 && next < capacity_ &&
-                  (size == capacity_ || next == size);
-  if (!ok)
-    throw std::invalid_argument("replay buffer layout size " + std::to_string(size) + ", next " +
-                                std::to_string(next) + " does not fit capacity " +
-                                std::to_string(capacity_));
+                  (size == capacity_ || next == size) && end_next >= 0 &&
+                  end_next < end_capacity() && end_written >= 0 && end_written <= end_capacity() &&
+                  (end_written == end_capacity() || end_next == end_written) &&
+                  (pending == -1 || (size > 0 && pending == (next + capacity_ - 1) % capacity_));
+  if (!ok) throw bad();
   size_ = size;
   next_ = next;
+  end_next_ = end_next;
+  end_written_ = end_written;
+  pending_slot_ = pending;
 }
 
 std::size_t ReplayBuffer::bytes_at_capacity() const {
   const auto c = static_cast<std::size_t>(capacity_);
-  return c * sizeof(float) * (2 * n_ * obs_dim_ + 3 * n_ * act_dim_ + n_) + 2 * c;
+  return c * sizeof(float) * (n_ * obs_dim_ + 3 * n_ * act_dim_ + n_) + c * sizeof(std::int32_t) + 2 * c;
 }
 
 }  // namespace spa

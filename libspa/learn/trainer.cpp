@@ -349,8 +349,7 @@ struct Trainer::Impl {
                 {"recent", recent},
                 {"explore_rng", rng_json(explore_rng)},
                 {"sample_rng", rng_json(sample_rng)},
-                {"buffer_size", buffer->size()},
-                {"buffer_next", buffer->next_index()},
+                {"buffer_layout", buffer->layout()},
                 {"train_csv_bytes", std::ftell(train_csv)},
                 {"eval_csv_bytes", std::ftell(eval_csv)},
                 {"has_eval", has_eval},
@@ -599,8 +598,7 @@ void Trainer::resume(const std::filesystem::path& checkpoint_or_run_dir) {
   try {
     if (s.bc) s.cloner->load(in);
     else s.learner->load(in);
-    s.buffer->restore_layout(state.at("buffer_size").get<std::int64_t>(),
-                             state.at("buffer_next").get<std::int64_t>());
+    s.buffer->restore_layout(state.at("buffer_layout").get<std::vector<std::int64_t>>());
     for (const auto& f : s.buffer->fields()) in.get(f.name, f.data, f.bytes);
     s.phase = state.at("phase").get<std::string>();
     s.episode = state.at("episode").get<std::int64_t>();
