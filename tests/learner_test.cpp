@@ -66,15 +66,24 @@ spa::ReplayBuffer hand_buffer() {
 
 const std::vector<std::int64_t> kHandIndices = {0, 1, 0, 1};
 
+// one update of the hand-set networks on hand_buffer() with `algo`'s flags
+struct HandUpdate {
+  explicit HandUpdate(const std::string& algo) : L(hand_config(algo), 2, 1, 2, rng) {
+    make_hand_networks(L);
+    auto buffer = hand_buffer();
+    stats = L.update(buffer, kHandIndices);
+  }
+  spa::Rng rng{1};
+  spa::Learner L;
+  spa::UpdateStats stats;
+};
+
 }  // namespace
 
 TEST_CASE("learner: MADDPG target bootstraps on truncation, not termination", "[learner]") {
-  auto cfg = hand_config("maddpg");
-  spa::Rng rng(1);
-  spa::Learner L(cfg, 2, 1, 2, rng);
-  make_hand_networks(L);
-  auto buffer = hand_buffer();
-  const auto stats = L.update(buffer, kHandIndices);
+  HandUpdate h("maddpg");
+  const auto& L = h.L;
+  const auto& stats = h.stats;
   const double q_next = std::tanh(std::tanh(kBeta0));  // Q'(o', pi'(o'))
   const auto& y = L.trace().target;
   CHECK(y[0] == Approx(1 + 0.95 * q_next));  // agent 0, t0 truncated
@@ -93,12 +102,9 @@ TEST_CASE("learner: MADDPG target bootstraps on truncation, not termination", "[
 }
 
 TEST_CASE("learner: the SPA target takes the max with mu's next action", "[learner]") {
-  auto cfg = hand_config("spa-marl");
-  spa::Rng rng(1);
-  spa::Learner L(cfg, 2, 1, 2, rng);
-  make_hand_networks(L);
-  auto buffer = hand_buffer();
-  L.update(buffer, kHandIndices);
+  HandUpdate h("spa-marl");
+  const auto& L = h.L;
+  const auto& stats = h.stats;
   const double q_pi = std::tanh(std::tanh(kBeta0));
   const auto& y = L.trace().target;
   // agent 0: mu(o'_0) thrust 0.5 rates higher than pi'; agent 1: -0.5 rates lower
@@ -111,12 +117,9 @@ TEST_CASE("learner: the SPA target takes the max with mu's next action", "[learn
 
 TEST_CASE("learner: DAC clones only where Q_mu > Q_pi, alpha = mean |Q_pi|, angle wraps",
           "[learner]") {
-  auto cfg = hand_config("spa-marl");
-  spa::Rng rng(1);
-  spa::Learner L(cfg, 2, 1, 2, rng);
-  make_hand_networks(L);
-  auto buffer = hand_buffer();
-  const auto stats = L.update(buffer, kHandIndices);
+  HandUpdate h("spa-marl");
+  const auto& L = h.L;
+  const auto& stats = h.stats;
   const auto& tr = L.trace();
   const double pi0 = std::tanh(kBeta0), pi1 = std::tanh(kBeta1);
   const double q_pi = std::tanh(pi0);
@@ -135,12 +138,9 @@ TEST_CASE("learner: DAC clones only where Q_mu > Q_pi, alpha = mean |Q_pi|, angl
 }
 
 TEST_CASE("learner: naive SPA clones every sample", "[learner]") {
-  auto cfg = hand_config("naive-spa");
-  spa::Rng rng(1);
-  spa::Learner L(cfg, 2, 1, 2, rng);
-  make_hand_networks(L);
-  auto buffer = hand_buffer();
-  const auto stats = L.update(buffer, kHandIndices);
+  HandUpdate h("naive-spa");
+  const auto& L = h.L;
+  const auto& stats = h.stats;
   const double pi0 = std::tanh(kBeta0), pi1 = std::tanh(kBeta1), q_pi = std::tanh(pi0);
   auto dist = [&](double m0, double m1) {
     return std::pow(pi0 - m0, 2) + std::pow(wrap(pi1 - m1), 2);

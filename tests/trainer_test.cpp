@@ -107,6 +107,15 @@ class NanRewardsAfter final : public spa::MultiAgentEnv {
   int steps_ = 0;
 };
 
+// the run's outputs are byte-identical to a reference run's
+void check_same_outputs(const fs::path& reference, const fs::path& run) {
+  for (const char* file : {"metrics/train.csv", "metrics/eval.csv", "checkpoints/latest.ckpt"}) {
+    INFO(file);
+    const bool same = slurp(reference / file) == slurp(run / file);
+    CHECK(same);
+  }
+}
+
 }  // namespace
 
 TEST_CASE("trainer: training seeds are disjoint from evaluation seeds", "[trainer]") {
@@ -174,11 +183,7 @@ TEST_CASE("trainer: N episodes straight equal N/2 + resume + N/2, byte for byte"
       resumed.resume(split);
       resumed.run();
     }
-    for (const char* file : {"metrics/train.csv", "metrics/eval.csv", "checkpoints/latest.ckpt"}) {
-      INFO(file);
-      const bool same = slurp(straight / file) == slurp(split / file);
-      CHECK(same);
-    }
+    check_same_outputs(straight, split);
   }
 }
 
@@ -200,11 +205,7 @@ TEST_CASE("trainer: a stop flag mid-episode checkpoints, and resuming is exact",
   spa::Trainer resumed(lc, tc, env, mu, dir);
   resumed.resume(dir / "checkpoints" / "latest.ckpt");
   CHECK(resumed.run().status == spa::TrainStatus::kCompleted);
-  for (const char* file : {"metrics/train.csv", "metrics/eval.csv", "checkpoints/latest.ckpt"}) {
-    INFO(file);
-    const bool same = slurp(straight / file) == slurp(dir / file);
-    CHECK(same);
-  }
+  check_same_outputs(straight, dir);
 }
 
 TEST_CASE("trainer: corrupted, truncated and mismatched checkpoints are rejected", "[trainer]") {

@@ -365,11 +365,7 @@ struct Trainer::Impl {
                             (last_checkpoint.empty() ? std::string("no checkpoint was written yet")
                                                      : "its last good checkpoint is " + last_checkpoint.string());
     spdlog::error("{}", msg);
-    Json j{{"status", "numerical_fault"}, {"algo", lc.algo}, {"episodes", episode},
-           {"env_steps", env_steps}, {"updates", updates}, {"bc_iterations", iteration},
-           {"error", msg},
-           {"checkpoint", last_checkpoint.empty() ? Json() : Json(std::filesystem::relative(last_checkpoint, run_dir).string())}};
-    write_file_atomic(run_dir / "results.json", j.dump(2) + "\n");
+    write_results("numerical_fault", msg);
     throw NumericalFault(msg);
   }
 
@@ -408,16 +404,20 @@ struct Trainer::Impl {
 
   void save_latest() { last_checkpoint = save_checkpoint("latest.ckpt", true); }
 
-  void write_results(TrainStatus status) {
-    Json j{{"status", status == TrainStatus::kCompleted ? "completed" : "interrupted"},
+  /// results.json: "completed", "interrupted" or "numerical_fault" (then with the error).
+  void write_results(const std::string& status, const std::string& error = "") {
+    Json j{{"status", status},
            {"algo", lc.algo},
            {"episodes", episode},
            {"env_steps", env_steps},
            {"updates", updates},
            {"bc_iterations", iteration},
-           {"checkpoint", std::filesystem::relative(last_checkpoint, run_dir).string()},
+           {"checkpoint", last_checkpoint.empty()
+                              ? Json()
+                              : Json(std::filesystem::relative(last_checkpoint, run_dir).string())},
            {"final_eval", has_eval ? to_json(last_eval) : Json()},
            {"final_eval_at", last_eval_at}};
+    if (!error.empty()) j["error"] = error;
     write_file_atomic(run_dir / "results.json", j.dump(2) + "\n");
   }
 
@@ -521,7 +521,7 @@ struct Trainer::Impl {
       const bool evals = bc ? tc.bc_eval_every > 0 : tc.eval_every > 0;
       if (evals && last_eval_at != at) periodic_eval(at);
     }
-    write_results(status);
+    write_results(status == TrainStatus::kCompleted ? "completed" : "interrupted");
     TrainResult r;
     r.status = status;
     r.episodes = episode;
