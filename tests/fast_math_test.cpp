@@ -25,7 +25,7 @@ TEST_CASE("fast_tanh is within 1e-6 of std::tanh and stays in [-1, 1]") {
   float tiny = 1e-8f, out = 0.0f;
   spa::fast_tanh(&tiny, &out, 1);
   CHECK(out == tiny);
-  INFO("AVX2 kernels: " << spa::fast_math_uses_avx2());
+  INFO("kernels: " << spa::fast_math_isa());
 }
 
 TEST_CASE("fast_tanh works in place and propagates NaN") {

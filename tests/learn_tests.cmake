@@ -7,6 +7,7 @@ spa_add_test(NAME learn_test
     checkpoint_file_test.cpp
     flat_adam_test.cpp
     fast_math_test.cpp
+    small_gemm_test.cpp
     batched_mlp_test.cpp
     learner_test.cpp
     behaviour_cloning_test.cpp

@@ -7,6 +7,10 @@ add_library(spa_learn
   flat_adam.cpp
   fast_math.cpp
   fast_math_avx2.cpp
+  fast_math_avx512.cpp
+  small_gemm.cpp
+  small_gemm_avx2.cpp
+  small_gemm_avx512.cpp
   batched_mlp.cpp
   learner.cpp
   behaviour_cloning.cpp
@@ -18,10 +22,24 @@ target_include_directories(spa_learn PUBLIC ${PROJECT_SOURCE_DIR}/libspa)
 target_link_libraries(spa_learn PUBLIC spa::core ${TORCH_LIBRARIES} PRIVATE spa_options)
 # torch/torch.h costs ~20 s per translation unit; parse it once
 target_precompile_headers(spa_learn PRIVATE <torch/torch.h>)
-# the AVX2 kernels are picked at run time (fast_math.cpp), so only this file targets AVX2; it
-# includes no torch, so it skips the precompiled header. -fno-trapping-math lets GCC turn the
-# kernels' clamps into vector selects (NaN still propagates: tested)
+# the AVX-512 and AVX2 kernels are picked at run time (fast_math.cpp, small_gemm.cpp), so only
+# these files target those instruction sets; they include no torch, so they skip the precompiled
+# header. -fno-trapping-math lets GCC turn the tanh kernels' clamps into vector selects (NaN still
+# propagates: tested)
+set(SPA_AVX2_FLAGS -mavx2 -mfma)
+set(SPA_AVX512_FLAGS -mavx512f -mavx512vl -mfma -mprefer-vector-width=512)
 set_source_files_properties(fast_math_avx2.cpp PROPERTIES
-  COMPILE_OPTIONS "-mavx2;-mfma;-O3;-fno-trapping-math"
+  COMPILE_OPTIONS "${SPA_AVX2_FLAGS};-O3;-fno-trapping-math" SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(fast_math_avx512.cpp PROPERTIES
+  COMPILE_OPTIONS "${SPA_AVX512_FLAGS};-O3;-fno-trapping-math" SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(fast_math.cpp PROPERTIES
+  COMPILE_OPTIONS "-O3;-fno-trapping-math" SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(small_gemm_avx2.cpp PROPERTIES
+  COMPILE_OPTIONS "${SPA_AVX2_FLAGS};-O3" SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(small_gemm_avx512.cpp PROPERTIES
+  COMPILE_OPTIONS "${SPA_AVX512_FLAGS};-O3" SKIP_PRECOMPILE_HEADERS ON)
+# Adam's loop vectorises only without errno on sqrt (its argument is never negative)
+set_source_files_properties(flat_adam.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno"
   SKIP_PRECOMPILE_HEADERS ON)
-set_source_files_properties(fast_math.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math" SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(small_gemm.cpp PROPERTIES
+  COMPILE_OPTIONS "-O3" SKIP_PRECOMPILE_HEADERS ON)

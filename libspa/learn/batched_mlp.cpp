@@ -3,10 +3,13 @@
 #include <cmath>
 
 #include "learn/fast_math.hpp"
+#include "learn/small_gemm.hpp"
 
 namespace spa {
 
 namespace {
+
+constexpr float kOne = 1.0f;
 
 // reuses `t` when it already has the shape: the tapes are filled once per update
 torch::Tensor& ensure(torch::Tensor& t, torch::IntArrayRef sizes, const torch::TensorOptions& o) {
@@ -14,23 +17,14 @@ torch::Tensor& ensure(torch::Tensor& t, torch::IntArrayRef sizes, const torch::T
   return t;
 }
 
-// tanh through fast_math.hpp (torch's SLEEF tanh was the largest cost of an update); strided
-// views, which the kernels do not handle, fall back to torch
+// forward(x): tanh through fast_math.hpp, as on the tape path; strided views, which the kernels
+// do not handle, fall back to torch
 void tanh_into(torch::Tensor& out, const torch::Tensor& in) {
   if (out.is_contiguous() && in.is_contiguous() && out.scalar_type() == torch::kFloat32 &&
       in.scalar_type() == torch::kFloat32 && out.numel() == in.numel())
     fast_tanh(in.data_ptr<float>(), out.data_ptr<float>(), in.numel());
   else
     at::tanh_out(out, in);
-}
-
-void tanh_backward_into(torch::Tensor& out, const torch::Tensor& grad, const torch::Tensor& y) {
-  if (out.is_contiguous() && grad.is_contiguous() && y.is_contiguous() &&
-      out.scalar_type() == torch::kFloat32 && grad.scalar_type() == torch::kFloat32 &&
-      y.scalar_type() == torch::kFloat32 && out.numel() == grad.numel() && y.numel() == grad.numel())
-    fast_tanh_backward(grad.data_ptr<float>(), y.data_ptr<float>(), out.data_ptr<float>(), grad.numel());
-  else
-    at::tanh_backward_out(out, grad, y);
 }
 
 }  // namespace
@@ -109,25 +103,31 @@ torch::Tensor BatchedMlpImpl::forward(const torch::Tensor& x) {
 }
 
 const torch::Tensor& BatchedMlpImpl::forward(const torch::Tensor& x, MlpTape& tape) {
-  // x [n, rows, in] -> tape.act.back() [n, rows, out]
+  // x [n, rows, in] -> tape.act.back() [n, rows, out]; agent a's rows are one row-major block
   TORCH_CHECK(x.dim() == 3 && x.size(0) == options_.num_agents() &&
-                  x.size(2) == options_.in_features(),
-              "BatchedMlp::forward: expected [", options_.num_agents(), ", rows, ",
-              options_.in_features(), "], got ", x.sizes());
+                  x.size(2) == options_.in_features() && x.is_contiguous() &&
+                  x.scalar_type() == torch::kFloat32,
+              "BatchedMlp::forward: expected contiguous float [", options_.num_agents(),
+              ", rows, ", options_.in_features(), "], got ", x.sizes());
   const std::int64_t layers = num_layers(), n = x.size(0), rows = x.size(1);
   tape.act.resize(layers + 1);
   tape.act[0] = x;
   for (std::int64_t k = 0; k < layers; ++k) {
     const bool last = k + 1 == layers;
-    auto& out = ensure(tape.act[k + 1], {n, rows, weights_[k].size(2)}, x.options());
-    if (last && options_.tanh_output()) {
-      auto& pre = ensure(tape.out_pre, out.sizes(), x.options());
-      at::baddbmm_out(pre, biases_[k], tape.act[k], weights_[k]);
-      tanh_into(out, pre);
-    } else {
-      at::baddbmm_out(out, biases_[k], tape.act[k], weights_[k]);
-      if (!last) tanh_into(out, out);
-    }
+    const std::int64_t in = weights_[k].size(1), out = weights_[k].size(2);
+    auto& y = ensure(tape.act[k + 1], {n, rows, out}, x.options());
+    const bool squash_into_y = last && options_.tanh_output();
+    float* z = squash_into_y ? ensure(tape.out_pre, y.sizes(), x.options()).data_ptr<float>()
+                             : y.data_ptr<float>();
+    const float* h = tape.act[k].data_ptr<float>();
+    const float* w = weights_[k].data_ptr<float>();
+    const float* bias = biases_[k].data_ptr<float>();
+    // z_a = h_a W_a + b_a, agent by agent
+    for (std::int64_t a = 0; a < n; ++a)
+      small_gemm(rows, out, in, h + a * rows * in, in, 1, w + a * in * out, out, z + a * rows * out,
+                 out, GemmInit::kBias, bias + a * out);
+    if (squash_into_y) fast_tanh(z, y.data_ptr<float>(), n * rows * out);
+    else if (!last) fast_tanh(z, z, n * rows * out);
   }
   return tape.act.back();
 }
@@ -140,37 +140,57 @@ torch::Tensor BatchedMlpImpl::backward(MlpTape& tape, const torch::Tensor& grad_
   TORCH_CHECK(static_cast<std::int64_t>(tape.act.size()) == layers + 1,
               "BatchedMlp::backward: the tape holds no forward pass");
   const std::int64_t n = options_.num_agents();
-  if (rows < 0) rows = tape.act[0].size(1);
-  TORCH_CHECK(grad_out.dim() == 3 && grad_out.size(0) == n && grad_out.size(1) == rows &&
-                  grad_out.size(2) == options_.out_features(),
-              "BatchedMlp::backward: expected grad_out [", n, ", ", rows, ", ",
+  // the forward pass ran on R rows per agent; the gradient covers the first `rows` of them
+  const std::int64_t R = tape.act[0].size(1);
+  if (rows < 0) rows = R;
+  TORCH_CHECK(rows <= R && grad_out.dim() == 3 && grad_out.size(0) == n &&
+                  grad_out.size(1) == rows && grad_out.size(2) == options_.out_features() &&
+                  grad_out.is_contiguous() && grad_out.scalar_type() == torch::kFloat32,
+              "BatchedMlp::backward: expected contiguous float grad_out [", n, ", ", rows, ", ",
               options_.out_features(), "], got ", grad_out.sizes());
-  auto first_rows = [&](const torch::Tensor& t) {
-    return t.size(1) == rows ? t : t.narrow(1, 0, rows);
-  };
   tape.grad_pre.resize(layers);
   tape.grad_in.resize(layers);
-  torch::Tensor g = grad_out;
+  const float* g = grad_out.data_ptr<float>();  // dL/d(output of layer k) [n, rows, out]
   for (std::int64_t k = layers - 1; k >= 0; --k) {
     const bool last = k + 1 == layers;
     const bool has_tanh = !last || options_.tanh_output();
-    torch::Tensor g_pre = g;
+    const std::int64_t in = weights_[k].size(1), out = weights_[k].size(2);
+    const float* g_pre = g;  // dL/d(pre-activation of layer k)
     if (has_tanh && !(last && grad_is_pre)) {
       // d tanh(z)/dz = 1 - tanh(z)^2, from the kept output
-      g_pre = ensure(tape.grad_pre[k], g.sizes(), g.options());
-      tanh_backward_into(g_pre, g, first_rows(tape.act[k + 1]));
+      float* gp = ensure(tape.grad_pre[k], {n, rows, out}, grad_out.options()).data_ptr<float>();
+      const float* y = tape.act[k + 1].data_ptr<float>();
+      for (std::int64_t a = 0; a < n; ++a)
+        fast_tanh_backward(g + a * rows * out, y + a * R * out, gp + a * rows * out, rows * out);
+      g_pre = gp;
     }
-    const torch::Tensor in = first_rows(tape.act[k]);
+    const float* h = tape.act[k].data_ptr<float>();  // the layer's input [n, R, in]
     if (param_grads) {
-      at::bmm_out(weight_grads_[k], in.transpose(1, 2), g_pre);
-      at::sum_out(bias_grads_[k], g_pre, {1}, /*keepdim=*/true);
+      float* dw = weight_grads_[k].data_ptr<float>();
+      float* db = bias_grads_[k].data_ptr<float>();
+      for (std::int64_t a = 0; a < n; ++a) {
+        // dW_a = h_a^T g_a [in, out]; db_a = sum over rows of g_a
+        const float* ga = g_pre + a * rows * out;
+        small_gemm(in, out, rows, h + a * R * in, 1, in, ga, out, dw + a * in * out, out,
+                   GemmInit::kZero);
+        // the sum as a product with a row of ones (a_row = a_col = 0: A(0, k) = 1)
+        small_gemm(1, out, rows, &kOne, 0, 0, ga, out, db + a * out, out, GemmInit::kZero);
+      }
     }
     if (k == 0 && !input_grad) return {};
-    auto& g_in = ensure(tape.grad_in[k], {n, rows, weights_[k].size(1)}, g.options());
-    at::bmm_out(g_in, g_pre, weights_[k].transpose(1, 2));
-    g = g_in;
+    // dx_a = g_a W_a^T [rows, in], from W_a^T laid out row-major for the kernel
+    auto& g_in = ensure(tape.grad_in[k], {n, rows, in}, grad_out.options());
+    float* gi = g_in.data_ptr<float>();
+    const float* w = weights_[k].data_ptr<float>();
+    tape.weight_t.resize(static_cast<std::size_t>(in * out));
+    for (std::int64_t a = 0; a < n; ++a) {
+      transpose_matrix(in, out, w + a * in * out, tape.weight_t.data());
+      small_gemm(rows, in, out, g_pre + a * rows * out, out, 1, tape.weight_t.data(), in,
+                 gi + a * rows * in, in, GemmInit::kZero);
+    }
+    g = gi;
   }
-  return g;
+  return tape.grad_in[0];
 }
 
 BatchedMlp copy_of(const BatchedMlp& net) {

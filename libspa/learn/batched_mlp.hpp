@@ -6,8 +6,9 @@
 //
 // Besides forward() (plain torch ops, differentiable if the caller wants autograd), the module
 // offers forward(x, tape) + backward(tape, ...): the backward pass of a tanh MLP written out by
-// hand. On tiny batches the cost is per operator, and autograd's graph bookkeeping would
-// otherwise dominate an update (see docs/performance.md).
+// hand, on raw floats through small_gemm.hpp and fast_math.hpp. On tiny batches the cost of a
+// torch operator is mostly dispatch around the arithmetic, and autograd's graph bookkeeping more
+// so (see docs/performance.md); this path calls no torch operator at all.
 
 #include <torch/torch.h>
 
@@ -38,6 +39,7 @@ struct MlpTape {
   torch::Tensor out_pre;            ///< the last layer before its tanh (tanh_output only)
   std::vector<torch::Tensor> grad_pre;  ///< backward scratch: dL/d(pre-activation), per layer
   std::vector<torch::Tensor> grad_in;   ///< backward scratch: dL/d(layer input), per layer
+  std::vector<float> weight_t;          ///< backward scratch: one agent's W^T [out, in]
 };
 
 class BatchedMlpImpl : public torch::nn::Module {

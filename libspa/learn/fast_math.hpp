@@ -1,8 +1,9 @@
 #pragma once
 // Elementwise kernels faster than LibTorch's own on our sizes. torch::tanh goes through SLEEF's
 // 1-ULP tanh (about 2.2 ns per float here) and was the largest single cost of an update; a
-// rational approximation vectorised for AVX2 costs about 0.3 ns. The AVX2 build is chosen at run
-// time, so the binary still runs on any x86-64 CPU. No torch in this header.
+// rational approximation vectorised for AVX2 costs about 0.3 ns (less with AVX-512). The AVX-512
+// or AVX2 build is chosen at run time, so the binary still runs on any x86-64 CPU. No torch in
+// this header.
 
 #include <cstdint>
 
@@ -14,7 +15,7 @@ void fast_tanh(const float* x, float* y, std::int64_t n);
 /// out[i] = grad[i] * (1 - y[i]^2) for i < n (out may alias grad).
 void fast_tanh_backward(const float* grad, const float* y, float* out, std::int64_t n);
 
-/// Whether the AVX2 + FMA kernels are in use on this CPU.
-bool fast_math_uses_avx2();
+/// Which build the kernels run on this CPU: "avx512", "avx2" (with FMA) or "baseline".
+const char* fast_math_isa();
 
 }  // namespace spa

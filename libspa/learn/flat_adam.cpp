@@ -10,10 +10,12 @@ FlatAdam::FlatAdam(std::int64_t size, AdamOptions options)
 
 namespace {
 
-// one pass over every parameter; errno-free sqrt and the clones let it vectorise
-__attribute__((target_clones("avx2", "default"), optimize("no-math-errno"))) void adam_loop(
-    float* params, const float* grads, float* m, float* v, std::int64_t size, float b1, float b2,
-    float one_minus_b1, float one_minus_b2, float inv_sqrt_bc2, float eps, float step_size) {
+// one pass over every parameter, vectorised (restrict: the four arrays never overlap; the file
+// is compiled with -fno-math-errno, without which the sqrt blocks vectorisation)
+__attribute__((target_clones("avx512f", "avx2", "default"))) void adam_loop(
+    float* __restrict params, const float* __restrict grads, float* __restrict m,
+    float* __restrict v, std::int64_t size, float b1, float b2, float one_minus_b1,
+    float one_minus_b2, float inv_sqrt_bc2, float eps, float step_size) {
   for (std::int64_t k = 0; k < size; ++k) {
     const float g = grads[k];
     m[k] = b1 * m[k] + one_minus_b1 * g;
@@ -39,9 +41,17 @@ void FlatAdam::step(float* params, const float* grads) {
             inv_sqrt_bc2, eps, step_size);
 }
 
-void soft_update(float* target, const float* online, std::int64_t size, double tau) {
-  const float t = static_cast<float>(tau);
+namespace {
+
+__attribute__((target_clones("avx512f", "avx2", "default"))) void soft_update_loop(
+    float* __restrict target, const float* __restrict online, std::int64_t size, float t) {
   for (std::int64_t k = 0; k < size; ++k) target[k] += t * (online[k] - target[k]);
+}
+
+}  // namespace
+
+void soft_update(float* target, const float* online, std::int64_t size, double tau) {
+  soft_update_loop(target, online, size, static_cast<float>(tau));
 }
 
 double clip_grad_norm_per_agent(float* grads, const std::vector<AgentSegment>& segments,

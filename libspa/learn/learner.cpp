@@ -148,13 +148,15 @@ void Learner::update_critics(const ReplayBuffer& buffer, const std::vector<std::
   // --- critic target: a'_j = pi'_j(o'_j) for every agent j on agent i's samples ---
   const auto& next_actions = target_actor_->forward(target_actor_in_, target_actor_tape_);
   // next_actions [n_j, n_i B, A] -> the action columns of next_critic_in_ [n_i, halves, B, n_j, A]
-  next_critic_in_.narrow(2, nO, nA)
-      .view({n, halves, B, n, A})
-      .copy_(next_actions.view({n, n, B, A}).permute({1, 2, 0, 3}).unsqueeze(1).expand(
-          {n, halves, B, n, A}));
+  const float* next_a = next_actions.data_ptr<float>();
+  float* next_critic_in = next_critic_in_.data_ptr<float>();
+  for (std::int64_t i = 0; i < n; ++i)
+    for (std::int64_t row = 0; row < R; ++row)
+      for (std::int64_t j = 0; j < n; ++j)
+        std::memcpy(next_critic_in + (i * R + row) * D + nO + j * A,
+                    next_a + (j * n * B + i * B + row % B) * A, A * sizeof(float));
   if (spa_target) {
     // SPA-MARL: the second half replaces agent i's own action by mu(o'_i); a'_{j!=i} = pi'_j
-    float* next_critic_in = next_critic_in_.data_ptr<float>();
     for (std::int64_t i = 0; i < n; ++i)
       for (std::int64_t b = 0; b < B; ++b)
         std::memcpy(next_critic_in + (i * R + B + b) * D + nO + i * A,
@@ -206,22 +208,24 @@ void Learner::update_actors(const ReplayBuffer& buffer, const std::vector<std::i
 
   // critic inputs [n, halves, B, D]: (o, a) from the buffer; half 0 puts pi_i(o_i) in agent i's
   // slot (Q_pi); the DAC half puts mu there (Q_mu), or mu(o_j) in every slot (mu_reference all)
-  actor_q_in_.view({n, halves, B, D}).copy_(critic_in_.unsqueeze(1).expand({n, halves, B, D}));
-  if (dac) {
-    float* q_in = actor_q_in_.data_ptr<float>();
-    for (std::int64_t i = 0; i < n; ++i) {
-      for (std::int64_t b = 0; b < B; ++b) {
-        float* actions = q_in + (i * 2 * B + B + b) * D + nO;
-        if (cfg_.mu_reference == MuReference::kOwn)
-          std::memcpy(actions + i * A, mu_own_.data() + (i * B + b) * A, A * sizeof(float));
-        else
-          std::memcpy(actions, buffer.mu_action(indices[i * B + b]), nA * sizeof(float));
-      }
+  float* q_in = actor_q_in_.data_ptr<float>();
+  const float* buffer_in = critic_in_.data_ptr<float>();
+  const float* u_pi = pi.data_ptr<float>();
+  for (std::int64_t i = 0; i < n; ++i) {
+    for (std::int64_t half = 0; half < halves; ++half)
+      std::memcpy(q_in + (i * halves + half) * B * D, buffer_in + i * B * D, B * D * sizeof(float));
+    for (std::int64_t b = 0; b < B; ++b) {
+      // half 0: pi_i(o_i) in agent i's own action slot
+      std::memcpy(q_in + (i * halves * B + b) * D + nO + i * A, u_pi + (i * B + b) * A,
+                  A * sizeof(float));
+      if (!dac) continue;
+      float* actions = q_in + (i * halves * B + B + b) * D + nO;
+      if (cfg_.mu_reference == MuReference::kOwn)
+        std::memcpy(actions + i * A, mu_own_.data() + (i * B + b) * A, A * sizeof(float));
+      else
+        std::memcpy(actions, buffer.mu_action(indices[i * B + b]), nA * sizeof(float));
     }
   }
-  // the diagonal of [n_i, B, n_j, A] over (i, j) is agent i's own action slot
-  actor_q_in_.narrow(1, 0, B).narrow(2, nO, nA).view({n, B, n, A}).diagonal(0, 0, 2).copy_(
-      pi.permute({1, 2, 0}));
   const auto& q = critic_->forward(actor_q_in_, critic_actor_tape_);  // [n, halves B, 1]
   const float* qp = q.data_ptr<float>();
 

@@ -1,0 +1,14 @@
+// The AVX-512 build of the kernels in fast_tanh_kernel.hpp (see fast_math.hpp); only called
+// after fast_math_isa() said the CPU has AVX-512F.
+
+#include "learn/fast_tanh_kernel.hpp"
+
+namespace spa {
+
+void fast_tanh_avx512(const float* x, float* y, std::int64_t n) { tanh_kernel(x, y, n); }
+
+void fast_tanh_backward_avx512(const float* grad, const float* y, float* out, std::int64_t n) {
+  tanh_backward_kernel(grad, y, out, n);
+}
+
+}  // namespace spa
