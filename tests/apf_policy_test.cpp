@@ -202,6 +202,38 @@ TEST_CASE("apf: zero force gives zero thrust and angle 0", "[apf]") {
   CHECK(z.u1 == 0.0);
 }
 
+TEST_CASE("apf: with env.action_mode = cartesian the action is (F_x, F_y) / F_max", "[apf]") {
+  FlockingConfig env;
+  env.action_mode = spa::ActionMode::kCartesian;
+  const ApfPolicy policy = make_policy(ApfConfig(), env);
+  ObsBuilder b(env);
+  // target 1 unit east: F = (1/3, 0), below F_max = 0.5 -> u = (2/3, 0)
+  b.target(1.0, 0.0);
+  Action a = act(policy, b);
+  CHECK(a.u0 == Approx(2.0 / 3.0));
+  CHECK(a.u1 == Approx(0.0).margin(1e-12));
+  // target at (0.6, 0.8), 1 unit away: F = (0.2, 0.2667), |F| = 1/3 -> u = (0.4, 0.5333)
+  b.target(0.6, 0.8);
+  a = act(policy, b);
+  CHECK(a.u0 == Approx(0.4));
+  CHECK(a.u1 == Approx(0.8 * 2.0 / 3.0));
+  // target at (3, 4), 5 units away: F = (0.6, 0.8), |F| = 1 clipped to F_max along it
+  b.target(3.0, 4.0);
+  a = act(policy, b);
+  CHECK(a.u0 == Approx(0.6));
+  CHECK(a.u1 == Approx(0.8));
+  // far target west: |F| = 1 is clipped to F_max: u = (-1, 0), exactly west with no wrap
+  b.target(-10.0, 0.0);
+  a = act(policy, b);
+  CHECK(a.u0 == Approx(-1.0));
+  CHECK(a.u1 == Approx(0.0).margin(1e-12));
+  // no force: the origin of the box
+  double z[2];
+  policy.force_to_action({0.0, 0.0}, z);
+  CHECK(z[0] == 0.0);
+  CHECK(z[1] == 0.0);
+}
+
 TEST_CASE("apf: flocking switches on beyond d_fs with constant magnitude", "[apf]") {
   const ApfPolicy policy = make_policy();
   ObsBuilder b;

@@ -46,8 +46,10 @@ TEST_CASE("to_json writes enums as strings and from_json reads them back", "[con
   c.proximity_unit = spa::ProximityUnit::kUnits;
   c.proximity_penalty = spa::ProximityPenalty::kTerminalOnly;
   c.obstacle_max_restarts = 7;
+  c.action_mode = spa::ActionMode::kCartesian;
   Json j = c;
   CHECK(j.at("flock_centre") == "all");
+  CHECK(j.at("action_mode") == "cartesian");
   CHECK(j.at("proximity_unit") == "units");
   CHECK(j.at("proximity_penalty") == "terminal_only");
   CHECK(j.at("num_agents") == 4);
@@ -60,10 +62,12 @@ TEST_CASE("to_json writes enums as strings and from_json reads them back", "[con
   CHECK(back.proximity_unit == spa::ProximityUnit::kUnits);
   CHECK(back.proximity_penalty == spa::ProximityPenalty::kTerminalOnly);
   CHECK(back.obstacle_max_restarts == 7);
+  CHECK(back.action_mode == spa::ActionMode::kCartesian);
+  CHECK(FlockingConfig{}.action_mode == spa::ActionMode::kPolar);
 
   // the defaults round-trip too, and every key of the struct is written
   CHECK(Json(Json(FlockingConfig{}).get<FlockingConfig>()) == Json(FlockingConfig{}));
-  CHECK(Json(FlockingConfig{}).size() == 37);
+  CHECK(Json(FlockingConfig{}).size() == 38);
 }
 
 TEST_CASE("a JSON file only overrides the keys it names", "[config]") {

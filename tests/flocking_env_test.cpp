@@ -118,6 +118,47 @@ TEST_CASE("out-of-box actions: u0 is clipped, u1 wraps periodically", "[env]") {
   CHECK(clipped.last_result().force[0] == Approx(0.5));
 }
 
+TEST_CASE("cartesian actions: F = (u0, u1) F_max, scaled back onto the disc", "[env]") {
+  FlockingConfig c = small_config();
+  c.action_mode = spa::ActionMode::kCartesian;
+  FlockingEnv env(c);
+  CHECK(env.action_spec().periodic == std::vector<bool>{false, false});
+  CHECK(FlockingEnv(small_config()).action_spec().periodic == std::vector<bool>{false, true});
+  const Vector2d target(380, 380);
+  env.set_state(hand_state(env.model(), {{100, 100}, {200, 200}, {300, 100}},
+                           {kZero, kZero, kZero}, target));
+  AgentArray a(3, 2);
+  a << 0.3, -0.4,  // F = (3, -4) px/step^2, |F| = 5
+      1.0, 1.0,    // (10, 10) is outside the disc: F = (7.07, 7.07), |F| = 10
+      0.0, 0.0;    // zero force, mid-box
+  const auto& r = env.step(a);
+  const auto& s = env.state();
+  CHECK(s.velocities(0, 0) == Approx(3));
+  CHECK(s.velocities(0, 1) == Approx(-4));
+  CHECK(s.positions(0, 0) == Approx(103));
+  CHECK(s.velocities(1, 0) == Approx(10 / std::sqrt(2.0)));
+  CHECK(s.velocities(1, 1) == Approx(10 / std::sqrt(2.0)));
+  CHECK(s.velocities(2, 0) == 0.0);
+  CHECK(s.velocities(2, 1) == 0.0);
+  CHECK(r.force[0] == Approx(0.25));
+  CHECK(r.force[1] == Approx(0.5));
+  CHECK(r.force[2] == 0.0);
+  CHECK(r.reward_terms(1, spa::kStab) == Approx(-0.5));
+  // out-of-box components are clipped first: (3, -9) acts as (1, -1)
+  FlockingEnv clipped(c), inside(c);
+  const auto state = hand_state(clipped.model(), {{100, 100}, {200, 200}, {300, 100}},
+                                {kZero, kZero, kZero}, target);
+  clipped.set_state(state);
+  inside.set_state(state);
+  AgentArray big(3, 2), unit(3, 2);
+  big << 3.0, -9.0, 0.0, 0.0, 0.0, 0.0;
+  unit << 1.0, -1.0, 0.0, 0.0, 0.0, 0.0;
+  clipped.step(big);
+  inside.step(unit);
+  CHECK(clipped.state().velocities(0, 0) == inside.state().velocities(0, 0));
+  CHECK(clipped.state().velocities(0, 1) == inside.state().velocities(0, 1));
+}
+
 TEST_CASE("speed is clipped to v_max after the velocity update", "[env]") {
   FlockingEnv env(small_config());
   env.set_state(hand_state(env.model(), {{100, 100}, {200, 200}, {300, 100}},

@@ -21,6 +21,8 @@ TEST_CASE("learn config: defaults are the paper's and valid", "[learn_config]") 
   CHECK(lc.update_every == 4);
   CHECK(lc.warmup_transitions == 1000);
   CHECK(lc.noise_sigma == 0.1);
+  CHECK(lc.noise_type == spa::NoiseType::kGaussian);
+  CHECK(lc.ou_theta == 0.15);
   CHECK(lc.grad_clip_norm == 0.0);
   CHECK(lc.preact_penalty == 0.0);
   CHECK(tc.episodes == 200000);
@@ -68,6 +70,8 @@ TEST_CASE("learn config: validation names the field and the value", "[learn_conf
                                       Catch::Contains("custom"));
   c.algo = "custom";
   CHECK_NOTHROW(c.validate());
+  c.ou_theta = 0.0;
+  CHECK_THROWS_WITH(c.validate(), Catch::Contains("learner.ou_theta = 0"));
   TrainConfig t;
   t.seed = std::uint64_t{1} << 31;
   CHECK_THROWS_WITH(t.validate(), Catch::Contains("train.seed"));
@@ -81,10 +85,17 @@ TEST_CASE("learn config: JSON round trip, presets and unknown keys", "[learn_con
   c.gamma = 0.9;
   c.mu_reference = spa::MuReference::kAll;
   c.critic_hidden = {32, 16};
+  c.noise_type = spa::NoiseType::kOu;
+  c.ou_theta = 0.3;
   spa::Json j;
   to_json(j, c);
+  CHECK(j.at("noise_type") == "ou");
   LearnerConfig back;
   from_json(j, back);
+  CHECK(back.noise_type == spa::NoiseType::kOu);
+  CHECK(back.ou_theta == 0.3);
+  CHECK_THROWS_WITH(from_json(spa::Json{{"noise_type", "pink"}}, back),
+                    Catch::Contains("gaussian | ou"));
   CHECK(back.gamma == 0.9);
   CHECK(back.mu_reference == spa::MuReference::kAll);
   CHECK(back.critic_hidden == std::vector<int>{32, 16});

@@ -8,6 +8,7 @@ spa_add_test(NAME learn_test
     flat_adam_test.cpp
     fast_math_test.cpp
     small_gemm_test.cpp
+    action_box_test.cpp
     batched_mlp_test.cpp
     learner_test.cpp
     behaviour_cloning_test.cpp

@@ -208,6 +208,161 @@ TEST_CASE("trainer: a stop flag mid-episode checkpoints, and resuming is exact",
   check_same_outputs(straight, dir);
 }
 
+TEST_CASE("trainer: Ornstein-Uhlenbeck noise runs, and a stop mid-episode resumes exactly",
+          "[trainer]") {
+  spa::test::SteerToTarget mu;
+  spa::test::PointFlockEnv env;
+  auto lc = tiny_learner("maddpg");
+  lc.noise_type = spa::NoiseType::kOu;
+  lc.noise_sigma = 0.2;
+  const auto tc = tiny_train(8);
+  const auto straight = fresh_dir("ou_straight");
+  spa::Trainer(lc, tc, env, mu, straight).run();
+  // the process state must travel in the checkpoint: stop inside an episode, mid-process
+  std::atomic<bool> stop{false};
+  StopAtStep stopping(&stop, 29);
+  const auto dir = fresh_dir("ou_split");
+  CHECK(spa::Trainer(lc, tc, stopping, mu, dir).run({}, &stop).status ==
+        spa::TrainStatus::kInterrupted);
+  spa::Trainer resumed(lc, tc, env, mu, dir);
+  resumed.resume(dir);
+  resumed.run();
+  check_same_outputs(straight, dir);
+  // and it is not the Gaussian noise
+  auto gaussian = lc;
+  gaussian.noise_type = spa::NoiseType::kGaussian;
+  const auto g = fresh_dir("ou_gaussian");
+  spa::Trainer(gaussian, tc, env, mu, g).run();
+  CHECK(slurp(g / "metrics" / "train.csv") != slurp(straight / "metrics" / "train.csv"));
+}
+
+TEST_CASE("trainer: a pack of seeds gives every seed the outputs of its own run, byte for byte",
+          "[trainer][pack]") {
+  spa::test::PointFlockEnv env;
+  spa::test::SteerToTarget mu;
+  for (const char* algo : {"spa-marl", "maddpg", "bc"}) {
+    INFO(algo);
+    const auto lc = tiny_learner(algo);
+    const std::vector<std::uint64_t> seeds = {3, 4, 11};
+    std::vector<fs::path> alone, packed;
+    std::vector<std::unique_ptr<spa::Trainer>> trainers;
+    for (auto seed : seeds) {
+      auto tc = tiny_train(9);
+      tc.seed = seed;
+      alone.push_back(fresh_dir(std::string("alone_") + algo + std::to_string(seed)));
+      spa::Trainer(lc, tc, env, mu, alone.back()).run();
+      packed.push_back(fresh_dir(std::string("packed_") + algo + std::to_string(seed)));
+      trainers.push_back(std::make_unique<spa::Trainer>(lc, tc, env, mu, packed.back()));
+    }
+    std::vector<spa::Trainer*> pack;
+    for (auto& t : trainers) pack.push_back(t.get());
+    std::vector<std::size_t> reported(seeds.size(), 0);
+    const auto results = spa::Trainer::run_pack(
+        pack, [&](std::size_t k, const spa::TrainProgress&) { ++reported.at(k); });
+    for (std::size_t k = 0; k < seeds.size(); ++k) {
+      INFO("seed " << seeds[k]);
+      CHECK(results[k].status == spa::TrainStatus::kCompleted);
+      CHECK(reported[k] > 0);
+      check_same_outputs(alone[k], packed[k]);
+      CHECK(slurp(alone[k] / "results.json") == slurp(packed[k] / "results.json"));
+    }
+    // the seeds really differ: a pack is not one run three times
+    CHECK(slurp(packed[0] / "metrics" / "train.csv") != slurp(packed[1] / "metrics" / "train.csv"));
+  }
+}
+
+TEST_CASE("trainer: a pack stopped mid-way and resumed equals the straight pack", "[trainer][pack]") {
+  spa::test::SteerToTarget mu;
+  spa::test::PointFlockEnv env;
+  const auto lc = tiny_learner("spa-marl");
+  auto make = [&](const std::string& tag, const spa::MultiAgentEnv& e,
+                  std::vector<std::unique_ptr<spa::Trainer>>& out, std::vector<fs::path>& dirs,
+                  bool fresh) {
+    for (std::uint64_t seed : {5, 6}) {
+      auto tc = tiny_train(10);
+      tc.seed = seed;
+      if (fresh) dirs.push_back(fresh_dir(tag + std::to_string(seed)));
+      out.push_back(std::make_unique<spa::Trainer>(lc, tc, e, mu, dirs[out.size()]));
+    }
+  };
+  auto raw = [](std::vector<std::unique_ptr<spa::Trainer>>& v) {
+    std::vector<spa::Trainer*> p;
+    for (auto& t : v) p.push_back(t.get());
+    return p;
+  };
+  std::vector<std::unique_ptr<spa::Trainer>> straight;
+  std::vector<fs::path> straight_dirs;
+  make("pack_straight", env, straight, straight_dirs, true);
+  spa::Trainer::run_pack(raw(straight));
+
+  // the flag is raised on the first run's 45th step; every run of the pack stops after its round
+  std::atomic<bool> stop{false};
+  StopAtStep stopping(&stop, 45);
+  std::vector<std::unique_ptr<spa::Trainer>> first;
+  std::vector<fs::path> dirs;
+  make("pack_split", stopping, first, dirs, true);
+  const auto r = spa::Trainer::run_pack(raw(first), {}, &stop);
+  for (const auto& x : r) {
+    CHECK(x.status == spa::TrainStatus::kInterrupted);
+    CHECK(x.env_steps == 45);
+  }
+  std::vector<std::unique_ptr<spa::Trainer>> second;
+  make("pack_split", env, second, dirs, false);
+  for (std::size_t k = 0; k < second.size(); ++k) second[k]->resume(dirs[k]);
+  for (const auto& x : spa::Trainer::run_pack(raw(second)))
+    CHECK(x.status == spa::TrainStatus::kCompleted);
+  for (std::size_t k = 0; k < dirs.size(); ++k) check_same_outputs(straight_dirs[k], dirs[k]);
+}
+
+TEST_CASE("trainer: a numerical fault in a pack ends only that run", "[trainer][pack]") {
+  spa::test::SteerToTarget mu;
+  spa::test::PointFlockEnv env;
+  auto lc = tiny_learner("spa-marl");
+  auto tc = tiny_train(40);  // the NaN arrives at step 150, in episode 10 or so
+  tc.eval_every = 0;
+  const auto bad_dir = fresh_dir("pack_nan"), good_dir = fresh_dir("pack_good");
+  spa::Trainer bad(lc, tc, NanRewardsAfter(150), mu, bad_dir);
+  tc.seed = 4;
+  spa::Trainer good(lc, tc, env, mu, good_dir);
+  const auto r = spa::Trainer::run_pack({&bad, &good});
+  CHECK(r[0].status == spa::TrainStatus::kNumericalFault);
+  CHECK_THAT(r[0].error, Catch::Contains("critic loss nan"));
+  CHECK(spa::read_json_file(bad_dir / "results.json").at("status") == "numerical_fault");
+  CHECK(r[1].status == spa::TrainStatus::kCompleted);
+  CHECK(r[1].episodes == 40);
+}
+
+TEST_CASE("trainer: the learner's periodic component must be the env's", "[trainer]") {
+  // the stand-in env, declaring its action components as the cartesian flocking env does
+  class NoPeriodic final : public spa::MultiAgentEnv {
+   public:
+    NoPeriodic() {
+      spec_ = env_.action_spec();
+      spec_.periodic = {false, false};
+    }
+    int num_agents() const override { return env_.num_agents(); }
+    const spa::BoxSpec& observation_spec() const override { return env_.observation_spec(); }
+    const spa::BoxSpec& action_spec() const override { return spec_; }
+    int max_episode_steps() const override { return env_.max_episode_steps(); }
+    const spa::AgentArray& reset(std::uint64_t seed) override { return env_.reset(seed); }
+    const spa::StepResult& step(const spa::AgentArray& a) override { return env_.step(a); }
+    std::unique_ptr<spa::MultiAgentEnv> clone() const override {
+      return std::make_unique<NoPeriodic>();
+    }
+
+   private:
+    spa::test::PointFlockEnv env_;
+    spa::BoxSpec spec_;
+  };
+  const auto dir = fresh_dir("periodic");
+  auto lc = tiny_learner("spa-marl");  // angle_component 1
+  CHECK_THROWS_WITH(spa::Trainer(lc, tiny_train(2), NoPeriodic(), spa::test::SteerToTarget(), dir),
+                    Catch::Contains("learner.angle_component = 1") &&
+                        Catch::Contains("set learner.angle_component=-1"));
+  lc.angle_component = -1;
+  CHECK_NOTHROW(spa::Trainer(lc, tiny_train(2), NoPeriodic(), spa::test::SteerToTarget(), dir));
+}
+
 TEST_CASE("trainer: corrupted, truncated and mismatched checkpoints are rejected", "[trainer]") {
   spa::test::PointFlockEnv env;
   spa::test::SteerToTarget mu;

@@ -14,6 +14,9 @@ const std::initializer_list<std::pair<const char*, ProximityUnit>> kProximityUni
 const std::initializer_list<std::pair<const char*, ProximityPenalty>> kProximityPenaltyNames = {
     {"every_step", ProximityPenalty::kEveryStep}, {"terminal_only", ProximityPenalty::kTerminalOnly}};
 
+const std::initializer_list<std::pair<const char*, ActionMode>> kActionModeNames = {
+    {"polar", ActionMode::kPolar}, {"cartesian", ActionMode::kCartesian}};
+
 bool positive(double x) { return std::isfinite(x) && x > 0.0; }
 bool non_negative(double x) { return std::isfinite(x) && x >= 0.0; }
 
@@ -100,6 +103,8 @@ void FlockingConfig::validate() const {
           "in [0, env.detect_range] (units)");
   require(non_negative(crossing_threshold), "env.crossing_threshold", crossing_threshold,
           "a finite number >= 0 (units)");
+  require(action_mode == ActionMode::kPolar || action_mode == ActionMode::kCartesian,
+          "env.action_mode", static_cast<int>(action_mode), "polar | cartesian");
   require(proximity_unit == ProximityUnit::kPx || proximity_unit == ProximityUnit::kUnits,
           "env.proximity_unit", static_cast<int>(proximity_unit), "px | units");
   require(proximity_penalty == ProximityPenalty::kEveryStep ||
@@ -129,6 +134,7 @@ void to_json(Json& j, const FlockingConfig& c) {
       {"max_accel", c.max_accel},
       {"max_speed", c.max_speed},
       {"dt", c.dt},
+      {"action_mode", enum_name(c.action_mode, kActionModeNames)},
       {"num_rays", c.num_rays},
       {"ray_spacing_deg", c.ray_spacing_deg},
       {"detect_range", c.detect_range},
@@ -171,6 +177,7 @@ void from_json(const Json& j, FlockingConfig& c) {
       .field("max_accel", c.max_accel)
       .field("max_speed", c.max_speed)
       .field("dt", c.dt)
+      .enum_field("action_mode", c.action_mode, kActionModeNames)
       .field("num_rays", c.num_rays)
       .field("ray_spacing_deg", c.ray_spacing_deg)
       .field("detect_range", c.detect_range)

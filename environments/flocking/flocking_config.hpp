@@ -12,6 +12,11 @@ namespace spa {
 enum class FlockCentre { kOthers, kAll };
 enum class ProximityUnit { kPx, kUnits };
 enum class ProximityPenalty { kEveryStep, kTerminalOnly };
+/// How an action u in [-1, 1]^2 sets the force (SPEC 2 is polar).
+enum class ActionMode {
+  kPolar,      ///< F = (u0 + 1)/2 F_max, phi = u1 pi (u1 periodic)
+  kCartesian,  ///< F = (u0, u1) F_max, scaled back onto the disc |F| <= F_max (no periodic part)
+};
 
 struct FlockingConfig {
   // geometry (SPEC 1)
@@ -36,6 +41,7 @@ struct FlockingConfig {
   double max_accel = 0.5;              ///< a_max, units/step^2; F_max = agent_mass * max_accel
   double max_speed = 0.5;              ///< v_max, units/step
   double dt = 1.0;                     ///< time step, steps
+  ActionMode action_mode = ActionMode::kPolar;  ///< `polar` (SPEC 2) or `cartesian`
 
   // sensing (SPEC 3)
   int num_rays = 7;                    ///< rangefinders, symmetric about the heading

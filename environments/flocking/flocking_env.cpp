@@ -68,6 +68,7 @@ FlockingModel FlockingModel::from_config(const FlockingConfig& c) {
 
   m.arrival_distance = c.arrival_distance * u;
   m.episode_steps = c.episode_steps;
+  m.action_mode = c.action_mode;
 
   m.weight[kTrans] = c.rho_trans / c.map_size;
   m.weight[kFlock] = c.rho_flock / c.map_size;
@@ -409,11 +410,23 @@ void step_state(const FlockingModel& m, FlockingState& s, const AgentArray& acti
   const double max_speed2 = m.max_speed * m.max_speed;
   for (int i = 0; i < n; ++i) {
     const double u0 = std::clamp(actions(i, 0), -1.0, 1.0);
-    const double u1 = wrap_unit_angle(actions(i, 1));
-    const double force = 0.5 * (u0 + 1.0) * m.max_force;
-    const double phi = u1 * kPi;
-    double vx = s.velocities(i, 0) + force * inv_mass * std::cos(phi) * m.dt;
-    double vy = s.velocities(i, 1) + force * inv_mass * std::sin(phi) * m.dt;
+    double force = 0.0, fx = 0.0, fy = 0.0;  // |F| and F, mass px/step^2
+    if (m.action_mode == ActionMode::kPolar) {
+      const double phi = wrap_unit_angle(actions(i, 1)) * kPi;
+      force = 0.5 * (u0 + 1.0) * m.max_force;
+      fx = force * std::cos(phi);
+      fy = force * std::sin(phi);
+    } else {
+      // the box's corners reach sqrt(2) F_max: scale back onto the disc
+      const double u1 = std::clamp(actions(i, 1), -1.0, 1.0);
+      const double norm = std::sqrt(u0 * u0 + u1 * u1);
+      const double scale = norm > 1.0 ? m.max_force / norm : m.max_force;
+      fx = u0 * scale;
+      fy = u1 * scale;
+      force = std::sqrt(fx * fx + fy * fy);
+    }
+    double vx = s.velocities(i, 0) + fx * inv_mass * m.dt;
+    double vy = s.velocities(i, 1) + fy * inv_mass * m.dt;
     const double speed2 = vx * vx + vy * vy;
     if (speed2 > max_speed2) {
       const double scale = m.max_speed / std::sqrt(speed2);
@@ -477,6 +490,7 @@ FlockingEnv::FlockingEnv(const FlockingConfig& config)
   for (int k = 0; k < model_.num_rays; ++k) observation_spec_.low[model_.obs_rays + k] = 0.0;
   action_spec_.low = {-1.0, -1.0};
   action_spec_.high = {1.0, 1.0};
+  action_spec_.periodic = {false, config.action_mode == ActionMode::kPolar};
   size_result(model_, result_);
   result_.observations.setZero();
   result_.rewards.setZero();

@@ -37,6 +37,7 @@ struct FlockingModel {
   double max_force = 0.0;       ///< F_max = mass * a_max, mass px/step^2
   double max_speed = 0.0;       ///< px/step
   double dt = 1.0;
+  ActionMode action_mode = ActionMode::kPolar;
 
   int num_rays = 0;
   std::vector<double> ray_cos;  ///< [num_rays], cos of each ray's angle from the heading

@@ -19,6 +19,8 @@ using AgentArray = Eigen::Array<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::R
 struct BoxSpec {
   std::vector<double> low;
   std::vector<double> high;
+  /// Components that wrap from high back to low (an angle over pi); empty: none do.
+  std::vector<bool> periodic;
   int dim() const { return static_cast<int>(low.size()); }
 };
 

@@ -15,6 +15,14 @@ inline double to_box(double u, bool periodic) {
   return u < -1.0 ? -1.0 : (u > 1.0 ? 1.0 : u);
 }
 
+/// One step of the Ornstein-Uhlenbeck exploration process (learner.noise_type = ou), discretised
+/// with dt = 1 env step as DDPG does: x <- x + theta (0 - x) + increment, where increment is the
+/// step's N(0, sigma^2) draw. Returns the new x, which is the noise added to the action.
+inline double ou_step(double& x, double theta, double increment) {
+  x += -theta * x + increment;
+  return x;
+}
+
 /// The difference of two actions' component, as the cloning distance takes it: wrapped for the
 /// periodic component. Its derivative with respect to `a` is 1 (almost everywhere).
 inline double box_difference(double a, double b, bool periodic) {

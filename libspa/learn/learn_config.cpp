@@ -14,6 +14,9 @@ const std::initializer_list<std::pair<const char*, ActorLoss>> kActorLossNames =
 const std::initializer_list<std::pair<const char*, MuReference>> kMuReferenceNames = {
     {"own", MuReference::kOwn}, {"all", MuReference::kAll}};
 
+const std::initializer_list<std::pair<const char*, NoiseType>> kNoiseTypeNames = {
+    {"gaussian", NoiseType::kGaussian}, {"ou", NoiseType::kOu}};
+
 struct Preset {
   const char* name;
   CriticTarget critic_target;
@@ -84,6 +87,7 @@ bool is_behaviour_cloning(const LearnerConfig& cfg) { return cfg.algo == "bc"; }
 const char* critic_target_name(CriticTarget v) { return enum_name(v, kCriticTargetNames); }
 const char* actor_loss_name(ActorLoss v) { return enum_name(v, kActorLossNames); }
 const char* mu_reference_name(MuReference v) { return enum_name(v, kMuReferenceNames); }
+const char* noise_type_name(NoiseType v) { return enum_name(v, kNoiseTypeNames); }
 
 void LearnerConfig::validate() const {
   const bool known = algo == "custom" || find_preset(algo);
@@ -115,6 +119,9 @@ void LearnerConfig::validate() const {
               " (a mini-batch needs that many stored transitions)");
   require(warmup_transitions <= buffer_capacity, "learner.warmup_transitions", warmup_transitions,
           "an integer <= learner.buffer_capacity = " + std::to_string(buffer_capacity));
+  require(noise_type == NoiseType::kGaussian || noise_type == NoiseType::kOu, "learner.noise_type",
+          static_cast<int>(noise_type), "gaussian | ou");
+  require(ou_theta > 0 && ou_theta <= 1, "learner.ou_theta", ou_theta, "a number in (0, 1]");
   require(noise_sigma >= 0, "learner.noise_sigma", noise_sigma, "a number >= 0");
   require(noise_decay > 0 && noise_decay <= 1, "learner.noise_decay", noise_decay,
           "a number in (0, 1]");
@@ -165,9 +172,11 @@ void to_json(Json& j, const LearnerConfig& c) {
            {"buffer_capacity", c.buffer_capacity},
            {"update_every", c.update_every},
            {"warmup_transitions", c.warmup_transitions},
+           {"noise_type", noise_type_name(c.noise_type)},
            {"noise_sigma", c.noise_sigma},
            {"noise_decay", c.noise_decay},
            {"noise_sigma_min", c.noise_sigma_min},
+           {"ou_theta", c.ou_theta},
            {"angle_component", c.angle_component},
            {"grad_clip_norm", c.grad_clip_norm},
            {"preact_penalty", c.preact_penalty}};
@@ -199,9 +208,11 @@ void from_json(const Json& j, LearnerConfig& c) {
       .field("buffer_capacity", c.buffer_capacity)
       .field("update_every", c.update_every)
       .field("warmup_transitions", c.warmup_transitions)
+      .enum_field("noise_type", c.noise_type, kNoiseTypeNames)
       .field("noise_sigma", c.noise_sigma)
       .field("noise_decay", c.noise_decay)
       .field("noise_sigma_min", c.noise_sigma_min)
+      .field("ou_theta", c.ou_theta)
       .field("angle_component", c.angle_component)
       .field("grad_clip_norm", c.grad_clip_norm)
       .field("preact_penalty", c.preact_penalty);

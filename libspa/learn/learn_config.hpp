@@ -29,6 +29,13 @@ enum class MuReference {
   kAll,  ///< every agent's action replaced by mu(o_j) (the paper's literal a_j = mu(o_j))
 };
 
+/// The exploration noise added to the actor's action in training.
+enum class NoiseType {
+  kGaussian,  ///< N(0, sigma^2), independent every step (SPEC 7)
+  kOu,        ///< Ornstein-Uhlenbeck, DDPG's "random process N": x <- x - theta x + sigma N(0, 1),
+              ///< per agent and component, restarted at 0 with every episode
+};
+
 struct LearnerConfig {
   /// Preset that fixes critic_target / actor_loss: maddpg | spa-marl | spa-marl-actor |
   /// spa-marl-critic | naive-spa | bc | custom (custom: the two flags are taken as given).
@@ -54,9 +61,11 @@ struct LearnerConfig {
   int update_every = 4;            ///< env steps between two updates of every agent
   int warmup_transitions = 1000;   ///< transitions stored before the first update
 
-  double noise_sigma = 0.1;       ///< std of the Gaussian exploration noise on u, normalised units
+  NoiseType noise_type = NoiseType::kGaussian;  ///< `gaussian` or `ou` (see NoiseType)
+  double noise_sigma = 0.1;       ///< std of the Gaussian noise (ou: of its increments) on u, normalised units
   double noise_decay = 1.0;       ///< sigma multiplier per training episode (1 = constant)
   double noise_sigma_min = 0.0;   ///< floor of the decayed sigma, normalised units
+  double ou_theta = 0.15;         ///< ou: mean reversion per env step (DDPG's 0.15), in (0, 1]
 
   /// Index of the periodic action component (the angle u1 = phi / pi): its difference in the
   /// cloning distance is wrapped modulo 2 into [-1, 1). -1 = no periodic component.
@@ -113,5 +122,6 @@ void from_json(const Json& j, TrainConfig& c);
 const char* critic_target_name(CriticTarget v);
 const char* actor_loss_name(ActorLoss v);
 const char* mu_reference_name(MuReference v);
+const char* noise_type_name(NoiseType v);
 
 }  // namespace spa

@@ -103,6 +103,7 @@ std::filesystem::path latest_checkpoint(const std::filesystem::path& run_dir) {
 }
 
 struct Trainer::Impl {
+  std::shared_ptr<spdlog::logger> log = spdlog::default_logger();
   LearnerConfig lc;
   TrainConfig tc;
   std::unique_ptr<MultiAgentEnv> env;
@@ -129,6 +130,7 @@ struct Trainer::Impl {
 
   AgentArray obs, mu_obs, mu_next, action, actor_action;
   double sigma = 0.0;
+  std::vector<double> ou_state;  // learner.noise_type = ou: the process, [n * act_dim]
 
   // outputs
   std::FILE* train_csv = nullptr;
@@ -213,6 +215,8 @@ struct Trainer::Impl {
     tally = EpisodeTally{};
     tally.returns.assign(n, 0.0);
     episode_actions.clear();
+    // Algorithm 1: "initialise a random process N" with every episode
+    ou_state.assign(static_cast<std::size_t>(n * act_dim), 0.0);
     in_episode = true;
   }
 
@@ -223,9 +227,13 @@ struct Trainer::Impl {
     } else {
       learner->act(obs, actor_action);
       action = actor_action;
+      const bool ou = lc.noise_type == NoiseType::kOu;
       for (Eigen::Index k = 0; k < action.size(); ++k) {
         const bool periodic = static_cast<int>(k % act_dim) == lc.angle_component;
-        action.data()[k] = to_box(action.data()[k] + sigma * explore_rng.normal(), periodic);
+        double noise = sigma * explore_rng.normal();
+        // OU: the Gaussian draw is the increment; the process itself is the noise
+        if (ou) noise = ou_step(ou_state[k], lc.ou_theta, noise);
+        action.data()[k] = to_box(action.data()[k] + noise, periodic);
       }
     }
     const AgentArray& deterministic = bc ? mu_obs : actor_action;
@@ -328,7 +336,7 @@ struct Trainer::Impl {
     row += "\n";
     std::fputs(row.c_str(), eval_csv);
     std::fflush(eval_csv);
-    spdlog::info("eval after {} episodes, {} iterations: success {:.3f}, reward {:.3f}", episode,
+    log->info("eval after {} episodes, {} iterations: success {:.3f}, reward {:.3f}", episode,
                  iteration, last_eval.success_rate.mean, last_eval.reward.mean);
   }
 
@@ -343,6 +351,7 @@ struct Trainer::Impl {
                 {"iteration", iteration},
                 {"in_episode", in_episode},
                 {"episode_actions", episode_actions},
+                {"ou_state", ou_state},
                 {"obs", in_episode ? std::vector<double>(obs.data(), obs.data() + obs.size())
                                    : std::vector<double>()},
                 {"tally", tally.to_json()},
@@ -364,7 +373,7 @@ struct Trainer::Impl {
                             ", env step " + std::to_string(env_steps) + "); the run stopped, " +
                             (last_checkpoint.empty() ? std::string("no checkpoint was written yet")
                                                      : "its last good checkpoint is " + last_checkpoint.string());
-    spdlog::error("{}", msg);
+    log->error("{}", msg);
     write_results("numerical_fault", msg);
     throw NumericalFault(msg);
   }
@@ -398,7 +407,7 @@ struct Trainer::Impl {
       for (const auto& f : buffer->fields()) out.put(f.name, f.data, f.bytes);
     }
     out.commit();
-    spdlog::debug("checkpoint {}", path.string());
+    log->debug("checkpoint {}", path.string());
     return path;
   }
 
@@ -450,21 +459,43 @@ struct Trainer::Impl {
     return p;
   }
 
-  // --- the loops -----------------------------------------------------------------------------
+  // --- the loop, one unit of work at a time (a pack interleaves several runs) ---------------
 
-  // plays episodes until `total` are done; false when stopped
-  bool play_episodes(std::int64_t total, const ProgressCallback& report,
-                     const std::atomic<bool>* stop) {
-    while (episode < total) {
-      sigma = bc ? 0.0 : noise_sigma(episode);
-      if (!in_episode) begin_episode();
-      Outcome outcome = Outcome::kRunning;
-      int length = 0;
-      bool done = false;
-      while (!done) {
-        done = step_once(outcome, length);
-        if (!done && stop && stop->load()) return false;
-      }
+  void start() {
+    torch::set_num_threads(tc.threads);
+    if (!train_csv) open_metrics();
+    started = std::chrono::steady_clock::now();
+    episodes_at_start = episode;
+    iterations_at_start = iteration;
+    if (!bc) phase = "train";
+    else if (phase == "done") phase = "fit";
+    log->info("training {} ({} agents, obs {}, act {}) from episode {}", lc.algo, n, obs_dim,
+              act_dim, episode);
+  }
+
+  /// One env step (RL training, BC collection) or one regression iteration (BC fit), with what
+  /// ends an episode or an iteration (metrics rows, evaluations, checkpoints, progress); false
+  /// once the budget is spent (then without doing anything).
+  bool advance(const ProgressCallback& report) {
+    if (!bc) return play_step(tc.episodes, report);
+    if (phase == "collect") {
+      if (play_step(tc.bc_episodes, report)) return true;
+      phase = "fit";
+      tally = EpisodeTally{};
+      log->info("BC: {} transitions of mu collected; fitting", buffer->size());
+      return iteration < tc.bc_iterations;
+    }
+    return fit_step(report);
+  }
+
+  // one env step of the episodes up to `total`; false when `total` episodes are done
+  bool play_step(std::int64_t total, const ProgressCallback& report) {
+    if (episode >= total) return false;
+    sigma = bc ? 0.0 : noise_sigma(episode);
+    if (!in_episode) begin_episode();
+    Outcome outcome = Outcome::kRunning;
+    int length = 0;
+    if (step_once(outcome, length)) {
       finish_episode(outcome, length);
       if (!bc && tc.eval_every > 0 && episode % tc.eval_every == 0) periodic_eval(episode);
       if (!bc && tc.save_every > 0 && episode % tc.save_every == 0) {
@@ -474,41 +505,38 @@ struct Trainer::Impl {
         save_latest();
       }
       if (report) report(progress());
-      if (stop && stop->load()) return false;
     }
-    return true;
+    return episode < total;
   }
 
-  // BC: regression iterations until bc_iterations; false when stopped
-  bool fit(const ProgressCallback& report, const std::atomic<bool>* stop) {
-    while (iteration < tc.bc_iterations) {
-      const double loss = cloner->update(*buffer, sample_rng);
-      if (!std::isfinite(loss))
-        numerical_fault("regression loss " + num(loss) + " at iteration " + std::to_string(iteration + 1));
-      ++iteration;
-      tally.actor_loss += loss;
-      ++tally.updates;
-      if (tc.bc_eval_every > 0 && iteration % tc.bc_eval_every == 0) periodic_eval(iteration);
-      if (tc.bc_save_every > 0 && iteration % tc.bc_save_every == 0) {
-        char name[48];
-        std::snprintf(name, sizeof name, "iteration_%09lld.ckpt", static_cast<long long>(iteration));
-        save_checkpoint(name, false);
-        save_latest();
-      }
-      if (iteration % kFitProgressEvery == 0 || iteration == tc.bc_iterations) {
-        if (report) report(progress());
-        // fit progress: means since the last multiple of kFitProgressEvery (a function of the
-        // iteration alone, so that the checkpointed state does not depend on the budget)
-        if (iteration % kFitProgressEvery == 0) tally = EpisodeTally{};
-      }
-      if (stop && stop->load()) return false;
+  // BC: one regression iteration; false when bc_iterations are done
+  bool fit_step(const ProgressCallback& report) {
+    if (iteration >= tc.bc_iterations) return false;
+    const double loss = cloner->update(*buffer, sample_rng);
+    if (!std::isfinite(loss))
+      numerical_fault("regression loss " + num(loss) + " at iteration " + std::to_string(iteration + 1));
+    ++iteration;
+    tally.actor_loss += loss;
+    ++tally.updates;
+    if (tc.bc_eval_every > 0 && iteration % tc.bc_eval_every == 0) periodic_eval(iteration);
+    if (tc.bc_save_every > 0 && iteration % tc.bc_save_every == 0) {
+      char name[48];
+      std::snprintf(name, sizeof name, "iteration_%09lld.ckpt", static_cast<long long>(iteration));
+      save_checkpoint(name, false);
+      save_latest();
     }
-    return true;
+    if (iteration % kFitProgressEvery == 0 || iteration == tc.bc_iterations) {
+      if (report) report(progress());
+      // fit progress: means since the last multiple of kFitProgressEvery (a function of the
+      // iteration alone, so that the checkpointed state does not depend on the budget)
+      if (iteration % kFitProgressEvery == 0) tally = EpisodeTally{};
+    }
+    return iteration < tc.bc_iterations;
   }
 
   TrainResult finish(TrainStatus status) {
     if (status == TrainStatus::kInterrupted) {
-      spdlog::info("interrupted after {} episodes, {} env steps; writing a checkpoint", episode,
+      log->info("interrupted after {} episodes, {} env steps; writing a checkpoint", episode,
                    env_steps);
       save_latest();
     } else {
@@ -556,6 +584,19 @@ Trainer::Trainer(const LearnerConfig& learner, const TrainConfig& train, const M
     throw std::invalid_argument("the env declares " + std::to_string(s.n) + " agents, obs_dim " +
                                 std::to_string(s.obs_dim) + ", act_dim " +
                                 std::to_string(s.act_dim) + ": expected all >= 1");
+  // the periodic component the learner wraps must be the one the env declares
+  const auto& periodic = env.action_spec().periodic;
+  if (!periodic.empty()) {
+    int declared = -1;
+    for (int k = 0; k < static_cast<int>(periodic.size()); ++k)
+      if (periodic[k]) declared = k;
+    if (declared != learner.angle_component)
+      throw std::invalid_argument(
+          "invalid learner.angle_component = " + std::to_string(learner.angle_component) +
+          ": the env's periodic action component is " + std::to_string(declared) +
+          " (-1: none; env.action_mode sets it); set learner.angle_component=" +
+          std::to_string(declared));
+  }
   if (learner.angle_component >= s.act_dim)
     throw std::invalid_argument("invalid learner.angle_component = " +
                                 std::to_string(learner.angle_component) +
@@ -607,6 +648,7 @@ void Trainer::resume(const std::filesystem::path& checkpoint_or_run_dir) {
     s.iteration = state.at("iteration").get<std::int64_t>();
     s.in_episode = state.at("in_episode").get<bool>();
     s.episode_actions = state.at("episode_actions").get<std::vector<double>>();
+    s.ou_state = state.at("ou_state").get<std::vector<double>>();
     s.tally.from_json(state.at("tally"));
     s.recent = state.at("recent").get<std::deque<std::pair<bool, double>>>();
     rng_from_json(state.at("explore_rng"), s.explore_rng);
@@ -637,35 +679,61 @@ void Trainer::resume(const std::filesystem::path& checkpoint_or_run_dir) {
     throw std::invalid_argument(where + "bad state record: " + e.what());
   }
   s.last_checkpoint = path;
-  spdlog::info("resumed from {} at episode {}, {} env steps, {} iterations", path.string(),
+  s.log->info("resumed from {} at episode {}, {} env steps, {} iterations", path.string(),
                s.episode, s.env_steps, s.iteration);
 }
 
 TrainResult Trainer::run(const ProgressCallback& progress, const std::atomic<bool>* stop) {
   Impl& s = *impl_;
-  torch::set_num_threads(s.tc.threads);
-  if (!s.train_csv) s.open_metrics();
-  s.started = std::chrono::steady_clock::now();
-  s.episodes_at_start = s.episode;
-  s.iterations_at_start = s.iteration;
-  if (!s.bc) s.phase = "train";
-  else if (s.phase == "done") s.phase = "fit";
-  spdlog::info("training {} ({} agents, obs {}, act {}) from episode {}", s.lc.algo, s.n,
-               s.obs_dim, s.act_dim, s.episode);
-  if (!s.bc) {
-    if (!s.play_episodes(s.tc.episodes, progress, stop)) return s.finish(TrainStatus::kInterrupted);
-    return s.finish(TrainStatus::kCompleted);
-  }
-  if (s.phase == "collect") {
-    if (!s.play_episodes(s.tc.bc_episodes, progress, stop)) return s.finish(TrainStatus::kInterrupted);
-    s.phase = "fit";
-    s.tally = EpisodeTally{};
-    spdlog::info("BC: {} transitions of mu collected; fitting", s.buffer->size());
-  }
-  if (!s.fit(progress, stop)) return s.finish(TrainStatus::kInterrupted);
+  s.start();
+  while (s.advance(progress))
+    if (stop && stop->load()) return s.finish(TrainStatus::kInterrupted);
   return s.finish(TrainStatus::kCompleted);
 }
 
+std::vector<TrainResult> Trainer::run_pack(const std::vector<Trainer*>& runs,
+                                           const PackProgressCallback& progress,
+                                           const std::atomic<bool>* stop) {
+  const std::size_t K = runs.size();
+  std::vector<TrainResult> results(K);
+  std::vector<ProgressCallback> reports(K);
+  std::vector<bool> active(K, true);
+  for (std::size_t k = 0; k < K; ++k) {
+    if (progress) reports[k] = [&progress, k](const TrainProgress& p) { progress(k, p); };
+    runs[k]->impl_->start();
+  }
+  // a numerical fault ends its own run (results.json says so); the others go on
+  auto fault = [&](std::size_t k, const NumericalFault& e) {
+    results[k].status = TrainStatus::kNumericalFault;
+    results[k].error = e.what();
+    active[k] = false;
+  };
+  for (std::size_t left = K; left > 0;) {
+    // lock-step: one unit of work of every run still going
+    for (std::size_t k = 0; k < K; ++k) {
+      if (!active[k]) continue;
+      try {
+        if (runs[k]->impl_->advance(reports[k])) continue;
+        results[k] = runs[k]->impl_->finish(TrainStatus::kCompleted);
+        active[k] = false;
+      } catch (const NumericalFault& e) {
+        fault(k, e);
+      }
+      --left;
+    }
+    if (left > 0 && stop && stop->load()) {
+      for (std::size_t k = 0; k < K; ++k)
+        if (active[k]) results[k] = runs[k]->impl_->finish(TrainStatus::kInterrupted);
+      break;
+    }
+  }
+  return results;
+}
+
 std::unique_ptr<ActorPolicy> Trainer::policy() const { return impl_->policy(); }
+
+void Trainer::set_logger(std::shared_ptr<spdlog::logger> logger) {
+  if (logger) impl_->log = std::move(logger);
+}
 
 }  // namespace spa

@@ -13,12 +13,17 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "core/evaluator.hpp"
 #include "core/multi_agent_env.hpp"
 #include "core/policy.hpp"
 #include "learn/learn_config.hpp"
 #include "learn/trained_policy.hpp"
+
+namespace spdlog {
+class logger;
+}
 
 namespace spa {
 
@@ -53,7 +58,11 @@ struct TrainProgress {
 
 using ProgressCallback = std::function<void(const TrainProgress&)>;
 
-enum class TrainStatus { kCompleted, kInterrupted };
+enum class TrainStatus {
+  kCompleted,
+  kInterrupted,
+  kNumericalFault,  ///< only from run_pack (a single run() throws NumericalFault instead)
+};
 
 /// A non-finite loss or parameter: the run stopped (results.json says "numerical_fault") and its
 /// checkpoints/latest.ckpt is the last good state, never one written after the fault.
@@ -72,7 +81,11 @@ struct TrainResult {
   bool has_eval = false;
   EvalMetrics last_eval;
   double wall_s = 0.0;
+  std::string error;                  ///< kNumericalFault: what happened
 };
+
+/// Progress of the run at `index` of a pack (Trainer::run_pack).
+using PackProgressCallback = std::function<void(std::size_t index, const TrainProgress&)>;
 
 class Trainer {
  public:
@@ -98,8 +111,21 @@ class Trainer {
   /// Logs through spdlog; never prints otherwise.
   TrainResult run(const ProgressCallback& progress = {}, const std::atomic<bool>* stop = nullptr);
 
+  /// Several runs trained in lock-step in this thread (a pack of seeds): one env step (or BC
+  /// iteration) of each in turn until each has spent its budget. The runs share nothing, so
+  /// each one's outputs are exactly those of its own run(): the pack only saves processes and
+  /// memory (one LibTorch). The stop flag is checked after every round; then every unfinished
+  /// run writes its checkpoint and returns kInterrupted. A numerical fault ends only its run
+  /// (kNumericalFault, its results.json says so); other exceptions propagate.
+  static std::vector<TrainResult> run_pack(const std::vector<Trainer*>& runs,
+                                           const PackProgressCallback& progress = {},
+                                           const std::atomic<bool>* stop = nullptr);
+
   /// The current actors as a deterministic policy.
   std::unique_ptr<ActorPolicy> policy() const;
+
+  /// Where this run logs (default: spdlog's default logger); a pack gives each run its own.
+  void set_logger(std::shared_ptr<spdlog::logger> logger);
 
  private:
   struct Impl;

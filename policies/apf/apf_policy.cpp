@@ -137,12 +137,18 @@ ApfForces ApfPolicy::apf_forces(const double* obs) const {
 void ApfPolicy::force_to_action(const Eigen::Vector2d& force, double* action) const {
   const double norm = force.norm();
   if (!(norm > 0.0)) {
-    // no force: zero thrust, angle 0 by convention
-    action[0] = -1.0;
+    // no force: zero thrust, angle 0 by convention (cartesian: the origin)
+    action[0] = env_.action_mode == ActionMode::kCartesian ? 0.0 : -1.0;
     action[1] = 0.0;
     return;
   }
   const double magnitude = std::min(norm * apf_.force_scale, force_max_);
+  if (env_.action_mode == ActionMode::kCartesian) {
+    // the same force as (F_x, F_y) / F_max
+    action[0] = magnitude / force_max_ * force.x() / norm;
+    action[1] = magnitude / force_max_ * force.y() / norm;
+    return;
+  }
   action[0] = 2.0 * magnitude / force_max_ - 1.0;
   // atan2 is in [-pi, pi]; the box is [-1, 1), so +pi (exactly west) becomes -1
   double u1 = std::atan2(force.y(), force.x()) / kPi;
