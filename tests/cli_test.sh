@@ -76,6 +76,33 @@ case "$case_name" in
     [ -s runs/r/eval/metrics.json ] || fail "no RUN/eval/metrics.json"
     expect 0 "wrote" "$cli" render --run runs/r --seed 1 --out ep.svg
     ;;
+  pack_train)
+    # a pack of three seeds: one run directory each, each byte-identical to its --seed run
+    small=(--episodes 40 --set learner.warmup_transitions=100 --set train.eval_every=10
+           --set train.eval_episodes=4 --set train.save_every=15)
+    expect 0 "pack of 3 seeds" "$cli" train --algo spa-marl --seeds 0,1,5 --name p --runs-dir runs "${small[@]}"
+    expect 0 "done" "$cli" train --algo spa-marl --seed 5 --name alone --runs-dir runs "${small[@]}"
+    for s in 0 1 5; do
+      [ -s "runs/p-s$s/pack.json" ] || fail "runs/p-s$s/pack.json missing"
+      grep -q "\"seed\": $s" "runs/p-s$s/config.json" || fail "runs/p-s$s/config.json has another seed"
+    done
+    for f in metrics/train.csv metrics/eval.csv checkpoints/latest.ckpt checkpoints/episode_000000030.ckpt; do
+      cmp "runs/alone/$f" "runs/p-s5/$f" || fail "the packed seed 5 differs from its own run in $f"
+    done
+    ! cmp -s runs/p-s0/metrics/train.csv runs/p-s1/metrics/train.csv || fail "seeds 0 and 1 trained alike"
+    # each member resumes the whole pack; a longer budget continues every seed
+    expect 0 "pack of 3 seeds" "$cli" train --resume runs/p-s1 --episodes 45
+    for s in 0 1 5; do
+      [ "$(wc -l < "runs/p-s$s/metrics/train.csv")" -eq 46 ] || fail "runs/p-s$s did not continue"
+    done
+    # bad packs: nothing written
+    expect 2 "twice" "$cli" train --algo maddpg --seeds 2,2 --name bad --runs-dir runs
+    expect 2 "excludes|--seed" "$cli" train --algo maddpg --seed 1 --seeds 2,3 --name bad --runs-dir runs
+    expect 2 "already exists" "$cli" train --algo spa-marl --seeds 5,6 --name p --runs-dir runs
+    [ ! -e runs/bad-s2 ] && [ ! -e runs/p-s6 ] || fail "a refused pack wrote a run directory"
+    rm -r runs/p-s0
+    expect 2 "missing" "$cli" train --resume runs/p-s1
+    ;;
   plot)
     # two tiny runs of two algorithms, plotted with a trajectory figure
     for a in maddpg spa-marl; do

@@ -1,7 +1,7 @@
 # spa-cli smoke and error-path tests, one ctest entry per case of cli_test.sh.
 set(SPA_CLI_CASES
   evaluate_apf config_defaults render_apf plot
-  train_maddpg train_spa-marl train_spa-marl-actor train_spa-marl-critic train_naive-spa train_bc
+  pack_train train_maddpg train_spa-marl train_spa-marl-actor train_spa-marl-critic train_naive-spa train_bc
   bad_episodes bad_unknown_key bad_negative_radius bad_missing_file bad_set_key bad_policy bad_flag)
 foreach(case ${SPA_CLI_CASES})
   add_test(NAME cli_${case}
@@ -10,7 +10,7 @@ endforeach()
 
 # reliability of training: signals, SIGKILL + resume, hostile input (tests/reliability_test.sh)
 set(SPA_RELIABILITY_CASES
-  sigint sigterm sigkill_resume existing_run_dir corrupted_checkpoint mismatched_checkpoint hostile_input)
+  sigint sigterm sigkill_resume sigkill_resume_pack existing_run_dir corrupted_checkpoint mismatched_checkpoint hostile_input)
 foreach(case ${SPA_RELIABILITY_CASES})
   add_test(NAME reliability_${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reliability_test.sh $<TARGET_FILE:spa-cli> ${case})

@@ -69,6 +69,36 @@ case "$case_name" in
     "$cli" evaluate --run runs/k --episodes 20 --out e2 > /dev/null 2>&1 || fail "evaluate k"
     cmp e1/episodes.csv e2/episodes.csv || fail "the final policies differ"
     ;;
+  sigkill_resume_pack)
+    # a pack of two seeds killed at random moments and resumed from one member each time:
+    # both seeds end byte-identical to their own uninterrupted runs
+    for s in 0 3; do
+      expect 0 "done" "$cli" train --algo spa-marl --episodes 80 --seed $s --name ref$s --runs-dir runs "${tiny[@]}"
+    done
+    "$cli" train --algo spa-marl --episodes 80 --seeds 0,3 --name k --runs-dir runs "${tiny[@]}" > log 2>&1 &
+    pid=$!
+    wait_for runs/k-s3/config.json
+    kills=0
+    for delay in 0.05 0.4 0.2 0.6 0.3 0.5; do
+      sleep "$delay"
+      kill -9 "$pid" 2>/dev/null && kills=$((kills + 1))
+      wait "$pid" 2>/dev/null
+      rc=$?
+      [ "$rc" -eq 137 ] || [ "$rc" -eq 0 ] || fail "a pack exited $rc: $(tail -5 log)"
+      "$cli" train --resume runs/k-s$(( kills % 2 == 0 ? 0 : 3 )) >> log 2>&1 &
+      pid=$!
+    done
+    wait "$pid"
+    rc=$?
+    [ "$rc" -eq 0 ] || fail "the last resume exited $rc: $(tail -5 log)"
+    echo "killed $kills times"
+    [ "$kills" -ge 3 ] || fail "only $kills kills landed; the pack finished too fast to test"
+    for s in 0 3; do
+      for f in metrics/train.csv metrics/eval.csv checkpoints/latest.ckpt; do
+        cmp "runs/ref$s/$f" "runs/k-s$s/$f" || fail "seed $s: $f differs from the uninterrupted run"
+      done
+    done
+    ;;
   existing_run_dir)
     expect 0 "done" "$cli" train --algo maddpg --episodes 3 --name r --runs-dir runs "${tiny[@]}"
     before=$(md5sum runs/r/config.json runs/r/metrics/train.csv)

@@ -132,7 +132,8 @@ out="$work/sweep"
   --set train.eval_every=1 --set train.eval_episodes=3 --set learner.warmup_transitions=50 \
   --out "$out" --emit slurm >"$work/emit.out" 2>&1 || fail "--emit slurm failed: $(cat "$work/emit.out")"
 grep -q "submit with: bash $out/submit.sh" "$work/emit.out" || fail "no submit command printed: $(cat "$work/emit.out")"
-[ "$(wc -l <"$out/runs.txt")" -eq 4 ] || fail "runs.txt should list 4 runs"
+# packs by default: one array task per algorithm, both seeds in it
+[ "$(wc -l <"$out/runs.txt")" -eq 2 ] || fail "runs.txt should list 2 packs: $(cat "$out/runs.txt")"
 
 # submitted from another directory: the scripts must not depend on the caller's
 (cd / && bash "$out/submit.sh") >"$work/submit.out" 2>&1 || fail "submit.sh failed: $(cat "$work/submit.out")"
@@ -172,7 +173,10 @@ for algo in ("spa-marl", "maddpg"):
     assert len(r["algorithms"][algo]["runs"]) == 2
     assert r["algorithms"][algo]["metrics"]["episodes"] == 40
 EOF
-for name in spa-marl-s0 spa-marl-s1 maddpg-s0 maddpg-s1; do
+for name in spa-marl-s0+1 maddpg-s0+1; do
   grep -q "slurm task ${array_id}_" "$out/logs/$name.log" || fail "logs/$name.log does not show a Slurm task"
+done
+for name in spa-marl-s0 spa-marl-s1 maddpg-s0 maddpg-s1; do
+  [ -s "$out/runs/$name/pack.json" ] || fail "$name was not trained in a pack"
 done
 echo "PASS [slurm]"

@@ -67,26 +67,47 @@ wait_for_count() {
 
 case "$case_name" in
   local)
+    # by default each algorithm's seeds train together: one train child per algorithm
     expect 0 "9/9 done" "$cli" sweep --algos spa-marl,maddpg --seeds 0,1 --jobs 2 --out sw "${tiny[@]}"
     check_aggregate sw
     [ -s sw/sweep.json ] && [ -s sw/apf/metrics.json ] || fail "no manifest or APF evaluation"
+    grep -q '"pack": 2' sw/sweep.json || fail "the manifest does not record packs of 2"
+    for a in spa-marl maddpg; do
+      grep -q -- "--seeds 0,1 --runs-dir sw/runs --name $a" "sw/logs/$a-s0+1.log" ||
+        fail "logs/$a-s0+1.log lacks the pack's train command"
+    done
     for r in $runs; do
       grep -q '"status": "completed"' "sw/runs/$r/results.json" || fail "$r did not complete"
+      [ -s "sw/runs/$r/pack.json" ] || fail "$r has no pack.json"
       [ -s "sw/runs/$r/eval/metrics.json" ] || fail "$r was not evaluated"
-      grep -q -- "--runs-dir sw/runs --name $r" "sw/logs/$r.log" ||
-        fail "logs/$r.log lacks the train command"
       grep -q "evaluating $r over 20 episodes" "sw/logs/$r.log" || fail "logs/$r.log lacks the evaluation"
     done
-    # one start and one finish line per child, with counts
-    [ "$(grep -c "started" <<<"$last_out")" -eq 9 ] || fail "expected 9 start lines: $last_out"
-    grep -qE "\[[0-9]/9 done\] finished train maddpg-s1" <<<"$last_out" || fail "no counted finish line"
+    # one start and one finish line per child, with counts: 2 packs, 4 evaluations, apf
+    [ "$(grep -c "started" <<<"$last_out")" -eq 7 ] || fail "expected 7 start lines: $last_out"
+    grep -qE "\[[0-9]/9 done\] finished train maddpg-s0\+1" <<<"$last_out" || fail "no counted finish line"
     # the aggregation alone gives the same files
     cp sw/aggregate.csv agg.before
     expect 0 "wrote" "$cli" sweep --out sw --aggregate-only
     cmp -s sw/aggregate.csv agg.before || fail "--aggregate-only wrote another aggregate.csv"
     expect 2 "drop --seeds" "$cli" sweep --out sw --aggregate-only --seeds 0
+    # a packed run is the run trained alone: the same sweep with --pack 1 gives the same files
+    expect 0 "9/9 done" "$cli" sweep --algos spa-marl,maddpg --seeds 0,1 --jobs 2 --pack 1 --out alone "${tiny[@]}"
+    for r in $runs; do
+      [ ! -e "alone/runs/$r/pack.json" ] || fail "--pack 1 trained $r in a pack"
+      for f in metrics/train.csv metrics/eval.csv checkpoints/latest.ckpt eval/episodes.csv; do
+        cmp -s "sw/runs/$r/$f" "alone/runs/$r/$f" || fail "$r/$f differs between --pack 2 and --pack 1"
+      done
+    done
+    cmp -s sw/aggregate.csv alone/aggregate.csv || fail "the aggregates differ between --pack 2 and --pack 1"
+    # and a restart with another pack size is another sweep
+    expect 2 "another sweep \(pack = 2 there, 1 now\)" \
+      "$cli" sweep --algos spa-marl,maddpg --seeds 0,1 --pack 1 --out sw "${tiny[@]}"
+    expect 2 "invalid --pack = -1" "$cli" sweep --algos spa-marl --seeds 0 --pack -1 --out bad
     ;;
   restart)
+    # every run alone (--pack 1), so that each has its own train log to count starts in
+    tiny+=(--pack 1)
+    cfg+=(--pack 1)
     expect 0 "9/9 done" "$cli" sweep --algos spa-marl,maddpg --seeds 0,1 --jobs 2 --out sw "${tiny[@]}"
     touch -d '2001-01-01 00:00:00' sw/runs/*/results.json sw/runs/*/eval/metrics.json sw/apf/metrics.json
     for r in $runs; do grep -c "^=== " "sw/logs/$r.log" >"starts.$r"; done
@@ -160,6 +181,7 @@ case "$case_name" in
       fail "bad aggregate: $(cat sw/aggregate.csv)"
     ;;
   failure)
+    tiny+=(--pack 1)
     expect 0 "5/5 done" "$cli" sweep --algos maddpg --seeds 0,1 --jobs 1 --out sw "${tiny[@]}"
     # a corrupt checkpoint (resume fails) and a run gone (trained again after the failure)
     rm -r sw/runs/maddpg-s0/results.json sw/runs/maddpg-s0/eval sw/runs/maddpg-s1
@@ -194,9 +216,10 @@ case "$case_name" in
       [ -x "sw/$f" ] || fail "no executable sw/$f"
       bash -n "sw/$f" || fail "sw/$f has a syntax error"
     done
-    [ "$(cat sw/runs.txt)" = "$(printf 'spa-marl-s0 spa-marl 0\nspa-marl-s1 spa-marl 1\nmaddpg-s0 maddpg 0\nmaddpg-s1 maddpg 1')" ] ||
+    # one array task per pack (by default all seeds of an algorithm)
+    [ "$(cat sw/runs.txt)" = "$(printf 'spa-marl-s0+1 spa-marl 0,1\nmaddpg-s0+1 maddpg 0,1')" ] ||
       fail "bad runs.txt: $(cat sw/runs.txt)"
-    grep -q "^#SBATCH --array=0-3%2$" sw/sweep.sbatch || fail "no throttled array of 4 tasks"
+    grep -q "^#SBATCH --array=0-1%2$" sw/sweep.sbatch || fail "no throttled array of 2 tasks"
     grep -q "^#SBATCH --output=$work/sw/logs/" sw/sweep.sbatch || fail "the output path is not absolute"
     grep -q "^spa_cli=$cli$" sw/sweep.sbatch && grep -q "^spa_cli=$cli$" sw/aggregate.sbatch ||
       fail "the scripts do not name $cli"
@@ -206,16 +229,27 @@ case "$case_name" in
     # the aggregation of a sweep that has not run says what it lacks
     expect 1 "lacks 5 evaluation" "$cli" sweep --out sw --aggregate-only
     # without Slurm, the tasks are plain bash: run each as the array would, from elsewhere
-    for i in 0 1 2 3; do
+    for i in 0 1; do
       (cd / && SLURM_ARRAY_TASK_ID=$i SLURM_ARRAY_JOB_ID=7 bash "$work/sw/sweep.sbatch") || fail "task $i failed"
     done
     (cd / && bash "$work/sw/aggregate.sbatch") >agg.out 2>&1 || fail "aggregate.sbatch failed: $(cat agg.out)"
     check_aggregate sw
+    [ -s sw/runs/maddpg-s1/pack.json ] || fail "maddpg-s1 was not trained in a pack"
     grep -q '"num_obstacles": 4' sw/runs/maddpg-s1/config.json || fail "the --set did not reach the run"
     grep -q '"num_obstacles": 4' sw/apf/metrics.json || fail "the --set did not reach the APF evaluation"
-    # a task of a finished run does nothing
+    # a task of a finished pack does nothing
     (SLURM_ARRAY_TASK_ID=0 bash sw/sweep.sbatch) || fail "re-running task 0 failed"
-    tail -n 2 sw/logs/spa-marl-s0.log | grep -q "evaluation present" || fail "task 0 did not skip its finished run"
+    tail -n 4 "sw/logs/spa-marl-s0+1.log" | grep -q "spa-marl-s1: evaluation present" ||
+      fail "task 0 did not skip its finished runs"
+    # a task whose pack was cut short resumes it from one of its runs
+    rm sw/runs/maddpg-s1/results.json sw/runs/maddpg-s1/eval/metrics.json
+    (SLURM_ARRAY_TASK_ID=1 bash sw/sweep.sbatch) || fail "re-running task 1 failed"
+    grep -q "resuming run directory" "sw/logs/maddpg-s0+1.log" || fail "task 1 did not resume its pack"
+    [ -s sw/runs/maddpg-s1/eval/metrics.json ] || fail "task 1 did not evaluate maddpg-s1 again"
+    # --pack 1: a task per run, as before packs
+    expect 0 "submit with" "$cli" sweep --algos spa-marl --seeds 0,1 --pack 1 --out one --emit slurm "${tiny[@]}"
+    [ "$(cat one/runs.txt)" = "$(printf 'spa-marl-s0 spa-marl 0\nspa-marl-s1 spa-marl 1')" ] ||
+      fail "bad runs.txt for --pack 1: $(cat one/runs.txt)"
     ;;
   *) fail "unknown case" ;;
 esac

@@ -26,6 +26,7 @@ struct SweepOptions {
   std::vector<std::string> seeds;  ///< parsed here, so that "-1" or "x" get our message
   std::int64_t episodes = 0;       ///< 0: train.episodes of the config
   int eval_episodes = 2500;
+  int pack = 0;                    ///< 0 (flag absent): all seeds of an algorithm in one pack
   int jobs = 0;                    ///< 0 (flag absent): cores / threads_per_run
   bool jobs_given = false;
   int threads_per_run = 1;
@@ -70,8 +71,10 @@ SweepManifest manifest_from_options(const SweepOptions& opt) {
     if (key == "learner.algo" || key == "train.seed")
       throw std::invalid_argument("--set " + o + ": a sweep sets " + key + " per run; use --algos / --seeds");
   }
+  require(opt.pack >= 0, "--pack", opt.pack, ">= 1 seeds per process (1: every run alone)");
   m.episodes = opt.episodes;
   m.eval_episodes = opt.eval_episodes;
+  m.pack = opt.pack > 0 ? opt.pack : static_cast<int>(m.seeds.size());
   m.config = opt.config;
   // children (and Slurm nodes) may run elsewhere than the current directory
   if (!m.config.config_file.empty()) m.config.config_file = fs::absolute(m.config.config_file).string();
@@ -145,7 +148,7 @@ void run_sweep(const SweepOptions& opt) {
   if (opt.emit == "slurm") {
     const std::string submit = write_slurm_scripts(m, dir, opt.jobs_given ? opt.jobs : 0, opt.threads_per_run);
     spdlog::info("wrote {}/sweep.sbatch ({} array tasks), aggregate.sbatch and submit.sh",
-                 fs::absolute(dir).lexically_normal().string(), m.algos.size() * m.seeds.size());
+                 fs::absolute(dir).lexically_normal().string(), sweep_packs(m).size());
     std::fputs(("submit with: " + submit + "\n").c_str(), stdout);
     return;
   }
@@ -173,6 +176,9 @@ void setup_sweep(CLI::App& app) {
   plan.push_back(cmd->add_option("--eval-episodes", opt->eval_episodes,
                                  "episodes of each run's final evaluation and of the APF one")
                      ->capture_default_str());
+  plan.push_back(cmd->add_option("--pack", opt->pack,
+                                 "seeds of one algorithm trained together in one process (spa-cli train "
+                                 "--seeds); 1 trains every run alone (default: all of --seeds)"));
   auto* jobs = cmd->add_option("--jobs", opt->jobs,
                                "child processes at a time (default: cores / --threads-per-run); with "
                                "--emit slurm, the array's limit of tasks at a time (default: none)");

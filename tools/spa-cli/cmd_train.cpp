@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <memory>
+#include <set>
 #include <unistd.h>
 
 #include "apf/apf_policy.hpp"
@@ -28,6 +29,7 @@ struct TrainOptions {
   std::string algo = "spa-marl";
   std::int64_t episodes = 0;  ///< unless given: train.episodes of the config
   std::string seed;           ///< empty: train.seed of the config
+  std::vector<std::string> seeds;  ///< --seeds: a pack, trained in lock-step
   int threads = 0;            ///< unless given: train.threads of the config
   CLI::Option* episodes_flag = nullptr;
   CLI::Option* threads_flag = nullptr;
@@ -55,7 +57,7 @@ class ProgressReporter {
  public:
   ProgressReporter() : bar_(::isatty(STDERR_FILENO) && std::getenv("CI") == nullptr) {}
 
-  void operator()(const TrainProgress& p) {
+  void operator()(const TrainProgress& p, const std::string& extra = "") {
     const auto now = std::chrono::steady_clock::now();
     const bool fit = p.phase == "fit";
     const double done = fit ? double(p.iteration) : double(p.episode);
@@ -79,14 +81,15 @@ class ProgressReporter {
                     static_cast<long long>(p.episodes_total), rate, eta.c_str(),
                     p.recent_success_rate, p.recent_mean_reward,
                     p.has_eval ? ("  eval success " + fmt::format("{:.2f}", p.last_eval.success_rate.mean)).c_str() : "");
+    const std::string line = stats + extra;
     if (bar_) {
       const int width = 24, filled = static_cast<int>(frac * width);
       std::fprintf(stderr, "\r[%s%s] %3.0f%% %s\033[K", std::string(filled, '#').c_str(),
-                   std::string(width - filled, '.').c_str(), frac * 100, stats);
+                   std::string(width - filled, '.').c_str(), frac * 100, line.c_str());
       if (finished) std::fputc('\n', stderr);
       std::fflush(stderr);
     } else {
-      spdlog::info("{}", stats);
+      spdlog::info("{}", line);
     }
   }
 
@@ -99,31 +102,66 @@ class ProgressReporter {
   std::chrono::steady_clock::time_point last_{};
 };
 
-std::string default_run_name(const ExperimentConfig& cfg) {
+std::string time_stamp() {
   char stamp[32];
   const std::time_t now = std::time(nullptr);
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
-  return cfg.learner.algo + "-s" + std::to_string(cfg.train.seed) + "-" + stamp;
+  return stamp;
 }
 
-void run_train(const TrainOptions& opt) {
-  // first: a Ctrl-C during set-up then stops the run at its first step, with a checkpoint
-  const std::atomic<bool>* stop = install_interrupt_handlers();
-  const bool resuming = !opt.resume.empty();
+/// The seeds of a pack, run side by side: its members' directory names, in pack.json of each.
+constexpr const char* kPackFile = "pack.json";
+
+/// One run of this command: its config, directory and, in a pack, its own logger.
+struct Member {
   ExperimentConfig cfg;
-  fs::path run_dir;
-  if (resuming) {
-    run_dir = opt.resume;
-    if (!fs::exists(run_dir / "config.json"))
-      throw std::invalid_argument("--resume " + opt.resume + ": not a run directory (no config.json)");
-    if (!opt.config.config_file.empty() || !opt.config.overrides.empty() || !opt.seed.empty())
-      throw std::invalid_argument("--resume continues a run with its own config.json; "
-                                  "only --episodes and --threads may change");
-    cfg = experiment_from_json(read_json_file(run_dir / "config.json"));
-    if (opt.episodes_flag->count() > 0) cfg.train.episodes = opt.episodes;
-    if (opt.threads_flag->count() > 0) cfg.train.threads = opt.threads;
-    cfg.train.validate();
-  } else {
+  fs::path dir;
+  std::shared_ptr<spdlog::logger> log;
+};
+
+/// A pack's progress as one line: the slowest seed's episodes, the pack's rate, every seed's
+/// recent success rate.
+class PackProgress {
+ public:
+  explicit PackProgress(std::size_t k) : latest_(k) {}
+  TrainProgress combined(std::size_t index, const TrainProgress& p, std::string& seeds_line) {
+    latest_[index] = p;
+    TrainProgress c = p;
+    double rate = 0.0;
+    seeds_line.clear();
+    for (const auto& q : latest_) {
+      const bool fit = q.phase == "fit";
+      if (fit ? q.iteration < c.iteration : q.episode < c.episode) {
+        c.episode = q.episode;
+        c.iteration = q.iteration;
+        c.phase = q.phase;
+      }
+      rate += fit ? q.iterations_per_s : q.episodes_per_s;
+      seeds_line += fmt::format(" {:.2f}", q.recent_success_rate);
+    }
+    // the pack's ETA is its slowest member's: the rate of one member
+    if (c.phase == "fit") c.iterations_per_s = rate / static_cast<double>(latest_.size());
+    else c.episodes_per_s = rate / static_cast<double>(latest_.size());
+    return c;
+  }
+
+ private:
+  std::vector<TrainProgress> latest_;
+};
+
+/// The members of a fresh run: one per seed; a single --seed (or none) is a pack of one.
+std::vector<Member> fresh_members(const TrainOptions& opt) {
+  std::vector<std::string> seeds = opt.seeds;
+  if (seeds.empty()) seeds.push_back(opt.seed);  // "" = the config's train.seed
+  if (seeds.size() > 1) {
+    std::set<std::string> seen;
+    for (const auto& sd : seeds)
+      if (!seen.insert(sd).second)
+        throw std::invalid_argument("--seeds: seed " + sd + " is given twice");
+  }
+  const std::string stamp = time_stamp();
+  std::vector<Member> members;
+  for (const auto& seed : seeds) {
     ConfigFlags flags = opt.config;
     // the preset goes first, so that --set can still change the flags it implies
     flags.overrides.insert(flags.overrides.begin(), "learner.algo=" + opt.algo);
@@ -131,64 +169,179 @@ void run_train(const TrainOptions& opt) {
       require(opt.episodes > 0, "--episodes", opt.episodes, ">= 1");
       flags.overrides.push_back("train.episodes=" + std::to_string(opt.episodes));
     }
-    if (!opt.seed.empty()) flags.overrides.push_back("train.seed=" + opt.seed);
+    if (!seed.empty()) flags.overrides.push_back("train.seed=" + seed);
     if (opt.threads_flag->count() > 0) {
       require(opt.threads > 0, "--threads", opt.threads, ">= 1");
       flags.overrides.push_back("train.threads=" + std::to_string(opt.threads));
     }
-    cfg = load_experiment(flags);
-    run_dir = fs::path(opt.runs_dir) / (opt.name.empty() ? default_run_name(cfg) : opt.name);
-    if (fs::exists(run_dir) && !opt.force)
-      throw std::invalid_argument("run directory '" + run_dir.string() +
+    Member m;
+    m.cfg = load_experiment(flags);
+    const std::string s = std::to_string(m.cfg.train.seed);
+    std::string name;
+    if (opt.seeds.empty()) name = opt.name.empty() ? m.cfg.learner.algo + "-s" + s + "-" + stamp : opt.name;
+    else name = (opt.name.empty() ? m.cfg.learner.algo : opt.name) + "-s" + s + (opt.name.empty() ? "-" + stamp : "");
+    m.dir = fs::path(opt.runs_dir) / name;
+    if (fs::exists(m.dir) && !opt.force)
+      throw std::invalid_argument("run directory '" + m.dir.string() +
                                   "' already exists; choose another --name, --resume it, or pass --force to replace it");
+    members.push_back(std::move(m));
   }
+  return members;
+}
 
-  FlockingEnv env(cfg.env);
-  ApfPolicy mu(cfg.apf, cfg.env);
+/// The members of the run (or pack) in `dir`, from their config.json files.
+std::vector<Member> resumed_members(const TrainOptions& opt) {
+  const fs::path dir = opt.resume;
+  if (!fs::exists(dir / "config.json"))
+    throw std::invalid_argument("--resume " + opt.resume + ": not a run directory (no config.json)");
+  if (!opt.config.config_file.empty() || !opt.config.overrides.empty() || !opt.seed.empty() ||
+      !opt.seeds.empty())
+    throw std::invalid_argument("--resume continues a run with its own config.json; "
+                                "only --episodes and --threads may change");
+  std::vector<fs::path> dirs = {dir};
+  if (fs::exists(dir / kPackFile)) {
+    // a pack is resumed whole, from any of its members
+    dirs.clear();
+    try {
+      for (const auto& name : read_json_file(dir / kPackFile).at("runs").get<std::vector<std::string>>())
+        dirs.push_back(dir.parent_path() / name);
+    } catch (const nlohmann::json::exception& e) {
+      throw std::invalid_argument("--resume " + opt.resume + ": bad " + kPackFile + ": " + e.what());
+    }
+  }
+  std::vector<Member> members;
+  for (const auto& d : dirs) {
+    if (!fs::exists(d / "config.json"))
+      throw std::invalid_argument("--resume " + opt.resume + ": its pack member '" + d.string() +
+                                  "' is missing (no config.json); a pack resumes only whole");
+    Member m;
+    m.dir = d;
+    m.cfg = experiment_from_json(read_json_file(d / "config.json"));
+    if (opt.episodes_flag->count() > 0) m.cfg.train.episodes = opt.episodes;
+    if (opt.threads_flag->count() > 0) m.cfg.train.threads = opt.threads;
+    m.cfg.train.validate();
+    members.push_back(std::move(m));
+  }
+  return members;
+}
+
+void run_train(const TrainOptions& opt) {
+  // first: a Ctrl-C during set-up then stops the run at its first step, with a checkpoint
+  const std::atomic<bool>* stop = install_interrupt_handlers();
+  const bool resuming = !opt.resume.empty();
+  std::vector<Member> members = resuming ? resumed_members(opt) : fresh_members(opt);
+  const bool pack = members.size() > 1 || fs::exists(members.front().dir / kPackFile);
+
+  // every env and mu from its member's config; envs are copied by the trainers
+  std::vector<std::unique_ptr<FlockingEnv>> envs;
+  std::vector<std::unique_ptr<ApfPolicy>> mus;
+  for (const auto& m : members) {
+    envs.push_back(std::make_unique<FlockingEnv>(m.cfg.env));
+    mus.push_back(std::make_unique<ApfPolicy>(m.cfg.apf, m.cfg.env));
+  }
 
   if (!resuming) {
-    if (fs::exists(run_dir)) fs::remove_all(run_dir);  // --force
-    fs::create_directories(run_dir);
-    write_file_atomic(run_dir / "config.json", to_json(cfg).dump(2) + "\n");
-    write_file_atomic(run_dir / "command.txt", opt.command_line + "\n");
+    Json pack_json;
+    if (pack) {
+      pack_json["seeds"] = Json::array();
+      pack_json["runs"] = Json::array();
+      for (const auto& m : members) {
+        pack_json["seeds"].push_back(m.cfg.train.seed);
+        pack_json["runs"].push_back(m.dir.filename().string());
+      }
+    }
+    for (const auto& m : members) {
+      if (fs::exists(m.dir)) fs::remove_all(m.dir);  // --force
+      fs::create_directories(m.dir);
+      write_file_atomic(m.dir / "config.json", to_json(m.cfg).dump(2) + "\n");
+      write_file_atomic(m.dir / "command.txt", opt.command_line + "\n");
+      if (pack) write_file_atomic(m.dir / kPackFile, pack_json.dump(2) + "\n");
+    }
   }
-  auto file_sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>((run_dir / "log.txt").string());
-  file_sink->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%l] %v");
-  spdlog::default_logger()->sinks().push_back(file_sink);
+  // each run logs into its own log.txt; in a pack through its own logger, its seed on every line
+  auto console = spdlog::default_logger();
+  // a pack's console lines carry the logger's name: s<seed>, or spa for the command itself
+  if (pack)
+    for (auto& sink : console->sinks()) sink->set_pattern("[%H:%M:%S] [%^%l%$] [%n] %v");
+  std::vector<std::shared_ptr<spdlog::sinks::basic_file_sink_mt>> files;
+  for (auto& m : members) {
+    files.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>((m.dir / "log.txt").string()));
+    files.back()->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%l] %v");
+    if (pack) {
+      std::vector<spdlog::sink_ptr> sinks = console->sinks();
+      sinks.push_back(files.back());
+      m.log = std::make_shared<spdlog::logger>("s" + std::to_string(m.cfg.train.seed), sinks.begin(), sinks.end());
+      m.log->set_level(console->level());
+    }
+  }
+  if (!pack) console->sinks().push_back(files.front());
   struct SinkGuard {
-    ~SinkGuard() { spdlog::default_logger()->sinks().pop_back(); }
-  } guard;
+    bool active;
+    ~SinkGuard() {
+      if (active) spdlog::default_logger()->sinks().pop_back();
+    }
+  } guard{!pack};
 
-  spdlog::info("{} run directory: {}", resuming ? "resuming" : "training", run_dir.string());
-  spdlog::info("algo {} (critic target {}, actor loss {}), {} episodes, seed {}", cfg.learner.algo,
-               critic_target_name(cfg.learner.critic_target), actor_loss_name(cfg.learner.actor_loss),
-               is_behaviour_cloning(cfg.learner) ? cfg.train.bc_episodes : cfg.train.episodes,
-               cfg.train.seed);
-
-  Trainer trainer(cfg.learner, cfg.train, env, mu, run_dir);
-  if (resuming) {
-    // a run killed before its first checkpoint has nothing to continue from: it starts over
-    if (fs::exists(latest_checkpoint(run_dir)))
-      trainer.resume(run_dir);
-    else
-      spdlog::warn("{} has no checkpoint yet; starting the run over from episode 0",
-                   run_dir.string());
+  std::vector<std::unique_ptr<Trainer>> trainers;
+  for (std::size_t k = 0; k < members.size(); ++k) {
+    const Member& m = members[k];
+    auto& log = m.log ? m.log : console;
+    log->info("{} run directory: {}", resuming ? "resuming" : "training", m.dir.string());
+    log->info("algo {} (critic target {}, actor loss {}), {} episodes, seed {}", m.cfg.learner.algo,
+              critic_target_name(m.cfg.learner.critic_target), actor_loss_name(m.cfg.learner.actor_loss),
+              is_behaviour_cloning(m.cfg.learner) ? m.cfg.train.bc_episodes : m.cfg.train.episodes,
+              m.cfg.train.seed);
+    trainers.push_back(std::make_unique<Trainer>(m.cfg.learner, m.cfg.train, *envs[k], *mus[k], m.dir));
+    if (m.log) trainers.back()->set_logger(m.log);
+    if (resuming) {
+      // a run killed before its first checkpoint has nothing to continue from: it starts over
+      if (fs::exists(latest_checkpoint(m.dir)))
+        trainers.back()->resume(m.dir);
+      else
+        log->warn("{} has no checkpoint yet; starting the run over from episode 0", m.dir.string());
+    }
   }
+  if (pack) console->info("a pack of {} seeds in lock-step, one process", members.size());
+
   ProgressReporter progress;
-  const TrainResult result =
-      trainer.run([&progress](const TrainProgress& p) { progress(p); }, stop);
-
-  if (result.status == TrainStatus::kInterrupted) {
-    progress.end_line();
-    throw Interrupted("interrupted after " + std::to_string(result.episodes) +
-                      " episodes; checkpoint " + result.checkpoint.string() +
-                      "; continue with: spa-cli train --resume " + run_dir.string());
+  std::vector<TrainResult> results;
+  if (!pack) {
+    results.push_back(trainers.front()->run([&progress](const TrainProgress& p) { progress(p); }, stop));
+  } else {
+    PackProgress combined(members.size());
+    std::vector<Trainer*> runs;
+    for (auto& t : trainers) runs.push_back(t.get());
+    results = Trainer::run_pack(
+        runs,
+        [&](std::size_t k, const TrainProgress& p) {
+          std::string seeds_line;
+          const TrainProgress c = combined.combined(k, p, seeds_line);
+          progress(c, "  seeds' success" + seeds_line);
+        },
+        stop);
   }
-  if (result.has_eval)
-    std::fputs(format_table(result.last_eval, "last periodic evaluation").c_str(), stdout);
-  spdlog::info("done in {:.1f} s: {} episodes, {} env steps, {} updates; run directory {}",
-               result.wall_s, result.episodes, result.env_steps, result.updates, run_dir.string());
-  spdlog::info("evaluate it with: spa-cli evaluate --run {}", run_dir.string());
+
+  std::string faults, interrupted;
+  for (std::size_t k = 0; k < members.size(); ++k) {
+    const Member& m = members[k];
+    const TrainResult& r = results[k];
+    if (r.status == TrainStatus::kNumericalFault) faults += "\n  " + m.dir.string() + ": " + r.error;
+    if (r.status == TrainStatus::kInterrupted)
+      interrupted += (interrupted.empty() ? "" : ", ") + m.dir.string();
+    if (r.status != TrainStatus::kCompleted) continue;
+    const std::string who = pack ? "seed " + std::to_string(m.cfg.train.seed) + ", " : "";
+    if (r.has_eval) std::fputs(format_table(r.last_eval, who + "last periodic evaluation").c_str(), stdout);
+    spdlog::info("done in {:.1f} s: {} episodes, {} env steps, {} updates; run directory {}", r.wall_s,
+                 r.episodes, r.env_steps, r.updates, m.dir.string());
+  }
+  if (!interrupted.empty()) {
+    progress.end_line();
+    throw Interrupted("interrupted; checkpoint written in " + interrupted +
+                      "; continue with: spa-cli train --resume " + members.front().dir.string());
+  }
+  if (!faults.empty())
+    throw std::runtime_error("numerical fault; each run's checkpoints/latest.ckpt is its last good state:" + faults);
+  spdlog::info("evaluate {} with: spa-cli evaluate --run {}", pack ? "each" : "it", members.front().dir.string());
 }
 
 std::string quote_command(int argc, char** argv) {
@@ -218,12 +371,20 @@ void setup_train(CLI::App& app, int argc, char** argv) {
   for (const auto& a : algo_names()) algos += (algos.empty() ? "" : " | ") + a;
   cmd->add_option("--algo", opt->algo, "algorithm preset: " + algos)->capture_default_str();
   opt->episodes_flag = cmd->add_option("--episodes", opt->episodes, "training episodes (default: train.episodes = 200000)");
-  cmd->add_option("--seed", opt->seed, "run seed (default: train.seed = 0)");
+  auto* seed = cmd->add_option("--seed", opt->seed, "run seed (default: train.seed = 0)");
+  cmd->add_option("--seeds", opt->seeds,
+                  "comma-separated seeds trained side by side in one process (a pack): one run "
+                  "directory <name>-s<seed> each, identical to a --seed run")
+      ->delimiter(',')
+      ->excludes(seed);
   opt->threads_flag = cmd->add_option("--threads", opt->threads, "torch and evaluation threads (default: train.threads = 1)");
   add_config_flags(*cmd, opt->config);
-  cmd->add_option("--name", opt->name, "run name (default: <algo>-s<seed>-<date>-<time>)");
+  cmd->add_option("--name", opt->name,
+                  "run name (default: <algo>-s<seed>-<date>-<time>; with --seeds, <name>-s<seed>)");
   cmd->add_option("--runs-dir", opt->runs_dir, "where run directories go")->capture_default_str();
-  cmd->add_option("--resume", opt->resume, "continue the run in this directory from its latest checkpoint");
+  cmd->add_option("--resume", opt->resume,
+                  "continue the run in this directory from its latest checkpoint (a pack's member: "
+                  "the whole pack)");
   cmd->add_flag("--force", opt->force, "replace an existing run directory of the same name");
   cmd->callback([opt]() { run_train(*opt); });
 }

@@ -36,6 +36,7 @@ Json to_json(const SweepManifest& m) {
               {"seeds", m.seeds},
               {"episodes", m.episodes},
               {"eval_episodes", m.eval_episodes},
+              {"pack", m.pack},
               {"config_file", m.config.config_file},
               {"env_config_file", m.config.env_config_file},
               {"overrides", m.config.overrides},
@@ -49,6 +50,8 @@ SweepManifest manifest_from_json(const Json& j, const std::string& where) {
     m.seeds = j.at("seeds").get<std::vector<std::uint64_t>>();
     m.episodes = j.at("episodes").get<std::int64_t>();
     m.eval_episodes = j.at("eval_episodes").get<int>();
+    // manifests written before packs trained every run alone
+    m.pack = j.value("pack", 1);
     m.config.config_file = j.at("config_file").get<std::string>();
     m.config.env_config_file = j.at("env_config_file").get<std::string>();
     m.config.overrides = j.at("overrides").get<std::vector<std::string>>();
@@ -74,6 +77,23 @@ std::vector<SweepMember> sweep_members(const SweepManifest& m) {
   for (const auto& algo : m.algos)
     for (const auto seed : m.seeds) members.push_back({algo, seed, algo + "-s" + std::to_string(seed)});
   return members;
+}
+
+std::vector<SweepPack> sweep_packs(const SweepManifest& m) {
+  const auto members = sweep_members(m);
+  std::vector<SweepPack> packs;
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const bool same = !packs.empty() && packs.back().algo == members[i].algo &&
+                      static_cast<int>(packs.back().members.size()) < m.pack;
+    if (!same) packs.push_back({members[i].algo, {}, ""});
+    packs.back().members.push_back(static_cast<int>(i));
+  }
+  for (auto& p : packs) {
+    p.label = p.algo + "-s";
+    for (std::size_t k = 0; k < p.members.size(); ++k)
+      p.label += (k ? "+" : "") + std::to_string(members[p.members[k]].seed);
+  }
+  return packs;
 }
 
 ExperimentConfig member_config(const SweepManifest& m, const SweepMember& member, int threads) {
@@ -117,10 +137,14 @@ std::vector<std::string> shared_train_flags(const SweepManifest& m, int threads)
   return args;
 }
 
-std::vector<std::string> fresh_train_args(const SweepManifest& m, const SweepMember& member,
+/// A fresh `train` of `seeds` of one algorithm: with --seeds, run directories <algo>-s<seed>.
+std::vector<std::string> fresh_train_args(const SweepManifest& m, const std::string& algo,
+                                          const std::vector<std::uint64_t>& seeds,
                                           const fs::path& dir, int threads) {
-  std::vector<std::string> args{"train",      "--algo", member.algo, "--seed", std::to_string(member.seed),
-                                "--runs-dir", (dir / "runs").string(), "--name", member.name,
+  std::string list;
+  for (auto s : seeds) list += (list.empty() ? "" : ",") + std::to_string(s);
+  std::vector<std::string> args{"train",      "--algo", algo, "--seeds", list,
+                                "--runs-dir", (dir / "runs").string(), "--name", algo,
                                 // a directory that left nothing usable is replaced
                                 "--force"};
   const auto shared = shared_train_flags(m, threads);
@@ -252,7 +276,7 @@ std::string self_path() {
 
 struct Task {
   enum Kind { kTrain, kResume, kEvaluate, kApf } kind;
-  int member = -1;  ///< index into the members; -1 for apf
+  std::vector<int> members;  ///< indices into the members: a pack's (train), one (evaluate), none (apf)
   std::string label;
   std::vector<std::string> args;
   fs::path log;
@@ -277,57 +301,108 @@ void run_sweep_locally(const SweepManifest& m, const fs::path& dir, const LocalS
   const int threads = opt.threads_per_run;
 
   // plan first: every refusal happens before anything is written or started
-  struct Plan {
-    std::string note;           // why it is skipped, resumed or restarted
-    std::optional<Task> first;  // train / resume / evaluate; none when finished
+  struct State {
+    bool usable = false;     // config.json there and what the sweep would train now
+    bool completed = false;  // results.json says completed
+    bool evaluated = false;  // eval/metrics.json covers eval_episodes
+    std::string note;        // why it is skipped, resumed or restarted
   };
-  std::vector<Plan> plans(members.size());
-  int finished_units = 0;  // trainings and evaluations found done
+  std::vector<State> states(members.size());
   for (std::size_t i = 0; i < members.size(); ++i) {
-    const auto& mb = members[i];
-    const fs::path run = dir / "runs" / mb.name;
-    const fs::path log = dir / "logs" / (mb.name + ".log");
-    const ExperimentConfig expected = member_config(m, mb, threads);
-    bool usable = fs::exists(run / "config.json");
-    if (usable) {
+    const fs::path run = dir / "runs" / members[i].name;
+    State& st = states[i];
+    st.usable = fs::exists(run / "config.json");
+    if (st.usable) {
       std::string diff;
       try {
-        diff = run_config_difference(run, expected);
+        diff = run_config_difference(run, member_config(m, members[i], threads));
       } catch (const std::invalid_argument&) {
-        usable = false;  // an unreadable config.json: nothing to continue from
+        st.usable = false;  // an unreadable config.json: nothing to continue from
       }
       if (!diff.empty()) {
         if (!opt.force)
           throw std::invalid_argument("run '" + run.string() + "' was trained with another configuration (" +
                                       diff + "); pass --force to retrain it");
-        usable = false;
-        plans[i].note = "retraining (config changed: " + diff + ")";
+        st.usable = false;
+        st.note = "retraining (config changed: " + diff + ")";
       }
     }
-    Plan& p = plans[i];
-    if (usable && training_completed(run)) {
-      ++finished_units;
-      if (read_evaluation(run / "eval", m.eval_episodes)) {
-        ++finished_units;
-        p.note = "skipped: finished (results.json and eval/metrics.json present)";
-      } else {
-        p.note = "training finished; evaluating";
-        p.first = Task{Task::kEvaluate, int(i), mb.name, evaluate_run_args(m, run, threads), log};
+    st.completed = st.usable && training_completed(run);
+    st.evaluated = st.completed && read_evaluation(run / "eval", m.eval_episodes).has_value();
+  }
+  auto evaluate_task = [&](int i) {
+    const fs::path run = dir / "runs" / members[i].name;
+    return Task{Task::kEvaluate, {i}, members[i].name, evaluate_run_args(m, run, threads),
+                dir / "logs" / (members[i].name + ".log")};
+  };
+  // the pack a member's pack.json names, by member name; empty without one
+  auto pack_of = [&](int i) {
+    std::vector<std::string> names;
+    try {
+      const fs::path file = dir / "runs" / members[i].name / "pack.json";
+      if (fs::exists(file)) names = read_json_file(file).at("runs").get<std::vector<std::string>>();
+    } catch (const std::exception&) {
+      names = {"(unreadable)"};
+    }
+    return names;
+  };
+
+  int finished_units = 0;  // trainings and evaluations found done
+  std::vector<Task> first;
+  for (const auto& pk : sweep_packs(m)) {
+    std::vector<int> pending;
+    for (int i : pk.members) {
+      State& st = states[i];
+      if (!st.completed) {
+        pending.push_back(i);
+        continue;
       }
-    } else if (usable && fs::exists(latest_checkpoint(run))) {
-      p.note = "resuming from " + latest_checkpoint(run).string();
-      p.first = Task{Task::kResume, int(i), mb.name,
-                     {"train", "--resume", run.string(), "--threads", std::to_string(threads)}, log};
+      ++finished_units;
+      if (st.evaluated) {
+        ++finished_units;
+        st.note = "skipped: finished (results.json and eval/metrics.json present)";
+      } else {
+        st.note = "training finished; evaluating";
+        first.push_back(evaluate_task(i));
+      }
+    }
+    if (pending.empty()) continue;
+    // resumable: every unfinished run is usable and they were trained together as (part of) this
+    // pack, or, alone, it has a checkpoint; a pack resumes whole, from any of its runs
+    const auto names = pack_of(pending.front());
+    bool resumable = true;
+    for (int i : pending) {
+      const fs::path run = dir / "runs" / members[i].name;
+      resumable = resumable && states[i].usable && pack_of(i) == names &&
+                  (!names.empty() || fs::exists(latest_checkpoint(run))) &&
+                  (names.empty() || std::find(names.begin(), names.end(), members[i].name) != names.end());
+    }
+    for (const auto& name : names) {
+      bool ours = false;
+      for (int i : pk.members) ours = ours || (members[i].name == name && states[i].usable);
+      resumable = resumable && ours;
+    }
+    const fs::path log = dir / "logs" / (pk.label + ".log");
+    if (resumable) {
+      const fs::path run = dir / "runs" / members[pending.front()].name;
+      for (int i : pending) states[i].note = "resuming from " + latest_checkpoint(dir / "runs" / members[i].name).string();
+      first.push_back(Task{Task::kResume, pending, pk.label,
+                           {"train", "--resume", run.string(), "--threads", std::to_string(threads)}, log});
     } else {
-      if (p.note.empty()) p.note = fs::exists(run) ? "restarting (nothing usable left)" : "new";
-      p.first = Task{Task::kTrain, int(i), mb.name, fresh_train_args(m, mb, dir, threads), log};
+      std::vector<std::uint64_t> seeds;
+      for (int i : pending) {
+        seeds.push_back(members[i].seed);
+        if (states[i].note.empty())
+          states[i].note = fs::exists(dir / "runs" / members[i].name) ? "restarting (nothing usable left)" : "new";
+      }
+      first.push_back(Task{Task::kTrain, pending, pk.label, fresh_train_args(m, pk.algo, seeds, dir, threads), log});
     }
   }
   std::optional<Task> apf;
   if (read_evaluation(dir / "apf", m.eval_episodes))
     ++finished_units;
   else
-    apf = Task{Task::kApf, -1, "apf", evaluate_apf_args(m, dir, threads), dir / "logs" / "apf.log"};
+    apf = Task{Task::kApf, {}, "apf", evaluate_apf_args(m, dir, threads), dir / "logs" / "apf.log"};
 
   write_manifest(dir, m);
   auto file_sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>((dir / "logs" / "sweep.log").string());
@@ -340,13 +415,11 @@ void run_sweep_locally(const SweepManifest& m, const fs::path& dir, const LocalS
   const std::string self = self_path();
   const int total = 2 * int(members.size()) + 1;  // a training and an evaluation per run, apf
   int done = finished_units;
-  spdlog::info("sweep {}: {} algorithm(s) x {} seed(s), {} job(s) at a time, {} thread(s) each", dir.string(),
-               m.algos.size(), m.seeds.size(), opt.jobs, threads);
-  std::deque<Task> ready;
-  for (std::size_t i = 0; i < members.size(); ++i) {
-    spdlog::info("{}: {}", members[i].name, plans[i].note);
-    if (plans[i].first) ready.push_back(*plans[i].first);
-  }
+  spdlog::info("sweep {}: {} algorithm(s) x {} seed(s), packs of up to {} seed(s), {} job(s) at a time, {} "
+               "thread(s) each",
+               dir.string(), m.algos.size(), m.seeds.size(), m.pack, opt.jobs, threads);
+  std::deque<Task> ready(first.begin(), first.end());
+  for (std::size_t i = 0; i < members.size(); ++i) spdlog::info("{}: {}", members[i].name, states[i].note);
   if (apf) ready.push_back(*apf);
   else spdlog::info("apf: skipped: evaluated (apf/metrics.json present)");
 
@@ -394,12 +467,11 @@ void run_sweep_locally(const SweepManifest& m, const fs::path& dir, const LocalS
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - r.started).count();
     const Task& t = r.task;
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
-      ++done;
-      if (t.kind == Task::kTrain || t.kind == Task::kResume) {
-        const fs::path run = dir / "runs" / members[t.member].name;
-        // evaluations jump the queue: finished runs then show up in partial results early
-        ready.push_front(Task{Task::kEvaluate, t.member, t.label, evaluate_run_args(m, run, threads), t.log});
-      }
+      const bool training = t.kind == Task::kTrain || t.kind == Task::kResume;
+      done += training ? static_cast<int>(t.members.size()) : 1;
+      // evaluations jump the queue: finished runs then show up in partial results early
+      if (training)
+        for (auto it = t.members.rbegin(); it != t.members.rend(); ++it) ready.push_front(evaluate_task(*it));
       spdlog::info("[{}/{} done] finished {} {} in {:.1f} s", done, total, kind_name(t.kind), t.label, secs);
     } else if (r.signalled) {
       ++interrupted;
@@ -583,16 +655,22 @@ std::string write_slurm_scripts(const SweepManifest& m, const fs::path& dir_in, 
                                 "--output cannot hold; choose another directory");
   write_manifest(dir, m);
 
+  const auto packs = sweep_packs(m);
   std::string list;
-  for (const auto& mb : members) list += mb.name + " " + mb.algo + " " + std::to_string(mb.seed) + "\n";
+  for (const auto& pk : packs) {
+    std::string seeds;
+    for (int i : pk.members) seeds += (seeds.empty() ? "" : ",") + std::to_string(members[i].seed);
+    list += pk.label + " " + pk.algo + " " + seeds + "\n";
+  }
   write_file_atomic(dir / "runs.txt", list);
 
-  std::string array = "0-" + std::to_string(members.size() - 1);
+  std::string array = "0-" + std::to_string(packs.size() - 1);
   if (max_parallel > 0) array += "%" + std::to_string(max_parallel);
   std::string s;
   s += "#!/bin/bash\n";
-  s += "# Written by `spa-cli sweep --emit slurm`. One array task per line of runs.txt (name algo seed):\n";
-  s += "# it trains that run (resumes it from its checkpoint, or skips it when finished) and evaluates it.\n";
+  s += "# Written by `spa-cli sweep --emit slurm`. One array task per line of runs.txt (label algo seeds): it\n";
+  s += "# trains that pack of seeds in one process (resumes it, or skips the runs already finished) and\n";
+  s += "# evaluates each of its runs.\n";
   s += "#SBATCH --job-name=spa-sweep\n";
   s += "#SBATCH --array=" + array + "\n";
   s += "#SBATCH --ntasks=1\n";
@@ -602,23 +680,37 @@ std::string write_slurm_scripts(const SweepManifest& m, const fs::path& dir_in, 
   s += "spa_cli=" + cli + "\n";
   s += "sweep=" + sweep + "\n";
   s += "line=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" \"$sweep/runs.txt\")\n";
-  s += "read -r name algo seed <<<\"$line\" || true\n";
-  s += "if [ -z \"${name:-}\" ]; then echo \"no line $SLURM_ARRAY_TASK_ID in $sweep/runs.txt\" >&2; exit 2; fi\n";
-  s += "run=\"$sweep/runs/$name\"\n";
-  s += "exec >>\"$sweep/logs/$name.log\" 2>&1\n";
-  s += "echo \"=== $(date '+%F %T') slurm task ${SLURM_ARRAY_JOB_ID:-?}_${SLURM_ARRAY_TASK_ID} on $(hostname): $name\"\n";
-  s += "if [ -f \"$run/results.json\" ] && grep -q '\"status\": \"completed\"' \"$run/results.json\"; then\n";
-  s += "  echo \"training finished earlier\"\n";
-  s += "  # the manifest guarantees the evaluation episodes did not change since\n";
-  s += "  [ -f \"$run/eval/metrics.json\" ] && { echo \"evaluation present\"; exit 0; }\n";
-  s += "elif [ -f \"$run/checkpoints/latest.ckpt\" ]; then\n";
-  s += "  \"$spa_cli\" train --resume \"$run\" --threads " + threads + "\n";
-  s += "else\n";
-  s += "  \"$spa_cli\" train --algo \"$algo\" --seed \"$seed\" --runs-dir \"$sweep/runs\" --name \"$name\" --force" +
-       join_quoted(shared_train_flags(m, threads_per_run)) + "\n";
+  s += "read -r label algo seeds <<<\"$line\" || true\n";
+  s += "if [ -z \"${label:-}\" ]; then echo \"no line $SLURM_ARRAY_TASK_ID in $sweep/runs.txt\" >&2; exit 2; fi\n";
+  s += "exec >>\"$sweep/logs/$label.log\" 2>&1\n";
+  s += "echo \"=== $(date '+%F %T') slurm task ${SLURM_ARRAY_JOB_ID:-?}_${SLURM_ARRAY_TASK_ID} on $(hostname): $label\"\n";
+  s += "IFS=, read -ra all <<<\"$seeds\"\n";
+  s += "pending=()\n";
+  s += "for seed in \"${all[@]}\"; do\n";
+  s += "  run=\"$sweep/runs/$algo-s$seed\"\n";
+  s += "  if [ -f \"$run/results.json\" ] && grep -q '\"status\": \"completed\"' \"$run/results.json\"; then\n";
+  s += "    echo \"$algo-s$seed: training finished earlier\"\n";
+  s += "  else\n";
+  s += "    pending+=(\"$seed\")\n";
+  s += "  fi\n";
+  s += "done\n";
+  s += "if [ ${#pending[@]} -gt 0 ]; then\n";
+  s += "  first=\"$sweep/runs/$algo-s${pending[0]}\"\n";
+  s += "  # a pack resumes whole from any of its runs (pack.json); a lone run from its checkpoint\n";
+  s += "  if [ -f \"$first/pack.json\" ] || [ -f \"$first/checkpoints/latest.ckpt\" ]; then\n";
+  s += "    \"$spa_cli\" train --resume \"$first\" --threads " + threads + "\n";
+  s += "  else\n";
+  s += "    \"$spa_cli\" train --algo \"$algo\" --seeds \"$(IFS=,; echo \"${pending[*]}\")\" --runs-dir \"$sweep/runs\" "
+       "--name \"$algo\" --force" + join_quoted(shared_train_flags(m, threads_per_run)) + "\n";
+  s += "  fi\n";
   s += "fi\n";
-  s += "\"$spa_cli\" evaluate --run \"$run\" --episodes " + std::to_string(m.eval_episodes) + " --threads " +
+  s += "# the manifest guarantees the evaluation episodes did not change since an evaluation was written\n";
+  s += "for seed in \"${all[@]}\"; do\n";
+  s += "  run=\"$sweep/runs/$algo-s$seed\"\n";
+  s += "  [ -f \"$run/eval/metrics.json\" ] && { echo \"$algo-s$seed: evaluation present\"; continue; }\n";
+  s += "  \"$spa_cli\" evaluate --run \"$run\" --episodes " + std::to_string(m.eval_episodes) + " --threads " +
        threads + " --out \"$run/eval\" --force\n";
+  s += "done\n";
   write_script(dir / "sweep.sbatch", s);
 
   std::vector<std::string> apf_flags;
@@ -650,8 +742,8 @@ std::string write_slurm_scripts(const SweepManifest& m, const fs::path& dir_in, 
   sub += "jid=$(sbatch --parsable \"$@\" " + shell_quote((dir / "sweep.sbatch").string()) + ") && \\\n";
   sub += "  ajid=$(sbatch --parsable \"$@\" --dependency=afterok:\"${jid%%;*}\" " +
          shell_quote((dir / "aggregate.sbatch").string()) + ")\n";
-  sub += "echo \"submitted job array ${jid%%;*} (" + std::to_string(members.size()) +
-         " runs) and aggregation ${ajid%%;*}\"\n";
+  sub += "echo \"submitted job array ${jid%%;*} (" + std::to_string(packs.size()) + " tasks, " +
+         std::to_string(members.size()) + " runs) and aggregation ${ajid%%;*}\"\n";
   write_script(dir / "submit.sh", sub);
   return "bash " + shell_quote((dir / "submit.sh").string());
 }

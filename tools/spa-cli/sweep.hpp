@@ -30,6 +30,7 @@ struct SweepManifest {
   std::vector<std::uint64_t> seeds;  ///< run seeds (train.seed)
   std::int64_t episodes = 0;         ///< training episodes; 0 = train.episodes of the config
   int eval_episodes = 2500;          ///< episodes of each final evaluation
+  int pack = 1;                      ///< seeds of one algorithm trained together in one process
   ConfigFlags config;                ///< passed to every child; file paths absolute
   std::string spa_cli;               ///< absolute path of the binary (recorded, not compared)
 };
@@ -48,6 +49,15 @@ struct SweepMember {
   std::string name;  ///< <algo>-s<seed>
 };
 std::vector<SweepMember> sweep_members(const SweepManifest& m);
+
+/// The sweep's trainings: each algorithm's seeds cut in order into packs of at most m.pack, one
+/// `spa-cli train --seeds` process each (one run directory per seed, as a single run's).
+struct SweepPack {
+  std::string algo;
+  std::vector<int> members;  ///< indices into sweep_members(m)
+  std::string label;         ///< <algo>-s<seed> for one seed, <algo>-s<a>+<b>+... for several
+};
+std::vector<SweepPack> sweep_packs(const SweepManifest& m);
 
 /// The resolved config `spa-cli train` builds for a member (the same layering of flags), so that
 /// a run directory's config.json can be checked against what the sweep would train now.
