@@ -109,6 +109,39 @@ TEST_CASE("replay buffer: o' is kept once and read back exactly", "[replay_buffe
   CHECK(b.next_obs(1)[0] == 22.0f);
 }
 
+TEST_CASE("replay buffer: the queue of episode ends holds the stored rows' ends only",
+          "[replay_buffer]") {
+  // 1 agent, obs_dim 1; every episode lasts 3 steps; the ring wraps many times
+  const std::int64_t capacity = 30;
+  spa::ReplayBuffer b(capacity, 1, 1, 1);
+  const spa::AgentArray a = spa::AgentArray::Zero(1, 1);
+  const Eigen::ArrayXd r = Eigen::ArrayXd::Zero(1);
+  double v = 0;
+  for (int episode = 0; episode < 4000; ++episode) {
+    for (int step = 0; step < 3; ++step) {
+      const bool end = step == 2;
+      b.add(spa::AgentArray::Constant(1, 1, v), a, r, spa::AgentArray::Constant(1, 1, v + 0.5), a,
+            a, end, false);
+      v += end ? 10.0 : 0.5;
+    }
+    // one end per 3 rows among the stored rows, never more
+    REQUIRE(b.end_rows() <= capacity / 3 + 1);
+  }
+  CHECK(b.end_rows() == capacity / 3);
+  // its initial slots hold them: it does not grow with the 4000 episodes played
+  CHECK(b.end_slots() == 256);
+  for (std::int64_t t = 0; t < capacity; ++t) REQUIRE(b.next_obs(t)[0] == b.obs(t)[0] + 0.5f);
+
+  // 1-step episodes: every row ends one, and the queue grows to hold them all
+  spa::ReplayBuffer one(1000, 1, 1, 1);
+  for (int k = 0; k < 5000; ++k)
+    one.add(spa::AgentArray::Constant(1, 1, k), a, r, spa::AgentArray::Constant(1, 1, -k), a, a,
+            true, false);
+  CHECK(one.end_rows() == 1000);
+  CHECK(one.end_slots() == 1024);
+  for (std::int64_t t = 0; t < one.size(); ++t) REQUIRE(one.next_obs(t)[0] == -one.obs(t)[0]);
+}
+
 TEST_CASE("replay buffer: fields and layout restore an identical buffer", "[replay_buffer]") {
   spa::ReplayBuffer a(50, 2, 3, 2), b(50, 2, 3, 2);
   spa::Rng rng(4);

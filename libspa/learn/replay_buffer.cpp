@@ -1,6 +1,7 @@
 #include "learn/replay_buffer.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -37,8 +38,8 @@ ReplayBuffer::ReplayBuffer(std::int64_t capacity, int num_agents, int obs_dim, i
     throw std::invalid_argument("ReplayBuffer: capacity " + std::to_string(capacity) +
                                 ": expected at most 2^29 transitions");
   obs_.reset(new float[capacity * n_ * obs_dim_]);
-  end_obs_.reset(new float[end_capacity() * n_ * obs_dim_]);
-  next_row_.reset(new std::int32_t[capacity]);
+  end_obs_.assign(static_cast<std::size_t>(end_slots_ * n_ * obs_dim_), 0.0f);
+  next_row_.reset(new std::int64_t[capacity]);
   pending_.assign(static_cast<std::size_t>(n_) * obs_dim_, 0.0f);
   act_.reset(new float[capacity * n_ * act_dim_]);
   mu_.reset(new float[capacity * n_ * act_dim_]);
@@ -48,12 +49,22 @@ ReplayBuffer::ReplayBuffer(std::int64_t capacity, int num_agents, int obs_dim, i
   trunc_.reset(new std::uint8_t[capacity]);
 }
 
-std::int32_t ReplayBuffer::push_end_row(const float* row) {
-  const std::int64_t r = end_next_;
-  std::memcpy(end_obs_.get() + r * n_ * obs_dim_, row, sizeof(float) * n_ * obs_dim_);
-  end_next_ = (end_next_ + 1) % end_capacity();
-  end_written_ = std::min(end_written_ + 1, end_capacity());
-  return static_cast<std::int32_t>(r);
+void ReplayBuffer::relayout_end_rows(std::int64_t slots) {
+  const std::int64_t row = static_cast<std::int64_t>(n_) * obs_dim_;
+  std::vector<float> out(static_cast<std::size_t>(slots * row));
+  for (std::int64_t seq = end_begin_; seq < end_end_; ++seq)
+    std::memcpy(out.data() + (seq - end_begin_) * row, end_obs_.data() + end_slot(seq) * row,
+                sizeof(float) * row);
+  end_obs_.swap(out);
+  end_slots_ = slots;
+  end_base_ = end_begin_;
+}
+
+std::int64_t ReplayBuffer::push_end_row(const float* row) {
+  if (end_rows() == end_slots_) relayout_end_rows(2 * end_slots_);
+  const std::int64_t seq = end_end_++;
+  std::memcpy(end_obs_.data() + end_slot(seq) * n_ * obs_dim_, row, sizeof(float) * n_ * obs_dim_);
+  return seq;
 }
 
 void ReplayBuffer::add(const AgentArray& obs, const AgentArray& actions,
@@ -86,6 +97,11 @@ void ReplayBuffer::add(const AgentArray& obs, const AgentArray& actions,
       next_row_[pending_slot_] = push_end_row(pending_.data());
     pending_slot_ = -1;
   }
+  // row t's old transition leaves: its end entry, if it had one, is the oldest in the queue
+  if (size_ == capacity_ && next_row_[t] >= 0) {
+    assert(next_row_[t] == end_begin_);
+    ++end_begin_;
+  }
   std::memcpy(obs_.get() + t * n_ * obs_dim_, o.data(), sizeof(float) * row_floats);
   if (terminated || truncated) {
     next_row_[t] = push_end_row(scratch_next_.data());
@@ -114,9 +130,11 @@ std::vector<ReplayBuffer::Field> ReplayBuffer::fields() {
   const auto s = static_cast<std::size_t>(size_);
   const std::size_t obs_row = sizeof(float) * n_ * obs_dim_;
   const std::size_t act_row = sizeof(float) * n_ * act_dim_;
+  // the end queue oldest first from slot 0, so that its entries are one block
+  if (end_base_ != end_begin_) relayout_end_rows(end_slots_);
   return {{"buffer.obs", obs_.get(), s * obs_row},
-          {"buffer.end_obs", end_obs_.get(), static_cast<std::size_t>(end_written_) * obs_row},
-          {"buffer.next_row", next_row_.get(), s * sizeof(std::int32_t)},
+          {"buffer.end_obs", end_obs_.data(), static_cast<std::size_t>(end_rows()) * obs_row},
+          {"buffer.next_row", next_row_.get(), s * sizeof(std::int64_t)},
           {"buffer.pending_obs", pending_.data(), obs_row},
           {"buffer.actions", act_.get(), s * act_row},
           {"buffer.mu_action", mu_.get(), s * act_row},
@@ -127,7 +145,7 @@ std::vector<ReplayBuffer::Field> ReplayBuffer::fields() {
 }
 
 std::vector<std::int64_t> ReplayBuffer::layout() const {
-  return {size_, next_, end_next_, end_written_, pending_slot_};
+  return {size_, next_, end_begin_, end_end_, pending_slot_};
 }
 
 void ReplayBuffer::restore_layout(const std::vector<std::int64_t>& layout) {
@@ -138,24 +156,28 @@ void ReplayBuffer::restore_layout(const std::vector<std::int64_t>& layout) {
                                  std::to_string(capacity_));
   };
   if (layout.size() != 5) throw bad();
-  const std::int64_t size = layout[0], next = layout[1], end_next = layout[2],
-                     end_written = layout[3], pending = layout[4];
+  const std::int64_t size = layout[0], next = layout[1], end_begin = layout[2],
+                     end_end = layout[3], pending = layout[4];
+  // at most one end entry per stored row
   const bool ok = size >= 0 && size <= capacity_ && next >= 0 && next < capacity_ &&
-                  (size == capacity_ || next == size) && end_next >= 0 &&
-                  end_next < end_capacity() && end_written >= 0 && end_written <= end_capacity() &&
-                  (end_written == end_capacity() || end_next == end_written) &&
+                  (size == capacity_ || next == size) && end_begin >= 0 && end_end >= end_begin &&
+                  end_end - end_begin <= size &&
                   (pending == -1 || (size > 0 && pending == (next + capacity_ - 1) % capacity_));
   if (!ok) throw bad();
   size_ = size;
   next_ = next;
-  end_next_ = end_next;
-  end_written_ = end_written;
   pending_slot_ = pending;
+  // an empty queue laid out for the entries fields() will then receive, oldest in slot 0
+  end_begin_ = end_base_ = end_end_ = end_begin;
+  std::int64_t slots = kMinEndSlots;
+  while (slots < end_end - end_begin) slots *= 2;
+  relayout_end_rows(slots);
+  end_end_ = end_end;
 }
 
 std::size_t ReplayBuffer::bytes_at_capacity() const {
   const auto c = static_cast<std::size_t>(capacity_);
-  return c * sizeof(float) * (n_ * obs_dim_ + 3 * n_ * act_dim_ + n_) + c * sizeof(std::int32_t) + 2 * c;
+  return c * sizeof(float) * (n_ * obs_dim_ + 3 * n_ * act_dim_ + n_) + c * sizeof(std::int64_t) + 2 * c;
 }
 
 }  // namespace spa

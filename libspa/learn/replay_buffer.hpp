@@ -4,8 +4,10 @@
 //
 // o' is not stored twice: within an episode o'_t is o_{t+1}, the next row's observation, so a
 // row keeps only a link to it; only the o' that ends an episode (or that the next row does not
-// continue) is copied, into a small ring of its own. This saves 54 of the 128 MB a full buffer
-// of the default task takes, with the same values bit for bit.
+// continue) is copied, into a queue of its own. This saves 54 of the 128 MB a full buffer of the
+// default task takes, with the same values bit for bit. The queue holds one entry per such row
+// still stored (about one per episode), in row order: an entry leaves when its row is
+// overwritten, so its memory follows the episodes in the buffer, not the episodes ever played.
 //
 // Besides (o, a, r, o', terminated, truncated) each transition keeps mu(o) and mu(o'): the
 // sub-optimal policy is a pure, deterministic function of one observation, so evaluating it once
@@ -46,10 +48,10 @@ class ReplayBuffer {
   // rows of transition t: all agents in a row, agent i at offset i * dim
   const float* obs(std::int64_t t) const { return obs_.get() + t * n_ * obs_dim_; }
   const float* next_obs(std::int64_t t) const {
-    const std::int32_t r = next_row_[t];
+    const std::int64_t r = next_row_[t];
     if (r == kContinues) return obs((t + 1) % capacity_);
     if (r == kPending) return pending_.data();
-    return end_obs_.get() + static_cast<std::int64_t>(r) * n_ * obs_dim_;
+    return end_obs_.data() + end_slot(r) * n_ * obs_dim_;
   }
   const float* actions(std::int64_t t) const { return act_.get() + t * n_ * act_dim_; }
   const float* mu_action(std::int64_t t) const { return mu_.get() + t * n_ * act_dim_; }
@@ -72,28 +74,36 @@ class ReplayBuffer {
   /// std::invalid_argument when the counters do not fit this buffer.
   void restore_layout(const std::vector<std::int64_t>& layout);
 
-  /// Bytes of the per-row storage at full capacity (the ring of episode-ending o' comes on top:
+  /// Bytes of the per-row storage at full capacity (the queue of episode-ending o' comes on top:
   /// one observation row per episode end among the stored rows).
   std::size_t bytes_at_capacity() const;
+  /// Episode-ending o' held now, and the rows the queue has room for before it grows.
+  std::int64_t end_rows() const { return end_end_ - end_begin_; }
+  std::int64_t end_slots() const { return end_slots_; }
 
  private:
   std::int64_t capacity_;
   int n_, obs_dim_, act_dim_;
-  // next_row_[t]: where o'_t is
-  static constexpr std::int32_t kContinues = -1;  ///< obs of row t + 1 (the episode went on)
-  static constexpr std::int32_t kPending = -2;    ///< pending_: row t is the newest, unresolved
-  // at most two end rows are written per add (the previous row's and this row's), so a ring of
-  // 2 x capacity end rows is never reused while the row that points into it is stored
-  std::int64_t end_capacity() const { return 2 * capacity_; }
-  std::int32_t push_end_row(const float* row);
+  // next_row_[t]: where o'_t is: the sequence number of its entry in the end queue, or
+  static constexpr std::int64_t kContinues = -1;  ///< obs of row t + 1 (the episode went on)
+  static constexpr std::int64_t kPending = -2;    ///< pending_: row t is the newest, unresolved
+  static constexpr std::int64_t kMinEndSlots = 256;
+  // entry number `seq` of the end queue lives in slot (seq - end_base_) mod end_slots_
+  std::int64_t end_slot(std::int64_t seq) const { return (seq - end_base_) & (end_slots_ - 1); }
+  std::int64_t push_end_row(const float* row);
+  // re-lays the queue out in `slots` slots (a power of two >= end_rows()), oldest entry first
+  void relayout_end_rows(std::int64_t slots);
 
   std::int64_t size_ = 0;
   std::int64_t next_ = 0;
-  std::int64_t end_next_ = 0;      ///< next write in end_obs_
-  std::int64_t end_written_ = 0;   ///< end rows ever written, capped at end_capacity()
+  std::int64_t end_begin_ = 0;     ///< sequence number of the oldest end entry still in use
+  std::int64_t end_end_ = 0;       ///< sequence number of the next end entry
+  std::int64_t end_base_ = 0;      ///< the sequence number that lives in slot 0
+  std::int64_t end_slots_ = kMinEndSlots;  ///< rows of end_obs_, a power of two
   std::int64_t pending_slot_ = -1; ///< the row whose o' is in pending_, or -1
-  std::unique_ptr<float[]> obs_, end_obs_, act_, mu_, mu_next_, rew_;
-  std::unique_ptr<std::int32_t[]> next_row_;
+  std::unique_ptr<float[]> obs_, act_, mu_, mu_next_, rew_;
+  std::vector<float> end_obs_;     ///< the queue's slots, [end_slots_, n * obs_dim]
+  std::unique_ptr<std::int64_t[]> next_row_;
   std::vector<float> pending_;
   std::vector<float> scratch_obs_, scratch_next_;  ///< add()'s conversions, reused
   std::unique_ptr<std::uint8_t[]> term_, trunc_;

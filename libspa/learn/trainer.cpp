@@ -156,7 +156,8 @@ struct Trainer::Impl {
       train.erase(key);
     Json learner_json;
     to_json(learner_json, lc);
-    return Json{{"format", "spa-marl trainer checkpoint 1"},
+    // 2: the replay buffer's queue of episode-ending observations (and learner.noise_type)
+    return Json{{"format", "spa-marl trainer checkpoint 2"},
                 {"learner", learner_json},
                 {"train", train},
                 {"num_agents", n},
