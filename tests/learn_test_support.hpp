@@ -17,7 +17,10 @@ namespace spa::test {
 
 class PointFlockEnv final : public MultiAgentEnv {
  public:
-  explicit PointFlockEnv(int n = 3, int max_steps = 20) : n_(n), max_steps_(max_steps) {
+  /// n agents, episodes of at most max_steps; success when every agent is within `arrival` of
+  /// the target
+  explicit PointFlockEnv(int n = 3, int max_steps = 20, double arrival = 0.08)
+      : n_(n), max_steps_(max_steps), arrival_(arrival) {
     const int obs_dim = 2 + 2 * (n - 1) + 2;
     obs_spec_.low.assign(obs_dim, -1.0);
     obs_spec_.high.assign(obs_dim, 1.0);
@@ -62,7 +65,7 @@ class PointFlockEnv final : public MultiAgentEnv {
       result_.rewards[i] = 10.0 * (d0 - d1) - 0.01;
       result_.force[i] = thrust;
       out = out || pos_(i, 0) < 0 || pos_(i, 0) > 1 || pos_(i, 1) < 0 || pos_(i, 1) > 1;
-      arrived = arrived && d1 < 0.08;
+      arrived = arrived && d1 < arrival_;
     }
     result_.outcome = out       ? Outcome::kCollision
                       : arrived ? Outcome::kSuccess
@@ -101,6 +104,7 @@ class PointFlockEnv final : public MultiAgentEnv {
   }
 
   int n_, max_steps_;
+  double arrival_;
   BoxSpec obs_spec_, act_spec_;
   std::array<double, 2> target_{};
   AgentArray pos_, vel_;

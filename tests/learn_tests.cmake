@@ -14,6 +14,7 @@ spa_add_test(NAME learn_test
     behaviour_cloning_test.cpp
     trained_policy_test.cpp
     trainer_test.cpp
+    learning_test.cpp
   LIBS spa::learn)
 # the torch precompiled header of spa_learn, parsed once for both targets
 target_precompile_headers(learn_test REUSE_FROM spa_learn)
