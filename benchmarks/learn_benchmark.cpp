@@ -1,10 +1,12 @@
-// Performance of spa::learn (issue 4): microseconds per update of all agents (MADDPG, SPA-MARL,
-// and a straightforward per-agent LibTorch baseline measured here), actor latency at batch 1,
-// end-to-end training speed on the real flocking env with the APF controller as mu, and peak
-// resident memory with a full replay buffer. The Python PyTorch reference is timed in the same
-// run (benchmarks/python/reference_update.py through /usr/bin/python3) when it is installed.
+// Performance of spa::learn: microseconds per update of all agents (MADDPG, SPA-MARL, and a
+// straightforward per-agent LibTorch baseline measured here), the same per seed when K = 3 or 6
+// seeds are updated in turn in one process as a pack does, actor latency at batch 1, end-to-end
+// training speed on the real flocking env with the APF controller as mu (one run, three runs one
+// after another, and the same three as a pack), and peak resident memory with full replay
+// buffers (one seed, then a pack of three). The Python PyTorch reference is timed in the same run
+// (benchmarks/python/reference_update.py through /usr/bin/python3) when it is installed.
 //
-//   learn_benchmark [--episodes 2000] [--updates 1000] [--skip-python] [--skip-training]
+//   learn_benchmark [--episodes 2000] [--updates 3000] [--skip-python] [--skip-training]
 
 #include <torch/torch.h>
 
@@ -191,7 +193,7 @@ std::map<std::string, double> python_reference(const std::string& script, int up
 }  // namespace
 
 int main(int argc, char** argv) {
-  int episodes = 2000, updates = 1000;
+  int episodes = 2000, updates = 3000;
   bool skip_python = false, skip_training = false;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
@@ -227,6 +229,18 @@ int main(int argc, char** argv) {
                 cfg.buffer_capacity, full.bytes_at_capacity() / 1048576.0,
                 std::filesystem::file_size(path) / 1048576.0, peak_rss_mb());
     std::filesystem::remove(path);
+    // a pack of three: two more learners and full buffers beside the first
+    std::vector<std::unique_ptr<spa::Learner>> more;
+    std::vector<std::unique_ptr<spa::ReplayBuffer>> buffers;
+    for (int k = 0; k < 2; ++k) {
+      spa::Rng init_k(10 + k), fill_k(20 + k);
+      more.push_back(std::make_unique<spa::Learner>(cfg, kN, kObs, kAct, init_k));
+      buffers.push_back(std::make_unique<spa::ReplayBuffer>(cfg.buffer_capacity, kN, kObs, kAct));
+      fill_random(*buffers.back(), cfg.buffer_capacity, fill_k);
+      for (int u = 0; u < 100; ++u) more.back()->update(*buffers.back(), sample);
+    }
+    std::printf("a pack of 3 seeds, each with a full buffer and its learner: peak RSS %.1f MiB\n",
+                peak_rss_mb());
   }
 
   // --- updates ---
@@ -234,12 +248,35 @@ int main(int argc, char** argv) {
   spa::ReplayBuffer buffer(10000, kN, kObs, kAct);
   fill_random(buffer, 10000, rng);
   std::map<std::string, double> us;
+  // K learners, each with its own buffer and sampling stream, updated in turn as a pack does;
+  // the figure is per seed-update (one update of all 3 agents of one seed)
+  std::map<std::pair<std::string, int>, double> packed_us;
+  std::vector<std::unique_ptr<spa::ReplayBuffer>> seed_buffers;
+  for (int k = 0; k < 6; ++k) {
+    spa::Rng fill(100 + k);
+    seed_buffers.push_back(std::make_unique<spa::ReplayBuffer>(10000, kN, kObs, kAct));
+    fill_random(*seed_buffers.back(), 10000, fill);
+  }
   for (const char* algo : {"maddpg", "spa-marl"}) {
     spa::LearnerConfig cfg;
     spa::apply_algo_preset(algo, cfg);
-    spa::Rng init(2), sample(3);
-    spa::Learner learner(cfg, kN, kObs, kAct, init);
-    us[algo] = median_us(updates, [&] { learner.update(buffer, sample); });
+    {
+      spa::Rng init(2), sample(3);
+      spa::Learner learner(cfg, kN, kObs, kAct, init);
+      us[algo] = median_us(updates, [&] { learner.update(buffer, sample); });
+    }
+    for (int K : {1, 3, 6}) {
+      std::vector<std::unique_ptr<spa::Learner>> learners;
+      std::vector<spa::Rng> samplers;
+      for (int k = 0; k < K; ++k) {
+        spa::Rng init(200 + k);
+        learners.push_back(std::make_unique<spa::Learner>(cfg, kN, kObs, kAct, init));
+        samplers.emplace_back(300 + k);
+      }
+      packed_us[{algo, K}] = median_us(std::max(100, updates / K), [&] {
+        for (int k = 0; k < K; ++k) learners[k]->update(*seed_buffers[k], samplers[k]);
+      }) / K;
+    }
   }
   BaselineData d;
   d.obs = torch::rand({10000, kN, kObs});
@@ -276,36 +313,83 @@ int main(int argc, char** argv) {
                   "-", "-");
   }
 
+  std::printf("\nper seed-update, K seeds updated in turn in one process (a pack), us:\n");
+  std::printf("%-10s %10s %10s %10s\n", "", "K = 1", "K = 3", "K = 6");
+  for (const char* algo : {"maddpg", "spa-marl"})
+    std::printf("%-10s %10.1f %10.1f %10.1f\n", algo, packed_us[{algo, 1}], packed_us[{algo, 3}],
+                packed_us[{algo, 6}]);
+
   // --- acting latency at batch 1 ---
   {
     spa::LearnerConfig cfg;
-    spa::Rng init(2);
-    spa::Learner learner(cfg, kN, kObs, kAct, init);
+    std::vector<std::unique_ptr<spa::Learner>> learners;
+    for (int k = 0; k < 6; ++k) {
+      spa::Rng init(2 + k);
+      learners.push_back(std::make_unique<spa::Learner>(cfg, kN, kObs, kAct, init));
+    }
     spa::AgentArray obs = spa::AgentArray::Random(kN, kObs), actions;
-    const double act_us = median_us(5000, [&] { learner.act(obs, actions); });
-    std::printf("\nactor forward, all 3 agents at batch 1: %.1f us\n", act_us);
+    std::printf("\nactor forward, all 3 agents at batch 1, us per seed:");
+    for (int K : {1, 3, 6}) {
+      const double act_us = median_us(5000, [&] {
+        for (int k = 0; k < K; ++k) learners[k]->act(obs, actions);
+      }) / K;
+      std::printf("  K = %d: %.2f", K, act_us);
+    }
+    std::printf("\n");
   }
 
-  // --- end-to-end training on the flocking env, mu = APF ---
+  // --- end-to-end training on the flocking env, mu = APF: one run, three in a row, a pack ---
   if (!skip_training) {
     spa::FlockingConfig env_cfg;
     spa::FlockingEnv env(env_cfg);
     spa::ApfPolicy apf(spa::ApfConfig{}, env_cfg);
     spa::LearnerConfig lc;
-    spa::TrainConfig tc;
-    tc.episodes = episodes;
-    const auto dir = std::filesystem::temp_directory_path() / "spa_learn_benchmark_run";
-    std::filesystem::remove_all(dir);
-    std::filesystem::create_directories(dir);
-    spa::Trainer trainer(lc, tc, env, apf, dir);
-    const auto t0 = Clock::now();
-    const auto r = trainer.run();
-    const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-    std::printf("training spa-marl, default config, %d episodes: %.1f s wall, %.1f episodes/s, "
-                "%lld env steps, %lld updates (%.1f us per env step)\n",
-                episodes, wall, episodes / wall, static_cast<long long>(r.env_steps),
-                static_cast<long long>(r.updates), wall * 1e6 / static_cast<double>(r.env_steps));
-    std::filesystem::remove_all(dir);
+    const auto root = std::filesystem::temp_directory_path() / "spa_learn_benchmark_run";
+    std::filesystem::remove_all(root);
+    auto trainer_for = [&](std::uint64_t seed, const std::string& name) {
+      spa::TrainConfig tc;
+      tc.episodes = episodes;
+      tc.seed = seed;
+      const auto dir = root / name;
+      std::filesystem::create_directories(dir);
+      return std::make_unique<spa::Trainer>(lc, tc, env, apf, dir);
+    };
+    std::int64_t steps = 0, n_updates = 0;
+    auto t0 = Clock::now();
+    for (std::uint64_t seed : {0, 1, 2}) {
+      const auto r = trainer_for(seed, "alone" + std::to_string(seed))->run();
+      if (seed == 0) {
+        const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+        std::printf("\ntraining spa-marl, default config, %d episodes, seed 0: %.1f s wall, %.1f "
+                    "episodes/s, %lld env steps, %lld updates (%.1f us per env step)\n",
+                    episodes, wall, episodes / wall, static_cast<long long>(r.env_steps),
+                    static_cast<long long>(r.updates), wall * 1e6 / static_cast<double>(r.env_steps));
+      }
+      steps += r.env_steps;
+      n_updates += r.updates;
+    }
+    const double sequential = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::vector<std::unique_ptr<spa::Trainer>> pack;
+    std::vector<spa::Trainer*> runs;
+    for (std::uint64_t seed : {0, 1, 2}) {
+      pack.push_back(trainer_for(seed, "pack" + std::to_string(seed)));
+      runs.push_back(pack.back().get());
+    }
+    t0 = Clock::now();
+    spa::Trainer::run_pack(runs);
+    const double packed = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::printf("seeds 0, 1, 2 (%lld env steps, %lld updates in all): one after another %.1f s, as a "
+                "pack %.1f s (%.2fx)\n",
+                static_cast<long long>(steps), static_cast<long long>(n_updates), sequential, packed,
+                sequential / packed);
+    for (std::uint64_t seed : {0, 1, 2}) {
+      const auto a = root / ("alone" + std::to_string(seed)) / "metrics" / "train.csv";
+      const auto b = root / ("pack" + std::to_string(seed)) / "metrics" / "train.csv";
+      if (std::filesystem::file_size(a) != std::filesystem::file_size(b))
+        std::printf("  seed %llu: the packed train.csv differs from the run alone\n",
+                    static_cast<unsigned long long>(seed));
+    }
+    std::filesystem::remove_all(root);
   }
 
   return 0;

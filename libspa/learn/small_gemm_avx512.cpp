@@ -91,18 +91,42 @@ void small_gemm_avx512(std::int64_t M, std::int64_t N, std::int64_t K, const flo
   }
 }
 
-// one gather of 16 elements of a column per 16 outputs
+// 16 x 16 blocks transposed in registers (unpack, then shuffles of pairs, then of 128-bit
+// lanes); a block at the edge is loaded and stored under masks
 void transpose_avx512(std::int64_t rows, std::int64_t cols, const float* src, float* dst) {
-  const __m512i lanes = _mm512_mullo_epi32(
-      _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
-      _mm512_set1_epi32(static_cast<int>(cols)));
-  for (std::int64_t j = 0; j < cols; ++j) {
-    for (std::int64_t i = 0; i < rows; i += 16) {
-      const std::int64_t left = rows - i;
-      const auto mask = static_cast<__mmask16>(left >= 16 ? 0xFFFFu : (1u << left) - 1u);
-      const __m512 column =
-          _mm512_mask_i32gather_ps(_mm512_setzero_ps(), mask, lanes, src + i * cols + j, 4);
-      _mm512_mask_storeu_ps(dst + j * rows + i, mask, column);
+  for (std::int64_t i0 = 0; i0 < rows; i0 += 16) {
+    const int h = static_cast<int>(rows - i0 < 16 ? rows - i0 : 16);
+    const auto row_mask = static_cast<__mmask16>(h == 16 ? 0xFFFFu : (1u << h) - 1u);
+    for (std::int64_t j0 = 0; j0 < cols; j0 += 16) {
+      const int w = static_cast<int>(cols - j0 < 16 ? cols - j0 : 16);
+      const auto col_mask = static_cast<__mmask16>(w == 16 ? 0xFFFFu : (1u << w) - 1u);
+      __m512 r[16], t[16];
+      for (int i = 0; i < 16; ++i)
+        r[i] = i < h ? _mm512_maskz_loadu_ps(col_mask, src + (i0 + i) * cols + j0) : _mm512_setzero_ps();
+      for (int i = 0; i < 8; ++i) {
+        t[2 * i] = _mm512_unpacklo_ps(r[2 * i], r[2 * i + 1]);
+        t[2 * i + 1] = _mm512_unpackhi_ps(r[2 * i], r[2 * i + 1]);
+      }
+      for (int i = 0; i < 4; ++i) {
+        r[4 * i] = _mm512_shuffle_ps(t[4 * i], t[4 * i + 2], _MM_SHUFFLE(1, 0, 1, 0));
+        r[4 * i + 1] = _mm512_shuffle_ps(t[4 * i], t[4 * i + 2], _MM_SHUFFLE(3, 2, 3, 2));
+        r[4 * i + 2] = _mm512_shuffle_ps(t[4 * i + 1], t[4 * i + 3], _MM_SHUFFLE(1, 0, 1, 0));
+        r[4 * i + 3] = _mm512_shuffle_ps(t[4 * i + 1], t[4 * i + 3], _MM_SHUFFLE(3, 2, 3, 2));
+      }
+      for (int i = 0; i < 4; ++i) {
+        t[i] = _mm512_shuffle_f32x4(r[i], r[4 + i], 0x88);
+        t[4 + i] = _mm512_shuffle_f32x4(r[i], r[4 + i], 0xdd);
+        t[8 + i] = _mm512_shuffle_f32x4(r[8 + i], r[12 + i], 0x88);
+        t[12 + i] = _mm512_shuffle_f32x4(r[8 + i], r[12 + i], 0xdd);
+      }
+      for (int i = 0; i < 4; ++i) {
+        r[i] = _mm512_shuffle_f32x4(t[i], t[8 + i], 0x88);
+        r[8 + i] = _mm512_shuffle_f32x4(t[i], t[8 + i], 0xdd);
+        r[4 + i] = _mm512_shuffle_f32x4(t[4 + i], t[12 + i], 0x88);
+        r[12 + i] = _mm512_shuffle_f32x4(t[4 + i], t[12 + i], 0xdd);
+      }
+      // register j now holds column j0 + j of the block: row j0 + j of dst
+      for (int j = 0; j < w; ++j) _mm512_mask_storeu_ps(dst + (j0 + j) * rows + i0, row_mask, r[j]);
     }
   }
 }
