@@ -18,6 +18,7 @@ include(SpaDependencies)
 add_subdirectory(libspa/core)
 add_subdirectory(environments/flocking)
 add_subdirectory(policies/apf)
+add_subdirectory(policies/baselines)
 add_subdirectory(libspa/plot)
 # spa-cli's train/evaluate-a-run paths need the learners, so the tool comes with them
 if(SPA_BUILD_LEARN)

@@ -47,6 +47,12 @@ case "$case_name" in
   bad_set_key)
     expect 2 "env.nope" "$cli" evaluate --policy apf --set env.nope=1 --out o
     [ ! -e o ] || fail "output directory was created" ;;
+  evaluate_baselines)
+    # the reference policies bound the reward: standing still earns exactly 100 x -1/36
+    expect 0 "reward +-2.7778" "$cli" evaluate --policy still --episodes 40 --out still
+    grep -q '"policy": "still"' still/metrics.json || fail "metrics.json does not name the policy"
+    expect 0 "collision_rate" "$cli" evaluate --policy crash --episodes 40 --out crash
+    ;;
   bad_policy)
     expect 2 "policy" "$cli" evaluate --policy dqn --out o
     [ ! -e o ] || fail "output directory was created" ;;

@@ -12,4 +12,4 @@ add_executable(spa-cli
   sweep.cpp
 )
 target_include_directories(spa-cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(spa-cli PRIVATE spa::core spa::env spa::apf spa::learn spa::plot CLI11::CLI11 spa_options)
+target_link_libraries(spa-cli PRIVATE spa::core spa::env spa::apf spa::baselines spa::learn spa::plot CLI11::CLI11 spa_options)

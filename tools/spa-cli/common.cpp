@@ -1,6 +1,7 @@
 #include "common.hpp"
 
 #include "apf/apf_policy.hpp"
+#include "baselines/baseline_policies.hpp"
 #include "flocking/flocking_env.hpp"
 #include "learn/trained_policy.hpp"
 
@@ -24,7 +25,10 @@ ExperimentConfig load_experiment(const ConfigFlags& flags, ExperimentConfig base
 }
 
 void add_policy_flags(CLI::App& cmd, PolicySource& source) {
-  cmd.add_option("--policy", source.name, "built-in policy: apf")->capture_default_str();
+  cmd.add_option("--policy", source.name,
+                 "built-in policy: apf (the paper's sub-optimal policy), still (zero thrust), crash "
+                 "(full thrust into the nearest obstacle seen)")
+      ->capture_default_str();
   cmd.add_option("--run", source.run_dir, "a training run directory: evaluate its trained actors");
   cmd.add_option("--checkpoint", source.checkpoint,
                  "with --run: 'latest', 'final' or a checkpoint file name in RUN/checkpoints")
@@ -52,11 +56,14 @@ LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags) {
     loaded.label = loaded.config.learner.algo + "-s" + std::to_string(loaded.config.train.seed);
     return loaded;
   }
-  if (source.name != "apf")
-    throw std::invalid_argument("invalid --policy = " + source.name + ": expected apf (or --run DIR)");
+  if (source.name != "apf" && source.name != "still" && source.name != "crash")
+    throw std::invalid_argument("invalid --policy = " + source.name +
+                                ": expected apf, still or crash (or --run DIR)");
   loaded.config = load_experiment(flags);
-  loaded.policy = std::make_unique<ApfPolicy>(loaded.config.apf, loaded.config.env);
-  loaded.label = "apf";
+  if (source.name == "apf") loaded.policy = std::make_unique<ApfPolicy>(loaded.config.apf, loaded.config.env);
+  else if (source.name == "still") loaded.policy = std::make_unique<StandStillPolicy>(loaded.config.env);
+  else loaded.policy = std::make_unique<CrashPolicy>(loaded.config.env);
+  loaded.label = source.name;
   return loaded;
 }
 

@@ -1,0 +1,8 @@
+# spa::baselines: reference policies that bound the reward scale (standing still, crashing)
+add_library(spa_baselines
+  baseline_policies.cpp
+)
+add_library(spa::baselines ALIAS spa_baselines)
+target_include_directories(spa_baselines PUBLIC ${PROJECT_SOURCE_DIR}/policies)
+# the APF controller decodes the observation (heading, rays) and maps forces into the box
+target_link_libraries(spa_baselines PUBLIC spa::apf PRIVATE spa_options)
