@@ -34,7 +34,8 @@ TEST_CASE("the defaults are the SPEC's numbers and validate", "[config]") {
   CHECK(c.num_obstacles == 10);
   CHECK(c.observation_dim() == 15);
   CHECK(c.flock_centre == spa::FlockCentre::kOthers);
-  CHECK(c.proximity_unit == spa::ProximityUnit::kPx);
+  // the one deviation from SPEC 5's literal reading (docs/spec-choices.md)
+  CHECK(c.proximity_unit == spa::ProximityUnit::kUnits);
   CHECK(c.proximity_penalty == spa::ProximityPenalty::kEveryStep);
 }
 

@@ -262,6 +262,7 @@ TEST_CASE("flock centre: others or all", "[env][reward]") {
 
 TEST_CASE("r_col from the smallest rangefinder reading, in px or units", "[env][reward]") {
   FlockingConfig c = small_config();
+  c.proximity_unit = spa::ProximityUnit::kPx;  // SPEC 5 as written (the default is units)
   // agent 0 rests 10 px from the left wall, heading north (to the target at (10, 700)); its
   // 90-degree ray points west: reading 10 - 4 = 6 px < th_col = 10: r_col = 6 - 10 = -4 px
   const std::vector<Vector2d> pos = {{10, 360}, {200, 200}, {300, 100}};
@@ -281,6 +282,7 @@ TEST_CASE("r_col from the smallest rangefinder reading, in px or units", "[env][
 
 TEST_CASE("r_cross sums d_ij - th_cross over the close agents", "[env][reward]") {
   FlockingConfig c = small_config();
+  c.proximity_unit = spa::ProximityUnit::kPx;
   // d01 = 15, d02 = 12, d12 = |(12, -15)| = sqrt(369) = 19.2094, all < 20, none < 8
   const std::vector<Vector2d> pos = {{300, 300}, {300, 315}, {312, 300}};
   FlockingEnv px(c);
@@ -299,6 +301,7 @@ TEST_CASE("r_cross sums d_ij - th_cross over the close agents", "[env][reward]")
 
 TEST_CASE("terminal_only pays r_col and r_cross only on the terminating step", "[env][reward]") {
   FlockingConfig c = small_config();
+  c.proximity_unit = spa::ProximityUnit::kPx;
   c.proximity_penalty = spa::ProximityPenalty::kTerminalOnly;
   FlockingEnv env(c);
   // the r_cross layout above, still running: nothing is paid
@@ -629,8 +632,11 @@ TEST_CASE("determinism: a fixed seed and action sequence give a fixed hash", "[e
   // wrapping are exercised); 2000 steps; FNV-1a over every observation, reward and reward term.
   // The constant was printed by this test once (its INFO line; x86-64, glibc 2.36 libm, g++ 12.2
   // -O3, 99 episodes); a change means the simulation changed, or the platform's libm rounds
-  // cos/sin/sqrt differently.
-  FlockingEnv env;
+  // cos/sin/sqrt differently. The config is SPEC 5's literal px reading, the default when the
+  // constant was printed (the default became units later; the hash covers the same simulation).
+  FlockingConfig literal;
+  literal.proximity_unit = spa::ProximityUnit::kPx;
+  FlockingEnv env(literal);
   spa::Rng rng(99);
   std::uint64_t seed = 7;
   std::uint64_t h = 0xcbf29ce484222325ULL;

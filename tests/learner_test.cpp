@@ -44,6 +44,7 @@ LearnerConfig hand_config(const std::string& algo) {
   c.warmup_transitions = 2;
   c.buffer_capacity = 4;
   c.critic_lr = 1e-12;  // keeps the critic as set while the actor loss reads it
+  c.preact_penalty = 0.0;  // the hand-computed losses have no penalty term (its own test has)
   return c;
 }
 

@@ -250,6 +250,11 @@ case "$case_name" in
     expect 0 "submit with" "$cli" sweep --algos spa-marl --seeds 0,1 --pack 1 --out one --emit slurm "${tiny[@]}"
     [ "$(cat one/runs.txt)" = "$(printf 'spa-marl-s0 spa-marl 0\nspa-marl-s1 spa-marl 1')" ] ||
       fail "bad runs.txt for --pack 1: $(cat one/runs.txt)"
+    # a preset travels to every child, and is part of what the sweep is
+    expect 0 "submit with" "$cli" sweep --algos spa-marl --seeds 0 --preset literal --out lit --emit slurm "${tiny[@]}"
+    grep -q -- "--preset literal" lit/sweep.sbatch && grep -q -- "--preset literal" lit/aggregate.sbatch ||
+      fail "the scripts do not pass --preset"
+    grep -q '"preset": "literal"' lit/sweep.json || fail "the manifest does not record the preset"
     ;;
   *) fail "unknown case" ;;
 esac

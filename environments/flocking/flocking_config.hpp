@@ -64,7 +64,9 @@ struct FlockingConfig {
   double flock_threshold = 1.5;        ///< th_f, units (the paper: n/2 units)
   double collision_threshold = 0.5;    ///< th_col, units
   double crossing_threshold = 1.0;     ///< th_cross, units
-  ProximityUnit proximity_unit = ProximityUnit::kPx;  ///< length unit of r_col and r_cross
+  /// length unit of r_col and r_cross: `units` by default, SPEC 5's literal `px` with
+  /// --preset literal (the evidence for the default: docs/spec-choices.md)
+  ProximityUnit proximity_unit = ProximityUnit::kUnits;
   ProximityPenalty proximity_penalty = ProximityPenalty::kEveryStep;  ///< when r_col, r_cross are paid
 
   /// Throws std::invalid_argument naming the field, its value and what was expected.

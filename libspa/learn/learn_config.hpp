@@ -72,7 +72,9 @@ struct LearnerConfig {
   int angle_component = 1;
 
   double grad_clip_norm = 0.0;    ///< max global gradient norm per agent and network; 0 = off
-  double preact_penalty = 0.0;    ///< coef x mean square of the actor's pre-tanh output; 0 = off
+  /// coef x mean square of the actor's pre-tanh output (OpenAI MADDPG's 1e-3, the default);
+  /// 0 = off, as SPEC 7 writes it (--preset literal); evidence: docs/spec-choices.md
+  double preact_penalty = 0.001;
 
   /// Throws std::invalid_argument naming "learner.<field>", its value and what was expected.
   void validate() const;

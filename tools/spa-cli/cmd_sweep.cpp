@@ -187,7 +187,7 @@ void setup_sweep(CLI::App& app) {
                                  "--threads of every train and evaluate child (Slurm: --cpus-per-task)")
                      ->capture_default_str());
   add_config_flags(*cmd, opt->config);
-  for (const char* name : {"--config", "--env-config", "--set"}) plan.push_back(cmd->get_option(name));
+  for (const char* name : {"--preset", "--config", "--env-config", "--set"}) plan.push_back(cmd->get_option(name));
   cmd->add_option("--out", opt->out, "the sweep directory (runs/, logs/, apf/, aggregate.csv, results.json)")
       ->capture_default_str();
   plan.push_back(cmd->add_option("--emit", opt->emit,

@@ -194,7 +194,8 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
   const fs::path dir = opt.resume;
   if (!fs::exists(dir / "config.json"))
     throw std::invalid_argument("--resume " + opt.resume + ": not a run directory (no config.json)");
-  if (!opt.config.config_file.empty() || !opt.config.overrides.empty() || !opt.seed.empty() ||
+  if (!opt.config.config_file.empty() || !opt.config.overrides.empty() || !opt.config.preset.empty() ||
+      !opt.seed.empty() ||
       !opt.seeds.empty())
     throw std::invalid_argument("--resume continues a run with its own config.json; "
                                 "only --episodes and --threads may change");

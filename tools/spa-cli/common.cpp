@@ -10,6 +10,11 @@ namespace spa::cli {
 namespace fs = std::filesystem;
 
 void add_config_flags(CLI::App& cmd, ConfigFlags& flags) {
+  std::string presets;
+  for (const auto& n : preset_names()) presets += (presets.empty() ? "" : " | ") + n;
+  cmd.add_option("--preset", flags.preset,
+                 "a named configuration applied over the defaults, before --config and --set: " + presets +
+                     " (literal: SPEC 5 and 7 as written; see docs/spec-choices.md)");
   cmd.add_option("--config", flags.config_file,
                  "JSON file overriding defaults (sections env, apf, eval, ...; see `config --print-defaults`)");
   cmd.add_option("--env-config", flags.env_config_file, "JSON file overriding env fields only");
@@ -21,7 +26,7 @@ ExperimentConfig load_experiment(const ConfigFlags& flags, ExperimentConfig base
   std::optional<fs::path> file, env_file;
   if (!flags.config_file.empty()) file = flags.config_file;
   if (!flags.env_config_file.empty()) env_file = flags.env_config_file;
-  return load_experiment(file, flags.overrides, env_file, std::move(base));
+  return load_experiment(file, flags.overrides, env_file, std::move(base), flags.preset);
 }
 
 void add_policy_flags(CLI::App& cmd, PolicySource& source) {

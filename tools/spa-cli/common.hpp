@@ -17,6 +17,7 @@ namespace spa::cli {
 
 /// Flags every config-reading subcommand takes.
 struct ConfigFlags {
+  std::string preset;                  ///< --preset: a named patch over the defaults
   std::string config_file;             ///< --config: a JSON file with any of the sections
   std::string env_config_file;         ///< --env-config: a JSON file with env fields only
   std::vector<std::string> overrides;  ///< --set key=value, repeatable

@@ -36,6 +36,20 @@ void validate(const ExperimentConfig& c) {
 
 }  // namespace
 
+const std::vector<std::string>& preset_names() {
+  static const std::vector<std::string> names = {"literal"};
+  return names;
+}
+
+Json preset_patch(const std::string& name) {
+  if (name == "literal")
+    return Json{{"env", {{"proximity_unit", "px"}, {"proximity_penalty", "every_step"}}},
+                {"learner", {{"preact_penalty", 0.0}}}};
+  std::string known;
+  for (const auto& n : preset_names()) known += (known.empty() ? "" : " | ") + n;
+  throw std::invalid_argument("invalid --preset = " + name + ": expected " + known);
+}
+
 ExperimentConfig experiment_from_json(const Json& doc) {
   ExperimentConfig c;
   apply_patch(doc, c);
@@ -46,8 +60,9 @@ ExperimentConfig experiment_from_json(const Json& doc) {
 ExperimentConfig load_experiment(const std::optional<std::filesystem::path>& config_file,
                                  const std::vector<std::string>& overrides,
                                  const std::optional<std::filesystem::path>& env_config_file,
-                                 ExperimentConfig base) {
+                                 ExperimentConfig base, const std::string& preset) {
   ExperimentConfig c = std::move(base);
+  if (!preset.empty()) apply_patch(preset_patch(preset), c);
   // layered as patches, not merged documents: a file that sets learner.algo then sets the
   // flags that preset implies, instead of conflicting with the defaults' flags
   if (config_file) apply_patch(read_json_file(*config_file), c);

@@ -24,13 +24,21 @@ struct ExperimentConfig {
 
 Json to_json(const ExperimentConfig& c);
 
-/// Defaults, overridden by the JSON file (only the keys it has), then by each "--set a.b=v";
-/// unknown keys anywhere are errors; every section is validated. Throws std::invalid_argument.
-/// `base` is the starting point (the defaults, or a run's config.json).
+/// Named presets (`--preset NAME`): a patch over the defaults, in documentation order.
+///   literal: SPEC 5 and 7 exactly as written (r_col, r_cross in px every step; no pre-tanh
+///            penalty), where the defaults deviate on the evidence of docs/spec-choices.md.
+const std::vector<std::string>& preset_names();
+/// The patch of a preset; std::invalid_argument naming the presets for an unknown one.
+Json preset_patch(const std::string& name);
+
+/// Defaults (or `base`), then the preset (empty: none), then the JSON file (only the keys it
+/// has), then the env file, then each "--set a.b=v"; unknown keys anywhere are errors; every
+/// section is validated. Throws std::invalid_argument. `base` is the starting point (the
+/// defaults, or a run's config.json).
 ExperimentConfig load_experiment(const std::optional<std::filesystem::path>& config_file,
                                  const std::vector<std::string>& overrides,
                                  const std::optional<std::filesystem::path>& env_config_file = {},
-                                 ExperimentConfig base = {});
+                                 ExperimentConfig base = {}, const std::string& preset = "");
 
 /// Parses a document holding every section (config.json of a run); validates.
 ExperimentConfig experiment_from_json(const Json& doc);

@@ -37,6 +37,7 @@ Json to_json(const SweepManifest& m) {
               {"episodes", m.episodes},
               {"eval_episodes", m.eval_episodes},
               {"pack", m.pack},
+              {"preset", m.config.preset},
               {"config_file", m.config.config_file},
               {"env_config_file", m.config.env_config_file},
               {"overrides", m.config.overrides},
@@ -52,6 +53,7 @@ SweepManifest manifest_from_json(const Json& j, const std::string& where) {
     m.eval_episodes = j.at("eval_episodes").get<int>();
     // manifests written before packs trained every run alone
     m.pack = j.value("pack", 1);
+    m.config.preset = j.value("preset", std::string());
     m.config.config_file = j.at("config_file").get<std::string>();
     m.config.env_config_file = j.at("env_config_file").get<std::string>();
     m.config.overrides = j.at("overrides").get<std::vector<std::string>>();
@@ -122,6 +124,7 @@ void write_manifest(const fs::path& dir, const SweepManifest& m) {
 // --- child command lines -------------------------------------------------------------------
 
 void append_config_flags(const ConfigFlags& c, std::vector<std::string>& args) {
+  if (!c.preset.empty()) args.insert(args.end(), {"--preset", c.preset});
   if (!c.config_file.empty()) args.insert(args.end(), {"--config", c.config_file});
   if (!c.env_config_file.empty()) args.insert(args.end(), {"--env-config", c.env_config_file});
   // one --set per value: a value is never mistaken for a second key of the same flag
