@@ -24,11 +24,18 @@ namespace {
 
 const double kPi = std::acos(-1.0);
 
+// SPEC 2's polar actions, whose mapping these tests check (the default is cartesian)
+FlockingConfig polar_env() {
+  FlockingConfig c;
+  c.action_mode = spa::ActionMode::kPolar;
+  return c;
+}
+
 // Builds one agent's observation from quantities in units, normalised as the env does (SPEC 3).
 // Starts with: target 10 units east, the two others 10 units north and south (so their mean is
 // the agent itself: no flocking force, and no crossing force), every ray at its cap, v = 0.
 struct ObsBuilder {
-  explicit ObsBuilder(const FlockingConfig& env = FlockingConfig())
+  explicit ObsBuilder(const FlockingConfig& env = polar_env())
       : env_(env), obs(env.observation_dim(), 0.0) {
     target(10.0, 0.0);
     for (int j = 0; j < env_.num_agents - 1; ++j) other(j, 0.0, (j % 2 == 0 ? 10.0 : -10.0));
@@ -60,7 +67,7 @@ struct ObsBuilder {
 };
 
 ApfPolicy make_policy(const ApfConfig& apf = ApfConfig(),
-                      const FlockingConfig& env = FlockingConfig()) {
+                      const FlockingConfig& env = polar_env()) {
   return ApfPolicy(apf, env);
 }
 
@@ -154,7 +161,7 @@ TEST_CASE("apf: magnitude is clipped at F_max = mass * max_accel", "[apf]") {
   CHECK(a[1] == Approx(-0.5));
 
   // F_max = 2 * 0.5 = 1: |F| = 0.25 -> u0 = 2 * 0.25 / 1 - 1 = -0.5
-  FlockingConfig heavy;
+  FlockingConfig heavy = polar_env();
   heavy.agent_mass = 2.0;
   const ApfPolicy heavy_policy = make_policy(ApfConfig(), heavy);
   heavy_policy.force_to_action({0.25, 0.0}, a);
@@ -254,7 +261,7 @@ TEST_CASE("apf: flocking switches on beyond d_fs with constant magnitude", "[apf
 }
 
 TEST_CASE("apf: flock_centre = all includes the agent itself", "[apf]") {
-  FlockingConfig all;
+  FlockingConfig all = polar_env();
   all.flock_centre = FlockCentre::kAll;
   const ApfPolicy others_policy = make_policy();
   const ApfPolicy all_policy = make_policy(ApfConfig(), all);
@@ -477,7 +484,7 @@ TEST_CASE("apf: act runs act_one on every row", "[apf][policy]") {
 }
 
 TEST_CASE("apf: the observation layout follows num_agents", "[apf][policy]") {
-  FlockingConfig two;
+  FlockingConfig two = polar_env();
   two.num_agents = 2;
   REQUIRE(two.observation_dim() == 13);
   const ApfPolicy policy = make_policy(ApfConfig(), two);

@@ -11,6 +11,7 @@ using spa::FlockingConfig;
 
 TEST_CASE("baselines: standing still is zero force in either action mode", "[baselines]") {
   FlockingConfig polar;
+  polar.action_mode = spa::ActionMode::kPolar;
   spa::StandStillPolicy still(polar);
   AgentArray obs = AgentArray::Random(3, polar.observation_dim()), a;
   still.act(obs, a);
@@ -43,6 +44,7 @@ TEST_CASE("baselines: standing still scores exactly the step penalty, 100 x -1/3
 
 TEST_CASE("baselines: crash steers at full thrust into the nearest obstacle seen", "[baselines]") {
   FlockingConfig c;  // 7 rays, 30 degrees apart, heading first (target 10 units east, at rest)
+  c.action_mode = spa::ActionMode::kPolar;
   spa::CrashPolicy crash(c);
   std::vector<double> obs(c.observation_dim(), 0.0);
   obs[0] = 10.0 / c.map_size;  // target east: the heading at rest

@@ -23,6 +23,7 @@ TEST_CASE("behaviour cloning: regression on mu's data reaches a low loss", "[beh
   }
   spa::LearnerConfig cfg;
   spa::apply_algo_preset("bc", cfg);
+  cfg.angle_component = 1;  // the stand-in's actions are (thrust, angle)
   cfg.actor_hidden = {64, 64};
   spa::Rng init(1), sample(2);
   spa::BehaviourCloning bc(cfg, 3, O, 2, init);
@@ -41,6 +42,7 @@ TEST_CASE("behaviour cloning: the angle distance wraps", "[behaviour_cloning]") 
   // one agent, mu's angle -0.95: an actor at +0.95 is 0.1 away, not 1.9
   spa::LearnerConfig cfg;
   spa::apply_algo_preset("bc", cfg);
+  cfg.angle_component = 1;  // the stand-in's actions are (thrust, angle)
   cfg.actor_hidden = {1};
   cfg.batch_size = 1;
   cfg.warmup_transitions = 1;

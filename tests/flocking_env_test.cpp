@@ -27,6 +27,7 @@ namespace {
 FlockingConfig small_config() {
   FlockingConfig c;
   c.num_obstacles = 2;
+  c.action_mode = spa::ActionMode::kPolar;  // SPEC 2's mapping, which these tests check
   return c;
 }
 
@@ -124,6 +125,7 @@ TEST_CASE("cartesian actions: F = (u0, u1) F_max, scaled back onto the disc", "[
   FlockingEnv env(c);
   CHECK(env.action_spec().periodic == std::vector<bool>{false, false});
   CHECK(FlockingEnv(small_config()).action_spec().periodic == std::vector<bool>{false, true});
+  CHECK(FlockingEnv().action_spec().periodic == std::vector<bool>{false, false});  // the default
   const Vector2d target(380, 380);
   env.set_state(hand_state(env.model(), {{100, 100}, {200, 200}, {300, 100}},
                            {kZero, kZero, kZero}, target));
@@ -636,6 +638,7 @@ TEST_CASE("determinism: a fixed seed and action sequence give a fixed hash", "[e
   // constant was printed (the default became units later; the hash covers the same simulation).
   FlockingConfig literal;
   literal.proximity_unit = spa::ProximityUnit::kPx;
+  literal.action_mode = spa::ActionMode::kPolar;
   FlockingEnv env(literal);
   spa::Rng rng(99);
   std::uint64_t seed = 7;

@@ -24,8 +24,8 @@ TEST_CASE("learn config: defaults are the paper's and valid", "[learn_config]") 
   CHECK(lc.noise_type == spa::NoiseType::kGaussian);
   CHECK(lc.ou_theta == 0.15);
   CHECK(lc.grad_clip_norm == 0.0);
-  // OpenAI MADDPG's pre-tanh penalty is on by default (docs/spec-choices.md)
-  CHECK(lc.preact_penalty == 0.001);
+  CHECK(lc.preact_penalty == 0.0);
+  CHECK(lc.angle_component == -1);  // the default cartesian actions have no periodic component
   CHECK(tc.episodes == 200000);
   CHECK(tc.eval_episodes == 100);
   CHECK(tc.bc_episodes == 8000);

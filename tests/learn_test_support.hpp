@@ -26,6 +26,7 @@ class PointFlockEnv final : public MultiAgentEnv {
     obs_spec_.high.assign(obs_dim, 1.0);
     act_spec_.low = {-1.0, -1.0};
     act_spec_.high = {1.0, 1.0};
+    act_spec_.periodic = {false, true};  // (thrust, angle / pi), as the polar flocking actions
   }
   int num_agents() const override { return n_; }
   const BoxSpec& observation_spec() const override { return obs_spec_; }

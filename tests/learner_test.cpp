@@ -45,6 +45,7 @@ LearnerConfig hand_config(const std::string& algo) {
   c.buffer_capacity = 4;
   c.critic_lr = 1e-12;  // keeps the critic as set while the actor loss reads it
   c.preact_penalty = 0.0;  // the hand-computed losses have no penalty term (its own test has)
+  c.angle_component = 1;   // (thrust, angle): the cloning distance wraps the angle
   return c;
 }
 
@@ -327,6 +328,7 @@ void check_against_reference(LearnerConfig cfg) {
   cfg.warmup_transitions = 8;
   cfg.buffer_capacity = 64;
   cfg.tau = 0.05;  // large enough for the target update to show
+  cfg.angle_component = 1;  // the reference wraps the second component's difference
   spa::Rng init(21);
   spa::Learner L(cfg, n, O, A, init);
   auto R = make_reference(L, n, cfg);

@@ -40,6 +40,7 @@ spa::LearnerConfig tiny_learner(const std::string& algo) {
   c.batch_size = 8;
   c.warmup_transitions = 40;
   c.buffer_capacity = 2000;
+  c.angle_component = 1;  // the stand-in env's actions are (thrust, angle)
   return c;
 }
 

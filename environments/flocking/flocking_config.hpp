@@ -41,7 +41,9 @@ struct FlockingConfig {
   double max_accel = 0.5;              ///< a_max, units/step^2; F_max = agent_mass * max_accel
   double max_speed = 0.5;              ///< v_max, units/step
   double dt = 1.0;                     ///< time step, steps
-  ActionMode action_mode = ActionMode::kPolar;  ///< `polar` (SPEC 2) or `cartesian`
+  /// `cartesian` by default, SPEC 2's `polar` with --preset literal (the evidence for the
+  /// default: docs/spec-choices.md); learner.angle_component must name the periodic component
+  ActionMode action_mode = ActionMode::kCartesian;
 
   // sensing (SPEC 3)
   int num_rays = 7;                    ///< rangefinders, symmetric about the heading

@@ -67,14 +67,14 @@ struct LearnerConfig {
   double noise_sigma_min = 0.0;   ///< floor of the decayed sigma, normalised units
   double ou_theta = 0.15;         ///< ou: mean reversion per env step (DDPG's 0.15), in (0, 1]
 
-  /// Index of the periodic action component (the angle u1 = phi / pi): its difference in the
-  /// cloning distance is wrapped modulo 2 into [-1, 1). -1 = no periodic component.
-  int angle_component = 1;
+  /// Index of the periodic action component (the angle u1 = phi / pi of env.action_mode =
+  /// polar, SPEC 2): its exploration noise wraps and its difference in the cloning distance is
+  /// wrapped modulo 2 into [-1, 1). -1 (the default, for the cartesian actions): none. The
+  /// trainer checks it against the env's declared action spec.
+  int angle_component = -1;
 
   double grad_clip_norm = 0.0;    ///< max global gradient norm per agent and network; 0 = off
-  /// coef x mean square of the actor's pre-tanh output (OpenAI MADDPG's 1e-3, the default);
-  /// 0 = off, as SPEC 7 writes it (--preset literal); evidence: docs/spec-choices.md
-  double preact_penalty = 0.001;
+  double preact_penalty = 0.0;    ///< coef x mean square of the actor's pre-tanh output; 0 = off
 
   /// Throws std::invalid_argument naming "learner.<field>", its value and what was expected.
   void validate() const;

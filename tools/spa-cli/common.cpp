@@ -14,7 +14,7 @@ void add_config_flags(CLI::App& cmd, ConfigFlags& flags) {
   for (const auto& n : preset_names()) presets += (presets.empty() ? "" : " | ") + n;
   cmd.add_option("--preset", flags.preset,
                  "a named configuration applied over the defaults, before --config and --set: " + presets +
-                     " (literal: SPEC 5 and 7 as written; see docs/spec-choices.md)");
+                     " (literal: SPEC 2 and 5 as written; see docs/spec-choices.md)");
   cmd.add_option("--config", flags.config_file,
                  "JSON file overriding defaults (sections env, apf, eval, ...; see `config --print-defaults`)");
   cmd.add_option("--env-config", flags.env_config_file, "JSON file overriding env fields only");

@@ -43,8 +43,8 @@ const std::vector<std::string>& preset_names() {
 
 Json preset_patch(const std::string& name) {
   if (name == "literal")
-    return Json{{"env", {{"proximity_unit", "px"}, {"proximity_penalty", "every_step"}}},
-                {"learner", {{"preact_penalty", 0.0}}}};
+    return Json{{"env", {{"action_mode", "polar"}, {"proximity_unit", "px"}, {"proximity_penalty", "every_step"}}},
+                {"learner", {{"angle_component", 1}}}};
   std::string known;
   for (const auto& n : preset_names()) known += (known.empty() ? "" : " | ") + n;
   throw std::invalid_argument("invalid --preset = " + name + ": expected " + known);

@@ -25,8 +25,9 @@ struct ExperimentConfig {
 Json to_json(const ExperimentConfig& c);
 
 /// Named presets (`--preset NAME`): a patch over the defaults, in documentation order.
-///   literal: SPEC 5 and 7 exactly as written (r_col, r_cross in px every step; no pre-tanh
-///            penalty), where the defaults deviate on the evidence of docs/spec-choices.md.
+///   literal: SPEC 2 and 5 exactly as written (polar actions, whose angle the learner wraps;
+///            r_col, r_cross in px every step), where the defaults deviate on the evidence of
+///            docs/spec-choices.md.
 const std::vector<std::string>& preset_names();
 /// The patch of a preset; std::invalid_argument naming the presets for an unknown one.
 Json preset_patch(const std::string& name);
