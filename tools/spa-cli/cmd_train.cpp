@@ -10,6 +10,7 @@
 #include <ctime>
 #include <memory>
 #include <set>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "apf/apf_policy.hpp"
@@ -342,6 +343,9 @@ void run_train(const TrainOptions& opt) {
   }
   if (!faults.empty())
     throw std::runtime_error("numerical fault; each run's checkpoints/latest.ckpt is its last good state:" + faults);
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  spdlog::info("peak resident memory of this process: {:.1f} MiB", static_cast<double>(usage.ru_maxrss) / 1024.0);
   spdlog::info("evaluate {} with: spa-cli evaluate --run {}", pack ? "each" : "it", members.front().dir.string());
 }
 
