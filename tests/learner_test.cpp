@@ -337,8 +337,13 @@ void check_against_reference(LearnerConfig cfg) {
   std::vector<std::int64_t> idx;
   for (int step = 0; step < 3; ++step) {
     buffer.sample_indices(sample, cfg.batch_size, idx);
-    L.update(buffer, idx);
+    const auto stats = L.update(buffer, idx);
     reference_update(R, cfg, buffer, idx, n, O, A);
+    if (cfg.grad_clip_norm == 0) {  // the reference keeps its gradients after clipping
+      double norm = 0.0;
+      for (int a = 0; a < n; ++a) norm += R.actor_grads[a].norm().item<double>() / n;
+      CHECK(stats.actor_grad_norm == Approx(norm).epsilon(1e-4));
+    }
     for (int a = 0; a < n; ++a) {
       INFO("update " << step << ", agent " << a);
       CHECK(torch::allclose(agent_flat(L.critic(), L.critic()->grad_flat(), a), R.critic_grads[a],

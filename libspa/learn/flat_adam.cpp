@@ -54,16 +54,41 @@ void soft_update(float* target, const float* online, std::int64_t size, double t
   soft_update_loop(target, online, size, static_cast<float>(tau));
 }
 
+namespace {
+
+// sum of squares in eight independent partial sums (vectorised; one chain would wait on every add)
+__attribute__((target_clones("avx512f", "avx2", "default"))) double sum_of_squares(
+    const float* g, std::int64_t n) {
+  double part[8] = {};
+  std::int64_t e = 0;
+  for (; e + 8 <= n; e += 8)
+    for (int j = 0; j < 8; ++j) part[j] += static_cast<double>(g[e + j]) * g[e + j];
+  double sq = 0.0;
+  for (; e < n; ++e) sq += static_cast<double>(g[e]) * g[e];
+  for (double p : part) sq += p;
+  return sq;
+}
+
+double agent_norm(const float* grads, const std::vector<AgentSegment>& segments, int a) {
+  double sq = 0.0;
+  for (const auto& s : segments) sq += sum_of_squares(grads + s.offset + a * s.per_agent, s.per_agent);
+  return std::sqrt(sq);
+}
+
+}  // namespace
+
+double mean_grad_norm_per_agent(const float* grads, const std::vector<AgentSegment>& segments,
+                                int num_agents) {
+  double mean_norm = 0.0;
+  for (int a = 0; a < num_agents; ++a) mean_norm += agent_norm(grads, segments, a) / num_agents;
+  return mean_norm;
+}
+
 double clip_grad_norm_per_agent(float* grads, const std::vector<AgentSegment>& segments,
                                 int num_agents, double max_norm) {
   double mean_norm = 0.0;
   for (int a = 0; a < num_agents; ++a) {
-    double sq = 0.0;
-    for (const auto& s : segments) {
-      const float* g = grads + s.offset + a * s.per_agent;
-      for (std::int64_t e = 0; e < s.per_agent; ++e) sq += static_cast<double>(g[e]) * g[e];
-    }
-    const double norm = std::sqrt(sq);
+    const double norm = agent_norm(grads, segments, a);
     mean_norm += norm / num_agents;
     // the same 1e-6 guard as torch's clip_grad_norm_
     const double scale = max_norm / (norm + 1e-6);

@@ -45,6 +45,11 @@ struct AgentSegment {
   std::int64_t offset, per_agent;
 };
 
+/// The mean over agents of each agent's global L2 gradient norm (a diagnostic: the actor's
+/// gradient vanishes where its tanh output saturates).
+double mean_grad_norm_per_agent(const float* grads, const std::vector<AgentSegment>& segments,
+                                int num_agents);
+
 /// Scales each agent's gradient so that its global L2 norm is at most max_norm (as
 /// torch::nn::utils::clip_grad_norm_ with one call per agent network). Returns the mean over
 /// agents of the norms before clipping.

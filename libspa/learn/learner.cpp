@@ -289,9 +289,12 @@ void Learner::update_actors(const ReplayBuffer& buffer, const std::vector<std::i
   }
   actor_->backward(actor_tape_, grad_actor_pre_, /*param_grads=*/true, /*input_grad=*/false,
                    /*rows=*/-1, /*grad_is_pre=*/true);
-  if (cfg_.grad_clip_norm > 0)
-    clip_grad_norm_per_agent(actor_->grad_flat().data_ptr<float>(), actor_->segments(),
-                             static_cast<int>(n), cfg_.grad_clip_norm);
+  stats.actor_grad_norm =
+      cfg_.grad_clip_norm > 0
+          ? clip_grad_norm_per_agent(actor_->grad_flat().data_ptr<float>(), actor_->segments(),
+                                     static_cast<int>(n), cfg_.grad_clip_norm)
+          : mean_grad_norm_per_agent(actor_->grad_flat().data_ptr<float>(), actor_->segments(),
+                                     static_cast<int>(n));
   actor_adam_.step(actor_->flat().data_ptr<float>(), actor_->grad_flat().data_ptr<float>());
 
   const double per_agent = 1.0 / static_cast<double>(n);

@@ -21,6 +21,7 @@ struct UpdateStats {
   double alpha = 0.0;           ///< alpha_i = mean |Q_pi| (0 for the maddpg actor loss)
   double clone_fraction = 0.0;  ///< fraction of samples cloned (DAC mask; 1 for naive, 0 for maddpg)
   double q_mean = 0.0;          ///< mean Q_pi
+  double actor_grad_norm = 0.0; ///< mean over agents of the actor's gradient norm (before clipping)
 };
 
 /// Per-sample values of the last update, agent-major ([n * batch], agent i's sample b at

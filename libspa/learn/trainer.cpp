@@ -48,6 +48,7 @@ struct EpisodeTally {
   std::vector<double> returns;
   std::int64_t updates = 0;
   double critic_loss = 0.0, actor_loss = 0.0, alpha = 0.0, clone_fraction = 0.0;
+  double actor_grad_norm = 0.0, q_pi = 0.0;
   std::int64_t thrust_count = 0;
   double thrust_abs = 0.0, thrust_saturated = 0.0;
 
@@ -55,6 +56,7 @@ struct EpisodeTally {
     return Json{{"returns", returns},         {"updates", updates},
                 {"critic_loss", critic_loss}, {"actor_loss", actor_loss},
                 {"alpha", alpha},             {"clone_fraction", clone_fraction},
+                {"actor_grad_norm", actor_grad_norm}, {"q_pi", q_pi},
                 {"thrust_count", thrust_count}, {"thrust_abs", thrust_abs},
                 {"thrust_saturated", thrust_saturated}};
   }
@@ -65,6 +67,8 @@ struct EpisodeTally {
     actor_loss = j.at("actor_loss").get<double>();
     alpha = j.at("alpha").get<double>();
     clone_fraction = j.at("clone_fraction").get<double>();
+    actor_grad_norm = j.at("actor_grad_norm").get<double>();
+    q_pi = j.at("q_pi").get<double>();
     thrust_count = j.at("thrust_count").get<std::int64_t>();
     thrust_abs = j.at("thrust_abs").get<double>();
     thrust_saturated = j.at("thrust_saturated").get<double>();
@@ -196,7 +200,7 @@ struct Trainer::Impl {
     for (int i = 0; i < n; ++i) train_header += ",return_" + std::to_string(i);
     train_header +=
         ",updates,critic_loss,actor_loss,alpha,clone_fraction,thrust_abs_mean,thrust_saturation,"
-        "noise_sigma\n";
+        "noise_sigma,actor_grad_norm,q_pi\n";
     std::string eval_header = "episode,env_steps,updates,iteration";
     for (const auto& name : metric_names()) eval_header += "," + name + "," + name + "_se";
     eval_header += "\n";
@@ -269,6 +273,8 @@ struct Trainer::Impl {
       tally.actor_loss += s.actor_loss;
       tally.alpha += s.alpha;
       tally.clone_fraction += s.clone_fraction;
+      tally.actor_grad_norm += s.actor_grad_norm;
+      tally.q_pi += s.q_mean;
     }
     obs = r.observations;
     mu_obs = mu_next;
@@ -291,7 +297,9 @@ struct Trainer::Impl {
            num(mean_or_nan(tally.alpha, tally.updates)) + "," +
            num(mean_or_nan(tally.clone_fraction, tally.updates)) + "," +
            num(mean_or_nan(tally.thrust_abs, tally.thrust_count)) + "," +
-           num(mean_or_nan(tally.thrust_saturated, tally.thrust_count)) + "," + num(sigma) + "\n";
+           num(mean_or_nan(tally.thrust_saturated, tally.thrust_count)) + "," + num(sigma) + "," +
+           num(mean_or_nan(tally.actor_grad_norm, tally.updates)) + "," +
+           num(mean_or_nan(tally.q_pi, tally.updates)) + "\n";
     std::fputs(row.c_str(), train_csv);
     std::fflush(train_csv);
     recent.emplace_back(outcome == Outcome::kSuccess, mean_return);
