@@ -4,6 +4,7 @@
 #include <limits>
 #include <vector>
 
+#include "learn/cpu_isa.hpp"
 #include "learn/fast_math.hpp"
 
 TEST_CASE("fast_tanh is within 1e-6 of std::tanh and stays in [-1, 1]") {
@@ -25,7 +26,7 @@ TEST_CASE("fast_tanh is within 1e-6 of std::tanh and stays in [-1, 1]") {
   float tiny = 1e-8f, out = 0.0f;
   spa::fast_tanh(&tiny, &out, 1);
   CHECK(out == tiny);
-  INFO("kernels: " << spa::fast_math_isa());
+  INFO("kernels: " << spa::cpu_isa_name(spa::cpu_isa()));
 }
 
 TEST_CASE("fast_tanh works in place and propagates NaN") {

@@ -7,6 +7,7 @@ spa_add_test(NAME learn_test
     checkpoint_file_test.cpp
     flat_adam_test.cpp
     fast_math_test.cpp
+    cpu_isa_test.cpp
     small_gemm_test.cpp
     action_box_test.cpp
     batched_mlp_test.cpp

@@ -18,6 +18,30 @@ tiny=(--set learner.warmup_transitions=100 --set train.save_every=4 --set train.
 # waits until FILE exists (at most ~60 s)
 wait_for() { for _ in $(seq 600); do [ -e "$1" ] && return 0; sleep 0.1; done; fail "timed out waiting for $1"; }
 
+# kill_and_resume PID DELAYS RESUME_DIR...: SIGKILLs the training PID after each delay (also
+# during checkpoint writes) and resumes it, from the resume directories in turn; waits for the
+# last resume, which must succeed, and requires at least 3 kills to have landed
+kill_and_resume() {
+  local pid="$1" delays="$2"
+  shift 2
+  local dirs=("$@") kills=0 rc
+  for delay in $delays; do
+    sleep "$delay"
+    kill -9 "$pid" 2>/dev/null && kills=$((kills + 1))
+    wait "$pid" 2>/dev/null
+    rc=$?
+    # killed (137) or already finished (0); anything else is a failed resume
+    [ "$rc" -eq 137 ] || [ "$rc" -eq 0 ] || fail "a run exited $rc: $(tail -5 log)"
+    "$cli" train --resume "${dirs[$((kills % ${#dirs[@]}))]}" >> log 2>&1 &
+    pid=$!
+  done
+  wait "$pid"
+  rc=$?
+  [ "$rc" -eq 0 ] || fail "the last resume exited $rc: $(tail -5 log)"
+  echo "killed $kills times"
+  [ "$kills" -ge 3 ] || fail "only $kills kills landed; the run finished too fast to test"
+}
+
 signal_case() {
   local sig="$1" code="$2"
   "$cli" train --algo spa-marl --episodes 100000 --name r --runs-dir runs "${tiny[@]}" > log 2>&1 &
@@ -47,22 +71,7 @@ case "$case_name" in
     "$cli" train --algo spa-marl --episodes 100 --name k --runs-dir runs "${tiny[@]}" > log 2>&1 &
     pid=$!
     wait_for runs/k/config.json
-    kills=0
-    for delay in 0.01 0.3 0.05 0.7 0.15 0.4 0.25 0.6; do
-      sleep "$delay"
-      kill -9 "$pid" 2>/dev/null && kills=$((kills + 1))
-      wait "$pid" 2>/dev/null
-      rc=$?
-      # killed (137) or already finished (0); anything else is a failed resume
-      [ "$rc" -eq 137 ] || [ "$rc" -eq 0 ] || fail "a run exited $rc: $(tail -5 log)"
-      "$cli" train --resume runs/k >> log 2>&1 &
-      pid=$!
-    done
-    wait "$pid"
-    rc=$?
-    [ "$rc" -eq 0 ] || fail "the last resume exited $rc: $(tail -5 log)"
-    echo "killed $kills times"
-    [ "$kills" -ge 3 ] || fail "only $kills kills landed; the run finished too fast to test"
+    kill_and_resume "$pid" "0.01 0.3 0.05 0.7 0.15 0.4 0.25 0.6" runs/k
     cmp runs/ref/metrics/train.csv runs/k/metrics/train.csv || fail "train.csv differs from the uninterrupted run"
     cmp runs/ref/metrics/eval.csv runs/k/metrics/eval.csv || fail "eval.csv differs from the uninterrupted run"
     "$cli" evaluate --run runs/ref --episodes 20 --out e1 > /dev/null 2>&1 || fail "evaluate ref"
@@ -78,21 +87,8 @@ case "$case_name" in
     "$cli" train --algo spa-marl --episodes 80 --seeds 0,3 --name k --runs-dir runs "${tiny[@]}" > log 2>&1 &
     pid=$!
     wait_for runs/k-s3/config.json
-    kills=0
-    for delay in 0.05 0.4 0.2 0.6 0.3 0.5; do
-      sleep "$delay"
-      kill -9 "$pid" 2>/dev/null && kills=$((kills + 1))
-      wait "$pid" 2>/dev/null
-      rc=$?
-      [ "$rc" -eq 137 ] || [ "$rc" -eq 0 ] || fail "a pack exited $rc: $(tail -5 log)"
-      "$cli" train --resume runs/k-s$(( kills % 2 == 0 ? 0 : 3 )) >> log 2>&1 &
-      pid=$!
-    done
-    wait "$pid"
-    rc=$?
-    [ "$rc" -eq 0 ] || fail "the last resume exited $rc: $(tail -5 log)"
-    echo "killed $kills times"
-    [ "$kills" -ge 3 ] || fail "only $kills kills landed; the pack finished too fast to test"
+    # resumed from one member, then the other: either resumes the whole pack
+    kill_and_resume "$pid" "0.05 0.4 0.2 0.6 0.3 0.5" runs/k-s0 runs/k-s3
     for s in 0 3; do
       for f in metrics/train.csv metrics/eval.csv checkpoints/latest.ckpt; do
         cmp "runs/ref$s/$f" "runs/k-s$s/$f" || fail "seed $s: $f differs from the uninterrupted run"

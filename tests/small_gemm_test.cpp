@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/rng.hpp"
+#include "learn/cpu_isa.hpp"
 #include "learn/small_gemm.hpp"
 
 using spa::GemmInit;
@@ -25,9 +26,9 @@ using GemmFn = void (*)(std::int64_t, std::int64_t, std::int64_t, const float*, 
 // the builds this CPU can run
 std::vector<std::pair<std::string, GemmFn>> builds() {
   std::vector<std::pair<std::string, GemmFn>> out = {{"portable", spa::detail::small_gemm_portable}};
-  const std::string isa = spa::small_gemm_isa();
-  if (isa == "avx512" || isa == "avx2") out.emplace_back("avx2", spa::detail::small_gemm_avx2);
-  if (isa == "avx512") out.emplace_back("avx512", spa::detail::small_gemm_avx512);
+  const spa::CpuIsa isa = spa::cpu_isa();
+  if (isa != spa::CpuIsa::kBaseline) out.emplace_back("avx2", spa::detail::small_gemm_avx2);
+  if (isa == spa::CpuIsa::kAvx512) out.emplace_back("avx512", spa::detail::small_gemm_avx512);
   return out;
 }
 
@@ -67,7 +68,7 @@ TEST_CASE("small_gemm: every build gives the same bits, close to a double-precis
           "[small_gemm]") {
   spa::Rng rng(7);
   const auto fns = builds();
-  INFO("dispatched build: " << spa::small_gemm_isa() << ", builds compared: " << fns.size());
+  INFO("dispatched build: " << spa::cpu_isa_name(spa::cpu_isa()) << ", builds compared: " << fns.size());
   for (std::int64_t M : {1, 2, 5, 6, 13, 32, 96}) {
     for (std::int64_t N : {1, 2, 3, 15, 16, 17, 51, 64, 65, 130}) {
       for (std::int64_t K : {1, 15, 64}) {

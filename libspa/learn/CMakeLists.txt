@@ -5,6 +5,7 @@ add_library(spa_learn
   replay_buffer.cpp
   checkpoint_file.cpp
   flat_adam.cpp
+  cpu_isa.cpp
   fast_math.cpp
   fast_math_avx2.cpp
   fast_math_avx512.cpp
@@ -41,5 +42,6 @@ set_source_files_properties(small_gemm_avx512.cpp PROPERTIES
 # Adam's loop vectorises only without errno on sqrt (its argument is never negative)
 set_source_files_properties(flat_adam.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno"
   SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(cpu_isa.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 set_source_files_properties(small_gemm.cpp PROPERTIES
   COMPILE_OPTIONS "-O3" SKIP_PRECOMPILE_HEADERS ON)

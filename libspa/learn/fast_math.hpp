@@ -15,7 +15,4 @@ void fast_tanh(const float* x, float* y, std::int64_t n);
 /// out[i] = grad[i] * (1 - y[i]^2) for i < n (out may alias grad).
 void fast_tanh_backward(const float* grad, const float* y, float* out, std::int64_t n);
 
-/// Which build the kernels run on this CPU: "avx512", "avx2" (with FMA) or "baseline".
-const char* fast_math_isa();
-
 }  // namespace spa

@@ -1,5 +1,5 @@
 // The AVX2 + FMA build of the kernels in fast_tanh_kernel.hpp (see fast_math.hpp); only called
-// after fast_math_isa() chose it.
+// after cpu_isa() chose it.
 
 #include "learn/fast_tanh_kernel.hpp"
 

@@ -1,5 +1,5 @@
 // The AVX-512 build of the kernels in fast_tanh_kernel.hpp (see fast_math.hpp); only called
-// after fast_math_isa() said the CPU has AVX-512F.
+// after cpu_isa() said the CPU has AVX-512F.
 
 #include "learn/fast_tanh_kernel.hpp"
 

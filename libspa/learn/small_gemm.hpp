@@ -31,11 +31,8 @@ void small_gemm(std::int64_t M, std::int64_t N, std::int64_t K, const float* a,
 /// dst[j * rows + i] = src[i * cols + j]: the transpose of a row-major [rows, cols] matrix.
 void transpose_matrix(std::int64_t rows, std::int64_t cols, const float* src, float* dst);
 
-/// Which build small_gemm runs on this CPU: "avx512", "avx2" or "portable".
-const char* small_gemm_isa();
-
 /// The builds themselves, for the tests that compare them; call one only when the CPU has its
-/// instructions (small_gemm_isa()).
+/// instructions (cpu_isa.hpp).
 namespace detail {
 void small_gemm_avx512(std::int64_t M, std::int64_t N, std::int64_t K, const float* a,
                        std::int64_t a_row, std::int64_t a_col, const float* b, std::int64_t ldb,
