@@ -28,7 +28,7 @@ TEST_CASE("baselines: standing still is zero force in either action mode", "[bas
   CHECK_THROWS_AS(still.act(AgentArray::Zero(3, 4), a), std::invalid_argument);
 }
 
-TEST_CASE("baselines: standing still scores exactly the step penalty, 100 x -1/36", "[baselines]") {
+TEST_CASE("baselines: standing still scores the step penalty, 100 x -1/36", "[baselines]") {
   FlockingConfig c;
   spa::FlockingEnv env(c);
   spa::StandStillPolicy still(c);
@@ -38,7 +38,9 @@ TEST_CASE("baselines: standing still scores exactly the step penalty, 100 x -1/3
   CHECK(m.time_steps.mean == 100.0);
   CHECK(m.force.mean == 0.0);
   CHECK(m.success_rate.mean == 0.0);
-  // spawned 1 unit apart and 2 units from every obstacle: no proximity penalty, no motion
+  // spawned 1 unit apart and 2 units from every obstacle, and on these 50 seeds more than
+  // th_col from the walls: no proximity penalty, no motion (over 2 500 seeds a few spawns near a
+  // wall pay r_col: -2.787 under units, -2.985 under px)
   CHECK(m.reward.mean == Approx(-100.0 / 36.0));
 }
 
