@@ -1,6 +1,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <memory>
+#include <utility>
 
 #include "learn/action_box.hpp"
 #include "learn/learner.hpp"
@@ -128,6 +130,7 @@ TEST_CASE("learner: DAC clones only where Q_mu > Q_pi, alpha = mean |Q_pi|, angl
   // Q_mu = tanh(mu_i,u0): agent 0 t0 0.9 (> Q_pi), t1 0.0 (<); agent 1 -0.5 (<) twice
   CHECK(tr.mask == std::vector<float>{1, 0, 0, 0});
   CHECK(tr.q_mu[0] == Approx(std::tanh(0.9)).epsilon(1e-5));
+  CHECK(stats.q_mu_mean == Approx((std::tanh(0.9) + 2 * std::tanh(-0.5)) / 4).epsilon(1e-5));
   CHECK(tr.alpha[0] == Approx(q_pi).epsilon(1e-5));
   CHECK(tr.alpha[1] == Approx(q_pi).epsilon(1e-5));
   // the angle difference 0.7398 - (-0.9) = 1.64 wraps to -0.36
@@ -137,6 +140,36 @@ TEST_CASE("learner: DAC clones only where Q_mu > Q_pi, alpha = mean |Q_pi|, angl
   CHECK(stats.actor_loss == Approx((-q_pi + clone0 + -q_pi) / 2).epsilon(1e-5));
   CHECK(stats.clone_fraction == Approx(0.25));
   CHECK(stats.alpha == Approx(q_pi).epsilon(1e-5));
+}
+
+TEST_CASE("learner: log_q_mu reports Q at mu's action and changes nothing learnt", "[learner]") {
+  const auto buffer = hand_buffer();
+  auto run = [&](bool log_q_mu) {
+    auto cfg = hand_config("maddpg");
+    cfg.log_q_mu = log_q_mu;
+    spa::Rng rng{1};
+    auto L = std::make_unique<spa::Learner>(cfg, 2, 1, 2, rng);
+    make_hand_networks(*L);
+    const auto stats = L->update(buffer, kHandIndices);
+    return std::make_pair(std::move(L), stats);
+  };
+  auto [off, off_stats] = run(false);
+  auto [on, on_stats] = run(true);
+  CHECK(std::isnan(off_stats.q_mu_mean));
+  CHECK(off->trace().q_mu.empty());
+  // Q_mu = tanh(mu_i,u0) with mu in agent i's slot: agent 0 0.9 and 0.0, agent 1 -0.5 twice
+  const auto& q_mu = on->trace().q_mu;
+  REQUIRE(q_mu.size() == 4);
+  CHECK(q_mu[0] == Approx(std::tanh(0.9)).epsilon(1e-5));
+  CHECK(q_mu[1] == Approx(0.0).margin(1e-6));
+  CHECK(q_mu[2] == Approx(std::tanh(-0.5)).epsilon(1e-5));
+  CHECK(on_stats.q_mu_mean == Approx((std::tanh(0.9) + 2 * std::tanh(-0.5)) / 4).epsilon(1e-5));
+  // MADDPG stays MADDPG: no cloning, the same losses and the same weights, bit for bit
+  CHECK(on_stats.clone_fraction == 0.0);
+  CHECK(on_stats.actor_loss == off_stats.actor_loss);
+  CHECK(on_stats.critic_loss == off_stats.critic_loss);
+  CHECK(torch::equal(on->actor()->flat(), off->actor()->flat()));
+  CHECK(torch::equal(on->critic()->flat(), off->critic()->flat()));
 }
 
 TEST_CASE("learner: naive SPA clones every sample", "[learner]") {

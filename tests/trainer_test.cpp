@@ -1,10 +1,13 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <limits>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "learn/trainer.hpp"
 #include "learn_test_support.hpp"
@@ -108,6 +111,13 @@ class NanRewardsAfter final : public spa::MultiAgentEnv {
   int steps_ = 0;
 };
 
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> cells;
+  std::istringstream in(line);
+  for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+  return cells;
+}
+
 // the run's outputs are byte-identical to a reference run's
 void check_same_outputs(const fs::path& reference, const fs::path& run) {
   for (const char* file : {"metrics/train.csv", "metrics/eval.csv", "checkpoints/latest.ckpt"}) {
@@ -161,6 +171,51 @@ TEST_CASE("trainer: every algo runs at a tiny budget and writes its outputs", "[
     policy->act(env.reset(1), actions);
     CHECK((actions.abs() <= 1.0).all());
   }
+}
+
+TEST_CASE("trainer: learner.log_q_mu adds train.csv's q_mu and changes nothing else",
+          "[trainer]") {
+  spa::test::PointFlockEnv env;
+  spa::test::SteerToTarget mu;
+  auto run = [&](bool log_q_mu) {
+    auto cfg = tiny_learner("maddpg");
+    cfg.log_q_mu = log_q_mu;
+    const auto dir = fresh_dir(log_q_mu ? "log_q_mu_on" : "log_q_mu_off");
+    spa::Trainer trainer(cfg, tiny_train(12), env, mu, dir);
+    REQUIRE(trainer.run().status == spa::TrainStatus::kCompleted);
+    return dir;
+  };
+  const auto off = run(false), on = run(true);
+  CHECK(slurp(off / "metrics" / "eval.csv") == slurp(on / "metrics" / "eval.csv"));
+  // train.csv: every column but the last (q_mu) equal; q_mu empty-valued (nan) when off
+  std::istringstream a(slurp(off / "metrics" / "train.csv")), b(slurp(on / "metrics" / "train.csv"));
+  std::string la, lb;
+  std::getline(a, la);
+  std::getline(b, lb);
+  CHECK(la == lb);
+  const auto header = split_csv(la);
+  REQUIRE(header.back() == "q_mu");
+  const auto updates_col = std::find(header.begin(), header.end(), "updates") - header.begin();
+  int rows = 0, with_updates = 0;
+  while (std::getline(a, la) && std::getline(b, lb)) {
+    ++rows;
+    auto ca = split_csv(la), cb = split_csv(lb);
+    REQUIRE(ca.size() == header.size());
+    REQUIRE(cb.size() == header.size());
+    CHECK(ca.back() == "nan");
+    const std::string q_on = cb.back();
+    ca.pop_back();
+    cb.pop_back();
+    CHECK(ca == cb);
+    if (std::stoi(cb[updates_col]) > 0) {
+      ++with_updates;
+      CHECK(std::isfinite(std::stod(q_on)));
+    } else {
+      CHECK(q_on == "nan");
+    }
+  }
+  CHECK(rows == 12);
+  CHECK(with_updates > 0);
 }
 
 TEST_CASE("trainer: N episodes straight equal N/2 + resume + N/2, byte for byte", "[trainer]") {

@@ -179,7 +179,8 @@ void to_json(Json& j, const LearnerConfig& c) {
            {"ou_theta", c.ou_theta},
            {"angle_component", c.angle_component},
            {"grad_clip_norm", c.grad_clip_norm},
-           {"preact_penalty", c.preact_penalty}};
+           {"preact_penalty", c.preact_penalty},
+           {"log_q_mu", c.log_q_mu}};
 }
 
 void from_json(const Json& j, LearnerConfig& c) {
@@ -215,7 +216,8 @@ void from_json(const Json& j, LearnerConfig& c) {
       .field("ou_theta", c.ou_theta)
       .field("angle_component", c.angle_component)
       .field("grad_clip_norm", c.grad_clip_norm)
-      .field("preact_penalty", c.preact_penalty);
+      .field("preact_penalty", c.preact_penalty)
+      .field("log_q_mu", c.log_q_mu);
   r.finish();
 }
 

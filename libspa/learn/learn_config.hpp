@@ -75,6 +75,11 @@ struct LearnerConfig {
 
   double grad_clip_norm = 0.0;    ///< max global gradient norm per agent and network; 0 = off
   double preact_penalty = 0.0;    ///< coef x mean square of the actor's pre-tanh output; 0 = off
+  /// Diagnostic: also evaluate Q_i with the sub-optimal policy's action mu(o_i) in agent i's
+  /// slot under the maddpg and naive actor losses (dac always does), for train.csv's q_mu
+  /// column: "Q of moving" (mu is the APF controller) beside q_pi. One more critic forward of
+  /// n x batch rows per update; nothing learnt changes.
+  bool log_q_mu = false;
 
   /// Throws std::invalid_argument naming "learner.<field>", its value and what was expected.
   void validate() const;

@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "learn/action_box.hpp"
 
@@ -62,7 +63,8 @@ Learner::Learner(const LearnerConfig& cfg, int num_agents, int obs_dim, int act_
 
   const std::int64_t n = n_, B = batch_, O = obs_dim_, A = act_dim_, D = n * (O + A);
   const std::int64_t next_rows = cfg_.critic_target == CriticTarget::kSpa ? 2 * B : B;
-  const std::int64_t actor_rows = cfg_.actor_loss == ActorLoss::kDac ? 2 * B : B;
+  const bool mu_half = cfg_.actor_loss == ActorLoss::kDac || cfg_.log_q_mu;
+  const std::int64_t actor_rows = mu_half ? 2 * B : B;
   critic_in_ = torch::zeros({n, B, D});
   actor_in_ = torch::zeros({n, B, O});
   target_actor_in_ = torch::zeros({n, n * B, O});
@@ -201,7 +203,10 @@ void Learner::update_actors(const ReplayBuffer& buffer, const std::vector<std::i
   const std::int64_t nO = n * obs_dim_, nA = n * A, D = nO + nA;
   const bool dac = cfg_.actor_loss == ActorLoss::kDac;
   const bool clone = cfg_.actor_loss != ActorLoss::kMaddpg;
-  const std::int64_t halves = dac ? 2 : 1;
+  // the Q_mu half: DAC's mask needs it; log_q_mu evaluates it for train.csv alone, and as the
+  // backward below reads only half 0's rows it changes no gradient
+  const bool mu_half = dac || cfg_.log_q_mu;
+  const std::int64_t halves = mu_half ? 2 : 1;
 
   // --- actor: pi_i(o_i) [n, B, A] ---
   const auto& pi = actor_->forward(actor_in_, actor_tape_);
@@ -218,7 +223,7 @@ void Learner::update_actors(const ReplayBuffer& buffer, const std::vector<std::i
       // half 0: pi_i(o_i) in agent i's own action slot
       std::memcpy(q_in + (i * halves * B + b) * D + nO + i * A, u_pi + (i * B + b) * A,
                   A * sizeof(float));
-      if (!dac) continue;
+      if (!mu_half) continue;
       float* actions = q_in + (i * halves * B + B + b) * D + nO;
       if (cfg_.mu_reference == MuReference::kOwn)
         std::memcpy(actions + i * A, mu_own_.data() + (i * B + b) * A, A * sizeof(float));
@@ -232,10 +237,10 @@ void Learner::update_actors(const ReplayBuffer& buffer, const std::vector<std::i
   // alpha_i = mean_b |Q_pi|, a number (detached: no gradient flows through it);
   // the DAC mask clones only where the critic rates mu's action above the actor's
   trace_.q_pi.resize(n * B);
-  trace_.q_mu.assign(dac ? n * B : 0, 0.0f);
+  trace_.q_mu.assign(mu_half ? n * B : 0, 0.0f);
   trace_.mask.resize(n * B);
   trace_.alpha.assign(n, 0.0);
-  double q_sum = 0.0, mask_sum = 0.0;
+  double q_sum = 0.0, q_mu_sum = 0.0, mask_sum = 0.0;
   for (std::int64_t i = 0; i < n; ++i) {
     double abs_sum = 0.0;
     for (std::int64_t b = 0; b < B; ++b) {
@@ -244,10 +249,11 @@ void Learner::update_actors(const ReplayBuffer& buffer, const std::vector<std::i
       abs_sum += std::fabs(q_pi);
       q_sum += q_pi;
       float m = clone ? 1.0f : 0.0f;
-      if (dac) {
+      if (mu_half) {
         const float q_mu = qp[i * halves * B + B + b];
         trace_.q_mu[i * B + b] = q_mu;
-        m = q_mu > q_pi ? 1.0f : 0.0f;
+        q_mu_sum += q_mu;
+        if (dac) m = q_mu > q_pi ? 1.0f : 0.0f;
       }
       trace_.mask[i * B + b] = m;
       mask_sum += m;
@@ -301,6 +307,8 @@ void Learner::update_actors(const ReplayBuffer& buffer, const std::vector<std::i
   double alpha_mean = 0.0;
   for (double a : trace_.alpha) alpha_mean += a * per_agent;
   stats.q_mean = q_sum / static_cast<double>(n * B);
+  stats.q_mu_mean = mu_half ? q_mu_sum / static_cast<double>(n * B)
+                            : std::numeric_limits<double>::quiet_NaN();
   stats.alpha = alpha_mean;
   stats.clone_fraction = mask_sum / static_cast<double>(n * B);
   stats.actor_loss = -stats.q_mean + clone_sum * per_agent +

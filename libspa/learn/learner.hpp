@@ -21,6 +21,7 @@ struct UpdateStats {
   double alpha = 0.0;           ///< alpha_i = mean |Q_pi| (0 for the maddpg actor loss)
   double clone_fraction = 0.0;  ///< fraction of samples cloned (DAC mask; 1 for naive, 0 for maddpg)
   double q_mean = 0.0;          ///< mean Q_pi
+  double q_mu_mean = 0.0;       ///< mean Q_mu (dac, or learner.log_q_mu); NaN when not evaluated
   double actor_grad_norm = 0.0; ///< mean over agents of the actor's gradient norm (before clipping)
 };
 
@@ -30,7 +31,7 @@ struct UpdateTrace {
   std::vector<float> target;  ///< y
   std::vector<float> q;       ///< Q_i(o, a) before the critic step
   std::vector<float> q_pi;    ///< Q_i(o, .. pi_i(o_i) ..) after the critic step
-  std::vector<float> q_mu;    ///< Q_mu (dac only)
+  std::vector<float> q_mu;    ///< Q_mu (dac, or learner.log_q_mu; empty otherwise)
   std::vector<float> mask;    ///< 1{Q_mu > Q_pi} (dac), 1 (naive), 0 (maddpg)
   std::vector<double> alpha;  ///< [n]
 };

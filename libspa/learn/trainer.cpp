@@ -49,6 +49,8 @@ struct EpisodeTally {
   std::int64_t updates = 0;
   double critic_loss = 0.0, actor_loss = 0.0, alpha = 0.0, clone_fraction = 0.0;
   double actor_grad_norm = 0.0, q_pi = 0.0;
+  std::int64_t q_mu_updates = 0;  // updates that evaluated Q_mu (see learner.log_q_mu)
+  double q_mu = 0.0;
   std::int64_t thrust_count = 0;
   double thrust_abs = 0.0, thrust_saturated = 0.0;
 
@@ -57,6 +59,7 @@ struct EpisodeTally {
                 {"critic_loss", critic_loss}, {"actor_loss", actor_loss},
                 {"alpha", alpha},             {"clone_fraction", clone_fraction},
                 {"actor_grad_norm", actor_grad_norm}, {"q_pi", q_pi},
+                {"q_mu_updates", q_mu_updates}, {"q_mu", q_mu},
                 {"thrust_count", thrust_count}, {"thrust_abs", thrust_abs},
                 {"thrust_saturated", thrust_saturated}};
   }
@@ -69,6 +72,8 @@ struct EpisodeTally {
     clone_fraction = j.at("clone_fraction").get<double>();
     actor_grad_norm = j.at("actor_grad_norm").get<double>();
     q_pi = j.at("q_pi").get<double>();
+    q_mu_updates = j.at("q_mu_updates").get<std::int64_t>();
+    q_mu = j.at("q_mu").get<double>();
     thrust_count = j.at("thrust_count").get<std::int64_t>();
     thrust_abs = j.at("thrust_abs").get<double>();
     thrust_saturated = j.at("thrust_saturated").get<double>();
@@ -160,8 +165,9 @@ struct Trainer::Impl {
       train.erase(key);
     Json learner_json;
     to_json(learner_json, lc);
-    // 2: the replay buffer's queue of episode-ending observations (and learner.noise_type)
-    return Json{{"format", "spa-marl trainer checkpoint 2"},
+    // 2: the replay buffer's queue of episode-ending observations (and learner.noise_type);
+    // 3: train.csv's q_mu column
+    return Json{{"format", "spa-marl trainer checkpoint 3"},
                 {"learner", learner_json},
                 {"train", train},
                 {"num_agents", n},
@@ -200,7 +206,7 @@ struct Trainer::Impl {
     for (int i = 0; i < n; ++i) train_header += ",return_" + std::to_string(i);
     train_header +=
         ",updates,critic_loss,actor_loss,alpha,clone_fraction,thrust_abs_mean,thrust_saturation,"
-        "noise_sigma,actor_grad_norm,q_pi\n";
+        "noise_sigma,actor_grad_norm,q_pi,q_mu\n";
     std::string eval_header = "episode,env_steps,updates,iteration";
     for (const auto& name : metric_names()) eval_header += "," + name + "," + name + "_se";
     eval_header += "\n";
@@ -275,6 +281,10 @@ struct Trainer::Impl {
       tally.clone_fraction += s.clone_fraction;
       tally.actor_grad_norm += s.actor_grad_norm;
       tally.q_pi += s.q_mean;
+      if (!std::isnan(s.q_mu_mean)) {
+        tally.q_mu += s.q_mu_mean;
+        ++tally.q_mu_updates;
+      }
     }
     obs = r.observations;
     mu_obs = mu_next;
@@ -299,7 +309,8 @@ struct Trainer::Impl {
            num(mean_or_nan(tally.thrust_abs, tally.thrust_count)) + "," +
            num(mean_or_nan(tally.thrust_saturated, tally.thrust_count)) + "," + num(sigma) + "," +
            num(mean_or_nan(tally.actor_grad_norm, tally.updates)) + "," +
-           num(mean_or_nan(tally.q_pi, tally.updates)) + "\n";
+           num(mean_or_nan(tally.q_pi, tally.updates)) + "," +
+           num(mean_or_nan(tally.q_mu, tally.q_mu_updates)) + "\n";
     std::fputs(row.c_str(), train_csv);
     std::fflush(train_csv);
     recent.emplace_back(outcome == Outcome::kSuccess, mean_return);
