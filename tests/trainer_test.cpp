@@ -9,6 +9,10 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "learn/checkpoint_file.hpp"
+#include "learn/replay_buffer.hpp"
 #include "learn/trainer.hpp"
 #include "learn_test_support.hpp"
 
@@ -118,6 +122,55 @@ std::vector<std::string> split_csv(const std::string& line) {
   return cells;
 }
 
+// what the trainer's own env saw: every observation it returned and every action it was given
+struct EnvLog {
+  std::vector<spa::AgentArray> obs_before, actions, obs_after;
+  std::vector<Eigen::ArrayXd> rewards;
+  std::vector<bool> terminated, truncated;
+};
+
+// records into `log` when it is the trainer's copy: the first clone of the instance a test
+// makes; the evaluator's clones (of the trainer's copy) do not record
+class RecordingEnv final : public spa::MultiAgentEnv {
+ public:
+  explicit RecordingEnv(std::shared_ptr<EnvLog> log, bool recording = false)
+      : log_(std::move(log)), recording_(recording) {}
+  int num_agents() const override { return env_.num_agents(); }
+  const spa::BoxSpec& observation_spec() const override { return env_.observation_spec(); }
+  const spa::BoxSpec& action_spec() const override { return env_.action_spec(); }
+  int max_episode_steps() const override { return env_.max_episode_steps(); }
+  const spa::AgentArray& reset(std::uint64_t seed) override {
+    const auto& obs = env_.reset(seed);
+    last_obs_ = obs;
+    return obs;
+  }
+  const spa::StepResult& step(const spa::AgentArray& a) override {
+    const auto& r = env_.step(a);
+    if (recording_) {
+      log_->obs_before.push_back(last_obs_);
+      log_->actions.push_back(a);
+      log_->obs_after.push_back(r.observations);
+      log_->rewards.push_back(r.rewards);
+      log_->terminated.push_back(r.terminated);
+      log_->truncated.push_back(r.truncated);
+    }
+    last_obs_ = r.observations;
+    return r;
+  }
+  std::unique_ptr<spa::MultiAgentEnv> clone() const override {
+    const bool first = !recording_ && !handed_out_;
+    handed_out_ = true;
+    return std::make_unique<RecordingEnv>(log_, first);
+  }
+
+ private:
+  spa::test::PointFlockEnv env_;
+  std::shared_ptr<EnvLog> log_;
+  bool recording_;
+  mutable bool handed_out_ = false;
+  spa::AgentArray last_obs_;
+};
+
 // the run's outputs are byte-identical to a reference run's
 void check_same_outputs(const fs::path& reference, const fs::path& run) {
   for (const char* file : {"metrics/train.csv", "metrics/eval.csv", "checkpoints/latest.ckpt"}) {
@@ -216,6 +269,108 @@ TEST_CASE("trainer: learner.log_q_mu adds train.csv's q_mu and changes nothing e
   }
   CHECK(rows == 12);
   CHECK(with_updates > 0);
+}
+
+TEST_CASE("trainer: the buffer holds o, the noisy action sent, r, o' and mu(o), mu(o') in line",
+          "[trainer]") {
+  auto log = std::make_shared<EnvLog>();
+  RecordingEnv env(log);
+  spa::test::SteerToTarget mu;
+  auto cfg = tiny_learner("spa-marl");
+  cfg.noise_sigma = 0.3;  // large enough that clipping and wrapping happen
+  const auto dir = fresh_dir("buffer_in_line");
+  spa::Trainer trainer(cfg, tiny_train(12), env, mu, dir);
+  REQUIRE(trainer.run().status == spa::TrainStatus::kCompleted);
+
+  const auto steps = static_cast<std::int64_t>(log->actions.size());
+  REQUIRE(steps > cfg.warmup_transitions);
+  REQUIRE(steps < cfg.buffer_capacity);  // nothing overwritten: row t is env step t
+  spa::CheckpointReader in(dir / "checkpoints" / "latest.ckpt");
+  const auto state = nlohmann::json::parse(in.get_text("state.json"));
+  const int n = env.num_agents(), O = 8, A = 2;
+  spa::ReplayBuffer buffer(cfg.buffer_capacity, n, O, A);
+  buffer.restore_layout(state.at("buffer_layout").get<std::vector<std::int64_t>>());
+  for (const auto& f : buffer.fields()) in.get(f.name, f.data, f.bytes);
+  REQUIRE(buffer.size() == steps);
+
+  auto same = [](const float* stored, const spa::AgentArray& x) {
+    for (Eigen::Index k = 0; k < x.size(); ++k)
+      if (stored[k] != static_cast<float>(x.data()[k])) return false;
+    return true;
+  };
+  int clipped = 0, wrapped_side = 0, bad_rows = 0;
+  spa::AgentArray mu_o, mu_next;
+  for (std::int64_t t = 0; t < steps; ++t) {
+    mu.act(log->obs_before[t], mu_o);
+    mu.act(log->obs_after[t], mu_next);
+    const bool ok = same(buffer.obs(t), log->obs_before[t]) &&
+                    same(buffer.actions(t), log->actions[t]) &&
+                    same(buffer.next_obs(t), log->obs_after[t]) &&
+                    same(buffer.mu_action(t), mu_o) && same(buffer.mu_next_action(t), mu_next) &&
+                    buffer.terminated(t) == log->terminated[t] &&
+                    buffer.truncated(t) == log->truncated[t];
+    bool rewards_ok = true;
+    for (int i = 0; i < n; ++i)
+      rewards_ok = rewards_ok && buffer.rewards(t)[i] == static_cast<float>(log->rewards[t][i]);
+    if (!ok || !rewards_ok) ++bad_rows;
+    // the action sent: thrust clipped into [-1, 1], the angle wrapped into [-1, 1)
+    for (int i = 0; i < n; ++i) {
+      const double u0 = log->actions[t](i, 0), u1 = log->actions[t](i, 1);
+      CHECK(u0 >= -1.0);
+      CHECK(u0 <= 1.0);
+      CHECK(u1 >= -1.0);
+      CHECK(u1 < 1.0);
+      clipped += std::fabs(u0) == 1.0 ? 1 : 0;
+      wrapped_side += u1 < -0.9 || u1 > 0.9 ? 1 : 0;
+    }
+  }
+  CHECK(bad_rows == 0);
+  CHECK(clipped > 0);       // the noise pushed thrust past the box and it was clipped, not dropped
+  CHECK(wrapped_side > 0);  // and headings near +-pi occur
+}
+
+TEST_CASE("trainer: noise sigma per episode, warm-up and update period as configured",
+          "[trainer]") {
+  spa::test::PointFlockEnv env;
+  spa::test::SteerToTarget mu;
+  auto cfg = tiny_learner("maddpg");
+  cfg.noise_sigma = 0.4;
+  cfg.noise_decay = 0.8;
+  cfg.noise_sigma_min = 0.1;
+  cfg.warmup_transitions = 51;  // a multiple of the period: the first update is at exactly the warm-up
+  cfg.update_every = 3;
+  const auto dir = fresh_dir("sigma_warmup_period");
+  spa::Trainer trainer(cfg, tiny_train(12), env, mu, dir);
+  REQUIRE(trainer.run().status == spa::TrainStatus::kCompleted);
+
+  std::istringstream csv(slurp(dir / "metrics" / "train.csv"));
+  std::string line;
+  std::getline(csv, line);
+  const auto header = split_csv(line);
+  auto col = [&](const char* name) {
+    return std::find(header.begin(), header.end(), name) - header.begin();
+  };
+  const auto c_episode = col("episode"), c_length = col("length"), c_updates = col("updates"),
+             c_sigma = col("noise_sigma");
+  std::int64_t steps = 0;
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    const auto cells = split_csv(line);
+    const int e = std::stoi(cells[c_episode]);
+    // sigma_e = max(sigma_min, sigma * decay^e): 0.4, 0.32, 0.256, 0.2048, 0.16384, 0.131072, 0.1, ...
+    CHECK(std::stod(cells[c_sigma]) == Approx(std::max(0.1, 0.4 * std::pow(0.8, e))).epsilon(1e-6));
+    // an update after env step t (1-based) when t >= warm-up and t % update_every == 0
+    const std::int64_t first = steps + 1, last = steps + std::stoi(cells[c_length]);
+    int expected = 0;
+    for (std::int64_t t = first; t <= last; ++t)
+      expected += t >= cfg.warmup_transitions && t % cfg.update_every == 0 ? 1 : 0;
+    INFO("episode " << e << ", env steps " << first << ".." << last);
+    CHECK(std::stoi(cells[c_updates]) == expected);
+    steps = last;
+    ++rows;
+  }
+  CHECK(rows == 12);
+  CHECK(steps > cfg.warmup_transitions);  // the warm-up ended inside the run
 }
 
 TEST_CASE("trainer: N episodes straight equal N/2 + resume + N/2, byte for byte", "[trainer]") {
