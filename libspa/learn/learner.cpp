@@ -63,8 +63,7 @@ Learner::Learner(const LearnerConfig& cfg, int num_agents, int obs_dim, int act_
 
   const std::int64_t n = n_, B = batch_, O = obs_dim_, A = act_dim_, D = n * (O + A);
   const std::int64_t next_rows = cfg_.critic_target == CriticTarget::kSpa ? 2 * B : B;
-  const bool mu_half = cfg_.actor_loss == ActorLoss::kDac || cfg_.log_q_mu;
-  const std::int64_t actor_rows = mu_half ? 2 * B : B;
+  const std::int64_t actor_rows = evaluates_q_mu() ? 2 * B : B;
   critic_in_ = torch::zeros({n, B, D});
   actor_in_ = torch::zeros({n, B, O});
   target_actor_in_ = torch::zeros({n, n * B, O});
@@ -205,7 +204,7 @@ void Learner::update_actors(const ReplayBuffer& buffer, const std::vector<std::i
   const bool clone = cfg_.actor_loss != ActorLoss::kMaddpg;
   // the Q_mu half: DAC's mask needs it; log_q_mu evaluates it for train.csv alone, and as the
   // backward below reads only half 0's rows it changes no gradient
-  const bool mu_half = dac || cfg_.log_q_mu;
+  const bool mu_half = evaluates_q_mu();
   const std::int64_t halves = mu_half ? 2 : 1;
 
   // --- actor: pi_i(o_i) [n, B, A] ---

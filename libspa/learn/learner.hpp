@@ -58,6 +58,9 @@ class Learner {
   FlatAdam& critic_adam() { return critic_adam_; }
   const UpdateTrace& trace() const { return trace_; }
   const LearnerConfig& config() const { return cfg_; }
+  /// Whether an update evaluates Q_mu (UpdateStats::q_mu_mean, UpdateTrace::q_mu): the dac
+  /// actor loss needs it, learner.log_q_mu asks for it.
+  bool evaluates_q_mu() const { return cfg_.actor_loss == ActorLoss::kDac || cfg_.log_q_mu; }
 
   /// Networks, target networks and optimiser states under the "learner." records.
   void save(CheckpointWriter& out) const;

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <limits>
 #include <stdexcept>
 
 #include "learn/action_box.hpp"
@@ -48,9 +49,7 @@ struct EpisodeTally {
   std::vector<double> returns;
   std::int64_t updates = 0;
   double critic_loss = 0.0, actor_loss = 0.0, alpha = 0.0, clone_fraction = 0.0;
-  double actor_grad_norm = 0.0, q_pi = 0.0;
-  std::int64_t q_mu_updates = 0;  // updates that evaluated Q_mu (see learner.log_q_mu)
-  double q_mu = 0.0;
+  double actor_grad_norm = 0.0, q_pi = 0.0, q_mu = 0.0;  // q_mu: see Learner::evaluates_q_mu
   std::int64_t thrust_count = 0;
   double thrust_abs = 0.0, thrust_saturated = 0.0;
 
@@ -59,7 +58,7 @@ struct EpisodeTally {
                 {"critic_loss", critic_loss}, {"actor_loss", actor_loss},
                 {"alpha", alpha},             {"clone_fraction", clone_fraction},
                 {"actor_grad_norm", actor_grad_norm}, {"q_pi", q_pi},
-                {"q_mu_updates", q_mu_updates}, {"q_mu", q_mu},
+                {"q_mu", q_mu},
                 {"thrust_count", thrust_count}, {"thrust_abs", thrust_abs},
                 {"thrust_saturated", thrust_saturated}};
   }
@@ -72,7 +71,6 @@ struct EpisodeTally {
     clone_fraction = j.at("clone_fraction").get<double>();
     actor_grad_norm = j.at("actor_grad_norm").get<double>();
     q_pi = j.at("q_pi").get<double>();
-    q_mu_updates = j.at("q_mu_updates").get<std::int64_t>();
     q_mu = j.at("q_mu").get<double>();
     thrust_count = j.at("thrust_count").get<std::int64_t>();
     thrust_abs = j.at("thrust_abs").get<double>();
@@ -281,10 +279,7 @@ struct Trainer::Impl {
       tally.clone_fraction += s.clone_fraction;
       tally.actor_grad_norm += s.actor_grad_norm;
       tally.q_pi += s.q_mean;
-      if (!std::isnan(s.q_mu_mean)) {
-        tally.q_mu += s.q_mu_mean;
-        ++tally.q_mu_updates;
-      }
+      if (learner->evaluates_q_mu()) tally.q_mu += s.q_mu_mean;
     }
     obs = r.observations;
     mu_obs = mu_next;
@@ -310,7 +305,8 @@ struct Trainer::Impl {
            num(mean_or_nan(tally.thrust_saturated, tally.thrust_count)) + "," + num(sigma) + "," +
            num(mean_or_nan(tally.actor_grad_norm, tally.updates)) + "," +
            num(mean_or_nan(tally.q_pi, tally.updates)) + "," +
-           num(mean_or_nan(tally.q_mu, tally.q_mu_updates)) + "\n";
+           num(!bc && learner->evaluates_q_mu() ? mean_or_nan(tally.q_mu, tally.updates)
+                                               : std::numeric_limits<double>::quiet_NaN()) + "\n";
     std::fputs(row.c_str(), train_csv);
     std::fflush(train_csv);
     recent.emplace_back(outcome == Outcome::kSuccess, mean_return);
