@@ -22,13 +22,11 @@ StandStillPolicy::StandStillPolicy(const FlockingConfig& env) : decoder_(ApfConf
 
 void StandStillPolicy::act(const AgentArray& observations, AgentArray& actions) {
   check_columns(observations, decoder_.env_config(), "StandStillPolicy::act");
+  double still[2];
+  decoder_.force_to_action(Eigen::Vector2d::Zero(), still);  // zero thrust in either action mode
   actions.resize(observations.rows(), 2);
-  for (Eigen::Index i = 0; i < observations.rows(); ++i) {
-    double a[2];
-    decoder_.force_to_action(Eigen::Vector2d::Zero(), a);  // zero thrust in either action mode
-    actions(i, 0) = a[0];
-    actions(i, 1) = a[1];
-  }
+  actions.col(0).setConstant(still[0]);
+  actions.col(1).setConstant(still[1]);
 }
 
 std::unique_ptr<Policy> StandStillPolicy::clone() const {
@@ -62,13 +60,9 @@ void CrashPolicy::act_one(const double* obs, double* action) const {
 void CrashPolicy::act(const AgentArray& observations, AgentArray& actions) {
   check_columns(observations, decoder_.env_config(), "CrashPolicy::act");
   actions.resize(observations.rows(), 2);
-  for (Eigen::Index i = 0; i < observations.rows(); ++i) {
-    double a[2];
-    const Eigen::VectorXd row = observations.row(i).transpose();
-    act_one(row.data(), a);
-    actions(i, 0) = a[0];
-    actions(i, 1) = a[1];
-  }
+  // AgentArray is row-major: row i is contiguous
+  for (Eigen::Index i = 0; i < observations.rows(); ++i)
+    act_one(observations.data() + i * observations.cols(), actions.data() + i * 2);
 }
 
 std::unique_ptr<Policy> CrashPolicy::clone() const {

@@ -10,10 +10,9 @@ namespace spa::cli {
 namespace fs = std::filesystem;
 
 void add_config_flags(CLI::App& cmd, ConfigFlags& flags) {
-  std::string presets;
-  for (const auto& n : preset_names()) presets += (presets.empty() ? "" : " | ") + n;
   cmd.add_option("--preset", flags.preset,
-                 "a named configuration applied over the defaults, before --config and --set: " + presets +
+                 "a named configuration applied over the defaults, before --config and --set: " +
+                     preset_list() +
                      " (literal: SPEC 2 and 5 as written; see docs/spec-choices.md)");
   cmd.add_option("--config", flags.config_file,
                  "JSON file overriding defaults (sections env, apf, eval, ...; see `config --print-defaults`)");

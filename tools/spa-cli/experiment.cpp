@@ -34,20 +34,24 @@ void validate(const ExperimentConfig& c) {
   c.train.validate();
 }
 
-}  // namespace
-
 const std::vector<std::string>& preset_names() {
   static const std::vector<std::string> names = {"literal"};
   return names;
+}
+
+}  // namespace
+
+std::string preset_list() {
+  std::string list;
+  for (const auto& n : preset_names()) list += (list.empty() ? "" : " | ") + n;
+  return list;
 }
 
 Json preset_patch(const std::string& name) {
   if (name == "literal")
     return Json{{"env", {{"action_mode", "polar"}, {"proximity_unit", "px"}, {"proximity_penalty", "every_step"}}},
                 {"learner", {{"angle_component", 1}}}};
-  std::string known;
-  for (const auto& n : preset_names()) known += (known.empty() ? "" : " | ") + n;
-  throw std::invalid_argument("invalid --preset = " + name + ": expected " + known);
+  throw std::invalid_argument("invalid --preset = " + name + ": expected " + preset_list());
 }
 
 ExperimentConfig experiment_from_json(const Json& doc) {
