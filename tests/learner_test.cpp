@@ -1,8 +1,6 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
-#include <memory>
-#include <utility>
 
 #include "learn/action_box.hpp"
 #include "learn/learner.hpp"
@@ -70,9 +68,10 @@ spa::ReplayBuffer hand_buffer() {
 
 const std::vector<std::int64_t> kHandIndices = {0, 1, 0, 1};
 
-// one update of the hand-set networks on hand_buffer() with `algo`'s flags
+// one update of the hand-set networks on hand_buffer() with `algo`'s flags (or a given config)
 struct HandUpdate {
-  explicit HandUpdate(const std::string& algo) : L(hand_config(algo), 2, 1, 2, rng) {
+  explicit HandUpdate(const std::string& algo) : HandUpdate(hand_config(algo)) {}
+  explicit HandUpdate(const LearnerConfig& cfg) : L(cfg, 2, 1, 2, rng) {
     make_hand_networks(L);
     auto buffer = hand_buffer();
     stats = L.update(buffer, kHandIndices);
@@ -143,22 +142,15 @@ TEST_CASE("learner: DAC clones only where Q_mu > Q_pi, alpha = mean |Q_pi|, angl
 }
 
 TEST_CASE("learner: log_q_mu reports Q at mu's action and changes nothing learnt", "[learner]") {
-  const auto buffer = hand_buffer();
-  auto run = [&](bool log_q_mu) {
-    auto cfg = hand_config("maddpg");
-    cfg.log_q_mu = log_q_mu;
-    spa::Rng rng{1};
-    auto L = std::make_unique<spa::Learner>(cfg, 2, 1, 2, rng);
-    make_hand_networks(*L);
-    const auto stats = L->update(buffer, kHandIndices);
-    return std::make_pair(std::move(L), stats);
-  };
-  auto [off, off_stats] = run(false);
-  auto [on, on_stats] = run(true);
+  auto cfg = hand_config("maddpg");
+  HandUpdate off(cfg);
+  cfg.log_q_mu = true;
+  HandUpdate on(cfg);
+  const auto &off_stats = off.stats, &on_stats = on.stats;
   CHECK(std::isnan(off_stats.q_mu_mean));
-  CHECK(off->trace().q_mu.empty());
+  CHECK(off.L.trace().q_mu.empty());
   // Q_mu = tanh(mu_i,u0) with mu in agent i's slot: agent 0 0.9 and 0.0, agent 1 -0.5 twice
-  const auto& q_mu = on->trace().q_mu;
+  const auto& q_mu = on.L.trace().q_mu;
   REQUIRE(q_mu.size() == 4);
   CHECK(q_mu[0] == Approx(std::tanh(0.9)).epsilon(1e-5));
   CHECK(q_mu[1] == Approx(0.0).margin(1e-6));
@@ -168,8 +160,8 @@ TEST_CASE("learner: log_q_mu reports Q at mu's action and changes nothing learnt
   CHECK(on_stats.clone_fraction == 0.0);
   CHECK(on_stats.actor_loss == off_stats.actor_loss);
   CHECK(on_stats.critic_loss == off_stats.critic_loss);
-  CHECK(torch::equal(on->actor()->flat(), off->actor()->flat()));
-  CHECK(torch::equal(on->critic()->flat(), off->critic()->flat()));
+  CHECK(torch::equal(on.L.actor()->flat(), off.L.actor()->flat()));
+  CHECK(torch::equal(on.L.critic()->flat(), off.L.critic()->flat()));
 }
 
 TEST_CASE("learner: naive SPA clones every sample", "[learner]") {

@@ -65,15 +65,23 @@ spa::TrainConfig tiny_train(std::int64_t episodes) {
   return t;
 }
 
-// sets *flag on its k-th step (per instance: the evaluator's copies count their own steps)
-class StopAtStep final : public spa::MultiAgentEnv {
+// a PointFlockEnv behind the interface; the test envs below change step (and reset) only
+class PointFlockWrapper : public spa::MultiAgentEnv {
  public:
-  StopAtStep(std::atomic<bool>* flag, int k) : flag_(flag), k_(k) {}
   int num_agents() const override { return env_.num_agents(); }
   const spa::BoxSpec& observation_spec() const override { return env_.observation_spec(); }
   const spa::BoxSpec& action_spec() const override { return env_.action_spec(); }
   int max_episode_steps() const override { return env_.max_episode_steps(); }
   const spa::AgentArray& reset(std::uint64_t seed) override { return env_.reset(seed); }
+
+ protected:
+  spa::test::PointFlockEnv env_;
+};
+
+// sets *flag on its k-th step (per instance: the evaluator's copies count their own steps)
+class StopAtStep final : public PointFlockWrapper {
+ public:
+  StopAtStep(std::atomic<bool>* flag, int k) : flag_(flag), k_(k) {}
   const spa::StepResult& step(const spa::AgentArray& a) override {
     if (++steps_ == k_) flag_->store(true);
     return env_.step(a);
@@ -83,7 +91,6 @@ class StopAtStep final : public spa::MultiAgentEnv {
   }
 
  private:
-  spa::test::PointFlockEnv env_;
   std::atomic<bool>* flag_;
   int k_;
   int steps_ = 0;
@@ -91,14 +98,9 @@ class StopAtStep final : public spa::MultiAgentEnv {
 
 // turns every reward into NaN from its k-th step on (per instance), as a diverging reward
 // model or a bug upstream would
-class NanRewardsAfter final : public spa::MultiAgentEnv {
+class NanRewardsAfter final : public PointFlockWrapper {
  public:
   explicit NanRewardsAfter(int k) : k_(k) {}
-  int num_agents() const override { return env_.num_agents(); }
-  const spa::BoxSpec& observation_spec() const override { return env_.observation_spec(); }
-  const spa::BoxSpec& action_spec() const override { return env_.action_spec(); }
-  int max_episode_steps() const override { return env_.max_episode_steps(); }
-  const spa::AgentArray& reset(std::uint64_t seed) override { return env_.reset(seed); }
   const spa::StepResult& step(const spa::AgentArray& a) override {
     result_ = env_.step(a);
     if (++steps_ >= k_) result_.rewards.setConstant(std::numeric_limits<double>::quiet_NaN());
@@ -109,7 +111,6 @@ class NanRewardsAfter final : public spa::MultiAgentEnv {
   }
 
  private:
-  spa::test::PointFlockEnv env_;
   spa::StepResult result_;
   int k_;
   int steps_ = 0;
@@ -131,14 +132,10 @@ struct EnvLog {
 
 // records into `log` when it is the trainer's copy: the first clone of the instance a test
 // makes; the evaluator's clones (of the trainer's copy) do not record
-class RecordingEnv final : public spa::MultiAgentEnv {
+class RecordingEnv final : public PointFlockWrapper {
  public:
   explicit RecordingEnv(std::shared_ptr<EnvLog> log, bool recording = false)
       : log_(std::move(log)), recording_(recording) {}
-  int num_agents() const override { return env_.num_agents(); }
-  const spa::BoxSpec& observation_spec() const override { return env_.observation_spec(); }
-  const spa::BoxSpec& action_spec() const override { return env_.action_spec(); }
-  int max_episode_steps() const override { return env_.max_episode_steps(); }
   const spa::AgentArray& reset(std::uint64_t seed) override {
     const auto& obs = env_.reset(seed);
     last_obs_ = obs;
@@ -164,7 +161,6 @@ class RecordingEnv final : public spa::MultiAgentEnv {
   }
 
  private:
-  spa::test::PointFlockEnv env_;
   std::shared_ptr<EnvLog> log_;
   bool recording_;
   mutable bool handed_out_ = false;
