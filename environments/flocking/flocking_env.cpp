@@ -333,12 +333,16 @@ double observe_agent(const FlockingModel& m, const FlockingState& s, int i, doub
     }
     for (int k = 0; k < K; ++k) t[k] = std::min(t[k], geometry::ray_disc(p, dir(k), c, r));
   }
+  const double reach2 = reach * reach;
   for (int q = 0; q < m.num_squares && !inside; ++q) {
     const Eigen::Vector2d c = row2(s.square_centres, q);
     const double half = s.square_half_sides[q];
-    const double dist = geometry::point_square_distance(p, c, half);
-    if (dist >= reach) continue;
-    if (dist <= 0.0) {
+    // the squared gap, not point_square_distance: the cull and the inside test need no root,
+    // and hypot was the largest single cost of a step
+    const double dx = std::max(std::abs(p.x() - c.x()) - half, 0.0);
+    const double dy = std::max(std::abs(p.y() - c.y()) - half, 0.0);
+    if (dx * dx + dy * dy >= reach2) continue;
+    if (dx == 0.0 && dy == 0.0) {
       inside = true;
       break;
     }
@@ -450,18 +454,24 @@ void step_state(const FlockingModel& m, FlockingState& s, const AgentArray& acti
 
   const bool pay_proximity =
       m.proximity_penalty == ProximityPenalty::kEveryStep || out.terminated;
+  // r_cross of every agent, summed in the kCross column: each pair's distance once (hypot is
+  // symmetric to the bit), added to both agents in increasing partner order, as a per-agent
+  // loop over j would add them
+  for (int i = 0; i < n; ++i) out.reward_terms(i, kCross) = 0.0;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      const double d_ij = std::hypot(s.positions(i, 0) - s.positions(j, 0),
+                                     s.positions(i, 1) - s.positions(j, 1));
+      if (d_ij < m.crossing_threshold) {
+        out.reward_terms(i, kCross) += d_ij - m.crossing_threshold;
+        out.reward_terms(j, kCross) += d_ij - m.crossing_threshold;
+      }
+    }
   for (int i = 0; i < n; ++i) {
     const double d_obs = observe_agent(m, s, i, out.observations.row(i).data());
     const double d_tar = target_distance(s, i);
     const double d_f = flock_distance(m, s, i);
-
-    double r_cross = 0.0;
-    for (int j = 0; j < n; ++j) {
-      if (j == i) continue;
-      const double d_ij = std::hypot(s.positions(i, 0) - s.positions(j, 0),
-                                     s.positions(i, 1) - s.positions(j, 1));
-      if (d_ij < m.crossing_threshold) r_cross += d_ij - m.crossing_threshold;
-    }
+    const double r_cross = out.reward_terms(i, kCross);
     const double r_col = d_obs < m.collision_threshold ? d_obs - m.collision_threshold : 0.0;
 
     double* terms = out.reward_terms.row(i).data();
