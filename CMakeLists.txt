@@ -6,6 +6,8 @@ option(SPA_BUILD_BENCHMARKS "Build the benchmark programs" ${PROJECT_IS_TOP_LEVE
 option(SPA_BUILD_LEARN "Build the LibTorch learners (spa::learn) and spa-cli train" ON)
 option(SPA_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(SPA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+set(SPA_BUILD_PYTHON AUTO CACHE STRING
+  "Build the Python package spa_marl: ON, OFF, or AUTO (when Python 3 and pybind11 are found)")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -20,10 +22,13 @@ add_subdirectory(environments/flocking)
 add_subdirectory(policies/apf)
 add_subdirectory(policies/baselines)
 add_subdirectory(libspa/plot)
-# spa-cli's train/evaluate-a-run paths need the learners, so the tool comes with them
-if(SPA_BUILD_LEARN)
-  add_subdirectory(libspa/learn)
-  add_subdirectory(tools/spa-cli)
+# the learners (only with SPA_BUILD_LEARN; their torch-free config section always), spa-cli
+# (whose train/evaluate-a-run paths need the learners) and the experiment document it shares
+# with the Python package
+add_subdirectory(libspa/learn)
+add_subdirectory(tools/spa-cli)
+if(SPA_HAVE_PYTHON)
+  add_subdirectory(tools/python)
 endif()
 
 if(SPA_BUILD_TESTS)

@@ -8,7 +8,8 @@ spa_add_test(NAME core_test
 
 # --- spa::env ---
 spa_add_test(NAME env_test
-  SOURCES flocking_config_test.cpp geometry_test.cpp flocking_env_test.cpp episode_render_test.cpp
+  SOURCES flocking_config_test.cpp geometry_test.cpp flocking_env_test.cpp flocking_vec_env_test.cpp
+    episode_render_test.cpp
   LIBS spa::env)
 
 # --- spa::apf ---
@@ -32,3 +33,4 @@ if(SPA_BUILD_LEARN)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/sweep_tests.cmake)
 endif()
+include(${CMAKE_CURRENT_SOURCE_DIR}/python_tests.cmake)

@@ -1,7 +1,16 @@
+# spa::learn_config: the learner's and trainer's config sections, torch-free, so that builds
+# without LibTorch (the sanitizer build, the Python package there) read the same documents.
+add_library(spa_learn_config STATIC learn_config.cpp)
+add_library(spa::learn_config ALIAS spa_learn_config)
+target_include_directories(spa_learn_config PUBLIC ${PROJECT_SOURCE_DIR}/libspa)
+target_link_libraries(spa_learn_config PUBLIC spa::core PRIVATE spa_options)
+if(NOT SPA_BUILD_LEARN)
+  return()
+endif()
+
 # spa::learn: the only target that includes torch. Its public headers for the CLI
 # (learn_config.hpp, trainer.hpp, trained_policy.hpp) do not include torch.
 add_library(spa_learn
-  learn_config.cpp
   replay_buffer.cpp
   checkpoint_file.cpp
   flat_adam.cpp
@@ -20,7 +29,7 @@ add_library(spa_learn
 )
 add_library(spa::learn ALIAS spa_learn)
 target_include_directories(spa_learn PUBLIC ${PROJECT_SOURCE_DIR}/libspa)
-target_link_libraries(spa_learn PUBLIC spa::core ${TORCH_LIBRARIES} PRIVATE spa_options)
+target_link_libraries(spa_learn PUBLIC spa::core spa::learn_config ${TORCH_LIBRARIES} PRIVATE spa_options)
 # torch/torch.h costs ~20 s per translation unit; parse it once
 target_precompile_headers(spa_learn PRIVATE <torch/torch.h>)
 # the AVX-512 and AVX2 kernels are picked at run time (fast_math.cpp, small_gemm.cpp), so only

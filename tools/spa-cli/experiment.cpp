@@ -12,10 +12,7 @@ Json to_json(const ExperimentConfig& c) {
   return j;
 }
 
-namespace {
-
-/// Applies the sections present in `patch` over `c` (each from_json assigns only the keys it
-/// finds, so the rest keep their current values); unknown sections or keys throw.
+// each from_json assigns only the keys it finds, so the rest keep their current values
 void apply_patch(const Json& patch, ExperimentConfig& c) {
   ConfigReader r(patch, "");
   if (const Json* s = r.section("env")) from_json(*s, c.env);
@@ -33,6 +30,8 @@ void validate(const ExperimentConfig& c) {
   c.learner.validate();
   c.train.validate();
 }
+
+namespace {
 
 const std::vector<std::string>& preset_names() {
   static const std::vector<std::string> names = {"literal"};

@@ -42,6 +42,12 @@ ExperimentConfig load_experiment(const std::optional<std::filesystem::path>& con
                                  const std::optional<std::filesystem::path>& env_config_file = {},
                                  ExperimentConfig base = {}, const std::string& preset = "");
 
+/// Applies the sections present in `patch` over `c` (only the keys it has); unknown sections or
+/// keys throw std::invalid_argument. Does not validate.
+void apply_patch(const Json& patch, ExperimentConfig& c);
+/// Validates every section (std::invalid_argument naming the field).
+void validate(const ExperimentConfig& c);
+
 /// Parses a document holding every section (config.json of a run); validates.
 ExperimentConfig experiment_from_json(const Json& doc);
 

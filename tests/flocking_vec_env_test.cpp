@@ -1,0 +1,197 @@
+// FlockingVecEnv against B FlockingEnvs stepped one by one with the same actions and the
+// auto-reset seed rule written out here: env i starts with seed s + i, and each episode that
+// ends takes the next seed from s + B on, in environment order within a step.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+#include "core/rng.hpp"
+#include "flocking/flocking_vec_env.hpp"
+
+using spa::AgentArray;
+using spa::FlockingConfig;
+using spa::FlockingEnv;
+using spa::FlockingVecEnv;
+using spa::VecOutputs;
+
+namespace {
+
+struct Buffers {
+  std::vector<double> obs, rewards, terms, force, dist, final_obs;
+  std::vector<char> terminated, truncated;
+  std::vector<std::int8_t> outcome;
+  std::vector<std::int32_t> length;
+  std::vector<std::uint64_t> seed;
+
+  Buffers(int b, int n, int d)
+      : obs(std::size_t(b) * n * d), rewards(std::size_t(b) * n),
+        terms(std::size_t(b) * n * spa::kNumRewardTerms), force(std::size_t(b) * n),
+        dist(std::size_t(b) * n), final_obs(std::size_t(b) * n * d), terminated(b), truncated(b),
+        outcome(b), length(b), seed(b) {}
+
+  VecOutputs<double> outputs() {
+    VecOutputs<double> o;
+    o.obs = obs.data();
+    o.rewards = rewards.data();
+    o.reward_terms = terms.data();
+    o.force = force.data();
+    o.flock_distance = dist.data();
+    o.final_obs = final_obs.data();
+    o.terminated = reinterpret_cast<bool*>(terminated.data());
+    o.truncated = reinterpret_cast<bool*>(truncated.data());
+    o.outcome = outcome.data();
+    o.length = length.data();
+    o.seed = seed.data();
+    return o;
+  }
+};
+
+std::vector<double> random_actions(spa::Rng& rng, int b, int n) {
+  std::vector<double> a(std::size_t(b) * n * 2);
+  for (auto& x : a) x = rng.uniform(-1.2, 1.2);  // some out of the box: clipped alike
+  return a;
+}
+
+void check_against_single_envs(int threads) {
+  FlockingConfig config;
+  config.num_obstacles = 6;
+  const int b = 5, n = config.num_agents, d = config.observation_dim();
+  FlockingVecEnv vec(config, b, threads);
+  Buffers buf(b, n, d);
+  vec.reset(100, buf.outputs());
+
+  std::vector<FlockingEnv> ref(b, FlockingEnv(config));
+  std::vector<std::uint64_t> ref_seed(b);
+  for (int i = 0; i < b; ++i) {
+    ref_seed[i] = 100 + i;
+    const AgentArray& o = ref[i].reset(ref_seed[i]);
+    for (int k = 0; k < n * d; ++k) REQUIRE(buf.obs[std::size_t(i) * n * d + k] == o.data()[k]);
+  }
+  std::uint64_t next = 100 + b;
+  spa::Rng rng(7);
+  int ended = 0;
+  for (int step = 0; step < 300; ++step) {
+    const auto actions = random_actions(rng, b, n);
+    vec.step(actions.data(), buf.outputs());
+    for (int i = 0; i < b; ++i) {
+      AgentArray a(n, 2);
+      std::copy(actions.begin() + i * n * 2, actions.begin() + (i + 1) * n * 2, a.data());
+      const spa::StepResult& r = ref[i].step(a);
+      REQUIRE(buf.seed[i] == ref_seed[i]);
+      REQUIRE(buf.length[i] == r.t);
+      REQUIRE(buf.outcome[i] == static_cast<std::int8_t>(r.outcome));
+      REQUIRE(static_cast<bool>(buf.terminated[i]) == r.terminated);
+      REQUIRE(static_cast<bool>(buf.truncated[i]) == r.truncated);
+      for (int j = 0; j < n; ++j) {
+        REQUIRE(buf.rewards[std::size_t(i) * n + j] == r.rewards[j]);
+        REQUIRE(buf.force[std::size_t(i) * n + j] == r.force[j]);
+        REQUIRE(buf.dist[std::size_t(i) * n + j] == r.flock_distance[j]);
+        for (int k = 0; k < spa::kNumRewardTerms; ++k)
+          REQUIRE(buf.terms[(std::size_t(i) * n + j) * spa::kNumRewardTerms + k] == r.reward_terms(j, k));
+      }
+      const bool done = r.terminated || r.truncated;
+      for (int k = 0; k < n * d; ++k)
+        REQUIRE(buf.final_obs[std::size_t(i) * n * d + k] == (done ? r.observations.data()[k] : 0.0));
+      if (done) {
+        ++ended;
+        ref_seed[i] = next++;
+        ref[i].reset(ref_seed[i]);
+      }
+      const AgentArray& o = ref[i].last_result().observations;
+      for (int k = 0; k < n * d; ++k) REQUIRE(buf.obs[std::size_t(i) * n * d + k] == o.data()[k]);
+    }
+  }
+  REQUIRE(ended > 5);  // the auto-reset path was exercised
+  REQUIRE(vec.next_seed() == next);
+}
+
+}  // namespace
+
+TEST_CASE("vec env: B envs step as B single envs with the auto-reset seed rule", "[vec_env]") {
+  SECTION("one thread") { check_against_single_envs(1); }
+  SECTION("three threads") { check_against_single_envs(3); }
+}
+
+TEST_CASE("vec env: float outputs are the double values rounded", "[vec_env]") {
+  FlockingConfig config;
+  FlockingVecEnv a(config, 3), b(config, 3);
+  const int n = config.num_agents, d = config.observation_dim();
+  std::vector<double> obs_d(std::size_t(3) * n * d);
+  std::vector<float> obs_f(obs_d.size()), rew_f(std::size_t(3) * n);
+  std::vector<double> rew_d(rew_f.size());
+  VecOutputs<double> od;
+  od.obs = obs_d.data();
+  od.rewards = rew_d.data();
+  VecOutputs<float> of;
+  of.obs = obs_f.data();
+  of.rewards = rew_f.data();
+  a.reset(5, od);
+  b.reset(5, of);
+  spa::Rng rng(3);
+  for (int step = 0; step < 50; ++step) {
+    const auto actions = random_actions(rng, 3, n);
+    a.step(actions.data(), od);
+    b.step(actions.data(), of);
+    for (std::size_t k = 0; k < obs_d.size(); ++k) REQUIRE(obs_f[k] == static_cast<float>(obs_d[k]));
+    for (std::size_t k = 0; k < rew_d.size(); ++k) REQUIRE(rew_f[k] == static_cast<float>(rew_d[k]));
+  }
+}
+
+TEST_CASE("vec env: a non-finite action is refused before any env moves", "[vec_env]") {
+  FlockingConfig config;
+  const int b = 4, n = config.num_agents, d = config.observation_dim();
+  FlockingVecEnv vec(config, b, 2), ref(config, b, 1);
+  Buffers out(b, n, d), expect(b, n, d);
+  vec.reset(0, out.outputs());
+  ref.reset(0, expect.outputs());
+  spa::Rng rng(1);
+  auto actions = random_actions(rng, b, n);
+  auto bad = actions;
+  bad[std::size_t(3) * n * 2 + 2 * 2 + 1] = std::numeric_limits<double>::quiet_NaN();
+  REQUIRE_THROWS_WITH(vec.step(bad.data(), out.outputs()),
+                      Catch::Contains("actions[3, 2, 1]") && Catch::Contains("finite"));
+  bad[std::size_t(3) * n * 2 + 2 * 2 + 1] = 0.0;
+  bad[0] = std::numeric_limits<double>::infinity();
+  REQUIRE_THROWS_AS(vec.step(bad.data(), out.outputs()), std::invalid_argument);
+  // nothing moved: the same valid step gives what an untouched vec env gives
+  vec.step(actions.data(), out.outputs());
+  ref.step(actions.data(), expect.outputs());
+  REQUIRE(out.obs == expect.obs);
+  REQUIRE(out.rewards == expect.rewards);
+}
+
+TEST_CASE("vec env: bad sizes and stepping before reset are refused", "[vec_env]") {
+  FlockingConfig config;
+  REQUIRE_THROWS_WITH(FlockingVecEnv(config, 0), Catch::Contains("num_envs = 0"));
+  REQUIRE_THROWS_WITH(FlockingVecEnv(config, 2, 0), Catch::Contains("threads = 0"));
+  config.num_rays = 0;
+  REQUIRE_THROWS_AS(FlockingVecEnv(config, 2), std::invalid_argument);
+  FlockingVecEnv vec(FlockingConfig{}, 2);
+  std::vector<double> actions(2 * 3 * 2, 0.0), obs(2 * 3 * 16);
+  VecOutputs<double> o;
+  o.obs = obs.data();
+  REQUIRE_THROWS_AS(vec.step(actions.data(), o), std::logic_error);
+}
+
+TEST_CASE("chunk pool: every index once, errors rethrown after all chunks", "[vec_env]") {
+  spa::ChunkPool pool(3);
+  std::vector<int> hits(10, 0);
+  pool.run(10, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) ++hits[i];
+  });
+  REQUIRE(hits == std::vector<int>(10, 1));
+  pool.run(2, [&](int begin, int end) {  // fewer items than threads
+    for (int i = begin; i < end; ++i) ++hits[i];
+  });
+  REQUIRE(hits[0] == 2);
+  REQUIRE(hits[1] == 2);
+  REQUIRE_THROWS_WITH(pool.run(9, [&](int begin, int) {
+                        if (begin > 0) throw std::runtime_error("chunk failed");
+                      }),
+                      "chunk failed");
+  pool.run(3, [&](int, int) {});  // still usable
+}

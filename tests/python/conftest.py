@@ -1,0 +1,39 @@
+"""Shared fixtures: the spa-cli binary of the same build (SPA_CLI, set by ctest) and one small
+trained run, made once per pytest process."""
+
+import json
+import os
+import subprocess
+
+import pytest
+
+
+@pytest.fixture(scope="session")
+def cli():
+    path = os.environ.get("SPA_CLI")
+    if not path or not os.path.exists(path):
+        pytest.skip("SPA_CLI does not name the spa-cli binary (ctest sets it)")
+    return path
+
+
+def run_cli(cli, *args, cwd=None, expect=0):
+    proc = subprocess.run([cli, *args], cwd=cwd, capture_output=True, text=True)
+    assert proc.returncode == expect, f"spa-cli {' '.join(args)}: exit {proc.returncode}\n{proc.stderr}"
+    return proc
+
+
+@pytest.fixture(scope="session")
+def trained_run(cli, tmp_path_factory):
+    """A spa-marl run of 40 episodes (warm-up cut to 100 transitions, so the actors move)."""
+    root = tmp_path_factory.mktemp("runs")
+    run_cli(cli, "train", "--algo", "spa-marl", "--episodes", "40", "--name", "r", "--runs-dir",
+            str(root), "--set", "learner.warmup_transitions=100", "--set", "train.eval_every=20",
+            "--set", "train.eval_episodes=4")
+    return root / "r"
+
+
+def render_json(cli, tmp_path, *policy_args, seed=3):
+    out = tmp_path / f"trace-{seed}.json"
+    run_cli(cli, "render", *policy_args, "--seed", str(seed), "--out", str(tmp_path / "ep.svg"),
+            "--json", str(out), "--force")
+    return json.loads(out.read_text())

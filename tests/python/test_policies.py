@@ -1,0 +1,111 @@
+"""Policies and evaluate(): identical to spa-cli evaluate / render for APF and for a trained run."""
+
+import json
+
+import numpy as np
+import pytest
+
+import spa_marl
+from conftest import render_json, run_cli
+
+AGENTS = ["agent_0", "agent_1", "agent_2"]
+
+
+def cli_metrics(cli, tmp_path, *args):
+    out = tmp_path / "eval"
+    run_cli(cli, "evaluate", *args, "--out", str(out), "--force")
+    return json.loads((out / "metrics.json").read_text())["metrics"]
+
+
+def test_apf_acts_on_one_env_a_batch_and_a_dict():
+    env = spa_marl.FlockingEnv()
+    apf = spa_marl.ApfPolicy()
+    obs, _ = env.reset(seed=1)
+    stacked = np.stack([obs[a] for a in AGENTS])
+    one = apf.act(stacked)
+    assert one.shape == (3, 2)
+    batch = apf.act(np.stack([stacked, stacked * 0.5]))
+    assert batch.shape == (2, 3, 2)
+    np.testing.assert_array_equal(batch[0], one)
+    as_dict = apf(obs)
+    np.testing.assert_array_equal(np.stack([as_dict[a] for a in AGENTS]), one)
+    with pytest.raises(ValueError, match=r"shape \(3, 14\)"):
+        apf.act(np.zeros((3, 14)))
+    with pytest.raises(ValueError, match="finite"):
+        apf.act(np.full((3, 15), np.nan))
+    with pytest.raises(ValueError, match="dtype"):
+        apf.act(np.zeros((3, 15), dtype=np.int64))
+
+
+def test_evaluate_apf_equals_spa_cli(cli, tmp_path):
+    got = spa_marl.evaluate("apf", episodes=300, threads=2)
+    assert got["metrics"] == cli_metrics(cli, tmp_path, "--policy", "apf", "--episodes", "300")
+    assert set(got["metrics"]) == {"success_rate", "collision_rate", "crossing_rate", "reward",
+                                   "flock_distance", "time_steps", "force", "episodes"}
+    assert got["metrics"]["episodes"] == 300
+    # thread count, the policy object and a Python callable give the same numbers
+    apf = spa_marl.ApfPolicy()
+    assert spa_marl.evaluate(apf, episodes=300, threads=1)["metrics"] == got["metrics"]
+    assert spa_marl.evaluate(lambda o: apf.act(o), episodes=300)["metrics"] == got["metrics"]
+
+
+def test_evaluate_with_overrides_equals_spa_cli(cli, tmp_path):
+    got = spa_marl.evaluate("still", episodes=50, seed_base=7, num_obstacles=4)
+    want = cli_metrics(cli, tmp_path, "--policy", "still", "--episodes", "50", "--seed-base", "7",
+                       "--set", "env.num_obstacles=4")
+    assert got["metrics"] == want
+    res = spa_marl.evaluate("crash", episodes=20, return_episodes=True)
+    ep = res["episodes"]
+    assert len(ep["seed"]) == 20 and ep["seed"][0] == 1_000_000_000
+    assert res["metrics"]["collision_rate"]["mean"] == pytest.approx(np.mean(ep["outcome"] == 2))
+
+
+def test_evaluate_refuses_bad_arguments():
+    with pytest.raises(ValueError, match="eval.episodes = 0"):
+        spa_marl.evaluate("apf", episodes=0)
+    with pytest.raises(ValueError, match="policy = 'best'"):
+        spa_marl.evaluate("best")
+    with pytest.raises(TypeError, match="policy"):
+        spa_marl.evaluate(42)
+    with pytest.raises(ValueError, match="shape"):
+        spa_marl.evaluate(lambda o: np.zeros(2), episodes=2)
+    with pytest.raises(ZeroDivisionError):
+        spa_marl.evaluate(lambda o: 1 / 0, episodes=2)
+
+
+def test_trained_policy_equals_spa_cli(cli, tmp_path, trained_run):
+    policy = spa_marl.load_policy(trained_run)
+    trace = render_json(cli, tmp_path, "--run", str(trained_run), seed=5)
+    env = spa_marl.FlockingEnv(json.loads(policy.config.json()))
+    obs, _ = env.reset(seed=5)
+    for step in trace["steps"]:
+        actions = policy(obs)
+        np.testing.assert_array_equal(np.stack([actions[a] for a in AGENTS]), np.array(step["actions"]))
+        obs, rewards, *_ = env.step(actions)
+        np.testing.assert_array_equal([rewards[a] for a in AGENTS], step["rewards"])
+    got = spa_marl.evaluate(policy, episodes=200)
+    assert got["metrics"] == cli_metrics(cli, tmp_path, "--run", str(trained_run), "--episodes", "200")
+
+
+def test_trained_policy_as_torch_module(trained_run):
+    torch = pytest.importorskip("torch", reason="Python PyTorch (python3-torch) is not installed")
+    policy = spa_marl.load_policy(trained_run)
+    module = policy.to_torch()
+    assert isinstance(module, torch.nn.Module)
+    obs = np.random.default_rng(0).uniform(-1, 1, (64, 3, 15))
+    with torch.no_grad():
+        got = module(torch.from_numpy(obs).float()).numpy()
+    np.testing.assert_allclose(got, policy.act(obs), rtol=0, atol=1e-6)
+
+
+def test_load_policy_refuses_bad_paths(tmp_path, trained_run):
+    with pytest.raises(ValueError, match="not a run directory"):
+        spa_marl.load_policy(tmp_path)
+    with pytest.raises(ValueError, match="checkpoint = 'nope.ckpt'"):
+        spa_marl.load_policy(trained_run, checkpoint="nope.ckpt")
+    bad = tmp_path / "bad.ckpt"
+    bad.write_bytes(b"not a checkpoint")
+    with pytest.raises(ValueError, match="bad.ckpt"):
+        spa_marl.load_policy(trained_run, checkpoint=str(bad))
+    with pytest.raises(ValueError, match="agents"):
+        spa_marl.load_policy(trained_run, num_agents=4)  # actors for 3 agents, env of 4

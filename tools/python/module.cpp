@@ -1,0 +1,560 @@
+// spa_marl._core: the C++ side of the Python package. The package's Python files (spa_marl/*.py)
+// give the ecosystem's API (PettingZoo's Parallel API, Gymnasium-style spaces); this file only
+// moves data between NumPy and the library, building the per-step dicts here because doing it
+// in Python would cost more than the step itself.
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "apf/apf_policy.hpp"
+#include "baselines/baseline_policies.hpp"
+#include "core/evaluator.hpp"
+#include "experiment.hpp"
+#include "flocking/flocking_env.hpp"
+#include "flocking/flocking_vec_env.hpp"
+#ifdef SPA_HAVE_LEARN
+#include "learn/trained_policy.hpp"
+#endif
+
+namespace py = pybind11;
+using spa::AgentArray;
+using spa::Json;
+using spa::cli::ExperimentConfig;
+
+namespace {
+
+using DoubleArray = py::array_t<double, py::array::c_style>;
+
+std::string shape_string(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t k = 0; k < a.ndim(); ++k) s += (k ? ", " : "") + std::to_string(a.shape(k));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+/// A floating array of the given trailing shape (-1: any) as C-contiguous doubles. Refuses
+/// integer, boolean and object dtypes: an integer action is almost always a mistake.
+DoubleArray floating_array(const py::handle& value, const std::string& what,
+                           const std::vector<py::ssize_t>& shape, bool leading_dims = false) {
+  py::array a = py::array::ensure(value);
+  if (!a) throw py::value_error(what + ": expected a NumPy array or a sequence of numbers");
+  const char kind = a.dtype().kind();
+  if (kind != 'f')
+    throw py::value_error(what + " has dtype " + std::string(py::str(a.dtype())) +
+                          ": expected a floating dtype (float32 or float64)");
+  const auto need = static_cast<py::ssize_t>(shape.size());
+  bool ok = leading_dims ? a.ndim() >= need : a.ndim() == need;
+  for (py::ssize_t k = 0; ok && k < need; ++k) {
+    const py::ssize_t want = shape[static_cast<std::size_t>(k)];
+    if (want >= 0 && a.shape(a.ndim() - need + k) != want) ok = false;
+  }
+  if (!ok) {
+    std::string expected = "(";
+    if (leading_dims) expected += "..., ";
+    for (py::ssize_t k = 0; k < need; ++k) {
+      const auto w = shape[static_cast<std::size_t>(k)];
+      expected += (k ? ", " : "") + (w >= 0 ? std::to_string(w) : std::string("any"));
+    }
+    expected += need == 1 && !leading_dims ? ",)" : ")";
+    throw py::value_error(what + " has shape " + shape_string(a) + ": expected " + expected);
+  }
+  return DoubleArray::ensure(a);
+}
+
+void check_finite(const double* x, py::ssize_t count, const std::string& what) {
+  for (py::ssize_t k = 0; k < count; ++k)
+    if (!std::isfinite(x[k]))
+      throw py::value_error(what + "[" + std::to_string(k) + "] = " + std::to_string(x[k]) +
+                            ": expected a finite number");
+}
+
+// --- config ---------------------------------------------------------------------------------
+
+/// The experiment document, as spa-cli builds it: defaults (or a run's config), a preset, a
+/// patch. Unknown keys are caught on the Python side first, so that they raise KeyError.
+struct Config {
+  ExperimentConfig c;
+
+  static Config make(const std::string& patch_json, const std::string& preset,
+                     const Config* base) {
+    Config out;
+    if (base) out.c = base->c;
+    if (!preset.empty()) spa::cli::apply_patch(spa::cli::preset_patch(preset), out.c);
+    spa::cli::apply_patch(Json::parse(patch_json), out.c);
+    spa::cli::validate(out.c);
+    return out;
+  }
+  std::string json() const { return spa::cli::to_json(c).dump(); }
+};
+
+// --- one env, PettingZoo's Parallel API -----------------------------------------------------
+
+class ParallelEnv {
+ public:
+  ParallelEnv(const Config& config, std::vector<std::string> names)
+      : env_(config.c.env), actions_(AgentArray::Zero(config.c.env.num_agents, 2)) {
+    if (static_cast<int>(names.size()) != env_.num_agents())
+      throw py::value_error("ParallelEnv: " + std::to_string(names.size()) + " agent names for " +
+                            std::to_string(env_.num_agents()) + " agents");
+    for (auto& n : names) names_.push_back(py::str(n));
+    for (const auto& n : spa::reward_term_names()) term_names_.push_back(py::str(std::string(n)));
+    for (int k = 0; k <= static_cast<int>(spa::Outcome::kTimeout); ++k)
+      outcome_names_.push_back(py::str(spa::outcome_name(static_cast<spa::Outcome>(k))));
+    key_outcome_ = py::str("outcome");
+    key_t_ = py::str("t");
+    key_force_ = py::str("force");
+    key_flock_ = py::str("flock_distance");
+    key_terms_ = py::str("reward_terms");
+    key_seed_ = py::str("seed");
+  }
+
+  int num_agents() const { return env_.num_agents(); }
+  int obs_dim() const { return env_.observation_spec().dim(); }
+  int max_episode_steps() const { return env_.max_episode_steps(); }
+  bool running() const { return running_; }
+  const spa::FlockingEnv& env() const { return env_; }
+
+  /// (observations, infos), each keyed by agent name.
+  py::tuple reset(std::uint64_t seed) {
+    const AgentArray& obs = env_.reset(seed);
+    running_ = true;
+    py::dict observations, infos;
+    for (int i = 0; i < num_agents(); ++i) {
+      observations[names_[i]] = row(obs, i);
+      py::dict info;
+      info[key_outcome_] = outcome_names_[0];
+      info[key_t_] = 0;
+      info[key_seed_] = seed;
+      infos[names_[i]] = info;
+    }
+    return py::make_tuple(observations, infos);
+  }
+
+  /// (observations, rewards, terminations, truncations, infos), each keyed by agent name.
+  py::tuple step(const py::dict& actions) {
+    if (!running_)
+      throw std::runtime_error(
+          "step() on a finished episode (or before reset()): call reset() first");
+    const int n = num_agents();
+    if (static_cast<int>(py::len(actions)) != n) {
+      for (auto item : actions) {
+        bool known = false;
+        for (const auto& name : names_) known = known || name.equal(item.first);
+        if (!known)
+          throw py::key_error("actions has key " + std::string(py::repr(item.first)) +
+                              ": expected only the agents " + agent_list());
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      PyObject* value = PyDict_GetItemWithError(actions.ptr(), names_[i].ptr());
+      if (!value) {
+        if (PyErr_Occurred()) throw py::error_already_set();
+        throw py::key_error("actions has no entry for " + std::string(py::str(names_[i])) +
+                            ": expected one for each of " + agent_list());
+      }
+      read_action(py::handle(value), i);
+    }
+    const spa::StepResult& r = env_.step(actions_);  // throws before moving on bad input
+    running_ = !(r.terminated || r.truncated);
+
+    py::dict observations, rewards, terminations, truncations, infos;
+    const py::bool_ terminated(r.terminated), truncated(r.truncated);
+    for (int i = 0; i < n; ++i) {
+      const py::str& name = names_[i];
+      observations[name] = row(r.observations, i);
+      rewards[name] = py::float_(r.rewards[i]);
+      terminations[name] = terminated;
+      truncations[name] = truncated;
+      py::dict terms;
+      for (int k = 0; k < spa::kNumRewardTerms; ++k)
+        terms[term_names_[k]] = py::float_(r.reward_terms(i, k));
+      py::dict info;
+      info[key_outcome_] = outcome_names_[static_cast<int>(r.outcome)];
+      info[key_t_] = py::int_(r.t);
+      info[key_force_] = py::float_(r.force[i]);
+      info[key_flock_] = py::float_(r.flock_distance[i]);
+      info[key_terms_] = terms;
+      infos[name] = info;
+    }
+    return py::make_tuple(observations, rewards, terminations, truncations, infos);
+  }
+
+  /// The global state: positions [n, 2] then velocities [n, 2], px and px/step, flattened.
+  DoubleArray state() const {
+    const auto& s = env_.state();
+    const int n = num_agents();
+    DoubleArray out(std::vector<py::ssize_t>{4 * n});
+    double* p = out.mutable_data();
+    for (int i = 0; i < n; ++i) {
+      p[2 * i] = s.positions(i, 0);
+      p[2 * i + 1] = s.positions(i, 1);
+      p[2 * n + 2 * i] = s.velocities(i, 0);
+      p[2 * n + 2 * i + 1] = s.velocities(i, 1);
+    }
+    return out;
+  }
+
+ private:
+  DoubleArray row(const AgentArray& a, int i) const {
+    DoubleArray out(std::vector<py::ssize_t>{a.cols()});
+    std::copy(a.data() + i * a.cols(), a.data() + (i + 1) * a.cols(), out.mutable_data());
+    return out;
+  }
+
+  void read_action(const py::handle& value, int i) {
+    const std::string what = "actions[" + std::string(py::repr(names_[i])) + "]";
+    // the common case, a float64 or float32 array of shape (2,), read without a conversion
+    if (py::isinstance<py::array>(value)) {
+      auto a = py::reinterpret_borrow<py::array>(value);
+      if (a.ndim() == 1 && a.shape(0) == 2 && a.dtype().kind() == 'f') {
+        double x0, x1;
+        if (a.itemsize() == 8) {
+          x0 = *static_cast<const double*>(a.data(0));
+          x1 = *static_cast<const double*>(a.data(1));
+        } else if (a.itemsize() == 4) {
+          x0 = *static_cast<const float*>(a.data(0));
+          x1 = *static_cast<const float*>(a.data(1));
+        } else {
+          const DoubleArray d = floating_array(value, what, {2});
+          x0 = d.data()[0];
+          x1 = d.data()[1];
+        }
+        set_action(i, x0, x1, what);
+        return;
+      }
+    }
+    const DoubleArray d = floating_array(value, what, {2});
+    set_action(i, d.data()[0], d.data()[1], what);
+  }
+
+  void set_action(int i, double x0, double x1, const std::string& what) {
+    const double x[2] = {x0, x1};
+    check_finite(x, 2, what);
+    actions_(i, 0) = x0;
+    actions_(i, 1) = x1;
+  }
+
+  std::string agent_list() const {
+    std::string s;
+    for (const auto& n : names_) s += (s.empty() ? "" : ", ") + std::string(n);
+    return s;
+  }
+
+  spa::FlockingEnv env_;
+  AgentArray actions_;
+  bool running_ = false;
+  std::vector<py::str> names_, term_names_, outcome_names_;
+  py::str key_outcome_, key_t_, key_force_, key_flock_, key_terms_, key_seed_;
+};
+
+// --- B envs ---------------------------------------------------------------------------------
+
+class VecEnv {
+ public:
+  VecEnv(const Config& config, int num_envs, int threads, bool float32)
+      : vec_(config.c.env, num_envs, threads), float32_(float32) {}
+
+  int num_envs() const { return vec_.num_envs(); }
+  int num_agents() const { return vec_.num_agents(); }
+  int obs_dim() const { return vec_.obs_dim(); }
+  int threads() const { return vec_.threads(); }
+  std::uint64_t next_seed() const { return vec_.next_seed(); }
+
+  py::array reset(std::uint64_t seed) {
+    return float32_ ? reset_as<float>(seed) : reset_as<double>(seed);
+  }
+
+  /// (observations, rewards, terminated, truncated, infos): arrays [B, n, d], [B, n], [B], [B],
+  /// and a dict of arrays (final_observation, outcome, length, seed, reward_terms, force,
+  /// flock_distance).
+  py::tuple step(const py::handle& actions) {
+    const std::string what = "actions";
+    const DoubleArray a = floating_array(actions, what, {num_envs(), num_agents(), 2});
+    return float32_ ? step_as<float>(a) : step_as<double>(a);
+  }
+
+ private:
+  template <class T>
+  py::array reset_as(std::uint64_t seed) {
+    py::array_t<T> obs(std::vector<py::ssize_t>{num_envs(), num_agents(), obs_dim()});
+    spa::VecOutputs<T> out;
+    out.obs = obs.mutable_data();
+    {
+      py::gil_scoped_release release;
+      vec_.reset(seed, out);
+    }
+    return std::move(obs);
+  }
+
+  template <class T>
+  py::tuple step_as(const DoubleArray& actions) {
+    const py::ssize_t b = num_envs(), n = num_agents(), d = obs_dim();
+    py::array_t<T> obs({b, n, d}), final_obs({b, n, d}), rewards({b, n}), force({b, n}),
+        flock({b, n}), terms({b, n, static_cast<py::ssize_t>(spa::kNumRewardTerms)});
+    py::array_t<bool> terminated(b), truncated(b);
+    py::array_t<std::int8_t> outcome(b);
+    py::array_t<std::int32_t> length(b);
+    py::array_t<std::uint64_t> seed(b);
+    spa::VecOutputs<T> out;
+    out.obs = obs.mutable_data();
+    out.final_obs = final_obs.mutable_data();
+    out.rewards = rewards.mutable_data();
+    out.force = force.mutable_data();
+    out.flock_distance = flock.mutable_data();
+    out.reward_terms = terms.mutable_data();
+    out.terminated = terminated.mutable_data();
+    out.truncated = truncated.mutable_data();
+    out.outcome = outcome.mutable_data();
+    out.length = length.mutable_data();
+    out.seed = seed.mutable_data();
+    {
+      py::gil_scoped_release release;
+      vec_.step(actions.data(), out);
+    }
+    py::dict infos;
+    infos["final_observation"] = final_obs;
+    infos["outcome"] = outcome;
+    infos["length"] = length;
+    infos["seed"] = seed;
+    infos["reward_terms"] = terms;
+    infos["force"] = force;
+    infos["flock_distance"] = flock;
+    return py::make_tuple(obs, rewards, terminated, truncated, infos);
+  }
+
+  spa::FlockingVecEnv vec_;
+  bool float32_;
+};
+
+// --- policies -------------------------------------------------------------------------------
+
+/// Any spa::Policy, acting on [..., n, obs_dim] arrays.
+class PolicyHandle {
+ public:
+  PolicyHandle(std::unique_ptr<spa::Policy> policy, int num_agents, int obs_dim)
+      : policy_(std::move(policy)), num_agents_(num_agents), obs_dim_(obs_dim) {}
+
+  std::string name() const { return policy_->name(); }
+  int num_agents() const { return num_agents_; }
+  int obs_dim() const { return obs_dim_; }
+  const spa::Policy& policy() const { return *policy_; }
+
+  DoubleArray act(const py::handle& observations) {
+    const DoubleArray obs = floating_array(observations, "observations", {num_agents_, obs_dim_},
+                                           /*leading_dims=*/true);
+    check_finite(obs.data(), obs.size(), "observations");
+    std::vector<py::ssize_t> shape(obs.shape(), obs.shape() + obs.ndim());
+    shape.back() = 2;
+    DoubleArray actions(shape);
+    const py::ssize_t block = static_cast<py::ssize_t>(num_agents_) * obs_dim_;
+    const py::ssize_t count = obs.size() / block;
+    {
+      py::gil_scoped_release release;
+      AgentArray in(num_agents_, obs_dim_), out;
+      for (py::ssize_t b = 0; b < count; ++b) {
+        std::copy(obs.data() + b * block, obs.data() + (b + 1) * block, in.data());
+        policy_->act(in, out);
+        std::copy(out.data(), out.data() + out.size(), actions.mutable_data() + b * num_agents_ * 2);
+      }
+    }
+    return actions;
+  }
+
+#ifdef SPA_HAVE_LEARN
+  /// The actors' shapes and flat parameters (trained policies only).
+  py::dict weights() const {
+    const auto* actor = dynamic_cast<const spa::ActorPolicy*>(policy_.get());
+    if (!actor) throw py::type_error("policy '" + name() + "' has no network weights");
+    const auto& w = actor->weights();
+    py::dict d;
+    d["num_agents"] = w.num_agents;
+    d["obs_dim"] = w.obs_dim;
+    d["act_dim"] = w.act_dim;
+    d["hidden"] = w.hidden;
+    py::array_t<float> params(static_cast<py::ssize_t>(w.params.size()));
+    std::copy(w.params.begin(), w.params.end(), params.mutable_data());
+    d["params"] = params;
+    return d;
+  }
+#endif
+
+ private:
+  std::unique_ptr<spa::Policy> policy_;
+  int num_agents_, obs_dim_;
+};
+
+PolicyHandle builtin_policy(const std::string& name, const Config& config) {
+  const auto& c = config.c;
+  std::unique_ptr<spa::Policy> p;
+  if (name == "apf") p = std::make_unique<spa::ApfPolicy>(c.apf, c.env);
+  else if (name == "still") p = std::make_unique<spa::StandStillPolicy>(c.env);
+  else if (name == "crash") p = std::make_unique<spa::CrashPolicy>(c.env);
+  else throw py::value_error("invalid policy = '" + name + "': expected apf, still or crash");
+  return PolicyHandle(std::move(p), c.env.num_agents, c.env.observation_dim());
+}
+
+/// A Python callable behind spa::Policy, for evaluate(): obs [n, d] -> actions [n, 2].
+class CallablePolicy final : public spa::Policy {
+ public:
+  CallablePolicy(py::object fn, int num_agents) : fn_(std::move(fn)), num_agents_(num_agents) {}
+  ~CallablePolicy() override {
+    py::gil_scoped_acquire gil;
+    fn_ = py::object();
+  }
+  std::string name() const override { return "python"; }
+  void act(const AgentArray& observations, AgentArray& actions) override {
+    py::gil_scoped_acquire gil;
+    DoubleArray obs({observations.rows(), observations.cols()});
+    std::copy(observations.data(), observations.data() + observations.size(), obs.mutable_data());
+    const DoubleArray a = floating_array(fn_(obs), "the policy's actions", {num_agents_, 2});
+    actions.resize(num_agents_, 2);
+    std::copy(a.data(), a.data() + a.size(), actions.data());
+  }
+  std::unique_ptr<spa::Policy> clone() const override {
+    py::gil_scoped_acquire gil;
+    return std::make_unique<CallablePolicy>(fn_, num_agents_);
+  }
+
+ private:
+  py::object fn_;
+  int num_agents_;
+};
+
+/// (metrics JSON as spa-cli's metrics.json holds it, per-episode arrays).
+py::tuple evaluate(const py::object& policy, const Config& config) {
+  const spa::FlockingEnv env(config.c.env);
+  spa::EvalConfig eval = config.c.eval;
+  spa::EvalResult result;
+  if (py::isinstance<PolicyHandle>(policy)) {
+    const auto& handle = policy.cast<const PolicyHandle&>();
+    py::gil_scoped_release release;
+    result = spa::evaluate(env, handle.policy(), eval);
+  } else {
+    eval.threads = 1;  // the GIL serialises a Python policy anyway
+    const CallablePolicy p(policy, config.c.env.num_agents);
+    py::gil_scoped_release release;
+    result = spa::evaluate(env, p, eval);
+  }
+  const auto count = static_cast<py::ssize_t>(result.episodes.size());
+  py::array_t<std::uint64_t> seed(count);
+  py::array_t<std::int8_t> outcome(count);
+  py::array_t<std::int32_t> length(count);
+  DoubleArray ret(count), flock(count), force(count);
+  for (py::ssize_t k = 0; k < count; ++k) {
+    const auto& e = result.episodes[static_cast<std::size_t>(k)];
+    seed.mutable_data()[k] = e.seed;
+    outcome.mutable_data()[k] = static_cast<std::int8_t>(e.outcome);
+    length.mutable_data()[k] = e.length;
+    ret.mutable_data()[k] = e.ret;
+    flock.mutable_data()[k] = e.flock_distance;
+    force.mutable_data()[k] = e.force;
+  }
+  py::dict episodes;
+  episodes["seed"] = seed;
+  episodes["outcome"] = outcome;
+  episodes["length"] = length;
+  episodes["return"] = ret;
+  episodes["flock_distance"] = flock;
+  episodes["force"] = force;
+  return py::make_tuple(spa::to_json(result.metrics).dump(), episodes);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "C++ core of spa_marl (use the spa_marl package, not this module)";
+  m.attr("has_learn") =
+#ifdef SPA_HAVE_LEARN
+      true;
+#else
+      false;
+#endif
+
+  m.def("defaults_json", [] { return spa::cli::to_json(ExperimentConfig{}).dump(); });
+  m.def("preset_names", [] {
+    std::vector<std::string> names;
+    const std::string list = spa::cli::preset_list();
+    std::size_t at = 0;
+    while (at <= list.size()) {
+      const auto bar = list.find(" | ", at);
+      names.push_back(list.substr(at, bar == std::string::npos ? std::string::npos : bar - at));
+      if (bar == std::string::npos) break;
+      at = bar + 3;
+    }
+    return names;
+  });
+  m.def("outcome_names", [] {
+    std::vector<std::string> names;
+    for (int k = 0; k <= static_cast<int>(spa::Outcome::kTimeout); ++k)
+      names.emplace_back(spa::outcome_name(static_cast<spa::Outcome>(k)));
+    return names;
+  });
+  m.def("reward_term_names", [] {
+    std::vector<std::string> names;
+    for (const auto& n : spa::reward_term_names()) names.emplace_back(n);
+    return names;
+  });
+  m.def("metric_names", [] { return spa::metric_names(); });
+
+  py::class_<Config>(m, "Config")
+      .def(py::init([](const std::string& patch_json, const std::string& preset, const Config* base) {
+             return Config::make(patch_json, preset, base);
+           }),
+           py::arg("patch_json"), py::arg("preset") = "", py::arg("base") = nullptr)
+      .def("json", &Config::json);
+
+  py::class_<ParallelEnv>(m, "ParallelEnv")
+      .def(py::init<const Config&, std::vector<std::string>>())
+      .def_property_readonly("num_agents", &ParallelEnv::num_agents)
+      .def_property_readonly("obs_dim", &ParallelEnv::obs_dim)
+      .def_property_readonly("max_episode_steps", &ParallelEnv::max_episode_steps)
+      .def_property_readonly("running", &ParallelEnv::running)
+      .def_property_readonly("observation_low",
+                             [](const ParallelEnv& e) { return e.env().observation_spec().low; })
+      .def_property_readonly("observation_high",
+                             [](const ParallelEnv& e) { return e.env().observation_spec().high; })
+      .def_property_readonly("action_low", [](const ParallelEnv& e) { return e.env().action_spec().low; })
+      .def_property_readonly("action_high", [](const ParallelEnv& e) { return e.env().action_spec().high; })
+      .def("reset", &ParallelEnv::reset, py::arg("seed"))
+      .def("step", &ParallelEnv::step, py::arg("actions"))
+      .def("state", &ParallelEnv::state);
+
+  py::class_<VecEnv>(m, "VecEnv")
+      .def(py::init<const Config&, int, int, bool>(), py::arg("config"), py::arg("num_envs"),
+           py::arg("threads"), py::arg("float32"))
+      .def_property_readonly("num_envs", &VecEnv::num_envs)
+      .def_property_readonly("num_agents", &VecEnv::num_agents)
+      .def_property_readonly("obs_dim", &VecEnv::obs_dim)
+      .def_property_readonly("threads", &VecEnv::threads)
+      .def_property_readonly("next_seed", &VecEnv::next_seed)
+      .def("reset", &VecEnv::reset, py::arg("seed"))
+      .def("step", &VecEnv::step, py::arg("actions"));
+
+  py::class_<PolicyHandle>(m, "Policy")
+      .def_property_readonly("name", &PolicyHandle::name)
+      .def_property_readonly("num_agents", &PolicyHandle::num_agents)
+      .def_property_readonly("obs_dim", &PolicyHandle::obs_dim)
+      .def("act", &PolicyHandle::act, py::arg("observations"))
+#ifdef SPA_HAVE_LEARN
+      .def("weights", &PolicyHandle::weights)
+#endif
+      ;
+  m.def("builtin_policy", &builtin_policy, py::arg("name"), py::arg("config"));
+#ifdef SPA_HAVE_LEARN
+  m.def(
+      "trained_policy",
+      [](const std::string& checkpoint, const Config& config) {
+        const spa::FlockingEnv env(config.c.env);
+        std::unique_ptr<spa::Policy> p = spa::load_trained_policy(checkpoint, &env);
+        return PolicyHandle(std::move(p), config.c.env.num_agents, config.c.env.observation_dim());
+      },
+      py::arg("checkpoint"), py::arg("config"));
+#endif
+  m.def("evaluate", &evaluate, py::arg("policy"), py::arg("config"));
+}
