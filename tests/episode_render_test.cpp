@@ -86,6 +86,14 @@ TEST_CASE("record_episode plays to the end and keeps the scenario", "[render]") 
   // the last recorded positions are the env's final state
   CHECK((trace.steps.back().positions.array() == env.state().positions.array()).all());
   CHECK(trace.steps[0].actions(0, 0) == 1.0);
+  // each step keeps the observations its actions came from: the first, those of reset(3)
+  spa::FlockingEnv fresh;
+  const spa::AgentArray first = fresh.reset(3);
+  CHECK((trace.steps[0].observations == first).all());
+  if (trace.length() >= 2) {
+    spa::AgentArray a0 = trace.steps[0].actions;
+    CHECK((trace.steps[1].observations == fresh.step(a0).observations).all());
+  }
 
   const spa::Json j = spa::to_json(trace);
   CHECK(j.at("seed") == 3);
@@ -94,6 +102,8 @@ TEST_CASE("record_episode plays to the end and keeps the scenario", "[render]") 
   CHECK(j.at("discs").size() == 5);
   CHECK(j.at("squares").size() == 5);
   CHECK(j.at("steps")[0].at("reward_terms")[0].size() == 6);
+  CHECK(j.at("steps")[0].at("observations")[1].size() == static_cast<std::size_t>(first.cols()));
+  CHECK(j.at("steps")[0].at("observations")[1][0] == first(1, 0));
   CHECK(j.at("reward_term_names")[3] == "cross");
   CHECK(j.at("outcome") == spa::outcome_name(trace.outcome));
 }

@@ -33,8 +33,10 @@ EpisodeTrace record_episode(FlockingEnv& env, Policy& policy, std::uint64_t seed
   AgentArray actions;
   for (;;) {
     policy.act(*obs, actions);
-    const StepResult& r = env.step(actions);
+    // the step overwrites the observations *obs points to
     TraceStep step;
+    step.observations = *obs;
+    const StepResult& r = env.step(actions);
     step.positions = s.positions;
     step.velocities = s.velocities;
     step.actions = actions;
@@ -89,6 +91,7 @@ Json to_json(const EpisodeTrace& trace) {
     steps.push_back({{"t", t + 1},
                      {"positions", rows_json(s.positions)},
                      {"velocities", rows_json(s.velocities)},
+                     {"observations", rows_json(s.observations)},
                      {"actions", rows_json(s.actions)},
                      {"reward_terms", rows_json(s.reward_terms)},
                      {"rewards", vector_json(s.rewards)},

@@ -16,6 +16,7 @@ namespace spa {
 
 /// One recorded step, after the move.
 struct TraceStep {
+  AgentArray observations;  ///< [n, obs_dim] what the policy acted on (before the move)
   AgentArray positions;     ///< [n, 2] px
   AgentArray velocities;    ///< [n, 2] px/step
   AgentArray actions;       ///< [n, 2] the policy's actions in the normalised box, before clipping
