@@ -1,5 +1,7 @@
 #include "learn/trained_policy.hpp"
 
+#include <torch/serialize.h>
+
 #include <stdexcept>
 
 #include "core/config_io.hpp"
@@ -87,6 +89,57 @@ std::unique_ptr<ActorPolicy> load_trained_policy(const std::filesystem::path& ch
         " agents, obs_dim " + std::to_string(env->observation_spec().dim()) + ", act_dim " +
         std::to_string(env->action_spec().dim()));
   return std::make_unique<ActorPolicy>(std::move(w), shape.value("name", std::string("trained")));
+}
+
+void export_actor_torch(const ActorWeights& w, const std::filesystem::path& out) {
+  std::vector<std::int64_t> widths = {w.obs_dim};
+  widths.insert(widths.end(), w.hidden.begin(), w.hidden.end());
+  widths.push_back(w.act_dim);
+  std::int64_t total = 0;
+  for (std::size_t k = 0; k + 1 < widths.size(); ++k) total += w.num_agents * (widths[k] + 1) * widths[k + 1];
+  bool positive = w.num_agents >= 1;
+  for (auto x : widths) positive = positive && x >= 1;
+  if (!positive || total != static_cast<std::int64_t>(w.params.size()))
+    throw std::invalid_argument("export_actor_torch: " + std::to_string(w.params.size()) +
+                                " parameters for agents " + std::to_string(w.num_agents) + ", obs_dim " +
+                                std::to_string(w.obs_dim) + ", act_dim " + std::to_string(w.act_dim) +
+                                ": expected all sizes >= 1 and " + std::to_string(total) + " parameters");
+
+  // BatchedMlp's flat layout, layer by layer: weights [n, in, out] (used as x @ W), then biases
+  // [n, out]; nn.Linear keeps W^T [out, in]. Each tensor is cloned into its own storage, since
+  // the pickle writes whole storages.
+  float* p = const_cast<float*>(w.params.data());
+  c10::Dict<std::string, torch::Tensor> state;
+  std::vector<std::vector<std::pair<std::string, torch::Tensor>>> per_agent(w.num_agents);
+  std::int64_t offset = 0;
+  for (std::size_t k = 0; k + 1 < widths.size(); ++k) {
+    const std::int64_t in = widths[k], o = widths[k + 1];
+    // nn.Sequential numbers Linear k as module 2k (each is followed by its Tanh)
+    const std::string linear = "." + std::to_string(2 * k) + ".";
+    for (int a = 0; a < w.num_agents; ++a)
+      per_agent[a].emplace_back(linear + "weight", torch::from_blob(p + offset + a * in * o, {in, o})
+                                                       .t()
+                                                       .clone(at::MemoryFormat::Contiguous));
+    offset += w.num_agents * in * o;
+    for (int a = 0; a < w.num_agents; ++a)
+      per_agent[a].emplace_back(linear + "bias", torch::from_blob(p + offset + a * o, {o}).clone());
+    offset += w.num_agents * o;
+  }
+  // the order of Module.state_dict(): agent by agent, then layer by layer
+  for (int a = 0; a < w.num_agents; ++a)
+    for (auto& [suffix, t] : per_agent[a]) state.insert("agents." + std::to_string(a) + suffix, t);
+
+  c10::impl::GenericList hidden(c10::AnyType::get());
+  for (int h : w.hidden) hidden.push_back(static_cast<std::int64_t>(h));
+  c10::impl::GenericDict doc(c10::StringType::get(), c10::AnyType::get());
+  doc.insert(std::string("format"), std::string(kActorExportFormat));
+  doc.insert(std::string("num_agents"), static_cast<std::int64_t>(w.num_agents));
+  doc.insert(std::string("obs_dim"), static_cast<std::int64_t>(w.obs_dim));
+  doc.insert(std::string("act_dim"), static_cast<std::int64_t>(w.act_dim));
+  doc.insert(std::string("hidden"), hidden);
+  doc.insert(std::string("state_dict"), state);
+  const std::vector<char> bytes = torch::pickle_save(doc);
+  write_file_atomic(out, std::string_view(bytes.data(), bytes.size()));
 }
 
 }  // namespace spa

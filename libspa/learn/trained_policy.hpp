@@ -48,4 +48,16 @@ class ActorPolicy final : public Policy {
 std::unique_ptr<ActorPolicy> load_trained_policy(const std::filesystem::path& checkpoint_or_run_dir,
                                                  const MultiAgentEnv* env = nullptr);
 
+/// The format tag export_actor_torch writes; a reader that sees another one must refuse.
+inline constexpr const char* kActorExportFormat = "spa-marl-actor/1";
+
+/// Writes the actors as a file Python's `torch.load(path)` reads (torch::pickle_save's zip
+/// format) into a dict: "format" (kActorExportFormat), "num_agents", "obs_dim", "act_dim",
+/// "hidden" (list of int) and "state_dict": str -> float32 tensor, the parameters of a
+/// torch.nn.ModuleList "agents" of one nn.Sequential(Linear, Tanh, ..., Linear, Tanh) per agent:
+/// "agents.{a}.{2k}.weight" [out, in] (nn.Linear's y = x W^T + b) and "agents.{a}.{2k}.bias"
+/// [out]. Written atomically. Throws std::invalid_argument when params do not match the shapes,
+/// std::runtime_error when the file cannot be written.
+void export_actor_torch(const ActorWeights& weights, const std::filesystem::path& out);
+
 }  // namespace spa
