@@ -16,3 +16,11 @@ foreach(case ${SPA_RELIABILITY_CASES})
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reliability_test.sh $<TARGET_FILE:spa-cli> ${case})
   set_tests_properties(reliability_${case} PROPERTIES TIMEOUT 300)
 endforeach()
+
+# spa-cli export (tests/export_test.sh): `actor` loads the exported actors with Python's torch
+# and reports itself skipped (77) where no Python imports torch
+foreach(case actor errors)
+  add_test(NAME cli_export_${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_test.sh $<TARGET_FILE:spa-cli> ${case})
+  set_tests_properties(cli_export_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+endforeach()

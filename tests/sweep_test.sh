@@ -55,6 +55,58 @@ assert r["algorithms"]["apf"]["metrics"]["episodes"] == 20
 EOF
 }
 
+# check_marl_eval DIR FILE TASK RUNS_JSON: FILE (marl-eval's layout) holds, for each algorithm of
+# RUNS_JSON ({"algo": ["run dir name", ...]}), its runs in that order, each step_j equal to row j
+# of the run's metrics/eval.csv and its absolute_metrics equal to its eval/metrics.json; with
+# every run present, the mean over runs is aggregate.csv's
+check_marl_eval() {
+  python3 - "$@" <<'EOF' || fail "$2 does not match the sweep's files"
+import csv, json, sys
+sweep, path, task, want = sys.argv[1], sys.argv[2], sys.argv[3], json.loads(sys.argv[4])
+doc = json.load(open(path))
+names = ["success_rate", "collision_rate", "crossing_rate", "reward", "flock_distance", "time_steps", "force"]
+marl = {n: ("return" if n == "reward" else n) for n in names}
+assert list(doc) == ["spa-flocking"], list(doc)
+assert list(doc["spa-flocking"]) == [task], list(doc["spa-flocking"])
+algos = doc["spa-flocking"][task]
+assert list(algos) == list(want), (list(algos), list(want))
+aggregate = {row["algo"]: row for row in csv.DictReader(open(f"{sweep}/aggregate.csv"))}
+full = all(len(runs) == int(aggregate[a]["runs"]) for a, runs in want.items())
+checked = 0
+for algo, run_names in want.items():
+    runs = algos[algo]
+    assert list(runs) == [f"run_{k}" for k in range(len(run_names))], (algo, list(runs))
+    for k, name in enumerate(run_names):
+        run = runs[f"run_{k}"]
+        rows = list(csv.DictReader(open(f"{sweep}/runs/{name}/metrics/eval.csv")))
+        assert len(rows) >= 2, (name, rows)
+        assert list(run) == [f"step_{j}" for j in range(len(rows))] + ["absolute_metrics"], (name, list(run))
+        for j, row in enumerate(rows):
+            step = run[f"step_{j}"]
+            assert list(step) == ["step_count"] + [marl[n] for n in names], (name, j, list(step))
+            # behaviour cloning counts its fit's iterations, the others env steps
+            x = "iteration" if algo == "bc" else "env_steps"
+            assert step["step_count"] == int(row[x]) and type(step["step_count"]) is int, (name, j)
+            for n in names:
+                assert step[marl[n]] == [float(row[n])], (name, j, n, step[marl[n]], row[n])
+                checked += 1
+        counts = [run[f"step_{j}"]["step_count"] for j in range(len(rows))]
+        assert counts == sorted(counts) and counts[-1] > 0, (name, counts)
+        final = json.load(open(f"{sweep}/runs/{name}/eval/metrics.json"))["metrics"]
+        assert list(run["absolute_metrics"]) == [marl[n] for n in names], list(run["absolute_metrics"])
+        for n in names:
+            assert run["absolute_metrics"][marl[n]] == [final[n]["mean"]], (name, n)
+    if full:
+        for n in names:
+            mean = sum(runs[r]["absolute_metrics"][marl[n]][0] for r in runs) / len(runs)
+            want_mean = float(aggregate[algo][n])
+            assert abs(mean - want_mean) <= 1e-9 * max(1.0, abs(want_mean)), (algo, n, mean, want_mean)
+            checked += 1
+assert checked > 0
+print(f"{path}: {checked} numbers checked")
+EOF
+}
+
 # wait_for_count FILE PATTERN N SECONDS: until N lines of FILE match PATTERN
 wait_for_count() {
   local t=0
@@ -255,6 +307,37 @@ case "$case_name" in
     grep -q -- "--preset literal" lit/sweep.sbatch && grep -q -- "--preset literal" lit/aggregate.sbatch ||
       fail "the scripts do not pass --preset"
     grep -q '"preset": "literal"' lit/sweep.json || fail "the manifest does not record the preset"
+    ;;
+  marl_eval)
+    # the sweep writes marl_eval.json itself; the task is named from the runs' env (4 obstacles)
+    expect 0 "marl_eval.json" "$cli" sweep --algos spa-marl,maddpg,bc --seeds 0,1 --jobs 2 --out sw "${tiny[@]}" \
+      --set env.num_obstacles=4 --set train.bc_episodes=4 --set train.bc_iterations=300 --set train.bc_eval_every=100
+    all='{"spa-marl": ["spa-marl-s0", "spa-marl-s1"], "maddpg": ["maddpg-s0", "maddpg-s1"], "bc": ["bc-s0", "bc-s1"]}'
+    check_marl_eval sw sw/marl_eval.json n3-m4 "$all"
+    python3 -c 'import json, sys; json.load(open(sys.argv[1]))["spa-flocking"]["n3-m4"]["apf"]' sw/marl_eval.json \
+      2>/dev/null && fail "the APF controller is in marl_eval.json"
+    # --aggregate-only writes the same file again; export writes it elsewhere, alike
+    cp sw/marl_eval.json marl.before
+    expect 0 "marl_eval.json" "$cli" sweep --out sw --aggregate-only
+    cmp -s sw/marl_eval.json marl.before || fail "--aggregate-only wrote another marl_eval.json"
+    expect 0 "wrote copy.json: 6 run" "$cli" export --marl-eval sw --out copy.json
+    cmp -s copy.json sw/marl_eval.json || fail "export --marl-eval wrote another file than the sweep"
+    # an existing file is refused without --force, and left alone
+    expect 2 "sw/marl_eval.json' already exists" "$cli" export --marl-eval sw
+    expect 2 "already exists" "$cli" export --marl-eval sw --out copy.json
+    cmp -s sw/marl_eval.json marl.before || fail "a refused export changed marl_eval.json"
+    expect 0 "wrote sw/marl_eval.json" "$cli" export --marl-eval sw --force
+    cmp -s sw/marl_eval.json marl.before || fail "export --force wrote another marl_eval.json"
+    # a run without its evaluation is left out, with a warning; its algorithm keeps the other
+    rm -r sw/runs/maddpg-s0/eval
+    expect 0 "leaving out maddpg-s0: no usable evaluation" "$cli" export --marl-eval sw --out part.json
+    grep -q "1 left out" <<<"$last_out" || fail "the summary does not count the run left out: $last_out"
+    check_marl_eval sw part.json n3-m4 \
+      '{"spa-marl": ["spa-marl-s0", "spa-marl-s1"], "maddpg": ["maddpg-s1"], "bc": ["bc-s0", "bc-s1"]}'
+    # and an algorithm without any is left out entirely
+    rm -r sw/runs/maddpg-s1/eval
+    expect 0 "leaving out maddpg: none of its runs" "$cli" export --marl-eval sw --out part2.json
+    check_marl_eval sw part2.json n3-m4 '{"spa-marl": ["spa-marl-s0", "spa-marl-s1"], "bc": ["bc-s0", "bc-s1"]}'
     ;;
   *) fail "unknown case" ;;
 esac

@@ -9,6 +9,7 @@ add_executable(spa-cli
   cmd_train.cpp
   cmd_plot.cpp
   cmd_sweep.cpp
+  cmd_export.cpp
   sweep.cpp
 )
 target_include_directories(spa-cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -123,7 +123,9 @@ void run_aggregate_only(const SweepOptions& opt) {
     throw std::invalid_argument("--aggregate-only: no sweep manifest '" + file.string() + "'");
   const SweepManifest m = manifest_from_json(read_json_file(file), file.string());
   const auto missing = aggregate_sweep(m, dir);
-  std::fputs(("wrote " + (dir / "aggregate.csv").string() + " and " + (dir / "results.json").string() + "\n").c_str(),
+  std::fputs(("wrote " + (dir / "aggregate.csv").string() + ", " + (dir / "results.json").string() + " and " +
+              (dir / "marl_eval.json").string() + "\n")
+                 .c_str(),
              stdout);
   if (!missing.empty()) {
     std::string names;

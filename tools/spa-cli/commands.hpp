@@ -12,5 +12,6 @@ void setup_render(CLI::App& app);
 void setup_train(CLI::App& app, int argc, char** argv);
 void setup_plot(CLI::App& app);
 void setup_sweep(CLI::App& app);
+void setup_export(CLI::App& app);
 
 }  // namespace spa::cli

@@ -39,6 +39,17 @@ void add_policy_flags(CLI::App& cmd, PolicySource& source) {
       ->capture_default_str();
 }
 
+fs::path checkpoint_path(const PolicySource& source) {
+  const fs::path run(source.run_dir);
+  if (source.checkpoint == "latest") return run;
+  const fs::path ckpt = fs::exists(run / "checkpoints" / source.checkpoint) ? run / "checkpoints" / source.checkpoint
+                                                                           : fs::path(source.checkpoint);
+  if (!fs::exists(ckpt))
+    throw std::invalid_argument("invalid --checkpoint = " + source.checkpoint + ": no such file in " +
+                                (run / "checkpoints").string());
+  return ckpt;
+}
+
 LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags) {
   LoadedPolicy loaded;
   if (!source.run_dir.empty()) {
@@ -47,16 +58,8 @@ LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags) {
       throw std::invalid_argument("--run " + source.run_dir + ": not a run directory (no config.json)");
     // the run's own config is the base, so the env matches the one it was trained on
     loaded.config = load_experiment(flags, experiment_from_json(read_json_file(run / "config.json")));
-    fs::path ckpt = run;
-    if (source.checkpoint != "latest") {
-      ckpt = fs::exists(run / "checkpoints" / source.checkpoint) ? run / "checkpoints" / source.checkpoint
-                                                                 : fs::path(source.checkpoint);
-      if (!fs::exists(ckpt))
-        throw std::invalid_argument("invalid --checkpoint = " + source.checkpoint + ": no such file in " +
-                                    (run / "checkpoints").string());
-    }
     const FlockingEnv env(loaded.config.env);
-    loaded.policy = load_trained_policy(ckpt, &env);
+    loaded.policy = load_trained_policy(checkpoint_path(source), &env);
     loaded.label = loaded.config.learner.algo + "-s" + std::to_string(loaded.config.train.seed);
     return loaded;
   }

@@ -43,6 +43,10 @@ struct LoadedPolicy {
   std::string label;
 };
 LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags);
+/// The file load_trained_policy reads for source.checkpoint: RUN itself for "latest" (its
+/// checkpoints/latest.ckpt), else RUN/checkpoints/NAME or the path as given. Throws
+/// std::invalid_argument when neither exists.
+std::filesystem::path checkpoint_path(const PolicySource& source);
 
 /// Refuses (std::invalid_argument) if any of `files` exists in `dir` and !force; creates `dir`.
 void prepare_output_dir(const std::filesystem::path& dir, const std::vector<std::string>& files,

@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(console);
   spdlog::cfg::load_env_levels();
 
-  CLI::App app{"spa-cli: SPA-MARL flocking control — train, evaluate, render, sweep, plot"};
+  CLI::App app{"spa-cli: SPA-MARL flocking control — train, evaluate, render, sweep, plot, export"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "spa-cli 0.1.0");
   spa::cli::setup_evaluate(app);
@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   spa::cli::setup_train(app, argc, argv);
   spa::cli::setup_plot(app);
   spa::cli::setup_sweep(app);
+  spa::cli::setup_export(app);
 
   try {
     app.parse(argc, argv);

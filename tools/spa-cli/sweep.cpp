@@ -23,6 +23,7 @@
 #include <unistd.h>
 
 #include "interrupt.hpp"
+#include "learn/learn_config.hpp"
 #include "learn/trainer.hpp"
 
 namespace spa::cli {
@@ -493,7 +494,8 @@ void run_sweep_locally(const SweepManifest& m, const fs::path& dir, const LocalS
                       " child(ren) stopped; trainings checkpointed); run the same command again to continue");
 
   const auto missing = aggregate_sweep(m, dir);
-  spdlog::info("wrote {} and {}", (dir / "aggregate.csv").string(), (dir / "results.json").string());
+  spdlog::info("wrote {}, {} and {}", (dir / "aggregate.csv").string(), (dir / "results.json").string(),
+               (dir / "marl_eval.json").string());
   if (!failures.empty()) {
     std::string msg = std::to_string(failures.size()) + " child process(es) failed:";
     for (const auto& f : failures) msg += "\n  " + f;
@@ -616,7 +618,95 @@ std::vector<std::string> aggregate_sweep(const SweepManifest& m, const fs::path&
                      {"algorithms", algorithms}, {"runs", runs},                     {"missing", missing}};
   write_file_atomic(dir / "aggregate.csv", csv);
   write_file_atomic(dir / "results.json", results.dump(2) + "\n");
+  write_file_atomic(dir / "marl_eval.json", marl_eval_export(m, dir).text);
   return missing;
+}
+
+namespace {
+
+/// "n<agents>-m<obstacles>" of the env the sweep's runs were trained on: the first run's
+/// config.json, else the config the sweep would train now.
+std::string marl_eval_task(const SweepManifest& m, const fs::path& dir, const std::vector<SweepMember>& members) {
+  for (const auto& mb : members) {
+    try {
+      const Json env = read_json_file(dir / "runs" / mb.name / "config.json").at("env");
+      return "n" + std::to_string(env.at("num_agents").get<int>()) + "-m" +
+             std::to_string(env.at("num_obstacles").get<int>());
+    } catch (const std::exception&) {
+      // no such run yet: try the next
+    }
+  }
+  // no run trained yet, so no run to export either: the name only has to be a name
+  try {
+    const auto env = member_config(m, members.front(), 1).env;
+    return "n" + std::to_string(env.num_agents) + "-m" + std::to_string(env.num_obstacles);
+  } catch (const std::invalid_argument& e) {
+    spdlog::warn("marl-eval export: task named 'unknown': no run has a config.json and {}", e.what());
+    return "unknown";
+  }
+}
+
+/// marl-eval's name for each of our metrics; its convention calls the episode return "return".
+std::string marl_eval_metric(const std::string& name) { return name == "reward" ? "return" : name; }
+
+}  // namespace
+
+MarlEvalExport marl_eval_export(const SweepManifest& m, const fs::path& dir) {
+  using Ordered = nlohmann::ordered_json;  // marl-eval reads steps and runs in file order
+  const auto members = sweep_members(m);
+  MarlEvalExport result;
+  Ordered algorithms = Ordered::object();
+  for (const auto& algo : m.algos) {
+    Ordered runs = Ordered::object();
+    for (const auto& mb : members) {
+      if (mb.algo != algo) continue;
+      const fs::path run = dir / "runs" / mb.name;
+      const auto eval = training_completed(run) ? read_evaluation(run / "eval", m.eval_episodes) : std::nullopt;
+      if (!eval) {
+        spdlog::warn("marl-eval export: leaving out {}: no usable evaluation in {}", mb.name, run.string());
+        result.skipped.push_back(mb.name);
+        continue;
+      }
+      Ordered steps = Ordered::object();
+      const Json curve = read_eval_curve(run / "metrics" / "eval.csv");
+      // behaviour cloning evaluates during its fit, after all its env steps: its x axis is the
+      // fit's iteration
+      LearnerConfig learner;
+      learner.algo = algo;
+      const std::string x = is_behaviour_cloning(learner) ? "iteration" : "env_steps";
+      if (curve.is_null() || !curve.contains(x)) {
+        spdlog::warn("marl-eval export: {} has no periodic evaluations ({}); only its absolute_metrics",
+                     mb.name, (run / "metrics" / "eval.csv").string());
+      } else {
+        const Json& counts = curve.at(x);
+        for (std::size_t j = 0; j < counts.size(); ++j) {
+          Ordered step = Ordered::object();
+          step["step_count"] = counts[j].is_number() ? static_cast<std::int64_t>(counts[j].get<double>()) : 0;
+          for (const auto& name : metric_names()) {
+            // a value eval.csv does not hold as a number stays null rather than vanishing
+            const Json& v = curve.contains(name) ? curve.at(name)[j] : Json();
+            step[marl_eval_metric(name)] = Ordered::array({v.is_number() ? Ordered(v.get<double>()) : Ordered()});
+          }
+          steps["step_" + std::to_string(j)] = std::move(step);
+        }
+      }
+      Ordered absolute = Ordered::object();
+      for (std::size_t k = 0; k < metric_names().size(); ++k)
+        absolute[marl_eval_metric(metric_names()[k])] = Ordered::array({metric_at(*eval, k).mean});
+      steps["absolute_metrics"] = std::move(absolute);
+      runs["run_" + std::to_string(runs.size())] = std::move(steps);
+      ++result.runs;
+    }
+    // marl-eval indexes every algorithm by the first one's runs: an empty one would break it
+    if (runs.empty()) spdlog::warn("marl-eval export: leaving out {}: none of its runs is usable", algo);
+    else algorithms[algo] = std::move(runs);
+  }
+  Ordered task = Ordered::object();
+  task[marl_eval_task(m, dir, members)] = std::move(algorithms);
+  Ordered doc = Ordered::object();
+  doc["spa-flocking"] = std::move(task);
+  result.text = doc.dump(2) + "\n";
+  return result;
 }
 
 // --- Slurm ---------------------------------------------------------------------------------

@@ -12,6 +12,7 @@
 //   logs/sweep.log          the orchestrator's own log
 //   aggregate.csv           one row per algorithm and apf: the seven metrics, mean and std. err.
 //   results.json            per algorithm and per run: metrics, runs, evaluation curves
+//   marl_eval.json          the same runs in the layout InstaDeep's marl-eval reads
 
 #include <cstdint>
 #include <filesystem>
@@ -86,9 +87,22 @@ void run_sweep_locally(const SweepManifest& m, const std::filesystem::path& dir,
 std::string write_slurm_scripts(const SweepManifest& m, const std::filesystem::path& dir,
                                 int max_parallel, int threads_per_run);
 
-/// Writes DIR/aggregate.csv and DIR/results.json from the evaluations present. Returns the runs
-/// (and "apf") that had no usable evaluation; they are listed in results.json as missing.
+/// Writes DIR/aggregate.csv, DIR/results.json and DIR/marl_eval.json from the evaluations
+/// present. Returns the runs (and "apf") that had no usable evaluation; they are listed in
+/// results.json as missing.
 std::vector<std::string> aggregate_sweep(const SweepManifest& m, const std::filesystem::path& dir);
+
+/// The sweep's runs in marl-eval's raw-data layout (docs/sweeps.md, "marl_eval.json"):
+/// {"spa-flocking": {"n<agents>-m<obstacles>": {algo: {"run_<k>": {"step_<j>": {"step_count":
+/// env steps, metric: [value]}, ..., "absolute_metrics": {metric: [value]}}}}}}, one run_k per
+/// run with a usable final evaluation, in the order of the sweep's seeds, one step_j per row of
+/// its metrics/eval.csv. The APF controller is left out (no training, no seeds).
+struct MarlEvalExport {
+  std::string text;                  ///< the JSON document, newline-terminated
+  int runs = 0;                      ///< runs exported
+  std::vector<std::string> skipped;  ///< runs without a usable evaluation (each warned about)
+};
+MarlEvalExport marl_eval_export(const SweepManifest& m, const std::filesystem::path& dir);
 
 /// A word for a POSIX shell: as is when it has only safe characters, else single-quoted.
 std::string shell_quote(const std::string& word);

@@ -1,0 +1,95 @@
+// spa-cli export: results and actors in other tools' formats. --marl-eval DIR writes a sweep's
+// runs as the raw-data JSON that InstaDeep's marl-eval (and BenchMARL) read; --run RUN writes the
+// trained actors as a file Python's torch.load reads (docs/cli.md, "export").
+
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <memory>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "flocking/flocking_env.hpp"
+#include "learn/trained_policy.hpp"
+#include "sweep.hpp"
+
+namespace spa::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ExportOptions {
+  std::string marl_eval;  ///< a sweep directory
+  PolicySource source;    ///< source.run_dir: a run directory
+  std::string out;        ///< default DIR/marl_eval.json; required with --run
+  bool force = false;
+  CLI::Option* checkpoint_flag = nullptr;
+};
+
+void export_marl_eval(const ExportOptions& opt) {
+  const fs::path dir(opt.marl_eval);
+  const fs::path manifest = dir / "sweep.json";
+  if (!fs::is_regular_file(manifest))
+    throw std::invalid_argument("--marl-eval '" + dir.string() + "': not a sweep directory (no " +
+                                manifest.string() + ")");
+  const SweepManifest m = manifest_from_json(read_json_file(manifest), manifest.string());
+  const fs::path out = opt.out.empty() ? dir / "marl_eval.json" : fs::path(opt.out);
+  prepare_output_file(out, opt.force);
+  const MarlEvalExport e = marl_eval_export(m, dir);
+  // a file without runs would only break marl-eval later, far from the cause
+  if (e.runs == 0)
+    throw std::runtime_error("--marl-eval '" + dir.string() + "': no run has a usable evaluation; nothing written");
+  write_file_atomic(out, e.text);
+  spdlog::info("wrote {}: {} run(s){}", out.string(), e.runs,
+               e.skipped.empty() ? "" : ", " + std::to_string(e.skipped.size()) + " left out");
+}
+
+void export_actor(const ExportOptions& opt) {
+  if (opt.out.empty()) throw std::invalid_argument("--run needs --out FILE (e.g. --out actor.pt)");
+  const fs::path run(opt.source.run_dir);
+  if (!fs::is_regular_file(run / "config.json"))
+    throw std::invalid_argument("--run '" + run.string() + "': not a run directory (no config.json)");
+  // the run's env checks the checkpoint's shapes, as evaluate does
+  const ExperimentConfig config = experiment_from_json(read_json_file(run / "config.json"));
+  const FlockingEnv env(config.env);
+  const auto policy = load_trained_policy(checkpoint_path(opt.source), &env);
+  prepare_output_file(opt.out, opt.force);
+  export_actor_torch(policy->weights(), opt.out);
+  const auto& w = policy->weights();
+  std::string hidden;
+  for (int h : w.hidden) hidden += (hidden.empty() ? "" : ",") + std::to_string(h);
+  spdlog::info("wrote {}: {} actors, obs_dim {}, act_dim {}, hidden [{}]", opt.out, w.num_agents, w.obs_dim,
+               w.act_dim, hidden);
+}
+
+void run_export(const ExportOptions& opt) {
+  const bool sweep = !opt.marl_eval.empty(), run = !opt.source.run_dir.empty();
+  if (sweep == run)
+    throw std::invalid_argument(std::string("export: ") + (sweep ? "--run and --marl-eval exclude each other"
+                                                                 : "one of --run RUN or --marl-eval DIR is required"));
+  if (sweep && opt.checkpoint_flag->count() > 0)
+    throw std::invalid_argument("--checkpoint goes with --run, not --marl-eval");
+  if (sweep) export_marl_eval(opt);
+  else export_actor(opt);
+}
+
+}  // namespace
+
+void setup_export(CLI::App& app) {
+  auto opt = std::make_shared<ExportOptions>();
+  auto* cmd = app.add_subcommand("export", "write a sweep for marl-eval, or a run's actors for Python's torch.load");
+  cmd->add_option("--marl-eval", opt->marl_eval,
+                  "a sweep directory: write its runs as marl-eval's raw-data JSON (default DIR/marl_eval.json)");
+  cmd->add_option("--run", opt->source.run_dir,
+                  "a training run directory: write its actors as a torch.load file (a dict with a state_dict)");
+  opt->checkpoint_flag = cmd->add_option("--checkpoint", opt->source.checkpoint,
+                                         "with --run: 'latest' (RUN/checkpoints/latest.ckpt), a file name in RUN/checkpoints "
+                                         "or a path")
+                             ->capture_default_str();
+  cmd->add_option("--out", opt->out, "file to write (required with --run; default DIR/marl_eval.json)");
+  cmd->add_flag("--force", opt->force, "overwrite --out if it exists");
+  cmd->callback([opt]() { run_export(*opt); });
+}
+
+}  // namespace spa::cli
