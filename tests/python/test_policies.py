@@ -98,6 +98,27 @@ def test_trained_policy_as_torch_module(trained_run):
     np.testing.assert_allclose(got, policy.act(obs), rtol=0, atol=1e-6)
 
 
+def test_spa_cli_export_loads_as_the_same_module(cli, tmp_path, trained_run):
+    pytest.importorskip("torch", reason="Python PyTorch (python3-torch) is not installed")
+    import torch
+    from spa_marl.torch_actor import FlockActor
+    out = tmp_path / "actor.pt"
+    run_cli(cli, "export", "--run", str(trained_run), "--out", str(out))
+    module = FlockActor.load(out)
+    policy = spa_marl.load_policy(trained_run)
+    obs = np.random.default_rng(1).uniform(-1, 1, (32, 3, 15))
+    with torch.no_grad():
+        got = module(torch.from_numpy(obs).float()).numpy()
+    np.testing.assert_allclose(got, policy.act(obs), rtol=0, atol=1e-6)
+    reference = policy.to_torch().state_dict()
+    for key, value in module.state_dict().items():
+        assert torch.equal(value, reference[key]), key
+    bad = tmp_path / "other.pt"
+    torch.save({"format": "something else"}, bad)
+    with pytest.raises(ValueError, match="not an actor file"):
+        FlockActor.load(bad)
+
+
 def test_load_policy_refuses_bad_paths(tmp_path, trained_run):
     with pytest.raises(ValueError, match="not a run directory"):
         spa_marl.load_policy(tmp_path)

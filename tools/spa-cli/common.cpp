@@ -35,7 +35,7 @@ void add_policy_flags(CLI::App& cmd, PolicySource& source) {
       ->capture_default_str();
   cmd.add_option("--run", source.run_dir, "a training run directory: evaluate its trained actors");
   cmd.add_option("--checkpoint", source.checkpoint,
-                 "with --run: 'latest', 'final' or a checkpoint file name in RUN/checkpoints")
+                 "with --run: 'latest' or a checkpoint file name in RUN/checkpoints (episode_NNNNNNNNN.ckpt, ...) or a path")
       ->capture_default_str();
 }
 

@@ -85,7 +85,7 @@ class TrainedPolicy(_PolicyBase):
 
 
 def load_policy(run_dir, checkpoint="latest", config=None, **overrides):
-    """The trained actors of a spa-cli run directory. `checkpoint`: "latest", "final", a file
+    """The trained actors of a spa-cli run directory. `checkpoint`: "latest", a file
     name in RUN/checkpoints or a path. The run's config.json is the base config (so the env is
     the one it was trained on); `config` and overrides go over it, as with spa-cli --run."""
     if not _core.has_learn:

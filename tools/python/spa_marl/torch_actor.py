@@ -39,7 +39,9 @@ class FlockActor(torch.nn.Module):
     @classmethod
     def load(cls, path):
         """From a file of `spa-cli export --run RUN --out PATH`."""
-        d = torch.load(path)
+        # not weights_only: torch::pickle_save tags the top-level dict with a type the
+        # weights-only unpickler refuses (and newer PyTorch defaults to weights_only=True)
+        d = torch.load(path, weights_only=False)
         if not isinstance(d, dict) or d.get("format") != FORMAT:
             raise ValueError(f"'{path}' is not an actor file of spa-cli export (format {FORMAT})")
         actor = cls(d["num_agents"], d["obs_dim"], d["act_dim"], list(d["hidden"]))
