@@ -1,6 +1,8 @@
 // Measures the flocking env on one thread: steps/s and us/step (3 agents, observations and
-// rewards included, random actions from a pre-generated table), and resets/s.
-// Each figure is the median of several repeats. Usage: env_benchmark [steps_per_repeat]
+// rewards included, random actions from a pre-generated table), resets/s, and FlockingVecEnv's
+// env-steps/s at B = 1024 (auto-resets included) against one FlockingEnv stepped and reset in a
+// loop, the same work without the batching. Each figure is the median of several repeats.
+// Usage: env_benchmark [steps_per_repeat]
 
 #include <algorithm>
 #include <chrono>
@@ -10,6 +12,7 @@
 
 #include "core/rng.hpp"
 #include "flocking/flocking_env.hpp"
+#include "flocking/flocking_vec_env.hpp"
 
 namespace {
 
@@ -69,12 +72,72 @@ int main(int argc, char** argv) {
     reset_us.push_back(seconds / kResets * 1e6);
   }
 
+  // the vector env against the same B envs stepped one by one in a loop: the same episodes
+  // (same actions, same seeds), so the ratio is what the batching itself costs or saves
+  const int kB = std::getenv("VEC_B") ? std::atoi(std::getenv("VEC_B")) : 1024;
+  constexpr int kBlocks = 64;  // distinct [B, n, 2] action blocks, so that no env drifts on a cycle
+  const std::size_t block = static_cast<std::size_t>(kB) * n * 2;
+  std::vector<double> flat(kBlocks * block);
+  for (auto& x : flat) x = rng.uniform(-1.0, 1.0);
+  spa::FlockingVecEnv vec(env.config(), kB, 1);
+  std::vector<float> obs(static_cast<std::size_t>(kB) * n * env.observation_spec().dim()),
+      rewards(static_cast<std::size_t>(kB) * n), final_obs(obs.size());
+  std::vector<char> terminated(kB), truncated(kB);
+  spa::VecOutputs<float> out;
+  out.obs = obs.data();
+  out.rewards = rewards.data();
+  out.final_obs = final_obs.data();
+  out.terminated = reinterpret_cast<bool*>(terminated.data());
+  out.truncated = reinterpret_cast<bool*>(truncated.data());
+  std::vector<spa::FlockingEnv> loop(static_cast<std::size_t>(kB), env);
+  spa::AgentArray act(n, 2);
+  const long vec_steps = std::max(1L, steps / kB);
+  std::vector<double> vec_us, loop_us;
+  long ended = 0;
+  for (int rep = 0; rep < kRepeats; ++rep) {
+    const std::uint64_t base = seed;
+    seed += 1'000'000;
+    vec.reset(base, out);
+    auto start = Clock::now();
+    for (long k = 0; k < vec_steps; ++k) {
+      vec.step(flat.data() + static_cast<std::size_t>(k % kBlocks) * block, out);
+      checksum += rewards[0];
+    }
+    vec_us.push_back(std::chrono::duration<double>(Clock::now() - start).count() /
+                     static_cast<double>(vec_steps * kB) * 1e6);
+    std::uint64_t next = base + static_cast<std::uint64_t>(kB);
+    for (int i = 0; i < kB; ++i) loop[static_cast<std::size_t>(i)].reset(base + static_cast<std::uint64_t>(i));
+    start = Clock::now();
+    for (long k = 0; k < vec_steps; ++k) {
+      const double* a = flat.data() + static_cast<std::size_t>(k % kBlocks) * block;
+      for (int i = 0; i < kB; ++i) {
+        std::copy(a + static_cast<std::size_t>(i) * n * 2, a + static_cast<std::size_t>(i + 1) * n * 2, act.data());
+        auto& e = loop[static_cast<std::size_t>(i)];
+        const spa::StepResult& r = e.step(act);
+        checksum += r.rewards[0];
+        if (r.terminated || r.truncated) {
+          e.reset(next++);
+          ++ended;
+        }
+      }
+    }
+    loop_us.push_back(std::chrono::duration<double>(Clock::now() - start).count() /
+                      static_cast<double>(vec_steps * kB) * 1e6);
+  }
+
   const double us = median(step_us);
   const double rus = median(reset_us);
+  const double vus = median(vec_us), lus = median(loop_us);
   std::printf("flocking env, %d agents, %d obstacles, one thread, median of %d repeats\n", n,
               env.config().num_obstacles, kRepeats);
   std::printf("step:  %.3f us/step  (%.0f steps/s, %ld steps per repeat)\n", us, 1e6 / us, steps);
   std::printf("reset: %.3f us/reset (%.0f resets/s)\n", rus, 1e6 / rus);
+  std::printf("vec env, B = %d, float32 outputs, auto-resets included: %.3f us/env-step (%.0f env-steps/s)\n",
+              kB, vus, 1e6 / vus);
+  std::printf("the same %d envs stepped in a loop, same episodes:       %.3f us/env-step (%.0f env-steps/s); ratio %.2fx\n",
+              kB, lus, 1e6 / lus, lus / vus);
+  std::printf("episodes ended per env-step: %.4f\n",
+              static_cast<double>(ended) / static_cast<double>(kRepeats * vec_steps * kB));
   std::printf("checksum %.6f\n", checksum);
   return 0;
 }

@@ -50,12 +50,13 @@ def dict_api():
 
 
 def batched(step, b, seed):
-    """env-steps/s of step(actions [B, n, 2]) over 16 action arrays drawn before timing."""
-    actions = np.random.default_rng(seed).uniform(-1, 1, (16, b, 3, 2))
+    """env-steps/s of step(actions [B, n, 2]) over 64 action arrays drawn before timing (64, so
+    that no env drifts on a short cycle of actions, which would end episodes more often)."""
+    actions = np.random.default_rng(seed).uniform(-1, 1, (64, b, 3, 2))
     state = {"k": 0}
 
     def one_step():
-        state["k"] = (state["k"] + 1) & 15
+        state["k"] = (state["k"] + 1) & 63
         step(actions[state["k"]])
 
     return timed(one_step, b)
