@@ -21,6 +21,8 @@ add_subdirectory(libspa/core)
 add_subdirectory(environments/flocking)
 add_subdirectory(policies/apf)
 add_subdirectory(policies/baselines)
+add_subdirectory(policies/boids)
+add_subdirectory(policies/olfati_saber)
 add_subdirectory(libspa/plot)
 # the learners (only with SPA_BUILD_LEARN; their torch-free config section always), spa-cli
 # (whose train/evaluate-a-run paths need the learners) and the experiment document it shares

@@ -16,6 +16,9 @@ spa_add_test(NAME env_test
 spa_add_test(NAME apf_test
   SOURCES apf_config_test.cpp apf_policy_test.cpp
   LIBS spa::apf spa::env)
+# --- the other priors ---
+spa_add_test(NAME priors_test SOURCES boids_policy_test.cpp olfati_saber_policy_test.cpp
+  LIBS spa::boids spa::olfati_saber spa::env)
 # --- spa::baselines ---
 spa_add_test(NAME baselines_test SOURCES baseline_policies_test.cpp LIBS spa::baselines spa::env)
 include(${CMAKE_CURRENT_SOURCE_DIR}/plot_tests.cmake)

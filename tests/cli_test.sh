@@ -63,6 +63,23 @@ case "$case_name" in
     grep -q '"policy": "still"' still/metrics.json || fail "metrics.json does not name the policy"
     expect 0 "collision_rate" "$cli" evaluate --policy crash --episodes 40 --out crash
     ;;
+  priors)
+    # the other flocking controllers evaluate, and are SPA-MARL's and BC's mu with --prior
+    expect 0 "policy boids" "$cli" evaluate --policy boids --episodes 30 --out boids
+    expect 0 "policy olfati-saber" "$cli" evaluate --policy olfati-saber --episodes 30 --out os
+    grep -q '"policy": "olfati-saber"' os/metrics.json || fail "metrics.json does not name the policy"
+    small=(--episodes 6 --runs-dir runs --set learner.warmup_transitions=100 --set train.eval_every=3
+           --set train.eval_episodes=4 --set train.bc_episodes=4 --set train.bc_iterations=50)
+    expect 0 "prior boids" "$cli" train --algo spa-marl --prior boids --name sb "${small[@]}"
+    grep -q '"prior": "boids"' runs/sb/config.json || fail "config.json lacks the prior"
+    expect 0 "prior olfati-saber" "$cli" train --algo bc --prior olfati-saber --name bo "${small[@]}"
+    # the prior changes what is learnt: different mu, different first evaluation
+    expect 0 "done" "$cli" train --algo bc --name ba "${small[@]}"
+    cmp -s runs/bo/metrics/eval.csv runs/ba/metrics/eval.csv && fail "bc under olfati-saber equals bc under apf"
+    expect 2 "train.prior" "$cli" train --algo spa-marl --prior dqn --name bad --runs-dir runs
+    [ ! -e runs/bad ] || fail "a run directory was created for a bad prior"
+    expect 2 "boids.w_seek" "$cli" evaluate --policy boids --set boids.w_seek=-1 --out bad
+    ;;
   bad_policy)
     expect 2 "policy" "$cli" evaluate --policy dqn --out o
     [ ! -e o ] || fail "output directory was created" ;;

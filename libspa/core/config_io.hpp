@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <initializer_list>
 #include <limits>
@@ -28,6 +29,16 @@ void require(bool ok, std::string_view field, const T& value, std::string_view e
   std::ostringstream msg;
   msg << "invalid " << field << " = " << value << ": expected " << expected;
   throw std::invalid_argument(msg.str());
+}
+
+/// A length or scale the formulas divide by: a finite number > 0 (else require() throws).
+inline void require_positive(double value, std::string_view field) {
+  require(std::isfinite(value) && value > 0.0, field, value, "a finite number > 0");
+}
+
+/// A gain: 0 switches its term off, a negative one would turn attraction into repulsion.
+inline void require_non_negative(double value, std::string_view field) {
+  require(std::isfinite(value) && value >= 0.0, field, value, "a finite number >= 0");
 }
 
 /// Reads the fields of one config section. A key in the JSON that no field() call names is an

@@ -1,5 +1,7 @@
 #include "learn/learn_config.hpp"
 
+#include <algorithm>
+
 #include <sstream>
 #include <stdexcept>
 
@@ -152,6 +154,16 @@ void TrainConfig::validate() const {
   require(bc_eval_every >= 0, "train.bc_eval_every", bc_eval_every, "an integer >= 0 (0 = never)");
   require(bc_save_every >= 0, "train.bc_save_every", bc_save_every,
           "an integer >= 0 (0 = at the end only)");
+  const auto& priors = prior_names();
+  std::string allowed;
+  for (const auto& p : priors) allowed += (allowed.empty() ? "" : " | ") + p;
+  require(std::find(priors.begin(), priors.end(), prior) != priors.end(), "train.prior", prior,
+          "one of " + allowed);
+}
+
+const std::vector<std::string>& prior_names() {
+  static const std::vector<std::string> names = {"apf", "boids", "olfati-saber"};
+  return names;
 }
 
 void to_json(Json& j, const LearnerConfig& c) {
@@ -233,7 +245,8 @@ void to_json(Json& j, const TrainConfig& c) {
            {"bc_episodes", c.bc_episodes},
            {"bc_iterations", c.bc_iterations},
            {"bc_eval_every", c.bc_eval_every},
-           {"bc_save_every", c.bc_save_every}};
+           {"bc_save_every", c.bc_save_every},
+           {"prior", c.prior}};
 }
 
 void from_json(const Json& j, TrainConfig& c) {
@@ -249,7 +262,8 @@ void from_json(const Json& j, TrainConfig& c) {
       .field("bc_episodes", c.bc_episodes)
       .field("bc_iterations", c.bc_iterations)
       .field("bc_eval_every", c.bc_eval_every)
-      .field("bc_save_every", c.bc_save_every);
+      .field("bc_save_every", c.bc_save_every)
+      .field("prior", c.prior);
   r.finish();
 }
 

@@ -6,20 +6,6 @@
 
 namespace spa {
 
-namespace {
-
-// a length or scale the formulas divide by: must be a finite positive number
-void require_positive(double value, const char* field) {
-  require(std::isfinite(value) && value > 0.0, field, value, "a finite number > 0");
-}
-
-// a gain: 0 switches its force off, a negative one would turn attraction into repulsion
-void require_non_negative(double value, const char* field) {
-  require(std::isfinite(value) && value >= 0.0, field, value, "a finite number >= 0");
-}
-
-}  // namespace
-
 void ApfConfig::validate() const {
   require_positive(arrival_distance, "apf.arrival_distance");
   require_non_negative(beta_nav, "apf.beta_nav");

@@ -60,10 +60,19 @@ def test_evaluate_with_overrides_equals_spa_cli(cli, tmp_path):
     assert res["metrics"]["collision_rate"]["mean"] == pytest.approx(np.mean(ep["outcome"] == 2))
 
 
+@pytest.mark.parametrize("name", ["boids", "olfati-saber"])
+def test_other_priors_equal_spa_cli(cli, tmp_path, name):
+    got = spa_marl.evaluate(name, episodes=100)
+    assert got["metrics"] == cli_metrics(cli, tmp_path, "--policy", name, "--episodes", "100")
+    policy = spa_marl.BuiltinPolicy(name, w_seek=0.7) if name == "boids" else spa_marl.BuiltinPolicy(name)
+    assert policy.name == name
+    assert policy.act(np.zeros((3, 15))).shape == (3, 2)
+
+
 def test_evaluate_refuses_bad_arguments():
     with pytest.raises(ValueError, match="eval.episodes = 0"):
         spa_marl.evaluate("apf", episodes=0)
-    with pytest.raises(ValueError, match="policy = 'best'"):
+    with pytest.raises(ValueError, match="policy = best"):
         spa_marl.evaluate("best")
     with pytest.raises(TypeError, match="policy"):
         spa_marl.evaluate(42)

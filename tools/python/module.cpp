@@ -13,8 +13,6 @@
 #include <string>
 #include <vector>
 
-#include "apf/apf_policy.hpp"
-#include "baselines/baseline_policies.hpp"
 #include "core/evaluator.hpp"
 #include "experiment.hpp"
 #include "flocking/flocking_env.hpp"
@@ -391,12 +389,7 @@ class PolicyHandle {
 
 PolicyHandle builtin_policy(const std::string& name, const Config& config) {
   const auto& c = config.c;
-  std::unique_ptr<spa::Policy> p;
-  if (name == "apf") p = std::make_unique<spa::ApfPolicy>(c.apf, c.env);
-  else if (name == "still") p = std::make_unique<spa::StandStillPolicy>(c.env);
-  else if (name == "crash") p = std::make_unique<spa::CrashPolicy>(c.env);
-  else throw py::value_error("invalid policy = '" + name + "': expected apf, still or crash");
-  return PolicyHandle(std::move(p), c.env.num_agents, c.env.observation_dim());
+  return PolicyHandle(spa::cli::make_policy(name, c), c.env.num_agents, c.env.observation_dim());
 }
 
 /// A Python callable behind spa::Policy, for evaluate(): obs [n, d] -> actions [n, 2].

@@ -3,7 +3,8 @@
 add_library(spa_experiment STATIC experiment.cpp)
 add_library(spa::experiment ALIAS spa_experiment)
 target_include_directories(spa_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(spa_experiment PUBLIC spa::core spa::env spa::apf spa::learn_config PRIVATE spa_options)
+target_link_libraries(spa_experiment PUBLIC spa::core spa::env spa::apf spa::boids spa::olfati_saber
+                      spa::baselines spa::learn_config PRIVATE spa_options)
 if(NOT SPA_BUILD_LEARN)
   return()
 endif()

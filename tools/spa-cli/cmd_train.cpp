@@ -13,7 +13,6 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include "apf/apf_policy.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "flocking/flocking_env.hpp"
@@ -28,6 +27,7 @@ namespace {
 
 struct TrainOptions {
   std::string algo = "spa-marl";
+  std::string prior;          ///< empty: train.prior of the config (apf)
   std::int64_t episodes = 0;  ///< unless given: train.episodes of the config
   std::string seed;           ///< empty: train.seed of the config
   std::vector<std::string> seeds;  ///< --seeds: a pack, trained in lock-step
@@ -171,6 +171,7 @@ std::vector<Member> fresh_members(const TrainOptions& opt) {
       flags.overrides.push_back("train.episodes=" + std::to_string(opt.episodes));
     }
     if (!seed.empty()) flags.overrides.push_back("train.seed=" + seed);
+    if (!opt.prior.empty()) flags.overrides.push_back("train.prior=" + opt.prior);
     if (opt.threads_flag->count() > 0) {
       require(opt.threads > 0, "--threads", opt.threads, ">= 1");
       flags.overrides.push_back("train.threads=" + std::to_string(opt.threads));
@@ -236,10 +237,10 @@ void run_train(const TrainOptions& opt) {
 
   // every env and mu from its member's config; envs are copied by the trainers
   std::vector<std::unique_ptr<FlockingEnv>> envs;
-  std::vector<std::unique_ptr<ApfPolicy>> mus;
+  std::vector<std::unique_ptr<Policy>> mus;
   for (const auto& m : members) {
     envs.push_back(std::make_unique<FlockingEnv>(m.cfg.env));
-    mus.push_back(std::make_unique<ApfPolicy>(m.cfg.apf, m.cfg.env));
+    mus.push_back(make_policy(m.cfg.train.prior, m.cfg));
   }
 
   if (!resuming) {
@@ -289,10 +290,10 @@ void run_train(const TrainOptions& opt) {
     const Member& m = members[k];
     auto& log = m.log ? m.log : console;
     log->info("{} run directory: {}", resuming ? "resuming" : "training", m.dir.string());
-    log->info("algo {} (critic target {}, actor loss {}), {} episodes, seed {}", m.cfg.learner.algo,
+    log->info("algo {} (critic target {}, actor loss {}), {} episodes, seed {}, prior {}", m.cfg.learner.algo,
               critic_target_name(m.cfg.learner.critic_target), actor_loss_name(m.cfg.learner.actor_loss),
               is_behaviour_cloning(m.cfg.learner) ? m.cfg.train.bc_episodes : m.cfg.train.episodes,
-              m.cfg.train.seed);
+              m.cfg.train.seed, m.cfg.train.prior);
     trainers.push_back(std::make_unique<Trainer>(m.cfg.learner, m.cfg.train, *envs[k], *mus[k], m.dir));
     if (m.log) trainers.back()->set_logger(m.log);
     if (resuming) {
@@ -375,6 +376,9 @@ void setup_train(CLI::App& app, int argc, char** argv) {
   std::string algos;
   for (const auto& a : algo_names()) algos += (algos.empty() ? "" : " | ") + a;
   cmd->add_option("--algo", opt->algo, "algorithm preset: " + algos)->capture_default_str();
+  cmd->add_option("--prior", opt->prior,
+                  "the sub-optimal policy mu of SPA-MARL's targets and BC's data: apf | boids | "
+                  "olfati-saber (default: train.prior = apf)");
   opt->episodes_flag = cmd->add_option("--episodes", opt->episodes, "training episodes (default: train.episodes = 200000)");
   auto* seed = cmd->add_option("--seed", opt->seed, "run seed (default: train.seed = 0)");
   cmd->add_option("--seeds", opt->seeds,

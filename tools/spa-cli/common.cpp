@@ -1,7 +1,7 @@
 #include "common.hpp"
 
-#include "apf/apf_policy.hpp"
-#include "baselines/baseline_policies.hpp"
+#include <algorithm>
+
 #include "flocking/flocking_env.hpp"
 #include "learn/trained_policy.hpp"
 
@@ -30,8 +30,9 @@ ExperimentConfig load_experiment(const ConfigFlags& flags, ExperimentConfig base
 
 void add_policy_flags(CLI::App& cmd, PolicySource& source) {
   cmd.add_option("--policy", source.name,
-                 "built-in policy: apf (the paper's sub-optimal policy), still (zero thrust), crash "
-                 "(full thrust into the nearest obstacle seen)")
+                 "built-in policy: apf (the paper's sub-optimal policy), boids, olfati-saber (other "
+                 "flocking controllers, docs/priors.md), still (zero thrust), crash (full thrust "
+                 "into the nearest obstacle seen)")
       ->capture_default_str();
   cmd.add_option("--run", source.run_dir, "a training run directory: evaluate its trained actors");
   cmd.add_option("--checkpoint", source.checkpoint,
@@ -63,13 +64,12 @@ LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags) {
     loaded.label = loaded.config.learner.algo + "-s" + std::to_string(loaded.config.train.seed);
     return loaded;
   }
-  if (source.name != "apf" && source.name != "still" && source.name != "crash")
+  static const std::vector<std::string> names = {"apf", "boids", "olfati-saber", "still", "crash"};
+  if (std::find(names.begin(), names.end(), source.name) == names.end())
     throw std::invalid_argument("invalid --policy = " + source.name +
-                                ": expected apf, still or crash (or --run DIR)");
+                                ": expected apf, boids, olfati-saber, still or crash (or --run DIR)");
   loaded.config = load_experiment(flags);
-  if (source.name == "apf") loaded.policy = std::make_unique<ApfPolicy>(loaded.config.apf, loaded.config.env);
-  else if (source.name == "still") loaded.policy = std::make_unique<StandStillPolicy>(loaded.config.env);
-  else loaded.policy = std::make_unique<CrashPolicy>(loaded.config.env);
+  loaded.policy = make_policy(source.name, loaded.config);
   loaded.label = source.name;
   return loaded;
 }

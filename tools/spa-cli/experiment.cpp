@@ -1,11 +1,15 @@
 #include "experiment.hpp"
 
+#include "baselines/baseline_policies.hpp"
+
 namespace spa::cli {
 
 Json to_json(const ExperimentConfig& c) {
   Json j;
   j["env"] = c.env;
   j["apf"] = c.apf;
+  j["boids"] = c.boids;
+  j["olfati_saber"] = c.olfati_saber;
   j["eval"] = c.eval;
   j["learner"] = c.learner;
   j["train"] = c.train;
@@ -17,6 +21,8 @@ void apply_patch(const Json& patch, ExperimentConfig& c) {
   ConfigReader r(patch, "");
   if (const Json* s = r.section("env")) from_json(*s, c.env);
   if (const Json* s = r.section("apf")) from_json(*s, c.apf);
+  if (const Json* s = r.section("boids")) from_json(*s, c.boids);
+  if (const Json* s = r.section("olfati_saber")) from_json(*s, c.olfati_saber);
   if (const Json* s = r.section("eval")) from_json(*s, c.eval);
   if (const Json* s = r.section("learner")) from_json(*s, c.learner);
   if (const Json* s = r.section("train")) from_json(*s, c.train);
@@ -26,6 +32,8 @@ void apply_patch(const Json& patch, ExperimentConfig& c) {
 void validate(const ExperimentConfig& c) {
   c.env.validate();
   c.apf.validate();
+  c.boids.validate();
+  c.olfati_saber.validate();
   c.eval.validate();
   c.learner.validate();
   c.train.validate();
@@ -51,6 +59,16 @@ Json preset_patch(const std::string& name) {
     return Json{{"env", {{"action_mode", "polar"}, {"proximity_unit", "px"}, {"proximity_penalty", "every_step"}}},
                 {"learner", {{"angle_component", 1}}}};
   throw std::invalid_argument("invalid --preset = " + name + ": expected " + preset_list());
+}
+
+std::unique_ptr<Policy> make_policy(const std::string& name, const ExperimentConfig& c) {
+  if (name == "apf") return std::make_unique<ApfPolicy>(c.apf, c.env);
+  if (name == "boids") return std::make_unique<BoidsPolicy>(c.boids, c.apf, c.env);
+  if (name == "olfati-saber") return std::make_unique<OlfatiSaberPolicy>(c.olfati_saber, c.env);
+  if (name == "still") return std::make_unique<StandStillPolicy>(c.env);
+  if (name == "crash") return std::make_unique<CrashPolicy>(c.env);
+  throw std::invalid_argument("invalid policy = " + name +
+                              ": expected apf, boids, olfati-saber, still or crash");
 }
 
 ExperimentConfig experiment_from_json(const Json& doc) {

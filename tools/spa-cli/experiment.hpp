@@ -8,6 +8,9 @@
 #include <vector>
 
 #include "apf/apf_config.hpp"
+#include "boids/boids_policy.hpp"
+#include "core/policy.hpp"
+#include "olfati_saber/olfati_saber_policy.hpp"
 #include "core/evaluator.hpp"
 #include "flocking/flocking_config.hpp"
 #include "learn/learn_config.hpp"
@@ -17,6 +20,8 @@ namespace spa::cli {
 struct ExperimentConfig {
   FlockingConfig env;
   ApfConfig apf;
+  BoidsConfig boids;
+  OlfatiSaberConfig olfati_saber;
   EvalConfig eval;
   LearnerConfig learner;
   TrainConfig train;
@@ -47,6 +52,11 @@ ExperimentConfig load_experiment(const std::optional<std::filesystem::path>& con
 void apply_patch(const Json& patch, ExperimentConfig& c);
 /// Validates every section (std::invalid_argument naming the field).
 void validate(const ExperimentConfig& c);
+
+/// A hand-written policy by name: apf, boids, olfati-saber (the priors) or still, crash (the
+/// reward's reference points), from its section of `c` and the env's; std::invalid_argument
+/// naming the choices for another name.
+std::unique_ptr<Policy> make_policy(const std::string& name, const ExperimentConfig& c);
 
 /// Parses a document holding every section (config.json of a run); validates.
 ExperimentConfig experiment_from_json(const Json& doc);

@@ -1,4 +1,5 @@
-"""The experiment document, the same one spa-cli reads (sections env, apf, eval, learner, train).
+"""The experiment document, the same one spa-cli reads (sections env, apf, boids, olfati_saber,
+eval, learner, train).
 
 Keys are checked here so that an unknown one raises KeyError naming it; values are checked by
 the C++ validate() of each section, which raises ValueError naming the field, the value and what
@@ -12,7 +13,7 @@ import os
 from . import _core
 
 _DEFAULTS = json.loads(_core.defaults_json())
-_SECTIONS = tuple(_DEFAULTS)  # env, apf, eval, learner, train
+_SECTIONS = tuple(_DEFAULTS)  # apf, boids, env, eval, learner, olfati_saber, train
 
 
 def defaults():

@@ -45,8 +45,9 @@ class ApfPolicy(_PolicyBase):
 
 
 class BuiltinPolicy(_PolicyBase):
-    """`still` (zero thrust) or `crash` (full thrust at the nearest obstacle seen): the reward's
-    reference points, as `spa-cli evaluate --policy still|crash`."""
+    """A hand-written policy by name, as `spa-cli evaluate --policy NAME`: `apf`, `boids`,
+    `olfati-saber` (the priors, docs/priors.md), `still` (zero thrust) or `crash` (full thrust
+    at the nearest obstacle seen; these two are the reward's reference points)."""
 
     def __init__(self, name, config=None, preset=None, **overrides):
         cfg = make_config(config, preset=preset, **overrides)
@@ -110,7 +111,7 @@ def evaluate(policy="apf", episodes=None, seed_base=None, threads=None, config=N
     """The paper's seven metrics over `episodes` seeded episodes (default eval.episodes = 2500,
     seeds eval.seed_base + k), exactly as `spa-cli evaluate` computes them.
 
-    `policy`: "apf", "still", "crash", a policy of this package (its config is the base, as with
+    `policy`: "apf", "boids", "olfati-saber", "still", "crash", a policy of this package (its config is the base, as with
     `spa-cli evaluate --run`), or any callable obs [n, obs_dim] -> actions [n, 2] (run on one
     thread). Returns {"metrics": {name: {"mean", "stderr"}}, "policy": name} like spa-cli's
     metrics.json, plus per-episode arrays under "episodes" when `return_episodes`."""

@@ -1,0 +1,88 @@
+#include "boids/boids_policy.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace spa {
+
+void BoidsConfig::validate() const {
+  require_positive(separation_distance, "boids.separation_distance");
+  require_non_negative(w_separation, "boids.w_separation");
+  require_non_negative(w_cohesion, "boids.w_cohesion");
+  require_non_negative(w_alignment, "boids.w_alignment");
+  require_non_negative(cruise_speed, "boids.cruise_speed");
+  require_non_negative(w_seek, "boids.w_seek");
+  require_positive(arrival_distance, "boids.arrival_distance");
+  require_non_negative(w_avoidance, "boids.w_avoidance");
+}
+
+void to_json(Json& j, const BoidsConfig& c) {
+  j = Json{{"separation_distance", c.separation_distance}, {"w_separation", c.w_separation},
+           {"w_cohesion", c.w_cohesion},   {"w_alignment", c.w_alignment},
+           {"cruise_speed", c.cruise_speed}, {"w_seek", c.w_seek},
+           {"arrival_distance", c.arrival_distance}, {"w_avoidance", c.w_avoidance}};
+}
+
+void from_json(const Json& j, BoidsConfig& c) {
+  ConfigReader r(j, "boids");
+  r.field("separation_distance", c.separation_distance)
+      .field("w_separation", c.w_separation)
+      .field("w_cohesion", c.w_cohesion)
+      .field("w_alignment", c.w_alignment)
+      .field("cruise_speed", c.cruise_speed)
+      .field("w_seek", c.w_seek)
+      .field("arrival_distance", c.arrival_distance)
+      .field("w_avoidance", c.w_avoidance);
+  r.finish();
+}
+
+BoidsPolicy::BoidsPolicy(const BoidsConfig& boids, const ApfConfig& apf, const FlockingConfig& env)
+    : boids_(boids), apf_(apf, env) {
+  boids_.validate();
+}
+
+std::unique_ptr<Policy> BoidsPolicy::clone() const { return std::make_unique<BoidsPolicy>(*this); }
+
+BoidsForces BoidsPolicy::forces(const double* obs) const {
+  const FlockingConfig& env = apf_.env_config();
+  const double scale = env.map_size;  // observation -> units
+  BoidsForces f;
+
+  // separation and cohesion from the others' offsets
+  const int others = env.num_agents - 1;
+  Eigen::Vector2d offset_sum = Eigen::Vector2d::Zero();
+  for (int j = 0; j < others; ++j) {
+    const Eigen::Vector2d rel(obs[2 + 2 * j] * scale, obs[3 + 2 * j] * scale);
+    offset_sum += rel;
+    const double d = rel.norm();
+    if (d > 0.0 && d < boids_.separation_distance)
+      f.separation -= boids_.w_separation * (boids_.separation_distance - d) /
+                      boids_.separation_distance * rel / d;
+  }
+  if (others > 0) f.cohesion = boids_.w_cohesion * offset_sum / others;
+
+  // alignment to the flock's common velocity v*, and seeking, both towards the target
+  const Eigen::Vector2d to_target(obs[0] * scale, obs[1] * scale);
+  const double d_tar = to_target.norm();
+  const Eigen::Vector2d e_target = d_tar > 0.0 ? Eigen::Vector2d(to_target / d_tar) : Eigen::Vector2d::Zero();
+  const int v_at = 2 + 2 * others + env.num_rays;
+  const Eigen::Vector2d v(obs[v_at] * env.max_speed, obs[v_at + 1] * env.max_speed);
+  const Eigen::Vector2d v_star =
+      boids_.cruise_speed * std::min(1.0, d_tar / boids_.arrival_distance) * e_target;
+  f.alignment = boids_.w_alignment * (v_star - v);
+  f.seek = boids_.w_seek * e_target;
+
+  f.avoidance = boids_.w_avoidance * apf_.apf_forces(obs).col;
+  return f;
+}
+
+void BoidsPolicy::act_one(const double* obs, double* action) const {
+  apf_.force_to_action(forces(obs).total(), action);
+}
+
+void BoidsPolicy::act(const AgentArray& observations, AgentArray& actions) {
+  act_rows(observations, actions, apf_.env_config().observation_dim(), "BoidsPolicy::act",
+           [this](const double* obs, double* action) { act_one(obs, action); });
+}
+
+}  // namespace spa

@@ -1,0 +1,66 @@
+#pragma once
+// Reynolds' boids (1987) as a flocking controller from one agent's observation alone:
+// separation, cohesion and alignment, plus target seeking and the APF controller's
+// rangefinder-based obstacle avoidance (SPEC 6's collision term, from the apf section).
+// The observation holds the others' positions but not their velocities, so alignment steers
+// towards the velocity every agent of the flock steers to (cruise speed towards the shared
+// target), which stands in for the neighbours' mean velocity. Forces in the APF's units.
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <string>
+
+#include "apf/apf_policy.hpp"
+#include "core/config_io.hpp"
+#include "core/policy.hpp"
+
+namespace spa {
+
+struct BoidsConfig {
+  double separation_distance = 1.0;  ///< units: others closer than this push apart (th_cross)
+  double w_separation = 2.0;         ///< per other: w (d_sep - d) / d_sep, away from it
+  double w_cohesion = 0.1;           ///< times the offset (units) to the others' mean position
+  double w_alignment = 1.0;          ///< times (v* - v), units/step
+  double cruise_speed = 0.5;         ///< |v*| far from the target, units/step (v_max)
+  double w_seek = 0.5;               ///< a constant pull towards the target
+  double arrival_distance = 3.0;     ///< units: v* slows linearly inside it (d_arr)
+  double w_avoidance = 1.0;          ///< times the APF collision term
+
+  /// Throws std::invalid_argument naming the field, its value and what was expected.
+  void validate() const;
+};
+
+/// JSON round trip; from_json rejects unknown keys and wrong types (section name "boids").
+void to_json(Json& j, const BoidsConfig& c);
+void from_json(const Json& j, BoidsConfig& c);
+
+/// The boids force terms of one agent, world frame.
+struct BoidsForces {
+  Eigen::Vector2d separation = Eigen::Vector2d::Zero();
+  Eigen::Vector2d cohesion = Eigen::Vector2d::Zero();
+  Eigen::Vector2d alignment = Eigen::Vector2d::Zero();
+  Eigen::Vector2d seek = Eigen::Vector2d::Zero();
+  Eigen::Vector2d avoidance = Eigen::Vector2d::Zero();
+  Eigen::Vector2d total() const { return separation + cohesion + alignment + seek + avoidance; }
+};
+
+class BoidsPolicy final : public Policy {
+ public:
+  /// Validates the three configs (std::invalid_argument naming the field).
+  BoidsPolicy(const BoidsConfig& boids, const ApfConfig& apf, const FlockingConfig& env);
+
+  std::string name() const override { return "boids"; }
+  void act(const AgentArray& observations, AgentArray& actions) override;
+  std::unique_ptr<Policy> clone() const override;
+
+  /// One agent: obs [observation_dim] -> action [2] in the normalised box.
+  void act_one(const double* obs, double* action) const;
+  BoidsForces forces(const double* obs) const;
+
+ private:
+  BoidsConfig boids_;
+  ApfPolicy apf_;  // observation decoding, the avoidance term, force -> action
+};
+
+}  // namespace spa

@@ -1,0 +1,148 @@
+#include "olfati_saber/olfati_saber_policy.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace spa {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+}  // namespace
+
+void OlfatiSaberConfig::validate() const {
+  require_positive(epsilon, "olfati_saber.epsilon");
+  require_positive(a, "olfati_saber.a");
+  require(std::isfinite(b) && b >= a, "olfati_saber.b", b, "a finite number >= olfati_saber.a");
+  require(std::isfinite(h_alpha) && h_alpha >= 0.0 && h_alpha < 1.0, "olfati_saber.h_alpha", h_alpha, "in [0, 1)");
+  require(std::isfinite(h_beta) && h_beta >= 0.0 && h_beta < 1.0, "olfati_saber.h_beta", h_beta, "in [0, 1)");
+  require_positive(desired_distance, "olfati_saber.desired_distance");
+  require(std::isfinite(range_ratio) && range_ratio > 1.0, "olfati_saber.range_ratio", range_ratio,
+          "a finite number > 1 (the range must exceed the spacing)");
+  require_positive(obstacle_distance, "olfati_saber.obstacle_distance");
+  require_non_negative(c1_alpha, "olfati_saber.c1_alpha");
+  require_non_negative(c1_beta, "olfati_saber.c1_beta");
+  require_non_negative(c2_beta, "olfati_saber.c2_beta");
+  require_non_negative(c1_gamma, "olfati_saber.c1_gamma");
+  require_non_negative(c2_gamma, "olfati_saber.c2_gamma");
+}
+
+void to_json(Json& j, const OlfatiSaberConfig& c) {
+  j = Json{{"epsilon", c.epsilon},   {"a", c.a},
+           {"b", c.b},               {"h_alpha", c.h_alpha},
+           {"h_beta", c.h_beta},     {"desired_distance", c.desired_distance},
+           {"range_ratio", c.range_ratio}, {"obstacle_distance", c.obstacle_distance},
+           {"c1_alpha", c.c1_alpha}, {"c1_beta", c.c1_beta},
+           {"c2_beta", c.c2_beta},   {"c1_gamma", c.c1_gamma},
+           {"c2_gamma", c.c2_gamma}};
+}
+
+void from_json(const Json& j, OlfatiSaberConfig& c) {
+  ConfigReader r(j, "olfati_saber");
+  r.field("epsilon", c.epsilon)
+      .field("a", c.a)
+      .field("b", c.b)
+      .field("h_alpha", c.h_alpha)
+      .field("h_beta", c.h_beta)
+      .field("desired_distance", c.desired_distance)
+      .field("range_ratio", c.range_ratio)
+      .field("obstacle_distance", c.obstacle_distance)
+      .field("c1_alpha", c.c1_alpha)
+      .field("c1_beta", c.c1_beta)
+      .field("c2_beta", c.c2_beta)
+      .field("c1_gamma", c.c1_gamma)
+      .field("c2_gamma", c.c2_gamma);
+  r.finish();
+}
+
+namespace olfati_saber {
+
+double sigma_norm(double d, double epsilon) { return (std::sqrt(1.0 + epsilon * d * d) - 1.0) / epsilon; }
+
+double bump(double z, double h) {
+  if (z < 0.0 || z > 1.0) return 0.0;
+  if (z < h) return 1.0;
+  return 0.5 * (1.0 + std::cos(kPi * (z - h) / (1.0 - h)));
+}
+
+double sigma_1(double z) { return z / std::sqrt(1.0 + z * z); }
+
+}  // namespace olfati_saber
+
+using olfati_saber::bump;
+using olfati_saber::sigma_1;
+using olfati_saber::sigma_norm;
+
+OlfatiSaberPolicy::OlfatiSaberPolicy(const OlfatiSaberConfig& config, const FlockingConfig& env)
+    : c_(config), decoder_(ApfConfig{}, env) {
+  c_.validate();
+  r_alpha_ = sigma_norm(c_.range_ratio * c_.desired_distance, c_.epsilon);
+  d_alpha_ = sigma_norm(c_.desired_distance, c_.epsilon);
+  d_beta_ = sigma_norm(c_.obstacle_distance, c_.epsilon);
+  phi_c_ = std::abs(c_.a - c_.b) / std::sqrt(4.0 * c_.a * c_.b);
+}
+
+std::unique_ptr<Policy> OlfatiSaberPolicy::clone() const {
+  return std::make_unique<OlfatiSaberPolicy>(*this);
+}
+
+double OlfatiSaberPolicy::phi_alpha(double z) const {
+  const double phi = 0.5 * ((c_.a + c_.b) * sigma_1(z - d_alpha_ + phi_c_) + (c_.a - c_.b));
+  return bump(z / r_alpha_, c_.h_alpha) * phi;
+}
+
+double OlfatiSaberPolicy::phi_beta(double z) const {
+  return bump(z / d_beta_, c_.h_beta) * (sigma_1(z - d_beta_) - 1.0);
+}
+
+OlfatiSaberForces OlfatiSaberPolicy::forces(const double* obs) const {
+  const FlockingConfig& env = decoder_.env_config();
+  const double scale = env.map_size;  // observation -> units
+  const double eps = c_.epsilon;
+  const int others = env.num_agents - 1;
+  const int rays_at = 2 + 2 * others, v_at = rays_at + env.num_rays;
+  const Eigen::Vector2d p(obs[v_at] * env.max_speed, obs[v_at + 1] * env.max_speed);
+  OlfatiSaberForces f;
+
+  // alpha: the lattice among the agents (gradient term only, see the header)
+  for (int j = 0; j < others; ++j) {
+    const Eigen::Vector2d q_ij(obs[2 + 2 * j] * scale, obs[3 + 2 * j] * scale);  // q_j - q_i
+    const double d = q_ij.norm();
+    const Eigen::Vector2d n_ij = q_ij / std::sqrt(1.0 + eps * d * d);
+    f.alpha += c_.c1_alpha * phi_alpha(sigma_norm(d, eps)) * n_ij;
+  }
+
+  // beta: one agent per ray that hits something within range
+  const Eigen::Vector2d h = decoder_.heading(obs);
+  for (int k = 0; k < env.num_rays; ++k) {
+    const double reading = obs[rays_at + k];
+    if (reading >= 1.0) continue;  // at the cap: nothing seen
+    const double angle = (k - 0.5 * (env.num_rays - 1)) * env.ray_spacing_deg * kPi / 180.0;
+    const Eigen::Vector2d e(h.x() * std::cos(angle) - h.y() * std::sin(angle),
+                            h.y() * std::cos(angle) + h.x() * std::sin(angle));
+    const double s = reading * env.detect_range + env.agent_radius;  // centre to the hit point
+    const Eigen::Vector2d q_ik = s * e;
+    const double z = sigma_norm(s, eps);
+    const Eigen::Vector2d n_ik = q_ik / std::sqrt(1.0 + eps * s * s);
+    const Eigen::Vector2d p_k = p - e * e.dot(p);  // own velocity on the surface (normal = ray)
+    f.beta += c_.c1_beta * phi_beta(z) * n_ik + c_.c2_beta * bump(z / d_beta_, c_.h_beta) * (p_k - p);
+  }
+
+  // gamma: navigation to the target (q_r - q_i in the observation), p_r = 0
+  const Eigen::Vector2d q_r(obs[0] * scale, obs[1] * scale);
+  const double d_r = q_r.norm();
+  f.gamma = c_.c1_gamma * q_r / std::sqrt(1.0 + d_r * d_r) - c_.c2_gamma * p;
+  return f;
+}
+
+void OlfatiSaberPolicy::act_one(const double* obs, double* action) const {
+  decoder_.force_to_action(forces(obs).total(), action);
+}
+
+void OlfatiSaberPolicy::act(const AgentArray& observations, AgentArray& actions) {
+  act_rows(observations, actions, decoder_.env_config().observation_dim(), "OlfatiSaberPolicy::act",
+           [this](const double* obs, double* action) { act_one(obs, action); });
+}
+
+}  // namespace spa
