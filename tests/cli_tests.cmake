@@ -10,7 +10,7 @@ endforeach()
 
 # reliability of training: signals, SIGKILL + resume, hostile input (tests/reliability_test.sh)
 set(SPA_RELIABILITY_CASES
-  sigint sigterm sigkill_resume sigkill_resume_pack existing_run_dir corrupted_checkpoint mismatched_checkpoint hostile_input)
+  sigint sigterm sigkill_resume sigkill_resume_pack concurrent_run existing_run_dir corrupted_checkpoint mismatched_checkpoint hostile_input)
 foreach(case ${SPA_RELIABILITY_CASES})
   add_test(NAME reliability_${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reliability_test.sh $<TARGET_FILE:spa-cli> ${case})

@@ -78,6 +78,22 @@ case "$case_name" in
     "$cli" evaluate --run runs/k --episodes 20 --out e2 > /dev/null 2>&1 || fail "evaluate k"
     cmp e1/episodes.csv e2/episodes.csv || fail "the final policies differ"
     ;;
+  concurrent_run)
+    # a second process on a running run's directory exits 2 naming the holder, and changes
+    # nothing; once the holder is gone (here: SIGKILL) its lock is taken over
+    "$cli" train --algo spa-marl --episodes 100000 --name c --runs-dir runs "${tiny[@]}" > log 2>&1 &
+    pid=$!
+    wait_for runs/c/checkpoints/latest.ckpt
+    grep -q "^$pid " runs/c/.lock || fail "the lock file does not name the holder"
+    expect 2 "in use by pid $pid on host" "$cli" train --resume runs/c --episodes 50
+    expect 2 "in use by pid $pid" "$cli" train --algo spa-marl --episodes 10 --name c --runs-dir runs --force
+    [ -s runs/c/config.json ] || fail "the second process damaged the running run"
+    grep -q '"episodes": 100000' runs/c/config.json || fail "the second process rewrote config.json"
+    kill -9 "$pid"
+    wait "$pid" 2>/dev/null || true
+    expect 0 "done" "$cli" train --resume runs/c --episodes 60
+    grep -q "^[0-9]* " runs/c/.lock || fail "no lock file after the takeover"
+    ;;
   sigkill_resume_pack)
     # a pack of two seeds killed at random moments and resumed from one member each time:
     # both seeds end byte-identical to their own uninterrupted runs

@@ -4,6 +4,7 @@ add_library(spa_core
   config_io.cpp
   evaluator.cpp
   xml.cpp
+  run_lock.cpp
 )
 add_library(spa::core ALIAS spa_core)
 target_include_directories(spa_core PUBLIC ${PROJECT_SOURCE_DIR}/libspa)

@@ -15,6 +15,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "core/run_lock.hpp"
 #include "flocking/flocking_env.hpp"
 #include "interrupt.hpp"
 #include "learn/trainer.hpp"
@@ -243,6 +244,10 @@ void run_train(const TrainOptions& opt) {
     mus.push_back(make_policy(m.cfg.train.prior, m.cfg));
   }
 
+  // one process per run directory: a second train or --resume of it exits 2 naming the holder
+  std::vector<RunLock> locks;
+  for (const auto& m : members) locks.emplace_back(m.dir);
+
   if (!resuming) {
     Json pack_json;
     if (pack) {
@@ -254,8 +259,10 @@ void run_train(const TrainOptions& opt) {
       }
     }
     for (const auto& m : members) {
-      if (fs::exists(m.dir)) fs::remove_all(m.dir);  // --force
-      fs::create_directories(m.dir);
+      // --force: empty the directory, keeping the lock file we hold (removing it would let a
+      // third process lock a new one beside ours)
+      for (const auto& entry : fs::directory_iterator(m.dir))
+        if (entry.path().filename() != RunLock::kFileName) fs::remove_all(entry.path());
       write_file_atomic(m.dir / "config.json", to_json(m.cfg).dump(2) + "\n");
       write_file_atomic(m.dir / "command.txt", opt.command_line + "\n");
       if (pack) write_file_atomic(m.dir / kPackFile, pack_json.dump(2) + "\n");
