@@ -113,8 +113,13 @@ ApfForces ApfPolicy::apf_forces(const double* obs) const {
       f.flock = (apf_.beta_flock * apf_.flock_safe_distance / d_f) * to_centre;
   }
 
-  // collision: per ray with d_k < d_col, beta_col (1 - delta_k)(1/d_k - 1/d_col)/d_k^2,
-  // pointing against the ray
+  f.col = collision_force(obs);
+  return f;
+}
+
+Eigen::Vector2d ApfPolicy::collision_force(const double* obs) const {
+  // per ray with d_k < d_col, beta_col (1 - delta_k)(1/d_k - 1/d_col)/d_k^2, against the ray
+  Eigen::Vector2d col = Eigen::Vector2d::Zero();
   const Eigen::Vector2d h = heading(obs);
   const double d_col = apf_.collision_safe_distance;
   for (int k = 0; k < env_.num_rays; ++k) {
@@ -129,9 +134,9 @@ ApfForces ApfPolicy::apf_forces(const double* obs) const {
     // ray direction in the world: the heading rotated by the ray's angle
     const Eigen::Vector2d dir(h.x() * ray.cos_rel - h.y() * ray.sin_rel,
                               h.y() * ray.cos_rel + h.x() * ray.sin_rel);
-    f.col -= magnitude * dir;
+    col -= magnitude * dir;
   }
-  return f;
+  return col;
 }
 
 void ApfPolicy::force_to_action(const Eigen::Vector2d& force, double* action) const {

@@ -64,6 +64,8 @@ class ApfPolicy final : public Policy {
 
   /// F term by term (for tests and diagnostics).
   ApfForces apf_forces(const double* obs) const;
+  /// The collision term alone, sum_k F_col,k (what apf_forces(obs).col holds).
+  Eigen::Vector2d collision_force(const double* obs) const;
 
   /// Unit heading recovered from the observation: the velocity's direction, or the target's
   /// when |v| < heading_min_speed_px px/step, or +x when the agent also sits on the target.

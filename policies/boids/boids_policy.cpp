@@ -72,7 +72,7 @@ BoidsForces BoidsPolicy::forces(const double* obs) const {
   f.alignment = boids_.w_alignment * (v_star - v);
   f.seek = boids_.w_seek * e_target;
 
-  f.avoidance = boids_.w_avoidance * apf_.apf_forces(obs).col;
+  f.avoidance = boids_.w_avoidance * apf_.collision_force(obs);
   return f;
 }
 

@@ -81,6 +81,11 @@ OlfatiSaberPolicy::OlfatiSaberPolicy(const OlfatiSaberConfig& config, const Floc
   d_alpha_ = sigma_norm(c_.desired_distance, c_.epsilon);
   d_beta_ = sigma_norm(c_.obstacle_distance, c_.epsilon);
   phi_c_ = std::abs(c_.a - c_.b) / std::sqrt(4.0 * c_.a * c_.b);
+  for (int k = 0; k < env.num_rays; ++k) {
+    const double angle = (k - 0.5 * (env.num_rays - 1)) * env.ray_spacing_deg * kPi / 180.0;
+    ray_cos_.push_back(std::cos(angle));
+    ray_sin_.push_back(std::sin(angle));
+  }
 }
 
 std::unique_ptr<Policy> OlfatiSaberPolicy::clone() const {
@@ -118,9 +123,8 @@ OlfatiSaberForces OlfatiSaberPolicy::forces(const double* obs) const {
   for (int k = 0; k < env.num_rays; ++k) {
     const double reading = obs[rays_at + k];
     if (reading >= 1.0) continue;  // at the cap: nothing seen
-    const double angle = (k - 0.5 * (env.num_rays - 1)) * env.ray_spacing_deg * kPi / 180.0;
-    const Eigen::Vector2d e(h.x() * std::cos(angle) - h.y() * std::sin(angle),
-                            h.y() * std::cos(angle) + h.x() * std::sin(angle));
+    const double cos_k = ray_cos_[static_cast<std::size_t>(k)], sin_k = ray_sin_[static_cast<std::size_t>(k)];
+    const Eigen::Vector2d e(h.x() * cos_k - h.y() * sin_k, h.y() * cos_k + h.x() * sin_k);
     const double s = reading * env.detect_range + env.agent_radius;  // centre to the hit point
     const Eigen::Vector2d q_ik = s * e;
     const double z = sigma_norm(s, eps);

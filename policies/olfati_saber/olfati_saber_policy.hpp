@@ -23,6 +23,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "apf/apf_policy.hpp"
 #include "core/config_io.hpp"
@@ -89,6 +90,7 @@ class OlfatiSaberPolicy final : public Policy {
   OlfatiSaberConfig c_;
   ApfPolicy decoder_;  // heading, ray directions, force -> action
   double r_alpha_ = 0.0, d_alpha_ = 0.0, d_beta_ = 0.0, phi_c_ = 0.0;
+  std::vector<double> ray_cos_, ray_sin_;  // [num_rays]: each ray's angle from the heading
 };
 
 }  // namespace spa
