@@ -263,6 +263,7 @@ class VecEnv {
   int obs_dim() const { return vec_.obs_dim(); }
   int threads() const { return vec_.threads(); }
   std::uint64_t next_seed() const { return vec_.next_seed(); }
+  const spa::FlockingEnv& env() const { return vec_.env(0); }
 
   py::array reset(std::uint64_t seed) {
     return float32_ ? reset_as<float>(seed) : reset_as<double>(seed);
@@ -458,6 +459,16 @@ py::tuple evaluate(const py::object& policy, const Config& config) {
   return py::make_tuple(spa::to_json(result.metrics).dump(), episodes);
 }
 
+/// The per-agent spaces' bounds of a class with env(): observation_low, _high, action_low, _high.
+template <class Class>
+void bind_spaces(Class& c) {
+  using T = typename Class::type;
+  c.def_property_readonly("observation_low", [](const T& e) { return e.env().observation_spec().low; })
+      .def_property_readonly("observation_high", [](const T& e) { return e.env().observation_spec().high; })
+      .def_property_readonly("action_low", [](const T& e) { return e.env().action_spec().low; })
+      .def_property_readonly("action_high", [](const T& e) { return e.env().action_spec().high; });
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -470,18 +481,7 @@ PYBIND11_MODULE(_core, m) {
 #endif
 
   m.def("defaults_json", [] { return spa::cli::to_json(ExperimentConfig{}).dump(); });
-  m.def("preset_names", [] {
-    std::vector<std::string> names;
-    const std::string list = spa::cli::preset_list();
-    std::size_t at = 0;
-    while (at <= list.size()) {
-      const auto bar = list.find(" | ", at);
-      names.push_back(list.substr(at, bar == std::string::npos ? std::string::npos : bar - at));
-      if (bar == std::string::npos) break;
-      at = bar + 3;
-    }
-    return names;
-  });
+  m.def("preset_names", [] { return spa::cli::preset_names(); });
   m.def("outcome_names", [] {
     std::vector<std::string> names;
     for (int k = 0; k <= static_cast<int>(spa::Outcome::kTimeout); ++k)
@@ -502,24 +502,21 @@ PYBIND11_MODULE(_core, m) {
            py::arg("patch_json"), py::arg("preset") = "", py::arg("base") = nullptr)
       .def("json", &Config::json);
 
-  py::class_<ParallelEnv>(m, "ParallelEnv")
+  py::class_<ParallelEnv> parallel(m, "ParallelEnv");
+  py::class_<VecEnv> vec(m, "VecEnv");
+  bind_spaces(parallel);
+  bind_spaces(vec);
+  parallel
       .def(py::init<const Config&, std::vector<std::string>>())
       .def_property_readonly("num_agents", &ParallelEnv::num_agents)
       .def_property_readonly("obs_dim", &ParallelEnv::obs_dim)
       .def_property_readonly("max_episode_steps", &ParallelEnv::max_episode_steps)
       .def_property_readonly("running", &ParallelEnv::running)
-      .def_property_readonly("observation_low",
-                             [](const ParallelEnv& e) { return e.env().observation_spec().low; })
-      .def_property_readonly("observation_high",
-                             [](const ParallelEnv& e) { return e.env().observation_spec().high; })
-      .def_property_readonly("action_low", [](const ParallelEnv& e) { return e.env().action_spec().low; })
-      .def_property_readonly("action_high", [](const ParallelEnv& e) { return e.env().action_spec().high; })
       .def("reset", &ParallelEnv::reset, py::arg("seed"))
       .def("step", &ParallelEnv::step, py::arg("actions"))
       .def("state", &ParallelEnv::state);
 
-  py::class_<VecEnv>(m, "VecEnv")
-      .def(py::init<const Config&, int, int, bool>(), py::arg("config"), py::arg("num_envs"),
+  vec.def(py::init<const Config&, int, int, bool>(), py::arg("config"), py::arg("num_envs"),
            py::arg("threads"), py::arg("float32"))
       .def_property_readonly("num_envs", &VecEnv::num_envs)
       .def_property_readonly("num_agents", &VecEnv::num_agents)

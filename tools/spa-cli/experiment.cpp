@@ -39,14 +39,10 @@ void validate(const ExperimentConfig& c) {
   c.train.validate();
 }
 
-namespace {
-
 const std::vector<std::string>& preset_names() {
   static const std::vector<std::string> names = {"literal"};
   return names;
 }
-
-}  // namespace
 
 std::string preset_list() {
   std::string list;

@@ -33,6 +33,7 @@ Json to_json(const ExperimentConfig& c);
 ///   literal: SPEC 2 and 5 exactly as written (polar actions, whose angle the learner wraps;
 ///            r_col, r_cross in px every step), where the defaults deviate on the evidence of
 ///            docs/spec-choices.md.
+const std::vector<std::string>& preset_names();
 /// Their names joined as "a | b", for messages and help.
 std::string preset_list();
 /// The patch of a preset; std::invalid_argument naming the presets for an unknown one.

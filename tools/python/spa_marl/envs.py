@@ -156,10 +156,8 @@ class FlockingVecEnv:
         self.dtype = dtype
         env = config_dict(self.config)["env"]
         self.max_episode_steps = env["episode_steps"]
-        probe = _core.ParallelEnv(self.config, [f"agent_{i}" for i in range(self.num_agents)])
-        self.single_observation_space = _box(probe.observation_low, probe.observation_high, dtype)
-        self.single_action_space = _box(probe.action_low, probe.action_high, dtype)
-        self._reset_done = False
+        self.single_observation_space = _box(self._vec.observation_low, self._vec.observation_high, dtype)
+        self.single_action_space = _box(self._vec.action_low, self._vec.action_high, dtype)
 
     @property
     def threads(self):
@@ -169,11 +167,8 @@ class FlockingVecEnv:
         """Observations [B, n, obs_dim] of episodes seed, seed + 1, ..., seed + B - 1."""
         if not isinstance(seed, (int, np.integer)) or seed < 0:
             raise ValueError(f"invalid seed = {seed!r}: expected an integer >= 0")
-        obs = self._vec.reset(int(seed))
-        self._reset_done = True
-        return obs
+        return self._vec.reset(int(seed))
 
     def step(self, actions):
-        if not self._reset_done:
-            raise RuntimeError("step() before reset()")
+        """(observations, rewards, terminated, truncated, infos); RuntimeError before reset()."""
         return self._vec.step(actions)
