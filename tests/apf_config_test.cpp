@@ -30,8 +30,11 @@ std::string validation_error(const ApfConfig& c) {
 
 TEST_CASE("apf config: defaults are SPEC 6 and valid", "[apf][config]") {
   const ApfConfig c;
-  CHECK(c.arrival_distance == 3.0);                 // d_arr = n = 3 units
-  CHECK(c.beta_nav == Approx(1.0 / 3.0));           // 1 / d_arr
+  CHECK_FALSE(c.arrival_distance.has_value());      // auto: the env's d_arr = n
+  CHECK_FALSE(c.beta_nav.has_value());              // auto: 1 / d_arr
+  const ApfConfig r = c.resolved(3.0);              // the paper's n = 3
+  CHECK(*r.arrival_distance == 3.0);
+  CHECK(*r.beta_nav == 1.0 / 3.0);
   CHECK(c.flock_safe_distance == 1.0);              // d_fs
   CHECK(c.beta_flock == Approx(0.1));               // 0.1 / d_fs
   CHECK(c.collision_safe_distance == 1.0);          // d_col
@@ -121,7 +124,19 @@ TEST_CASE("apf config: JSON only overrides the keys it names", "[apf][config]") 
   const ApfConfig c = Json{{"beta_col", 2.5}}.get<ApfConfig>();
   CHECK(c.beta_col == 2.5);
   CHECK(c.beta_cross == 5.0);
-  CHECK(c.arrival_distance == 3.0);
+  CHECK_FALSE(c.arrival_distance.has_value());
+}
+
+TEST_CASE("apf config: auto d_arr and beta_nav follow the env's d_arr", "[apf][config]") {
+  ApfConfig c;
+  const ApfConfig twelve = c.resolved(12.0);  // n = 12
+  CHECK(*twelve.arrival_distance == 12.0);
+  CHECK(*twelve.beta_nav == 1.0 / 12.0);
+  c.arrival_distance = 4.0;  // beta_nav follows the APF's own d_arr
+  CHECK(*c.resolved(12.0).beta_nav == 0.25);
+  c.beta_nav = 0.5;  // numbers win
+  CHECK(*c.resolved(12.0).beta_nav == 0.5);
+  CHECK(Json(ApfConfig{}).at("beta_nav") == "auto");
 }
 
 TEST_CASE("apf config: unknown keys and wrong types are rejected", "[apf][config]") {

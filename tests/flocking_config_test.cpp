@@ -5,6 +5,7 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -117,6 +118,7 @@ TEST_CASE("every validate() error names its field", "[config]") {
       {"env.min_agent_spacing",
        [](FlockingConfig& c) {  // 2 R allows two agents, not 100 of them
          c.num_agents = 100;
+         c.spawn_radius = 1.5;
          c.min_agent_spacing = 2.9;
        }},
       {"env.obstacle_size_min", [](FlockingConfig& c) { c.obstacle_size_min = 0; }},
@@ -130,6 +132,12 @@ TEST_CASE("every validate() error names its field", "[config]") {
       {"env.obstacle_max_draws", [](FlockingConfig& c) { c.obstacle_max_draws = 0; }},
       {"env.obstacle_max_restarts", [](FlockingConfig& c) { c.obstacle_max_restarts = 0; }},
       {"env.spawn_max_draws", [](FlockingConfig& c) { c.spawn_max_draws = 0; }},
+      {"env.num_agents",
+       [](FlockingConfig& c) {  // passes the area bound, but random sets are never spaced
+         c.num_agents = 12;
+         c.spawn_radius = 1.5;
+       }},
+      {"env.spawn_radius", [](FlockingConfig& c) { c.num_agents = 36; }},  // auto: 18 > map
       {"env.max_accel", [](FlockingConfig& c) { c.max_accel = 0; }},
       {"env.max_speed", [](FlockingConfig& c) { c.max_speed = -0.5; }},
       {"env.dt", [](FlockingConfig& c) { c.dt = 0; }},
@@ -176,5 +184,63 @@ TEST_CASE("validate() accepts the edges of the valid ranges", "[config]") {
   c.min_agent_spacing = 0;
   c.num_rays = 1;
   c.collision_threshold = c.detect_range;
+  CHECK_NOTHROW(c.validate());
+}
+
+TEST_CASE("the lengths SPEC ties to n default to auto and follow env.num_agents", "[config]") {
+  FlockingConfig c;
+  CHECK_FALSE(c.spawn_radius.has_value());
+  CHECK_FALSE(c.arrival_distance.has_value());
+  CHECK_FALSE(c.flock_threshold.has_value());
+  // n = 3: exactly the paper's 1.5, 3 and 1.5 units
+  CHECK(c.resolved_spawn_radius() == 1.5);
+  CHECK(c.resolved_arrival_distance() == 3.0);
+  CHECK(c.resolved_flock_threshold() == 1.5);
+  for (const auto& [n, r, d_arr, th_f] : std::vector<std::tuple<int, double, double, double>>{
+           {6, 3.0, 6.0, 3.0}, {9, 4.5, 9.0, 4.5}, {12, 6.0, 12.0, 6.0}}) {
+    c.num_agents = n;
+    const FlockingConfig res = c.resolved();
+    CHECK(*res.spawn_radius == r);
+    CHECK(*res.arrival_distance == d_arr);
+    CHECK(*res.flock_threshold == th_f);
+    CHECK_NOTHROW(res.validate());
+  }
+  // a number wins over the rule
+  c.arrival_distance = 2.5;
+  CHECK(c.resolved_arrival_distance() == 2.5);
+  CHECK(*c.resolved().arrival_distance == 2.5);
+}
+
+TEST_CASE("auto lengths round-trip through JSON as \"auto\"", "[config]") {
+  FlockingConfig c;
+  c.flock_threshold = 2.0;
+  const Json j = c;
+  CHECK(j.at("spawn_radius") == "auto");
+  CHECK(j.at("arrival_distance") == "auto");
+  CHECK(j.at("flock_threshold") == 2.0);
+  FlockingConfig back;
+  back.spawn_radius = 9.0;  // "auto" in the JSON resets it
+  from_json(j, back);
+  CHECK_FALSE(back.spawn_radius.has_value());
+  CHECK(back.flock_threshold == 2.0);
+  FlockingConfig bad;
+  const std::string msg = message_of([&] { from_json(Json{{"spawn_radius", "big"}}, bad); });
+  CHECK_THAT(msg, Catch::StartsWith("invalid env.spawn_radius = \"big\""));
+  CHECK_THAT(msg, Catch::Contains("a number or \"auto\""));
+}
+
+TEST_CASE("an agent set the spawn cannot draw is refused, naming the fields", "[config]") {
+  FlockingConfig c;
+  c.num_agents = 12;
+  c.spawn_radius = 1.5;  // 12 agents 1 unit apart barely pack into a disc of radius 2
+  const std::string msg = message_of([&] { c.validate(); });
+  CHECK_THAT(msg, Catch::StartsWith("invalid env.num_agents = 12 with env.spawn_radius = 1.5"));
+  CHECK_THAT(msg, Catch::Contains("env.min_agent_spacing = 1"));
+  CHECK_THAT(msg, Catch::Contains("env.spawn_max_draws"));
+  // the same agents in the auto disc (radius 6) are fine, and so are fewer in the small one
+  c.spawn_radius.reset();
+  CHECK_NOTHROW(c.validate());
+  c.num_agents = 4;
+  c.spawn_radius = 1.5;
   CHECK_NOTHROW(c.validate());
 }

@@ -586,6 +586,35 @@ TEST_CASE("reset constraints hold over many seeds", "[env][reset]") {
   CHECK(edges.size() == 4);
 }
 
+TEST_CASE("more agents: the spawn disc, d_arr and th_f grow with n", "[env][reset]") {
+  namespace geo = spa::geometry;
+  for (const int n : {6, 9, 12}) {
+    FlockingConfig c;
+    c.num_agents = n;
+    FlockingEnv env(c);
+    const auto& m = env.model();
+    INFO("n = " << n);
+    CHECK(m.spawn_radius == n / 2.0 * 20);  // n/2 units of 20 px
+    CHECK(m.arrival_distance == n * 20.0);  // d_arr = n units
+    CHECK(m.flock_threshold == n / 2.0 * 20);  // th_f = n/2 units
+    CHECK(env.observation_spec().dim() == 2 + 2 * (n - 1) + 7 + 2);
+    for (std::uint64_t seed = 0; seed < 100; ++seed) {
+      env.reset(seed);
+      const auto& s = env.state();
+      REQUIRE(s.positions.rows() == n);
+      CHECK(geo::disc_inside_map(s.spawn_centre, m.spawn_radius + 4, 720));
+      for (int i = 0; i < n; ++i) {
+        const Vector2d p(s.positions(i, 0), s.positions(i, 1));
+        CHECK((p - s.spawn_centre).norm() <= m.spawn_radius + 1e-9);
+        for (int j = i + 1; j < n; ++j)
+          CHECK((p - Vector2d(s.positions(j, 0), s.positions(j, 1))).norm() >= 20);
+      }
+      CHECK(spa::classify_outcome(m, s) != Outcome::kCollision);
+      CHECK(spa::classify_outcome(m, s) != Outcome::kCrossing);
+    }
+  }
+}
+
 TEST_CASE("an impossible obstacle set throws runtime_error naming the limit", "[env][reset]") {
   FlockingConfig c;
   c.num_obstacles = 200;  // 100 discs of >= 3 units cannot fit with 100 squares in 36 x 36

@@ -1,6 +1,11 @@
 #include "flocking/flocking_config.hpp"
 
 #include <cmath>
+#include <sstream>
+#include <string>
+
+#include "core/rng.hpp"
+#include "flocking/flocking_env.hpp"
 
 namespace spa {
 
@@ -37,22 +42,42 @@ void FlockingConfig::validate() const {
               target_inset <= 0.5 * map_size,
           "env.target_inset", target_inset,
           "in [env.target_size / 2, env.map_size / 2] so that the target lies inside the map");
-  require(non_negative(spawn_radius), "env.spawn_radius", spawn_radius,
-          "a finite number >= 0 (units)");
-  require(2.0 * (spawn_radius + agent_radius) <= map_size, "env.spawn_radius", spawn_radius,
+  const double spawn_r = resolved_spawn_radius();
+  require(non_negative(spawn_r), "env.spawn_radius", spawn_r, "a finite number >= 0 (units)");
+  require(2.0 * (spawn_r + agent_radius) <= map_size, "env.spawn_radius", spawn_r,
           "2 * (env.spawn_radius + env.agent_radius) <= env.map_size so that the spawn disc fits in "
-          "the map");
+          "the map (auto: env.num_agents / 2 units)");
   require(non_negative(min_agent_spacing), "env.min_agent_spacing", min_agent_spacing,
           "a finite number >= 0 (units)");
+  require(spawn_max_draws >= 1, "env.spawn_max_draws", spawn_max_draws, ">= 1");
   if (num_agents >= 2) {
-    // necessary conditions only: two points of a disc are at most a diameter apart, and discs of
+    // necessary conditions first: two points of a disc are at most a diameter apart, and discs of
     // radius spacing/2 around the agents cannot cover more than the grown spawn disc
-    require(min_agent_spacing <= 2.0 * spawn_radius, "env.min_agent_spacing", min_agent_spacing,
+    require(min_agent_spacing <= 2.0 * spawn_r, "env.min_agent_spacing", min_agent_spacing,
             "<= 2 * env.spawn_radius when env.num_agents >= 2");
     const double half = 0.5 * min_agent_spacing;
-    require(num_agents * half * half <= (spawn_radius + half) * (spawn_radius + half),
+    require(num_agents * half * half <= (spawn_r + half) * (spawn_r + half),
             "env.min_agent_spacing", min_agent_spacing,
             "small enough that env.num_agents agents fit in the spawn disc");
+    // then what reset does: draw whole sets until one is spaced. Refused unless a fixed-seed
+    // probe of env.spawn_max_draws draws finds kSpacedSets of them, so that a reset fails to
+    // find one with probability about e^-kSpacedSets; feasible configs stop after a few draws.
+    constexpr int kSpacedSets = 20;
+    Rng rng(0x5ba3);
+    Eigen::ArrayX2d positions(num_agents, 2);
+    int spaced = 0, draws = 0;
+    for (; draws < spawn_max_draws && spaced < kSpacedSets; ++draws)
+      spaced += draw_agent_set(rng, Eigen::Vector2d::Zero(), spawn_r,
+                               min_agent_spacing * min_agent_spacing, positions);
+    if (spaced < kSpacedSets) {
+      std::ostringstream msg;
+      msg << "invalid env.num_agents = " << num_agents << " with env.spawn_radius = " << spawn_r
+          << " units and env.min_agent_spacing = " << min_agent_spacing << " units: expected at least "
+          << kSpacedSets << " spaced agent sets in env.spawn_max_draws = " << spawn_max_draws
+          << " random draws, found " << spaced << "; raise env.spawn_radius (auto: env.num_agents / 2"
+          << " units) or env.spawn_max_draws, or lower env.min_agent_spacing";
+      throw std::invalid_argument(msg.str());
+    }
   }
   require(positive(obstacle_size_min), "env.obstacle_size_min", obstacle_size_min,
           "a finite number > 0 (units)");
@@ -65,7 +90,6 @@ void FlockingConfig::validate() const {
           obstacle_spawn_clearance, "a finite number >= 0 (units)");
   require(obstacle_max_draws >= 1, "env.obstacle_max_draws", obstacle_max_draws, ">= 1");
   require(obstacle_max_restarts >= 1, "env.obstacle_max_restarts", obstacle_max_restarts, ">= 1");
-  require(spawn_max_draws >= 1, "env.spawn_max_draws", spawn_max_draws, ">= 1");
 
   // dynamics
   require(positive(max_accel), "env.max_accel", max_accel, "a finite number > 0 (units/step^2)");
@@ -84,8 +108,8 @@ void FlockingConfig::validate() const {
           "env.flock_centre", static_cast<int>(flock_centre), "others | all");
 
   // termination
-  require(positive(arrival_distance), "env.arrival_distance", arrival_distance,
-          "a finite number > 0 (units)");
+  require(positive(resolved_arrival_distance()), "env.arrival_distance",
+          resolved_arrival_distance(), "a finite number > 0 (units; auto: env.num_agents)");
   require(episode_steps >= 1, "env.episode_steps", episode_steps, ">= 1");
 
   // reward
@@ -95,8 +119,8 @@ void FlockingConfig::validate() const {
   require(non_negative(rho_cross), "env.rho_cross", rho_cross, "a finite number >= 0");
   require(non_negative(rho_step), "env.rho_step", rho_step, "a finite number >= 0");
   require(non_negative(rho_stab), "env.rho_stab", rho_stab, "a finite number >= 0");
-  require(non_negative(flock_threshold), "env.flock_threshold", flock_threshold,
-          "a finite number >= 0 (units)");
+  require(non_negative(resolved_flock_threshold()), "env.flock_threshold",
+          resolved_flock_threshold(), "a finite number >= 0 (units; auto: env.num_agents / 2)");
   // readings are capped at detect_range, so a larger threshold would penalise every step
   require(non_negative(collision_threshold) && collision_threshold <= detect_range,
           "env.collision_threshold", collision_threshold,
@@ -113,6 +137,14 @@ void FlockingConfig::validate() const {
           "every_step | terminal_only");
 }
 
+FlockingConfig FlockingConfig::resolved() const {
+  FlockingConfig c = *this;
+  c.spawn_radius = resolved_spawn_radius();
+  c.arrival_distance = resolved_arrival_distance();
+  c.flock_threshold = resolved_flock_threshold();
+  return c;
+}
+
 void to_json(Json& j, const FlockingConfig& c) {
   j = Json{
       {"num_agents", c.num_agents},
@@ -123,7 +155,7 @@ void to_json(Json& j, const FlockingConfig& c) {
       {"agent_mass", c.agent_mass},
       {"target_size", c.target_size},
       {"target_inset", c.target_inset},
-      {"spawn_radius", c.spawn_radius},
+      {"spawn_radius", auto_json(c.spawn_radius)},
       {"min_agent_spacing", c.min_agent_spacing},
       {"obstacle_size_min", c.obstacle_size_min},
       {"obstacle_size_max", c.obstacle_size_max},
@@ -140,7 +172,7 @@ void to_json(Json& j, const FlockingConfig& c) {
       {"detect_range", c.detect_range},
       {"heading_min_speed_px", c.heading_min_speed_px},
       {"flock_centre", enum_name(c.flock_centre, kFlockCentreNames)},
-      {"arrival_distance", c.arrival_distance},
+      {"arrival_distance", auto_json(c.arrival_distance)},
       {"episode_steps", c.episode_steps},
       {"rho_trans", c.rho_trans},
       {"rho_flock", c.rho_flock},
@@ -148,7 +180,7 @@ void to_json(Json& j, const FlockingConfig& c) {
       {"rho_cross", c.rho_cross},
       {"rho_step", c.rho_step},
       {"rho_stab", c.rho_stab},
-      {"flock_threshold", c.flock_threshold},
+      {"flock_threshold", auto_json(c.flock_threshold)},
       {"collision_threshold", c.collision_threshold},
       {"crossing_threshold", c.crossing_threshold},
       {"proximity_unit", enum_name(c.proximity_unit, kProximityUnitNames)},
@@ -166,7 +198,7 @@ void from_json(const Json& j, FlockingConfig& c) {
       .field("agent_mass", c.agent_mass)
       .field("target_size", c.target_size)
       .field("target_inset", c.target_inset)
-      .field("spawn_radius", c.spawn_radius)
+      .auto_field("spawn_radius", c.spawn_radius)
       .field("min_agent_spacing", c.min_agent_spacing)
       .field("obstacle_size_min", c.obstacle_size_min)
       .field("obstacle_size_max", c.obstacle_size_max)
@@ -183,7 +215,7 @@ void from_json(const Json& j, FlockingConfig& c) {
       .field("detect_range", c.detect_range)
       .field("heading_min_speed_px", c.heading_min_speed_px)
       .enum_field("flock_centre", c.flock_centre, kFlockCentreNames)
-      .field("arrival_distance", c.arrival_distance)
+      .auto_field("arrival_distance", c.arrival_distance)
       .field("episode_steps", c.episode_steps)
       .field("rho_trans", c.rho_trans)
       .field("rho_flock", c.rho_flock)
@@ -191,7 +223,7 @@ void from_json(const Json& j, FlockingConfig& c) {
       .field("rho_cross", c.rho_cross)
       .field("rho_step", c.rho_step)
       .field("rho_stab", c.rho_stab)
-      .field("flock_threshold", c.flock_threshold)
+      .auto_field("flock_threshold", c.flock_threshold)
       .field("collision_threshold", c.collision_threshold)
       .field("crossing_threshold", c.crossing_threshold)
       .enum_field("proximity_unit", c.proximity_unit, kProximityUnitNames)

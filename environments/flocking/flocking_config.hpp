@@ -4,6 +4,7 @@
 // them to pixels once, when it is built from a validated config.
 
 #include <cstdint>
+#include <optional>
 
 #include "core/config_io.hpp"
 
@@ -28,7 +29,9 @@ struct FlockingConfig {
   double agent_mass = 1.0;             ///< m
   double target_size = 0.15;           ///< D_target, side of the target square, units
   double target_inset = 1.0;           ///< distance of the target centre from its edge, units
-  double spawn_radius = 1.5;           ///< radius of the spawn disc, units
+  /// radius of the spawn disc, units; auto: n/2 (1.5 for the paper's n = 3, SPEC 1; the
+  /// n-dependent rule and why: docs/env.md "More agents")
+  std::optional<double> spawn_radius;
   double min_agent_spacing = 1.0;      ///< minimum pairwise centre distance at spawn, units
   double obstacle_size_min = 3.0;      ///< lower bound of a disc's diameter / a square's side, units
   double obstacle_size_max = 5.0;      ///< upper bound of a disc's diameter / a square's side, units
@@ -53,7 +56,7 @@ struct FlockingConfig {
   FlockCentre flock_centre = FlockCentre::kOthers;  ///< `others` or `all` agents' mean centre
 
   // termination (SPEC 4)
-  double arrival_distance = 3.0;       ///< d_arr, units (the paper: n units)
+  std::optional<double> arrival_distance;  ///< d_arr, units; auto: n (the paper's d_arr = n)
   int episode_steps = 100;             ///< T_episode, steps
 
   // reward (SPEC 5); each weight is divided by map_size: rho_trans = 0.25 means 0.25/G
@@ -63,7 +66,7 @@ struct FlockingConfig {
   double rho_cross = 20.0;             ///< weight of r_cross (proximity_unit), times 1/map_size
   double rho_step = 1.0;               ///< weight of r_step (-1 per step), times 1/map_size
   double rho_stab = 1.0;               ///< weight of r_stab (units/step^2), times 1/map_size
-  double flock_threshold = 1.5;        ///< th_f, units (the paper: n/2 units)
+  std::optional<double> flock_threshold;   ///< th_f, units; auto: n/2 (the paper's th_f = n/2)
   double collision_threshold = 0.5;    ///< th_col, units
   double crossing_threshold = 1.0;     ///< th_cross, units
   /// length unit of r_col and r_cross: `units` by default, SPEC 5's literal `px` with
@@ -71,8 +74,16 @@ struct FlockingConfig {
   ProximityUnit proximity_unit = ProximityUnit::kUnits;
   ProximityPenalty proximity_penalty = ProximityPenalty::kEveryStep;  ///< when r_col, r_cross are paid
 
-  /// Throws std::invalid_argument naming the field, its value and what was expected.
+  /// Throws std::invalid_argument naming the field, its value and what was expected. An agent
+  /// set the spawn cannot draw (too many agents for the disc) is refused here, naming the fields.
   void validate() const;
+
+  /// The value of each "auto" length for this num_agents (SPEC 1, 4, 5 tie them to n).
+  double resolved_spawn_radius() const { return spawn_radius.value_or(0.5 * num_agents); }
+  double resolved_arrival_distance() const { return arrival_distance.value_or(num_agents); }
+  double resolved_flock_threshold() const { return flock_threshold.value_or(0.5 * num_agents); }
+  /// A copy with every "auto" replaced by its value.
+  FlockingConfig resolved() const;
 
   /// Observation dimension per agent: 2 + 2(n-1) + num_rays + 2.
   int observation_dim() const { return 2 + 2 * (num_agents - 1) + num_rays + 2; }

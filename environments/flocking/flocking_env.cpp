@@ -39,8 +39,8 @@ FlockingModel FlockingModel::from_config(const FlockingConfig& c) {
   m.agent_mass = c.agent_mass;
   m.target_half = 0.5 * c.target_size * u;
   m.target_inset = c.target_inset * u;
-  m.spawn_radius = c.spawn_radius * u;
-  m.spawn_body_radius = (c.spawn_radius + c.agent_radius) * u;
+  m.spawn_radius = c.resolved_spawn_radius() * u;
+  m.spawn_body_radius = (c.resolved_spawn_radius() + c.agent_radius) * u;
   m.min_agent_spacing = c.min_agent_spacing * u;
   m.obstacle_size_min = c.obstacle_size_min * u;
   m.obstacle_size_max = c.obstacle_size_max * u;
@@ -66,7 +66,7 @@ FlockingModel FlockingModel::from_config(const FlockingConfig& c) {
   m.heading_min_speed = c.heading_min_speed_px;
   m.flock_centre = c.flock_centre;
 
-  m.arrival_distance = c.arrival_distance * u;
+  m.arrival_distance = c.resolved_arrival_distance() * u;
   m.episode_steps = c.episode_steps;
   m.action_mode = c.action_mode;
 
@@ -76,7 +76,7 @@ FlockingModel FlockingModel::from_config(const FlockingConfig& c) {
   m.weight[kCross] = c.rho_cross / c.map_size;
   m.weight[kStep] = c.rho_step / c.map_size;
   m.weight[kStab] = c.rho_stab / c.map_size;
-  m.flock_threshold = c.flock_threshold * u;
+  m.flock_threshold = c.resolved_flock_threshold() * u;
   m.collision_threshold = c.collision_threshold * u;
   m.crossing_threshold = c.crossing_threshold * u;
   m.proximity_scale = c.proximity_unit == ProximityUnit::kPx ? 1.0 : 1.0 / u;
@@ -140,6 +140,21 @@ bool place_obstacles(const FlockingModel& m, Rng& rng, FlockingState& s) {
 
 }  // namespace
 
+bool draw_agent_set(Rng& rng, const Eigen::Vector2d& centre, double radius, double min_spacing2,
+                    Eigen::ArrayX2d& positions) {
+  const auto n = positions.rows();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double r = radius * std::sqrt(rng.uniform());
+    const double a = 2.0 * kPi * rng.uniform();
+    positions(i, 0) = centre.x() + r * std::cos(a);
+    positions(i, 1) = centre.y() + r * std::sin(a);
+  }
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = i + 1; j < n; ++j)
+      if ((positions.row(i) - positions.row(j)).matrix().squaredNorm() < min_spacing2) return false;
+  return true;
+}
+
 void reset_state(const FlockingModel& m, std::uint64_t seed, FlockingState& s) {
   const int n = m.num_agents;
   Rng rng(seed);
@@ -171,18 +186,8 @@ void reset_state(const FlockingModel& m, std::uint64_t seed, FlockingState& s) {
   // 3. agents uniform by area in the spawn disc; redraw the whole set until spaced
   const double spacing2 = m.min_agent_spacing * m.min_agent_spacing;
   bool spaced = false;
-  for (int draw = 0; draw < m.spawn_max_draws && !spaced; ++draw) {
-    for (int i = 0; i < n; ++i) {
-      const double r = m.spawn_radius * std::sqrt(rng.uniform());
-      const double a = 2.0 * kPi * rng.uniform();
-      s.positions(i, 0) = s.spawn_centre.x() + r * std::cos(a);
-      s.positions(i, 1) = s.spawn_centre.y() + r * std::sin(a);
-    }
-    spaced = true;
-    for (int i = 0; i < n && spaced; ++i)
-      for (int j = i + 1; j < n && spaced; ++j)
-        spaced = (s.positions.row(i) - s.positions.row(j)).matrix().squaredNorm() >= spacing2;
-  }
+  for (int draw = 0; draw < m.spawn_max_draws && !spaced; ++draw)
+    spaced = draw_agent_set(rng, s.spawn_centre, m.spawn_radius, spacing2, s.positions);
   if (!spaced)
     throw std::runtime_error("reset(seed " + std::to_string(seed) + "): no agent set with spacing " +
                              std::to_string(m.min_agent_spacing / m.unit) + " units in " +

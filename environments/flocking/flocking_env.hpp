@@ -8,6 +8,7 @@
 
 #include "core/multi_agent_env.hpp"
 #include "flocking/flocking_config.hpp"
+#include "core/rng.hpp"
 #include "flocking/flocking_state.hpp"
 
 namespace spa {
@@ -17,6 +18,11 @@ namespace spa {
 /// Draws an episode from the seed alone (SPEC 1 draw order) into `state`, reusing its buffers.
 /// Throws std::runtime_error when the spawn or obstacle draw limits of the model are exhausted.
 void reset_state(const FlockingModel& model, std::uint64_t seed, FlockingState& state);
+/// One draw of reset's step 3: n points uniform by area in the disc, then whether every pair is
+/// at least sqrt(min_spacing2) apart. Any consistent length unit. (FlockingConfig::validate
+/// draws with it too, to refuse an agent set the spawn cannot find.)
+bool draw_agent_set(Rng& rng, const Eigen::Vector2d& centre, double radius, double min_spacing2,
+                    Eigen::ArrayX2d& positions);
 FlockingState reset_state(const FlockingModel& model, std::uint64_t seed);
 
 /// One env step: validates and clips `actions` [n, 2] (u0 clipped to [-1, 1], u1 wrapped into

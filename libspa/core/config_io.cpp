@@ -14,6 +14,21 @@ ConfigReader::ConfigReader(const Json& j, std::string section) : j_(j), section_
                                 " = " + j_.dump() + ": expected a JSON object");
 }
 
+ConfigReader& ConfigReader::auto_field(const char* key, std::optional<double>& out) {
+  seen_.insert(key);
+  auto it = j_.find(key);
+  if (it == j_.end()) return *this;
+  if (it->is_string() && it->get<std::string>() == "auto") {
+    out.reset();
+  } else if (it->is_number()) {
+    out = it->get<double>();
+  } else {
+    throw std::invalid_argument("invalid " + path(key) + " = " + it->dump() +
+                                ": expected a number or \"auto\"");
+  }
+  return *this;
+}
+
 const Json* ConfigReader::section(const char* key) {
   seen_.insert(key);
   auto it = j_.find(key);
@@ -86,7 +101,10 @@ void apply_override(Json& root, std::string_view assignment) {
                           (node->is_number_float() && value.is_number()) ||
                           (node->is_boolean() && value.is_boolean()) ||
                           (node->is_string() && value.is_string()) ||
-                          (node->is_array() && value.is_array());
+                          (node->is_array() && value.is_array()) ||
+                          // a length with an n-dependent default (ConfigReader::auto_field)
+                          (*node == "auto" && value.is_number()) ||
+                          (node->is_number_float() && value == "auto");
   if (!compatible)
     throw std::invalid_argument("invalid --set " + key + " = " + text + ": expected " +
                                 json_kind(*node));

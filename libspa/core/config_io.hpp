@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <initializer_list>
 #include <limits>
+#include <optional>
 #include <type_traits>
 #include <set>
 #include <sstream>
@@ -63,6 +64,9 @@ class ConfigReader {
     }
     return *this;
   }
+
+  /// A length that defaults to a rule of other fields: a number, or the string "auto" (nullopt).
+  ConfigReader& auto_field(const char* key, std::optional<double>& out);
 
   /// An enum stored as one of the given names.
   template <class E>
@@ -143,6 +147,9 @@ class ConfigReader {
   std::set<std::string> seen_;
 };
 
+/// What auto_field() reads back: the number, or "auto" for nullopt.
+inline Json auto_json(const std::optional<double>& v) { return v ? Json(*v) : Json("auto"); }
+
 /// Name of an enum value from the same table enum_field() reads.
 template <class E>
 const char* enum_name(E value, std::initializer_list<std::pair<const char*, E>> names) {
@@ -157,7 +164,9 @@ Json read_json_file(const std::filesystem::path& path);
 
 /// Applies "a.b.c=value" to a JSON document. The key path must exist; the value is parsed as
 /// JSON (so 1e-3, true, "text" work) or else taken as a string; its JSON type must match the
-/// existing value's (an integer field takes only integers). Throws std::invalid_argument.
+/// existing value's (an integer field takes only integers; a field holding "auto" takes a
+/// number, and a number field takes "auto", which its reader then accepts or refuses).
+/// Throws std::invalid_argument.
 void apply_override(Json& root, std::string_view assignment);
 
 /// Writes the file through a temporary beside it, flushed and renamed, so that a reader sees the

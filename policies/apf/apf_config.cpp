@@ -7,8 +7,8 @@
 namespace spa {
 
 void ApfConfig::validate() const {
-  require_positive(arrival_distance, "apf.arrival_distance");
-  require_non_negative(beta_nav, "apf.beta_nav");
+  if (arrival_distance) require_positive(*arrival_distance, "apf.arrival_distance");
+  if (beta_nav) require_non_negative(*beta_nav, "apf.beta_nav");
   require_positive(flock_safe_distance, "apf.flock_safe_distance");
   require_non_negative(beta_flock, "apf.beta_flock");
   require_positive(collision_safe_distance, "apf.collision_safe_distance");
@@ -28,10 +28,17 @@ void ApfConfig::validate() const {
               std::to_string(min_safe));
 }
 
+ApfConfig ApfConfig::resolved(double env_arrival_distance) const {
+  ApfConfig c = *this;
+  c.arrival_distance = arrival_distance.value_or(env_arrival_distance);
+  c.beta_nav = beta_nav.value_or(1.0 / *c.arrival_distance);
+  return c;
+}
+
 void to_json(Json& j, const ApfConfig& c) {
   j = Json{
-      {"arrival_distance", c.arrival_distance},
-      {"beta_nav", c.beta_nav},
+      {"arrival_distance", auto_json(c.arrival_distance)},
+      {"beta_nav", auto_json(c.beta_nav)},
       {"flock_safe_distance", c.flock_safe_distance},
       {"beta_flock", c.beta_flock},
       {"collision_safe_distance", c.collision_safe_distance},
@@ -46,8 +53,8 @@ void to_json(Json& j, const ApfConfig& c) {
 
 void from_json(const Json& j, ApfConfig& c) {
   ConfigReader r(j, "apf");
-  r.field("arrival_distance", c.arrival_distance)
-      .field("beta_nav", c.beta_nav)
+  r.auto_field("arrival_distance", c.arrival_distance)
+      .auto_field("beta_nav", c.beta_nav)
       .field("flock_safe_distance", c.flock_safe_distance)
       .field("beta_flock", c.beta_flock)
       .field("collision_safe_distance", c.collision_safe_distance)

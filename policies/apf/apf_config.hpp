@@ -2,13 +2,16 @@
 // The artificial-potential-field controller's parameters (SPEC section 6). Distances in units,
 // forces dimensionless ("APF units"), converted to an acceleration by force_scale.
 
+#include <optional>
+
 #include "core/config_io.hpp"
 
 namespace spa {
 
 struct ApfConfig {
-  double arrival_distance = 3.0;        ///< d_arr, units: the navigation force saturates beyond it
-  double beta_nav = 1.0 / 3.0;          ///< beta_nav (the paper: 1 / d_arr)
+  /// d_arr, units: the navigation force saturates beyond it; auto: env.arrival_distance (n)
+  std::optional<double> arrival_distance;
+  std::optional<double> beta_nav;       ///< beta_nav; auto: 1 / apf.arrival_distance (the paper's)
   double flock_safe_distance = 1.0;     ///< d_fs, units
   double beta_flock = 0.1;              ///< beta_flock (the paper: 0.1 / d_fs)
   double collision_safe_distance = 1.0; ///< d_col, units
@@ -22,8 +25,11 @@ struct ApfConfig {
   /// (then clipped to F_max). Not in the paper; in [1e-6, min(d_col, d_cross)).
   double repulsion_min_distance = 1e-3;
 
-  /// Throws std::invalid_argument naming the field, its value and what was expected.
+  /// Throws std::invalid_argument naming the field, its value and what was expected ("auto"
+  /// fields are checked once resolved).
   void validate() const;
+  /// A copy with every "auto" replaced by its value, for the env's d_arr (units).
+  ApfConfig resolved(double env_arrival_distance) const;
 };
 
 /// JSON round trip; from_json rejects unknown keys and wrong types (section name "apf").

@@ -13,7 +13,8 @@ constexpr double kDegToRad = kPi / 180.0;
 
 }  // namespace
 
-ApfPolicy::ApfPolicy(const ApfConfig& apf, const FlockingConfig& env) : apf_(apf), env_(env) {
+ApfPolicy::ApfPolicy(const ApfConfig& apf, const FlockingConfig& env)
+    : apf_(apf.resolved(env.resolved_arrival_distance())), env_(env.resolved()) {
   apf_.validate();
   env_.validate();
 
@@ -86,7 +87,7 @@ ApfForces ApfPolicy::apf_forces(const double* obs) const {
   const Eigen::Vector2d to_target(obs[0] * position_scale_, obs[1] * position_scale_);
   const double d_tar = to_target.norm();
   if (d_tar > 0.0)
-    f.nav = (apf_.beta_nav * std::min(d_tar, apf_.arrival_distance) / d_tar) * to_target;
+    f.nav = (*apf_.beta_nav * std::min(d_tar, *apf_.arrival_distance) / d_tar) * to_target;
 
   // flocking and crossing both read the other agents' offsets (units)
   Eigen::Vector2d offset_sum = Eigen::Vector2d::Zero();

@@ -12,7 +12,7 @@ void BoidsConfig::validate() const {
   require_non_negative(w_alignment, "boids.w_alignment");
   require_non_negative(cruise_speed, "boids.cruise_speed");
   require_non_negative(w_seek, "boids.w_seek");
-  require_positive(arrival_distance, "boids.arrival_distance");
+  if (arrival_distance) require_positive(*arrival_distance, "boids.arrival_distance");
   require_non_negative(w_avoidance, "boids.w_avoidance");
 }
 
@@ -20,7 +20,7 @@ void to_json(Json& j, const BoidsConfig& c) {
   j = Json{{"separation_distance", c.separation_distance}, {"w_separation", c.w_separation},
            {"w_cohesion", c.w_cohesion},   {"w_alignment", c.w_alignment},
            {"cruise_speed", c.cruise_speed}, {"w_seek", c.w_seek},
-           {"arrival_distance", c.arrival_distance}, {"w_avoidance", c.w_avoidance}};
+           {"arrival_distance", auto_json(c.arrival_distance)}, {"w_avoidance", c.w_avoidance}};
 }
 
 void from_json(const Json& j, BoidsConfig& c) {
@@ -31,7 +31,7 @@ void from_json(const Json& j, BoidsConfig& c) {
       .field("w_alignment", c.w_alignment)
       .field("cruise_speed", c.cruise_speed)
       .field("w_seek", c.w_seek)
-      .field("arrival_distance", c.arrival_distance)
+      .auto_field("arrival_distance", c.arrival_distance)
       .field("w_avoidance", c.w_avoidance);
   r.finish();
 }
@@ -39,6 +39,7 @@ void from_json(const Json& j, BoidsConfig& c) {
 BoidsPolicy::BoidsPolicy(const BoidsConfig& boids, const ApfConfig& apf, const FlockingConfig& env)
     : boids_(boids), apf_(apf, env) {
   boids_.validate();
+  boids_.arrival_distance = boids.arrival_distance.value_or(env.resolved_arrival_distance());
 }
 
 std::unique_ptr<Policy> BoidsPolicy::clone() const { return std::make_unique<BoidsPolicy>(*this); }
@@ -68,7 +69,7 @@ BoidsForces BoidsPolicy::forces(const double* obs) const {
   const int v_at = 2 + 2 * others + env.num_rays;
   const Eigen::Vector2d v(obs[v_at] * env.max_speed, obs[v_at + 1] * env.max_speed);
   const Eigen::Vector2d v_star =
-      boids_.cruise_speed * std::min(1.0, d_tar / boids_.arrival_distance) * e_target;
+      boids_.cruise_speed * std::min(1.0, d_tar / *boids_.arrival_distance) * e_target;
   f.alignment = boids_.w_alignment * (v_star - v);
   f.seek = boids_.w_seek * e_target;
 

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "apf/apf_policy.hpp"
@@ -24,7 +25,7 @@ struct BoidsConfig {
   double w_alignment = 1.0;          ///< times (v* - v), units/step
   double cruise_speed = 0.5;         ///< |v*| far from the target, units/step (v_max)
   double w_seek = 0.5;               ///< a constant pull towards the target
-  double arrival_distance = 3.0;     ///< units: v* slows linearly inside it (d_arr)
+  std::optional<double> arrival_distance;  ///< units: v* slows linearly inside it; auto: env's d_arr
   double w_avoidance = 1.0;          ///< times the APF collision term
 
   /// Throws std::invalid_argument naming the field, its value and what was expected.

@@ -39,6 +39,14 @@ void validate(const ExperimentConfig& c) {
   c.train.validate();
 }
 
+ExperimentConfig resolved(ExperimentConfig c) {
+  c.env = c.env.resolved();
+  const double d_arr = *c.env.arrival_distance;
+  c.apf = c.apf.resolved(d_arr);
+  c.boids.arrival_distance = c.boids.arrival_distance.value_or(d_arr);
+  return c;
+}
+
 const std::vector<std::string>& preset_names() {
   static const std::vector<std::string> names = {"literal"};
   return names;
@@ -71,7 +79,7 @@ ExperimentConfig experiment_from_json(const Json& doc) {
   ExperimentConfig c;
   apply_patch(doc, c);
   validate(c);
-  return c;
+  return resolved(std::move(c));
 }
 
 ExperimentConfig load_experiment(const std::optional<std::filesystem::path>& config_file,
@@ -100,7 +108,7 @@ ExperimentConfig load_experiment(const std::optional<std::filesystem::path>& con
     apply_patch(patch, c);
   }
   validate(c);
-  return c;
+  return resolved(std::move(c));
 }
 
 }  // namespace spa::cli

@@ -41,8 +41,9 @@ Json preset_patch(const std::string& name);
 
 /// Defaults (or `base`), then the preset (empty: none), then the JSON file (only the keys it
 /// has), then the env file, then each "--set a.b=v"; unknown keys anywhere are errors; every
-/// section is validated. Throws std::invalid_argument. `base` is the starting point (the
-/// defaults, or a run's config.json).
+/// section is validated, and the "auto" fields resolved (so config.json records the values a run
+/// used). Throws std::invalid_argument. `base` is the starting point (the defaults, or a run's
+/// config.json).
 ExperimentConfig load_experiment(const std::optional<std::filesystem::path>& config_file,
                                  const std::vector<std::string>& overrides,
                                  const std::optional<std::filesystem::path>& env_config_file = {},
@@ -59,7 +60,11 @@ void validate(const ExperimentConfig& c);
 /// naming the choices for another name.
 std::unique_ptr<Policy> make_policy(const std::string& name, const ExperimentConfig& c);
 
-/// Parses a document holding every section (config.json of a run); validates.
+/// A copy with every "auto" field replaced by its value for this config's env.num_agents
+/// (spawn radius, d_arr, th_f; the APF's and boids' d_arr and beta_nav follow the env's d_arr).
+ExperimentConfig resolved(ExperimentConfig c);
+
+/// Parses a document holding every section (config.json of a run); validates and resolves.
 ExperimentConfig experiment_from_json(const Json& doc);
 
 }  // namespace spa::cli
