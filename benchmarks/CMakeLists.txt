@@ -15,4 +15,10 @@ if(SPA_BUILD_LEARN)
   target_compile_definitions(learn_benchmark PRIVATE SPA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_precompile_headers(learn_benchmark REUSE_FROM spa_learn)
   target_compile_options(learn_benchmark PRIVATE -fPIC)  # the PCH was built -fPIC
+
+  # --- issue 13: env, APF and update cost against the number of agents ---
+  add_executable(scaling_benchmark scaling_benchmark.cpp)
+  target_link_libraries(scaling_benchmark PRIVATE spa::learn spa::env spa::apf spa_options)
+  target_precompile_headers(scaling_benchmark REUSE_FROM spa_learn)
+  target_compile_options(scaling_benchmark PRIVATE -fPIC)
 endif()

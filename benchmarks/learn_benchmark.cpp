@@ -1,5 +1,5 @@
-// Performance of spa::learn: microseconds per update of all agents (MADDPG, SPA-MARL, and a
-// straightforward per-agent LibTorch baseline measured here), the same per seed when K = 3 or 6
+// Performance of spa::learn: microseconds per update of all agents (MADDPG, SPA-MARL, MATD3,
+// SPA-MATD3, and a straightforward per-agent LibTorch baseline of the first two measured here), the same per seed when K = 3 or 6
 // seeds are updated in turn in one process as a pack does, actor latency at batch 1, end-to-end
 // training speed on the real flocking env with the APF controller as mu (one run, three runs one
 // after another, and the same three as a pack), and peak resident memory with full replay
@@ -257,7 +257,7 @@ int main(int argc, char** argv) {
     seed_buffers.push_back(std::make_unique<spa::ReplayBuffer>(10000, kN, kObs, kAct));
     fill_random(*seed_buffers.back(), 10000, fill);
   }
-  for (const char* algo : {"maddpg", "spa-marl"}) {
+  for (const char* algo : {"maddpg", "spa-marl", "matd3", "spa-matd3"}) {
     spa::LearnerConfig cfg;
     spa::apply_algo_preset(algo, cfg);
     {
@@ -302,7 +302,12 @@ int main(int argc, char** argv) {
   }
   std::printf("%-10s %14s %16s %10s %14s %10s\n", "update", "spa::learn us", "per-agent us",
               "ratio", "python us", "ratio");
-  for (const char* algo : {"maddpg", "spa-marl"}) {
+  for (const char* algo : {"maddpg", "spa-marl", "matd3", "spa-matd3"}) {
+    if (!us.count(std::string("baseline ") + algo)) {  // no baseline of matd3: its cost vs maddpg's
+      std::printf("%-10s %14.1f %16s %10s %14s %10s   (%.2fx maddpg's)\n", algo, us[algo], "-", "-",
+                  "-", "-", us[algo] / us["maddpg"]);
+      continue;
+    }
     const double base = us[std::string("baseline ") + algo];
     const auto it = py.find(std::string(algo) + "_us");
     if (it != py.end())
@@ -315,7 +320,7 @@ int main(int argc, char** argv) {
 
   std::printf("\nper seed-update, K seeds updated in turn in one process (a pack), us:\n");
   std::printf("%-10s %10s %10s %10s\n", "", "K = 1", "K = 3", "K = 6");
-  for (const char* algo : {"maddpg", "spa-marl"})
+  for (const char* algo : {"maddpg", "spa-marl", "matd3", "spa-matd3"})
     std::printf("%-10s %10.1f %10.1f %10.1f\n", algo, packed_us[{algo, 1}], packed_us[{algo, 3}],
                 packed_us[{algo, 6}]);
 

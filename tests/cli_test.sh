@@ -80,6 +80,40 @@ case "$case_name" in
     [ ! -e runs/bad ] || fail "a run directory was created for a bad prior"
     expect 2 "boids.w_seek" "$cli" evaluate --policy boids --set boids.w_seek=-1 --out bad
     ;;
+  more_agents)
+    # env.num_agents alone: the spawn disc, d_arr and th_f follow n; config.json records them
+    expect 0 '"spawn_radius": "auto"' "$cli" config --print-defaults
+    expect 0 '"arrival_distance": 12.0' "$cli" config --set env.num_agents=12
+    expect 0 "success_rate" "$cli" evaluate --policy apf --episodes 30 --set env.num_agents=12 --out e12
+    grep -q '"flock_threshold": 6.0' e12/metrics.json || fail "metrics.json lacks th_f = 6 for n = 12"
+    expect 0 "done" "$cli" train --algo spa-marl --episodes 3 --set env.num_agents=6 --name r6 --runs-dir runs \
+      --set learner.warmup_transitions=100 --set train.eval_every=3 --set train.eval_episodes=3
+    grep -q '"spawn_radius": 3.0' runs/r6/config.json || fail "config.json lacks the spawn radius of n = 6"
+    expect 0 "success_rate" "$cli" evaluate --run runs/r6 --episodes 5
+    # a number still overrides the rule
+    expect 0 '"flock_threshold": 2.5' "$cli" config --set env.num_agents=12 --set env.flock_threshold=2.5
+    # an agent set the spawn cannot draw is a usage error naming the fields; nothing is written
+    expect 2 "env.num_agents = 12 with env.spawn_radius = 1.5" "$cli" train --algo spa-marl \
+      --set env.num_agents=12 --set env.spawn_radius=1.5 --name bad --runs-dir runs
+    [ ! -e runs/bad ] || fail "a run directory was created for an infeasible spawn"
+    expect 2 "env.spawn_radius" "$cli" evaluate --policy apf --set env.num_agents=40 --out o
+    [ ! -e o ] || fail "output directory was created"
+    expect 2 'env.spawn_radius = "wide"' "$cli" evaluate --policy apf --set env.spawn_radius=wide --out o
+    ;;
+  matd3_resume)
+    # MATD3's twin critics, delay counter and smoothing noise survive a resume exactly
+    small=(--set learner.warmup_transitions=100 --set train.eval_every=5 --set train.eval_episodes=3
+           --set train.save_every=5)
+    expect 0 "done" "$cli" train --algo spa-matd3 --episodes 20 --name whole --runs-dir runs "${small[@]}"
+    expect 0 "done" "$cli" train --algo spa-matd3 --episodes 12 --name split --runs-dir runs "${small[@]}"
+    expect 0 "done" "$cli" train --resume runs/split --episodes 20
+    cmp runs/whole/metrics/train.csv runs/split/metrics/train.csv || fail "train.csv differs after resume"
+    cmp runs/whole/metrics/eval.csv runs/split/metrics/eval.csv || fail "eval.csv differs after resume"
+    grep -q '"base": "matd3"' runs/whole/config.json || fail "config.json lacks learner.base"
+    expect 2 "learner.base" "$cli" train --algo matd3 --set learner.base=maddpg --name bad --runs-dir runs
+    expect 2 "learner.policy_delay" "$cli" train --algo matd3 --set learner.policy_delay=0 --name bad --runs-dir runs
+    [ ! -e runs/bad ] || fail "a run directory was created for a bad learner config"
+    ;;
   bad_policy)
     expect 2 "policy" "$cli" evaluate --policy dqn --out o
     [ ! -e o ] || fail "output directory was created" ;;

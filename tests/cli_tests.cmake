@@ -1,7 +1,8 @@
 # spa-cli smoke and error-path tests, one ctest entry per case of cli_test.sh.
 set(SPA_CLI_CASES
-  evaluate_apf evaluate_baselines priors config_defaults render_apf plot
-  pack_train train_maddpg train_spa-marl train_spa-marl-actor train_spa-marl-critic train_naive-spa train_bc
+  evaluate_apf evaluate_baselines priors more_agents config_defaults render_apf plot
+  pack_train matd3_resume train_maddpg train_spa-marl train_spa-marl-actor train_spa-marl-critic
+  train_naive-spa train_matd3 train_spa-matd3 train_bc
   bad_episodes bad_unknown_key bad_negative_radius bad_missing_file bad_set_key bad_policy bad_flag)
 foreach(case ${SPA_CLI_CASES})
   add_test(NAME cli_${case}

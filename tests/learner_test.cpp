@@ -1,6 +1,9 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <memory>
 
 #include "learn/action_box.hpp"
 #include "learn/learner.hpp"
@@ -178,6 +181,170 @@ TEST_CASE("learner: naive SPA clones every sample", "[learner]") {
   CHECK(stats.actor_loss == Approx((-q_pi + clone0 - q_pi + clone1) / 2).epsilon(1e-5));
 }
 
+// --- MATD3: twin critics, target smoothing, delayed actor ------------------------------------
+
+namespace {
+
+// matd3's second critic (and its target): Q2_i = 0.5 tanh(a_i,u0), so that min(Q1', Q2') is Q2'
+// where the thrust is positive and Q1' where it is negative
+void make_hand_twin(spa::Learner& L) {
+  torch::NoGradGuard no_grad;
+  for (auto* net : {&L.critic2(), &L.target_critic2()}) {
+    (*net)->flat().zero_();
+    for (int i = 0; i < 2; ++i) {
+      (*net)->weight(0)[i][2 + 2 * i][0].fill_(1.0);
+      (*net)->weight(1)[i][0][0].fill_(0.5);
+    }
+  }
+}
+
+struct HandTwinUpdate {
+  explicit HandTwinUpdate(LearnerConfig cfg) : L(cfg, 2, 1, 2, rng) {
+    make_hand_networks(L);
+    make_hand_twin(L);
+    buffer = std::make_unique<spa::ReplayBuffer>(hand_buffer());
+  }
+  spa::UpdateStats update() { return L.update(*buffer, kHandIndices, &noise); }
+  spa::Rng rng{1}, noise{7};
+  spa::Learner L;
+  std::unique_ptr<spa::ReplayBuffer> buffer;
+};
+
+LearnerConfig hand_matd3(const std::string& algo) {
+  LearnerConfig c = hand_config(algo);
+  c.target_noise_sigma = 0.0;  // smoothing has its own test
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("learner: MATD3's target takes the smaller of the twin target critics", "[learner][matd3]") {
+  HandTwinUpdate h(hand_matd3("matd3"));
+  const auto stats = h.update();
+  const double pi = std::tanh(kBeta0);  // pi'(o') thrust > 0: Q2' = 0.5 tanh(pi) is the smaller
+  const auto& y = h.L.trace().target;
+  CHECK(y[0] == Approx(1 + 0.95 * 0.5 * std::tanh(pi)));
+  CHECK(y[1] == Approx(3));  // terminated
+  CHECK(y[2] == Approx(2 + 0.95 * 0.5 * std::tanh(pi)));
+  CHECK(y[3] == Approx(4));
+  // both critics regress on y: Q1 = tanh(a_u0), Q2 = 0.5 tanh(a_u0) from the buffer
+  double loss = 0.0;
+  for (double scale : {1.0, 0.5}) {
+    const double q0 = scale * std::tanh(0.3), q1 = scale * std::tanh(-0.2);
+    loss += (std::pow(q0 - y[0], 2) + std::pow(q0 - y[1], 2) + std::pow(q1 - y[2], 2) +
+             std::pow(q1 - y[3], 2)) / 4 / 2;
+  }
+  CHECK(stats.critic_loss == Approx(loss));
+  // the actor reads the first critic only: -Q1(o, pi) = -tanh(tanh(beta0))
+  CHECK(stats.actor_loss == Approx(-std::tanh(pi)).epsilon(1e-5));
+  CHECK(stats.actor_updated);
+}
+
+TEST_CASE("learner: SPA-MATD3 takes the max of the two twin minima", "[learner][matd3]") {
+  HandTwinUpdate h(hand_matd3("spa-matd3"));
+  h.update();
+  const double pi = std::tanh(kBeta0);
+  const auto& y = h.L.trace().target;
+  // agent 0: mu(o'_0) thrust 0.5: min(tanh .5, 0.5 tanh .5) = 0.5 tanh .5 beats 0.5 tanh(pi)
+  CHECK(y[0] == Approx(1 + 0.95 * 0.5 * std::tanh(0.5)));
+  // agent 1: mu thrust -0.5: min = tanh(-0.5) < 0 loses to pi's 0.5 tanh(pi)
+  CHECK(y[2] == Approx(2 + 0.95 * 0.5 * std::tanh(pi)));
+  CHECK(y[1] == Approx(3));
+  CHECK(y[3] == Approx(4));
+}
+
+TEST_CASE("learner: MATD3 smooths the target actions with clipped noise", "[learner][matd3]") {
+  LearnerConfig cfg = hand_config("matd3");
+  cfg.target_noise_sigma = 10.0;  // nearly every draw is clipped
+  cfg.target_noise_clip = 0.5;
+  HandTwinUpdate h(cfg);
+  h.update();
+  const auto& eps = h.L.trace().target_noise;
+  REQUIRE(eps.size() == 2 * 4 * 2);  // [n_j, n_i B, A]
+  int clipped = 0;
+  for (float e : eps) {
+    CHECK(std::abs(e) <= 0.5f);
+    clipped += std::abs(e) == 0.5f;
+  }
+  CHECK(clipped >= 12);
+  // y for agent 0's sample 0 (t0, truncated) from its own noisy thrust: agent j = 0, row 0, u0
+  const double u = std::clamp(std::tanh(kBeta0) + eps[0], -1.0, 1.0);
+  const double q = std::min(std::tanh(u), 0.5 * std::tanh(u));
+  CHECK(h.L.trace().target[0] == Approx(1 + 0.95 * q));
+  // agent 1's sample 0 (row 2 of the trace) from agent 1's noise on its row i B + b = 2
+  const double u1 = std::clamp(std::tanh(kBeta0) + eps[(1 * 4 + 2) * 2], -1.0, 1.0);
+  CHECK(h.L.trace().target[2] == Approx(2 + 0.95 * std::min(std::tanh(u1), 0.5 * std::tanh(u1))));
+  // the same generator state gives the same noise
+  HandTwinUpdate again(cfg);
+  again.update();
+  CHECK(again.L.trace().target_noise == eps);
+}
+
+TEST_CASE("learner: MATD3 steps the actor and the targets every policy_delay updates",
+          "[learner][matd3]") {
+  LearnerConfig cfg = hand_matd3("matd3");
+  cfg.policy_delay = 2;
+  cfg.actor_lr = 0.1;
+  cfg.critic_lr = 0.1;
+  cfg.tau = 0.5;
+  HandTwinUpdate h(cfg);
+  auto snapshot = [&] {
+    return std::vector<torch::Tensor>{h.L.actor()->flat().clone(), h.L.target_actor()->flat().clone(),
+                                      h.L.critic()->flat().clone(), h.L.critic2()->flat().clone(),
+                                      h.L.target_critic()->flat().clone(),
+                                      h.L.target_critic2()->flat().clone()};
+  };
+  std::vector<spa::UpdateStats> stats;
+  std::vector<std::vector<torch::Tensor>> after;
+  auto before = snapshot();
+  for (int k = 0; k < 3; ++k) {
+    stats.push_back(h.update());
+    after.push_back(snapshot());
+  }
+  auto changed = [](const torch::Tensor& a, const torch::Tensor& b) { return !torch::equal(a, b); };
+  // update 0: everything moves; update 1: the critics only; update 2: everything again
+  for (int net = 0; net < 6; ++net) CHECK(changed(before[net], after[0][net]));
+  CHECK_FALSE(changed(after[0][0], after[1][0]));  // actor
+  CHECK_FALSE(changed(after[0][1], after[1][1]));  // target actor
+  CHECK_FALSE(changed(after[0][4], after[1][4]));  // target critics
+  CHECK_FALSE(changed(after[0][5], after[1][5]));
+  CHECK(changed(after[0][2], after[1][2]));        // critics
+  CHECK(changed(after[0][3], after[1][3]));
+  for (int net = 0; net < 6; ++net) CHECK(changed(after[1][net], after[2][net]));
+  CHECK(stats[0].actor_updated);
+  CHECK_FALSE(stats[1].actor_updated);
+  CHECK(stats[2].actor_updated);
+  // an update without an actor step repeats the last actor step's figures
+  CHECK(stats[1].actor_loss == stats[0].actor_loss);
+  CHECK(stats[1].q_mean == stats[0].q_mean);
+  CHECK(stats[1].critic_loss != stats[0].critic_loss);
+}
+
+TEST_CASE("learner: MATD3 saves and restores its second critic and delay counter", "[learner][matd3]") {
+  LearnerConfig cfg = hand_matd3("spa-matd3");
+  cfg.critic_lr = 0.01;
+  HandTwinUpdate a(cfg);
+  a.update();
+  const auto path = std::filesystem::temp_directory_path() / "spa_matd3_learner.ckpt";
+  {
+    spa::CheckpointWriter out(path, 0);
+    a.L.save(out);
+    out.commit();
+  }
+  spa::Rng other(99);
+  spa::Learner b(cfg, 2, 1, 2, other);
+  b.load(spa::CheckpointReader(path));
+  std::filesystem::remove(path);
+  CHECK(torch::equal(a.L.critic2()->flat(), b.critic2()->flat()));
+  CHECK(torch::equal(a.L.target_critic2()->flat(), b.target_critic2()->flat()));
+  // the next update of each is the same critic-only one (delay 2, one update done)
+  const auto sa = a.update();
+  const auto sb = b.update(*a.buffer, kHandIndices, &a.noise);
+  CHECK_FALSE(sa.actor_updated);
+  CHECK_FALSE(sb.actor_updated);
+  CHECK(sa.actor_loss == sb.actor_loss);
+}
+
 // --- the batched update against n separate networks with autograd ----------------------------
 
 namespace {
@@ -185,8 +352,9 @@ namespace {
 struct Reference {
   // per agent: actors without their output tanh (so the pre-activation is at hand)
   std::vector<torch::nn::Sequential> actor_pre, critic, target_actor_pre, target_critic;
-  std::vector<std::unique_ptr<torch::optim::Adam>> actor_opt, critic_opt;
-  std::vector<torch::Tensor> actor_grads, critic_grads;  // flattened, per agent, last update
+  std::vector<torch::nn::Sequential> critic2, target_critic2;  // matd3
+  std::vector<std::unique_ptr<torch::optim::Adam>> actor_opt, critic_opt, critic2_opt;
+  std::vector<torch::Tensor> actor_grads, critic_grads, critic2_grads;  // flattened, per agent, last update
 };
 
 torch::nn::Sequential without_output_tanh(const spa::BatchedMlp& net, int a) {
@@ -208,9 +376,16 @@ Reference make_reference(spa::Learner& L, int n, const LearnerConfig& cfg) {
         R.actor_pre.back()->parameters(), torch::optim::AdamOptions(cfg.actor_lr)));
     R.critic_opt.push_back(std::make_unique<torch::optim::Adam>(
         R.critic.back()->parameters(), torch::optim::AdamOptions(cfg.critic_lr)));
+    if (L.twin_critics()) {
+      R.critic2.push_back(spa::unbatched_agent(L.critic2(), a));
+      R.target_critic2.push_back(spa::unbatched_agent(L.target_critic2(), a));
+      R.critic2_opt.push_back(std::make_unique<torch::optim::Adam>(
+          R.critic2.back()->parameters(), torch::optim::AdamOptions(cfg.critic_lr)));
+    }
   }
   R.actor_grads.resize(n);
   R.critic_grads.resize(n);
+  R.critic2_grads.resize(n);
   return R;
 }
 
@@ -249,11 +424,19 @@ torch::Tensor params_of(torch::nn::Sequential& seq) {
   return torch::cat(g);
 }
 
-// SPEC 7, one agent after the other: critic then actor; then every target network
+// SPEC 7, one agent after the other: critic then actor; then every target network. matd3: both
+// critics on the twin-minimum target, with the learner's smoothing noise (its trace, layout
+// [n_j, n_i B, A]); the actor and the targets only when actor_step.
 void reference_update(Reference& R, const LearnerConfig& cfg, const spa::ReplayBuffer& buf,
                       const std::vector<std::int64_t>& indices, int n, int O, int A,
-                      bool detach_alpha = true) {
+                      bool detach_alpha = true, const std::vector<float>* noise = nullptr,
+                      bool actor_step = true) {
   const auto B = static_cast<std::int64_t>(cfg.batch_size);
+  const bool twin = cfg.base == spa::BaseLearner::kMatd3;
+  auto target_q = [&](int i, const torch::Tensor& in) {
+    auto q = R.target_critic[i]->forward(in).squeeze(1);
+    return twin ? torch::min(q, R.target_critic2[i]->forward(in).squeeze(1)) : q;
+  };
   for (int i = 0; i < n; ++i) {
     std::vector<std::int64_t> idx(indices.begin() + i * B, indices.begin() + (i + 1) * B);
     auto o = rows(buf, idx, &spa::ReplayBuffer::obs, n * O);
@@ -270,12 +453,21 @@ void reference_update(Reference& R, const LearnerConfig& cfg, const spa::ReplayB
     {
       torch::NoGradGuard ng;
       std::vector<torch::Tensor> a2;
-      for (int j = 0; j < n; ++j)
+      for (int j = 0; j < n; ++j) {
         a2.push_back(torch::tanh(R.target_actor_pre[j]->forward(o2.slice(1, j * O, (j + 1) * O))));
-      auto q = R.target_critic[i]->forward(torch::cat({o2, torch::cat(a2, 1)}, 1)).squeeze(1);
+        if (noise) {  // thrust clipped, the angle (component 1) wrapped back into the box
+          auto eps = torch::empty({B, A});
+          for (std::int64_t b = 0; b < B; ++b)
+            for (int c = 0; c < A; ++c) eps[b][c] = (*noise)[((j * n + i) * B + b) * A + c];
+          auto u = a2[j] + eps;
+          auto u1 = u.select(1, 1);
+          a2[j] = torch::stack({u.select(1, 0).clamp(-1, 1), u1 - 2 * torch::floor((u1 + 1) / 2)}, 1);
+        }
+      }
+      auto q = target_q(i, torch::cat({o2, torch::cat(a2, 1)}, 1));
       if (cfg.critic_target == spa::CriticTarget::kSpa) {
         a2[i] = mu2.slice(1, i * A, (i + 1) * A);
-        q = torch::max(q, R.target_critic[i]->forward(torch::cat({o2, torch::cat(a2, 1)}, 1)).squeeze(1));
+        q = torch::max(q, target_q(i, torch::cat({o2, torch::cat(a2, 1)}, 1)));
       }
       y = r + cfg.gamma * nt * q;
     }
@@ -286,6 +478,16 @@ void reference_update(Reference& R, const LearnerConfig& cfg, const spa::ReplayB
       torch::nn::utils::clip_grad_norm_(R.critic[i]->parameters(), cfg.grad_clip_norm);
     R.critic_grads[i] = grads_of(R.critic[i]);
     R.critic_opt[i]->step();
+    if (twin) {
+      R.critic2_opt[i]->zero_grad();
+      auto loss2 = (R.critic2[i]->forward(torch::cat({o, a}, 1)).squeeze(1) - y).pow(2).mean();
+      loss2.backward();
+      if (cfg.grad_clip_norm > 0)
+        torch::nn::utils::clip_grad_norm_(R.critic2[i]->parameters(), cfg.grad_clip_norm);
+      R.critic2_grads[i] = grads_of(R.critic2[i]);
+      R.critic2_opt[i]->step();
+    }
+    if (!actor_step) continue;
 
     auto pre = R.actor_pre[i]->forward(o.slice(1, i * O, (i + 1) * O));
     auto pi = torch::tanh(pre);
@@ -319,6 +521,7 @@ void reference_update(Reference& R, const LearnerConfig& cfg, const spa::ReplayB
     R.actor_grads[i] = grads_of(R.actor_pre[i]);
     R.actor_opt[i]->step();
   }
+  if (!actor_step) return;
   torch::NoGradGuard ng;
   for (int i = 0; i < n; ++i) {
     auto soft = [&](torch::nn::Sequential& target, torch::nn::Sequential& online) {
@@ -328,6 +531,7 @@ void reference_update(Reference& R, const LearnerConfig& cfg, const spa::ReplayB
     };
     soft(R.target_actor_pre[i], R.actor_pre[i]);
     soft(R.target_critic[i], R.critic[i]);
+    if (twin) soft(R.target_critic2[i], R.critic2[i]);
   }
 }
 
@@ -358,12 +562,34 @@ void check_against_reference(LearnerConfig cfg) {
   spa::Learner L(cfg, n, O, A, init);
   auto R = make_reference(L, n, cfg);
   auto buffer = random_buffer(n, O, A, 64, 5);
-  spa::Rng sample(9);
+  spa::Rng sample(9), noise(13);
   std::vector<std::int64_t> idx;
-  for (int step = 0; step < 3; ++step) {
+  const bool twin = L.twin_critics();
+  for (int step = 0; step < 4; ++step) {
     buffer.sample_indices(sample, cfg.batch_size, idx);
-    const auto stats = L.update(buffer, idx);
-    reference_update(R, cfg, buffer, idx, n, O, A);
+    const auto stats = L.update(buffer, idx, &noise);
+    const bool actor_step = !twin || step % cfg.policy_delay == 0;
+    CHECK(stats.actor_updated == actor_step);
+    const bool smoothed = twin && cfg.target_noise_sigma > 0;
+    if (smoothed) {
+      const auto& eps = L.trace().target_noise;
+      REQUIRE(eps.size() == static_cast<std::size_t>(n * n * cfg.batch_size * A));
+      for (float e : eps) CHECK(std::abs(e) <= cfg.target_noise_clip + 1e-6);
+    }
+    reference_update(R, cfg, buffer, idx, n, O, A, true, smoothed ? &L.trace().target_noise : nullptr,
+                     actor_step);
+    if (twin) {
+      for (int a = 0; a < n; ++a) {
+        INFO("update " << step << ", agent " << a << ", second critic");
+        CHECK(torch::allclose(agent_flat(L.critic2(), L.critic2()->grad_flat(), a),
+                              R.critic2_grads[a], 1e-4, 1e-6));
+        CHECK(torch::allclose(agent_flat(L.critic2(), L.critic2()->flat(), a),
+                              params_of(R.critic2[a]), 1e-4, 1e-5));
+        CHECK(torch::allclose(agent_flat(L.target_critic2(), L.target_critic2()->flat(), a),
+                              params_of(R.target_critic2[a]), 1e-4, 1e-5));
+      }
+    }
+    if (!actor_step) continue;  // the actor's gradient is the last actor step's
     if (cfg.grad_clip_norm == 0) {  // the reference keeps its gradients after clipping
       double norm = 0.0;
       for (int a = 0; a < n; ++a) norm += R.actor_grads[a].norm().item<double>() / n;
@@ -391,7 +617,8 @@ void check_against_reference(LearnerConfig cfg) {
 
 TEST_CASE("learner: the batched update equals n separate networks updated one by one",
           "[learner]") {
-  for (const char* algo : {"maddpg", "spa-marl", "spa-marl-actor", "spa-marl-critic", "naive-spa"}) {
+  for (const char* algo : {"maddpg", "spa-marl", "spa-marl-actor", "spa-marl-critic", "naive-spa",
+                           "matd3", "spa-matd3"}) {
     INFO(algo);
     LearnerConfig cfg;
     spa::apply_algo_preset(algo, cfg);
@@ -402,6 +629,17 @@ TEST_CASE("learner: the batched update equals n separate networks updated one by
     cfg.mu_reference = spa::MuReference::kAll;
     cfg.preact_penalty = 0.01;
     cfg.grad_clip_norm = 0.05;
+    check_against_reference(cfg);
+  }
+  SECTION("spa-matd3 without delay or smoothing, and with a delay of 3 and a tight clip") {
+    LearnerConfig cfg;
+    spa::apply_algo_preset("spa-matd3", cfg);
+    cfg.policy_delay = 1;
+    cfg.target_noise_sigma = 0.0;
+    check_against_reference(cfg);
+    cfg.policy_delay = 3;
+    cfg.target_noise_sigma = 0.3;
+    cfg.target_noise_clip = 0.1;
     check_against_reference(cfg);
   }
 }

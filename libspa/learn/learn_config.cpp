@@ -1,6 +1,7 @@
 #include "learn/learn_config.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include <sstream>
 #include <stdexcept>
@@ -9,6 +10,8 @@ namespace spa {
 
 namespace {
 
+const std::initializer_list<std::pair<const char*, BaseLearner>> kBaseLearnerNames = {
+    {"maddpg", BaseLearner::kMaddpg}, {"matd3", BaseLearner::kMatd3}};
 const std::initializer_list<std::pair<const char*, CriticTarget>> kCriticTargetNames = {
     {"maddpg", CriticTarget::kMaddpg}, {"spa", CriticTarget::kSpa}};
 const std::initializer_list<std::pair<const char*, ActorLoss>> kActorLossNames = {
@@ -21,18 +24,21 @@ const std::initializer_list<std::pair<const char*, NoiseType>> kNoiseTypeNames =
 
 struct Preset {
   const char* name;
+  BaseLearner base;
   CriticTarget critic_target;
   ActorLoss actor_loss;
 };
 
 // bc keeps the flags of spa-marl: they are unused by behaviour cloning
 const Preset kPresets[] = {
-    {"maddpg", CriticTarget::kMaddpg, ActorLoss::kMaddpg},
-    {"spa-marl", CriticTarget::kSpa, ActorLoss::kDac},
-    {"spa-marl-actor", CriticTarget::kMaddpg, ActorLoss::kDac},
-    {"spa-marl-critic", CriticTarget::kSpa, ActorLoss::kMaddpg},
-    {"naive-spa", CriticTarget::kSpa, ActorLoss::kNaive},
-    {"bc", CriticTarget::kSpa, ActorLoss::kDac},
+    {"maddpg", BaseLearner::kMaddpg, CriticTarget::kMaddpg, ActorLoss::kMaddpg},
+    {"spa-marl", BaseLearner::kMaddpg, CriticTarget::kSpa, ActorLoss::kDac},
+    {"spa-marl-actor", BaseLearner::kMaddpg, CriticTarget::kMaddpg, ActorLoss::kDac},
+    {"spa-marl-critic", BaseLearner::kMaddpg, CriticTarget::kSpa, ActorLoss::kMaddpg},
+    {"naive-spa", BaseLearner::kMaddpg, CriticTarget::kSpa, ActorLoss::kNaive},
+    {"matd3", BaseLearner::kMatd3, CriticTarget::kMaddpg, ActorLoss::kMaddpg},
+    {"spa-matd3", BaseLearner::kMatd3, CriticTarget::kSpa, ActorLoss::kDac},
+    {"bc", BaseLearner::kMaddpg, CriticTarget::kSpa, ActorLoss::kDac},
 };
 
 const Preset* find_preset(const std::string& algo) {
@@ -64,9 +70,9 @@ void validate_hidden(const std::vector<int>& hidden, const char* field) {
 }  // namespace
 
 const std::vector<std::string>& algo_names() {
-  static const std::vector<std::string> names = {"maddpg",          "spa-marl",  "spa-marl-actor",
-                                                 "spa-marl-critic", "naive-spa", "bc",
-                                                 "custom"};
+  static const std::vector<std::string> names = {
+      "maddpg", "spa-marl", "spa-marl-actor", "spa-marl-critic", "naive-spa",
+      "matd3",  "spa-matd3", "bc",           "custom"};
   return names;
 }
 
@@ -80,12 +86,14 @@ void apply_algo_preset(const std::string& algo, LearnerConfig& cfg) {
     throw std::invalid_argument("invalid learner.algo = \"" + algo + "\": expected one of " +
                                 algo_list());
   cfg.algo = algo;
+  cfg.base = p->base;
   cfg.critic_target = p->critic_target;
   cfg.actor_loss = p->actor_loss;
 }
 
 bool is_behaviour_cloning(const LearnerConfig& cfg) { return cfg.algo == "bc"; }
 
+const char* base_learner_name(BaseLearner v) { return enum_name(v, kBaseLearnerNames); }
 const char* critic_target_name(CriticTarget v) { return enum_name(v, kCriticTargetNames); }
 const char* actor_loss_name(ActorLoss v) { return enum_name(v, kActorLossNames); }
 const char* mu_reference_name(MuReference v) { return enum_name(v, kMuReferenceNames); }
@@ -97,6 +105,8 @@ void LearnerConfig::validate() const {
   if (const Preset* p = find_preset(algo); p && algo != "bc") {
     const std::string why = std::string("what learner.algo = ") + algo +
                             " implies (set learner.algo = custom to combine the flags freely)";
+    require(base == p->base, "learner.base", base_learner_name(base),
+            std::string(base_learner_name(p->base)) + ", " + why);
     require(critic_target == p->critic_target, "learner.critic_target",
             critic_target_name(critic_target), std::string(critic_target_name(p->critic_target)) +
                                                    ", " + why);
@@ -131,6 +141,14 @@ void LearnerConfig::validate() const {
           noise_sigma_min, "a number in [0, learner.noise_sigma]");
   require(angle_component >= -1, "learner.angle_component", angle_component,
           "an action index, or -1 for none");
+  require(base == BaseLearner::kMaddpg || base == BaseLearner::kMatd3, "learner.base",
+          static_cast<int>(base), "maddpg | matd3");
+  require(std::isfinite(target_noise_sigma) && target_noise_sigma >= 0, "learner.target_noise_sigma",
+          target_noise_sigma, "a finite number >= 0 (0 = no target-policy smoothing)");
+  require(std::isfinite(target_noise_clip) && target_noise_clip >= 0, "learner.target_noise_clip",
+          target_noise_clip, "a finite number >= 0");
+  require(policy_delay >= 1, "learner.policy_delay", policy_delay,
+          "an integer >= 1 (critic updates per actor update; 1 = no delay)");
   require(grad_clip_norm >= 0, "learner.grad_clip_norm", grad_clip_norm, "a number >= 0 (0 = off)");
   require(preact_penalty >= 0, "learner.preact_penalty", preact_penalty, "a number >= 0 (0 = off)");
 }
@@ -168,6 +186,7 @@ const std::vector<std::string>& prior_names() {
 
 void to_json(Json& j, const LearnerConfig& c) {
   j = Json{{"algo", c.algo},
+           {"base", base_learner_name(c.base)},
            {"critic_target", critic_target_name(c.critic_target)},
            {"actor_loss", actor_loss_name(c.actor_loss)},
            {"mu_reference", mu_reference_name(c.mu_reference)},
@@ -190,6 +209,9 @@ void to_json(Json& j, const LearnerConfig& c) {
            {"noise_sigma_min", c.noise_sigma_min},
            {"ou_theta", c.ou_theta},
            {"angle_component", c.angle_component},
+           {"target_noise_sigma", c.target_noise_sigma},
+           {"target_noise_clip", c.target_noise_clip},
+           {"policy_delay", c.policy_delay},
            {"grad_clip_norm", c.grad_clip_norm},
            {"preact_penalty", c.preact_penalty},
            {"log_q_mu", c.log_q_mu}};
@@ -205,7 +227,8 @@ void from_json(const Json& j, LearnerConfig& c) {
                                   algo_list());
     apply_algo_preset(c.algo, c);
   }
-  r.enum_field("critic_target", c.critic_target, kCriticTargetNames)
+  r.enum_field("base", c.base, kBaseLearnerNames)
+      .enum_field("critic_target", c.critic_target, kCriticTargetNames)
       .enum_field("actor_loss", c.actor_loss, kActorLossNames)
       .enum_field("mu_reference", c.mu_reference, kMuReferenceNames)
       .field("actor_hidden", c.actor_hidden)
@@ -227,6 +250,9 @@ void from_json(const Json& j, LearnerConfig& c) {
       .field("noise_sigma_min", c.noise_sigma_min)
       .field("ou_theta", c.ou_theta)
       .field("angle_component", c.angle_component)
+      .field("target_noise_sigma", c.target_noise_sigma)
+      .field("target_noise_clip", c.target_noise_clip)
+      .field("policy_delay", c.policy_delay)
       .field("grad_clip_norm", c.grad_clip_norm)
       .field("preact_penalty", c.preact_penalty)
       .field("log_q_mu", c.log_q_mu);

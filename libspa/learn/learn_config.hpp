@@ -10,6 +10,13 @@
 
 namespace spa {
 
+/// The base learner SPA-MARL's two changes sit on.
+enum class BaseLearner {
+  kMaddpg,  ///< one critic per agent (SPEC 7)
+  kMatd3,   ///< MATD3: twin critics (the minimum in the target), target-policy smoothing and
+            ///< delayed actor updates (Fujimoto et al. 2018's TD3 per agent; Ackermann et al. 2019)
+};
+
 /// Which target the critic regresses on.
 enum class CriticTarget {
   kMaddpg,  ///< y = r + gamma (1 - term) Q'(o', pi'(o'))                       (paper eq. 2)
@@ -37,9 +44,11 @@ enum class NoiseType {
 };
 
 struct LearnerConfig {
-  /// Preset that fixes critic_target / actor_loss: maddpg | spa-marl | spa-marl-actor |
-  /// spa-marl-critic | naive-spa | bc | custom (custom: the two flags are taken as given).
+  /// Preset that fixes base / critic_target / actor_loss: maddpg | spa-marl | spa-marl-actor |
+  /// spa-marl-critic | naive-spa | matd3 | spa-matd3 | bc | custom (custom: the flags are taken
+  /// as given).
   std::string algo = "spa-marl";
+  BaseLearner base = BaseLearner::kMaddpg;          ///< see BaseLearner
   CriticTarget critic_target = CriticTarget::kSpa;  ///< see CriticTarget
   ActorLoss actor_loss = ActorLoss::kDac;           ///< see ActorLoss
   MuReference mu_reference = MuReference::kOwn;     ///< see MuReference
@@ -72,6 +81,11 @@ struct LearnerConfig {
   /// wrapped modulo 2 into [-1, 1). -1 (the default, for the cartesian actions): none. The
   /// trainer checks it against the env's declared action spec.
   int angle_component = -1;
+
+  // matd3 only (TD3's defaults, in the normalised action units)
+  double target_noise_sigma = 0.2;  ///< std of the noise added to pi'(o') in the critic target
+  double target_noise_clip = 0.5;   ///< that noise is clipped to [-c, c] before it is added
+  int policy_delay = 2;             ///< critic updates per actor and target-network update
 
   double grad_clip_norm = 0.0;    ///< max global gradient norm per agent and network; 0 = off
   double preact_penalty = 0.0;    ///< coef x mean square of the actor's pre-tanh output; 0 = off
@@ -114,10 +128,11 @@ const std::vector<std::string>& prior_names();
 /// The algos apply_algo_preset accepts, in documentation order.
 const std::vector<std::string>& algo_names();
 
-/// Sets cfg.algo and the flags the preset implies (SPEC 7 mapping):
+/// Sets cfg.algo and the flags the preset implies (SPEC 7 mapping, base maddpg):
 ///   maddpg: maddpg/maddpg; spa-marl: spa/dac; spa-marl-actor: maddpg/dac;
 ///   spa-marl-critic: spa/maddpg; naive-spa: spa/naive (SPA-MARL with the
-///   mask removed); bc: flags unused; custom: unchanged.
+///   mask removed); bc: flags unused; custom: unchanged. Base matd3: matd3: maddpg/maddpg;
+///   spa-matd3: spa/dac.
 /// Throws std::invalid_argument listing the valid algos.
 void apply_algo_preset(const std::string& algo, LearnerConfig& cfg);
 
@@ -132,6 +147,7 @@ void from_json(const Json& j, LearnerConfig& c);
 void to_json(Json& j, const TrainConfig& c);
 void from_json(const Json& j, TrainConfig& c);
 
+const char* base_learner_name(BaseLearner v);
 const char* critic_target_name(CriticTarget v);
 const char* actor_loss_name(ActorLoss v);
 const char* mu_reference_name(MuReference v);

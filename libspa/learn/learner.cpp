@@ -11,6 +11,14 @@
 // The backward passes are written out (BatchedMlp::backward): each loss below is followed by its
 // gradient with respect to the network output, which is all the chain rule needs from it.
 // tests/learner_test.cpp checks the result against autograd on n separate networks.
+//
+// MATD3 (learner.base = matd3) changes three things and nothing else: a second critic per agent,
+// trained on the same target, whose target network's minimum with the first's is the bootstrap
+// value; noise on the target actors' actions in that target; and actor and target-network steps
+// on every policy_delay-th update only. Under SPA's target the max is taken over the two minima:
+//   y = r + gamma (1 - term) max( min_k Q'_k(o', pi'(o') + eps), min_k Q'_k(o', mu(o'_i), pi'_-i + eps) )
+// (mu's own action is not smoothed: it is a fixed controller, not the policy being learnt). The
+// actor's loss and DAC's mask read the first critic only, as TD3's actor does.
 
 #include "learn/learner.hpp"
 
@@ -18,6 +26,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 
 #include "learn/action_box.hpp"
 
@@ -50,7 +59,7 @@ Learner::Learner(const LearnerConfig& cfg, int num_agents, int obs_dim, int act_
                  .tanh_output(true)),
       critic_(BatchedMlpOptions(num_agents, num_agents * (obs_dim + act_dim),
                                 widths(cfg.critic_hidden), 1)),
-      target_actor_(nullptr), target_critic_(nullptr),
+      target_actor_(nullptr), target_critic_(nullptr), critic2_(nullptr), target_critic2_(nullptr),
       actor_adam_(actor_->flat().numel(),
                   {cfg.actor_lr, cfg.adam_beta1, cfg.adam_beta2, cfg.adam_eps}),
       critic_adam_(critic_->flat().numel(),
@@ -60,6 +69,15 @@ Learner::Learner(const LearnerConfig& cfg, int num_agents, int obs_dim, int act_
   // target networks start as copies of the online ones
   target_actor_ = copy_of(actor_);
   target_critic_ = copy_of(critic_);
+  if (twin_critics()) {
+    // drawn after the first critic, so maddpg's initial weights are those of before matd3
+    critic2_ = copy_of(critic_);
+    critic2_->reset_parameters(init_rng);
+    target_critic2_ = copy_of(critic2_);
+    critic2_adam_ = std::make_unique<FlatAdam>(
+        critic2_->flat().numel(),
+        AdamOptions{cfg.critic_lr, cfg.adam_beta1, cfg.adam_beta2, cfg.adam_eps});
+  }
 
   const std::int64_t n = n_, B = batch_, O = obs_dim_, A = act_dim_, D = n * (O + A);
   const std::int64_t next_rows = cfg_.critic_target == CriticTarget::kSpa ? 2 * B : B;
@@ -82,10 +100,11 @@ Learner::Learner(const LearnerConfig& cfg, int num_agents, int obs_dim, int act_
 UpdateStats Learner::update(const ReplayBuffer& buffer, Rng& sample_rng) {
   // --- sample: each agent its own mini-batch (Algorithm 1) ---
   buffer.sample_indices(sample_rng, static_cast<int>(batch_), indices_);
-  return update(buffer, indices_);
+  return update(buffer, indices_, &sample_rng);
 }
 
-UpdateStats Learner::update(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices) {
+UpdateStats Learner::update(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices,
+                            Rng* noise_rng) {
   TORCH_CHECK(static_cast<std::int64_t>(indices.size()) == n_ * batch_,
               "Learner::update: expected ", n_ * batch_, " indices, got ", indices.size());
   TORCH_CHECK(buffer.num_agents() == n_ && buffer.obs_dim() == obs_dim_ &&
@@ -95,15 +114,45 @@ UpdateStats Learner::update(const ReplayBuffer& buffer, const std::vector<std::i
   c10::InferenceMode inference;
   UpdateStats stats;
   gather_batch(buffer, indices);
-  update_critics(buffer, indices, stats);
+  update_critics(buffer, indices, noise_rng, stats);
+  // matd3: the actor and every target network step on updates 0, d, 2d, ... only
+  const bool actor_step = !twin_critics() || updates_ % cfg_.policy_delay == 0;
+  ++updates_;
+  if (!actor_step) {
+    const double critic_loss = stats.critic_loss;
+    stats = last_actor_stats_;
+    stats.critic_loss = critic_loss;
+    stats.actor_updated = false;
+    return stats;
+  }
   update_actors(buffer, indices, stats);
+  if (twin_critics()) last_actor_stats_ = stats;
 
   // --- target networks: theta' <- tau theta + (1 - tau) theta' ---
   soft_update(target_actor_->flat().data_ptr<float>(), actor_->flat().data_ptr<float>(),
               actor_->flat().numel(), cfg_.tau);
   soft_update(target_critic_->flat().data_ptr<float>(), critic_->flat().data_ptr<float>(),
               critic_->flat().numel(), cfg_.tau);
+  if (twin_critics())
+    soft_update(target_critic2_->flat().data_ptr<float>(), critic2_->flat().data_ptr<float>(),
+                critic2_->flat().numel(), cfg_.tau);
   return stats;
+}
+
+void Learner::smooth_target_actions(const torch::Tensor& next_actions, Rng& rng) {
+  // eps = clip(N(0, sigma^2), -c, c) on every component of every pi'_j(o'_j), then back into
+  // the box (the angle wraps), in the target actor's output order
+  const std::int64_t count = next_actions.numel(), A = act_dim_;
+  const float* a = next_actions.data_ptr<float>();
+  next_actions_.resize(count);
+  trace_.target_noise.resize(count);
+  const double c = cfg_.target_noise_clip;
+  for (std::int64_t k = 0; k < count; ++k) {
+    const double eps = std::clamp(cfg_.target_noise_sigma * rng.normal(), -c, c);
+    trace_.target_noise[k] = static_cast<float>(eps);
+    next_actions_[k] = static_cast<float>(
+        to_box(static_cast<double>(a[k]) + eps, k % A == cfg_.angle_component));
+  }
 }
 
 void Learner::gather_batch(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices) {
@@ -140,7 +189,7 @@ void Learner::gather_batch(const ReplayBuffer& buffer, const std::vector<std::in
 }
 
 void Learner::update_critics(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices,
-                             UpdateStats& stats) {
+                             Rng* noise_rng, UpdateStats& stats) {
   const std::int64_t n = n_, B = batch_, A = act_dim_;
   const std::int64_t nO = n * obs_dim_, nA = n * A, D = nO + nA;
   const bool spa_target = cfg_.critic_target == CriticTarget::kSpa;
@@ -148,8 +197,15 @@ void Learner::update_critics(const ReplayBuffer& buffer, const std::vector<std::
 
   // --- critic target: a'_j = pi'_j(o'_j) for every agent j on agent i's samples ---
   const auto& next_actions = target_actor_->forward(target_actor_in_, target_actor_tape_);
-  // next_actions [n_j, n_i B, A] -> the action columns of next_critic_in_ [n_i, halves, B, n_j, A]
   const float* next_a = next_actions.data_ptr<float>();
+  const bool smooth = twin_critics() && cfg_.target_noise_sigma > 0;
+  if (smooth) {
+    if (!noise_rng)
+      throw std::invalid_argument("Learner::update: matd3's target smoothing needs a noise generator");
+    smooth_target_actions(next_actions, *noise_rng);
+    next_a = next_actions_.data();
+  }
+  // next_actions [n_j, n_i B, A] -> the action columns of next_critic_in_ [n_i, halves, B, n_j, A]
   float* next_critic_in = next_critic_in_.data_ptr<float>();
   for (std::int64_t i = 0; i < n; ++i)
     for (std::int64_t row = 0; row < R; ++row)
@@ -164,36 +220,48 @@ void Learner::update_critics(const ReplayBuffer& buffer, const std::vector<std::
                     buffer.mu_next_action(indices[i * B + b]) + i * A, A * sizeof(float));
   }
   const auto& q_next = target_critic_->forward(next_critic_in_, target_critic_tape_);  // [n, R, 1]
+  const float* qn = q_next.data_ptr<float>();
+  // matd3: the smaller of the two target critics, row by row
+  const float* qn2 =
+      twin_critics()
+          ? target_critic2_->forward(next_critic_in_, target_critic2_tape_).data_ptr<float>()
+          : nullptr;
+  auto q_target = [&](std::int64_t row) { return qn2 ? std::min(qn[row], qn2[row]) : qn[row]; };
 
   // y_i = r_i + gamma (1 - terminated) Q'_i;  SPA: Q'_i = max(Q'_i(pi'), Q'_i(mu_i, pi'_-i))
-  const float* qn = q_next.data_ptr<float>();
   trace_.target.resize(n * B);
   const auto gamma = static_cast<float>(cfg_.gamma);
   for (std::int64_t i = 0; i < n; ++i) {
     for (std::int64_t b = 0; b < B; ++b) {
-      float q = qn[i * R + b];
-      if (spa_target) q = std::max(q, qn[i * R + B + b]);
+      float q = q_target(i * R + b);
+      if (spa_target) q = std::max(q, q_target(i * R + B + b));
       trace_.target[i * B + b] = reward_[i * B + b] + gamma * not_terminated_[i * B + b] * q;
     }
   }
 
   // --- critic loss: mean_b (Q_i(o, a) - y_i)^2;  dL/dQ = 2 (Q - y) / B ---
-  const auto& q = critic_->forward(critic_in_, critic_tape_);  // [n, B, 1]
-  const float* qp = q.data_ptr<float>();
-  float* grad = grad_q_.data_ptr<float>();
-  trace_.q.assign(qp, qp + n * B);
-  double loss = 0.0;
-  for (std::int64_t k = 0; k < n * B; ++k) {
-    const float diff = qp[k] - trace_.target[k];
-    loss += static_cast<double>(diff) * diff;
-    grad[k] = 2.0f * diff / static_cast<float>(B);
-  }
-  stats.critic_loss = loss / static_cast<double>(n * B);
-  critic_->backward(critic_tape_, grad_q_, /*param_grads=*/true, /*input_grad=*/false);
-  if (cfg_.grad_clip_norm > 0)
-    clip_grad_norm_per_agent(critic_->grad_flat().data_ptr<float>(), critic_->segments(),
-                             static_cast<int>(n), cfg_.grad_clip_norm);
-  critic_adam_.step(critic_->flat().data_ptr<float>(), critic_->grad_flat().data_ptr<float>());
+  auto regress = [&](BatchedMlp& critic, MlpTape& tape, FlatAdam& adam, bool keep_trace) {
+    const auto& q = critic->forward(critic_in_, tape);  // [n, B, 1]
+    const float* qp = q.data_ptr<float>();
+    float* grad = grad_q_.data_ptr<float>();
+    if (keep_trace) trace_.q.assign(qp, qp + n * B);
+    double loss = 0.0;
+    for (std::int64_t k = 0; k < n * B; ++k) {
+      const float diff = qp[k] - trace_.target[k];
+      loss += static_cast<double>(diff) * diff;
+      grad[k] = 2.0f * diff / static_cast<float>(B);
+    }
+    critic->backward(tape, grad_q_, /*param_grads=*/true, /*input_grad=*/false);
+    if (cfg_.grad_clip_norm > 0)
+      clip_grad_norm_per_agent(critic->grad_flat().data_ptr<float>(), critic->segments(),
+                               static_cast<int>(n), cfg_.grad_clip_norm);
+    adam.step(critic->flat().data_ptr<float>(), critic->grad_flat().data_ptr<float>());
+    return loss / static_cast<double>(n * B);
+  };
+  stats.critic_loss = regress(critic_, critic_tape_, critic_adam_, true);
+  if (twin_critics())
+    stats.critic_loss =
+        0.5 * (stats.critic_loss + regress(critic2_, critic2_tape_, *critic2_adam_, false));
 }
 
 void Learner::update_actors(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices,
@@ -345,6 +413,16 @@ void Learner::save(CheckpointWriter& out) const {
   };
   put_adam("learner.actor_adam", actor_adam_);
   put_adam("learner.critic_adam", critic_adam_);
+  if (twin_critics()) {
+    put("learner.critic2", critic2_);
+    put("learner.target_critic2", target_critic2_);
+    put_adam("learner.critic2_adam", *critic2_adam_);
+    out.put("learner.updates", &updates_, sizeof(updates_));
+    const UpdateStats& l = last_actor_stats_;
+    const double last[] = {l.actor_loss, l.alpha, l.clone_fraction, l.q_mean, l.q_mu_mean,
+                           l.actor_grad_norm};
+    out.put("learner.last_actor_stats", last, sizeof(last));
+  }
 }
 
 void Learner::load(const CheckpointReader& in) {
@@ -364,6 +442,21 @@ void Learner::load(const CheckpointReader& in) {
   };
   get_adam("learner.actor_adam", actor_adam_);
   get_adam("learner.critic_adam", critic_adam_);
+  if (twin_critics()) {
+    get("learner.critic2", critic2_);
+    get("learner.target_critic2", target_critic2_);
+    get_adam("learner.critic2_adam", *critic2_adam_);
+    in.get("learner.updates", &updates_, sizeof(updates_));
+    double last[6];
+    in.get("learner.last_actor_stats", last, sizeof(last));
+    UpdateStats& l = last_actor_stats_;
+    l.actor_loss = last[0];
+    l.alpha = last[1];
+    l.clone_fraction = last[2];
+    l.q_mean = last[3];
+    l.q_mu_mean = last[4];
+    l.actor_grad_norm = last[5];
+  }
 }
 
 }  // namespace spa

@@ -163,6 +163,11 @@ struct Trainer::Impl {
       train.erase(key);
     Json learner_json;
     to_json(learner_json, lc);
+    // matd3's fields change nothing under maddpg: left out there, so that a checkpoint of a
+    // build before them resumes, and maddpg's checkpoints stay what they were
+    if (lc.base == BaseLearner::kMaddpg)
+      for (const char* key : {"base", "target_noise_sigma", "target_noise_clip", "policy_delay"})
+        learner_json.erase(key);
     // 2: the replay buffer's queue of episode-ending observations (and learner.noise_type);
     // 3: train.csv's q_mu column
     return Json{{"format", "spa-marl trainer checkpoint 3"},
@@ -399,6 +404,10 @@ struct Trainer::Impl {
     std::vector<BatchedMlp*> nets;
     if (bc) nets = {&cloner->actor()};
     else nets = {&learner->actor(), &learner->critic(), &learner->target_actor(), &learner->target_critic()};
+    if (!bc && learner->twin_critics()) {
+      nets.push_back(&learner->critic2());
+      nets.push_back(&learner->target_critic2());
+    }
     for (BatchedMlp* net : nets)
       if (!torch::isfinite((*net)->flat()).all().item<bool>()) numerical_fault("a non-finite network parameter");
   }

@@ -197,7 +197,9 @@ std::optional<EvalMetrics> read_evaluation(const fs::path& eval_dir, int episode
 /// Empty when RUN/config.json is what the sweep would train now (threads aside), else the first
 /// difference; throws std::invalid_argument when it cannot be read.
 std::string run_config_difference(const fs::path& run, const ExperimentConfig& expected) {
-  Json there = read_json_file(run / "config.json");
+  // read back through the config structs, so that a config.json of an earlier build, without
+  // the fields added since, compares by the defaults it was trained with
+  Json there = to_json(experiment_from_json(read_json_file(run / "config.json")));
   Json now = to_json(expected);
   // threads change speed, not results
   for (Json* j : {&there, &now})

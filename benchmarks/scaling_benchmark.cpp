@@ -1,0 +1,160 @@
+// How the cost grows with the number of agents n (issue 13, docs/scaling.md): for n = 3, 6, 9, 12
+// on one thread, the flocking env's step and reset (all n agents, random actions), the APF
+// controller's action for all n agents, and one update of all n agents for MADDPG, SPA-MARL,
+// MATD3 and SPA-MATD3 (default networks, batch 32; the critic's input n (obs + act) grows with
+// n, and so does the number of critics). Each figure is a median; the last lines fit
+// cost = c n^k by least squares on log cost against log n and print k.
+//
+//   scaling_benchmark [--updates 400] [--steps 200000]
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "apf/apf_policy.hpp"
+#include "flocking/flocking_env.hpp"
+#include "learn/learner.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+template <class F>
+double median_us(int reps, F&& f) {
+  for (int k = 0; k < std::max(10, reps / 10); ++k) f();
+  std::vector<double> t;
+  t.reserve(reps);
+  for (int k = 0; k < reps; ++k) {
+    const auto t0 = Clock::now();
+    f();
+    t.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
+  }
+  return median(t);
+}
+
+// the slope of log y against log x: the exponent k of y = c x^k
+double fitted_exponent(const std::vector<double>& x, const std::vector<double>& y) {
+  double mx = 0, my = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    mx += std::log(x[i]) / x.size();
+    my += std::log(y[i]) / y.size();
+  }
+  double sxy = 0, sxx = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sxy += (std::log(x[i]) - mx) * (std::log(y[i]) - my);
+    sxx += (std::log(x[i]) - mx) * (std::log(x[i]) - mx);
+  }
+  return sxy / sxx;
+}
+
+void fill_random(spa::ReplayBuffer& b, int n, int obs, int act, std::int64_t count, spa::Rng& rng) {
+  spa::AgentArray o(n, obs), o2(n, obs), a(n, act), mu(n, act), mu2(n, act);
+  Eigen::ArrayXd r(n);
+  auto randomise = [&rng](spa::AgentArray& m) {
+    for (Eigen::Index k = 0; k < m.size(); ++k) m.data()[k] = rng.uniform(-1, 1);
+  };
+  for (std::int64_t t = 0; t < count; ++t) {
+    for (auto* m : {&o, &o2, &a, &mu, &mu2}) randomise(*m);
+    for (int i = 0; i < n; ++i) r[i] = rng.uniform(-1, 1);
+    b.add(o, a, r, o2, mu, mu2, rng.uniform() < 0.05, false);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int updates = 400;
+  long steps = 200000;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--updates" && k + 1 < argc) updates = std::stoi(argv[++k]);
+    else if (a == "--steps" && k + 1 < argc) steps = std::stol(argv[++k]);
+  }
+  torch::set_num_threads(1);
+  const std::vector<int> ns = {3, 6, 9, 12};
+  const std::vector<std::string> algos = {"maddpg", "spa-marl", "matd3", "spa-matd3"};
+  std::map<std::string, std::vector<double>> cost;  // column -> one figure per n
+
+  std::printf("cost against the number of agents n, one thread; median figures\n\n");
+  std::printf("%3s %5s %10s %10s %10s", "n", "obs", "step us", "reset us", "apf us");
+  for (const auto& a : algos) std::printf(" %12s", (a + " us").c_str());
+  std::printf("\n");
+  for (const int n : ns) {
+    spa::FlockingConfig ec;
+    ec.num_agents = n;
+    spa::FlockingEnv env(ec);
+    spa::ApfPolicy apf(spa::ApfConfig{}, ec);
+    const int obs = env.observation_spec().dim(), act = env.action_spec().dim();
+
+    // env step: random actions from a table; resets timed apart and left out
+    spa::Rng rng(7);
+    std::vector<spa::AgentArray> table(1024, spa::AgentArray(n, act));
+    for (auto& t : table)
+      for (Eigen::Index k = 0; k < t.size(); ++k) t.data()[k] = rng.uniform(-1, 1);
+    std::vector<double> step_us, reset_us;
+    std::uint64_t seed = 0;
+    for (int rep = 0; rep < 5; ++rep) {
+      env.reset(seed++);
+      double reset_s = 0;
+      const auto t0 = Clock::now();
+      for (long k = 0; k < steps; ++k) {
+        const auto& r = env.step(table[k % table.size()]);
+        if (r.terminated || r.truncated) {
+          const auto r0 = Clock::now();
+          env.reset(seed++);
+          reset_s += std::chrono::duration<double>(Clock::now() - r0).count();
+        }
+      }
+      const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+      step_us.push_back((s - reset_s) / static_cast<double>(steps) * 1e6);
+      const auto r0 = Clock::now();
+      for (int k = 0; k < 2000; ++k) env.reset(seed++);
+      reset_us.push_back(std::chrono::duration<double>(Clock::now() - r0).count() / 2000 * 1e6);
+    }
+    const spa::AgentArray observations = env.reset(0);
+    spa::AgentArray actions;
+    const double apf_us = median_us(20000, [&] { apf.act(observations, actions); });
+    cost["step"].push_back(median(step_us));
+    cost["reset"].push_back(median(reset_us));
+    cost["apf"].push_back(apf_us);
+    std::printf("%3d %5d %10.3f %10.3f %10.3f", n, obs, median(step_us), median(reset_us), apf_us);
+
+    spa::ReplayBuffer buffer(5000, n, obs, act);
+    spa::Rng fill(11);
+    fill_random(buffer, n, obs, act, 5000, fill);
+    for (const auto& algo : algos) {
+      spa::LearnerConfig cfg;
+      spa::apply_algo_preset(algo, cfg);
+      spa::Rng init(2), sample(3);
+      spa::Learner learner(cfg, n, obs, act, init);
+      const double us = median_us(updates, [&] { learner.update(buffer, sample); });
+      cost[algo].push_back(us);
+      std::printf(" %12.1f", us);
+    }
+    std::printf("\n");
+    std::fflush(stdout);
+  }
+
+  const std::vector<double> x(ns.begin(), ns.end());
+  std::printf("\nfitted exponent k of cost = c n^k over n = 3..12:\n");
+  for (const char* col : {"step", "reset", "apf", "maddpg", "spa-marl", "matd3", "spa-matd3"})
+    std::printf("  %-10s k = %.2f   (n = 12 / n = 3: %.1fx)\n", col, fitted_exponent(x, cost[col]),
+                cost[col].back() / cost[col].front());
+  std::printf("\nper agent at n = 12 vs n = 3, updates: maddpg %.1fx, matd3 %.1fx "
+              "(each critic's input grows with n)\n",
+              cost["maddpg"].back() / 12 / (cost["maddpg"].front() / 3),
+              cost["matd3"].back() / 12 / (cost["matd3"].front() / 3));
+  return 0;
+}
