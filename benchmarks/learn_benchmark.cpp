@@ -1,6 +1,6 @@
 // Performance of spa::learn: microseconds per update of all agents (MADDPG, SPA-MARL, MATD3,
-// SPA-MATD3, and a straightforward per-agent LibTorch baseline of the first two measured here), the same per seed when K = 3 or 6
-// seeds are updated in turn in one process as a pack does, actor latency at batch 1, end-to-end
+// SPA-MATD3, and a straightforward per-agent LibTorch baseline of the first two measured here),
+// the same per seed when K = 3 or 6 seeds are updated in turn in one process as a pack does, actor latency at batch 1, end-to-end
 // training speed on the real flocking env with the APF controller as mu (one run, three runs one
 // after another, and the same three as a pack), and peak resident memory with full replay
 // buffers (one seed, then a pack of three). The Python PyTorch reference is timed in the same run
@@ -25,29 +25,14 @@
 #include "flocking/flocking_env.hpp"
 #include "learn/learner.hpp"
 #include "learn/trainer.hpp"
+#include "timing.hpp"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using spa::bench::Clock;
+using spa::bench::median;
+using spa::bench::median_us;
 constexpr int kN = 3, kObs = 15, kAct = 2;
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-template <class F>
-double median_us(int reps, F&& f) {
-  for (int k = 0; k < std::max(20, reps / 10); ++k) f();
-  std::vector<double> t;
-  t.reserve(reps);
-  for (int k = 0; k < reps; ++k) {
-    const auto t0 = Clock::now();
-    f();
-    t.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
-  }
-  return median(t);
-}
 
 double peak_rss_mb() {
   rusage u{};

@@ -21,28 +21,13 @@
 #include "apf/apf_policy.hpp"
 #include "flocking/flocking_env.hpp"
 #include "learn/learner.hpp"
+#include "timing.hpp"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-template <class F>
-double median_us(int reps, F&& f) {
-  for (int k = 0; k < std::max(10, reps / 10); ++k) f();
-  std::vector<double> t;
-  t.reserve(reps);
-  for (int k = 0; k < reps; ++k) {
-    const auto t0 = Clock::now();
-    f();
-    t.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
-  }
-  return median(t);
-}
+using spa::bench::Clock;
+using spa::bench::median;
+using spa::bench::median_us;
 
 // the slope of log y against log x: the exponent k of y = c x^k
 double fitted_exponent(const std::vector<double>& x, const std::vector<double>& y) {

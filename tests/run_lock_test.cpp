@@ -72,8 +72,10 @@ TEST_CASE("run lock: a second process is refused, naming the holder; then takes 
     ::pause();
     ::_exit(0);
   }
-  for (int k = 0; k < 200 && spa::RunLock::holder(dir).empty(); ++k) ::usleep(10000);
-  CHECK(spa::RunLock::holder(dir).find("pid " + std::to_string(child)) == 0);
+  // the child writes its pid just after it takes the lock: wait for the pid, not the lock
+  const std::string child_pid = "pid " + std::to_string(child);
+  for (int k = 0; k < 500 && spa::RunLock::holder(dir).find(child_pid) != 0; ++k) ::usleep(10000);
+  CHECK(spa::RunLock::holder(dir).find(child_pid) == 0);
   ::kill(child, SIGKILL);
   ::waitpid(child, nullptr, 0);
   CHECK(spa::RunLock::holder(dir).empty());

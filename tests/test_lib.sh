@@ -12,6 +12,7 @@ expect() {
   out="$("$@" 2>&1)"
   rc=$?
   [ "$rc" -eq "$code" ] || fail "exit $rc, expected $code: $* -> $out"
-  echo "$out" | grep -qE -- "$pattern" || fail "output lacks /$pattern/: $* -> $out"
+  # a here-string, not a pipe: under pipefail, grep -q leaving early would SIGPIPE the echo
+  grep -qE -- "$pattern" <<< "$out" || fail "output lacks /$pattern/: $* -> $out"
   last_out="$out"
 }
