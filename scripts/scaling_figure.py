@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Success rate against the number of agents, from one `spa-cli sweep` directory per n.
 
-    scripts/scaling_figure.py --out DIR 3=SWEEP_N3 6=SWEEP_N6 9=SWEEP_N9 12=SWEEP_N12
+    scripts/scaling_figure.py --out DIR [--algos a,b] 3=SWEEP_N3 6=SWEEP_N6 9=SWEEP_N9 12=SWEEP_N12
 
 Reads each sweep's aggregate.csv (the algorithms pooled over seeds, APF over its episodes) and
 writes DIR/scaling.csv (n, algo, runs, each metric and its standard error), DIR/scaling.svg (the
@@ -81,9 +81,13 @@ def svg(rows, path):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", required=True, help="directory for scaling.csv and scaling.svg")
+    ap.add_argument("--algos", help="comma-separated algorithms to keep (default: every one)")
     ap.add_argument("sweeps", nargs="+", help="N=SWEEP_DIR, one per number of agents")
     args = ap.parse_args()
     rows = read_sweeps(args.sweeps)
+    if args.algos:
+        keep = args.algos.split(",")
+        rows = [r for r in rows if r["algo"] in keep]
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "scaling.csv"), "w", newline="") as f:
         wr = csv.writer(f)
