@@ -16,6 +16,12 @@ void BoidsConfig::validate() const {
   require_non_negative(w_avoidance, "boids.w_avoidance");
 }
 
+BoidsConfig BoidsConfig::resolved(double env_arrival_distance) const {
+  BoidsConfig c = *this;
+  c.arrival_distance = arrival_distance.value_or(env_arrival_distance);
+  return c;
+}
+
 void to_json(Json& j, const BoidsConfig& c) {
   j = Json{{"separation_distance", c.separation_distance}, {"w_separation", c.w_separation},
            {"w_cohesion", c.w_cohesion},   {"w_alignment", c.w_alignment},
@@ -37,9 +43,8 @@ void from_json(const Json& j, BoidsConfig& c) {
 }
 
 BoidsPolicy::BoidsPolicy(const BoidsConfig& boids, const ApfConfig& apf, const FlockingConfig& env)
-    : boids_(boids), apf_(apf, env) {
+    : boids_(boids.resolved(env.resolved_arrival_distance())), apf_(apf, env) {
   boids_.validate();
-  boids_.arrival_distance = boids.arrival_distance.value_or(env.resolved_arrival_distance());
 }
 
 std::unique_ptr<Policy> BoidsPolicy::clone() const { return std::make_unique<BoidsPolicy>(*this); }

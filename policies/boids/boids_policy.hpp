@@ -30,6 +30,8 @@ struct BoidsConfig {
 
   /// Throws std::invalid_argument naming the field, its value and what was expected.
   void validate() const;
+  /// A copy with every "auto" replaced by its value, for the env's d_arr (units).
+  BoidsConfig resolved(double env_arrival_distance) const;
 };
 
 /// JSON round trip; from_json rejects unknown keys and wrong types (section name "boids").

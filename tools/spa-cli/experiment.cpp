@@ -43,7 +43,7 @@ ExperimentConfig resolved(ExperimentConfig c) {
   c.env = c.env.resolved();
   const double d_arr = *c.env.arrival_distance;
   c.apf = c.apf.resolved(d_arr);
-  c.boids.arrival_distance = c.boids.arrival_distance.value_or(d_arr);
+  c.boids = c.boids.resolved(d_arr);
   return c;
 }
 
