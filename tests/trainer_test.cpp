@@ -209,7 +209,7 @@ TEST_CASE("trainer: every algo runs at a tiny budget and writes its outputs", "[
     CHECK(last.has_eval);
     if (bc) {
       CHECK(result.iterations == 300);
-      CHECK(last.phase == "fit");
+      CHECK(last.phase == spa::TrainPhase::kFit);
     } else {
       CHECK(result.updates > 0);
       CHECK(fs::exists(dir / "checkpoints" / "episode_000000006.ckpt"));

@@ -5,6 +5,7 @@ add_library(spa_core
   evaluator.cpp
   xml.cpp
   run_lock.cpp
+  run_dir.cpp
 )
 add_library(spa::core ALIAS spa_core)
 target_include_directories(spa_core PUBLIC ${PROJECT_SOURCE_DIR}/libspa)

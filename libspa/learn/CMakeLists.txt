@@ -25,6 +25,10 @@ add_library(spa_learn
   learner.cpp
   behaviour_cloning.cpp
   trained_policy.cpp
+  trainer_state.cpp
+  training_run.cpp
+  rl_loop.cpp
+  bc_pipeline.cpp
   trainer.cpp
 )
 add_library(spa::learn ALIAS spa_learn)
@@ -51,6 +55,6 @@ set_source_files_properties(small_gemm_avx512.cpp PROPERTIES
 # Adam's loop vectorises only without errno on sqrt (its argument is never negative)
 set_source_files_properties(flat_adam.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno"
   SKIP_PRECOMPILE_HEADERS ON)
-set_source_files_properties(cpu_isa.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(cpu_isa.cpp trainer_state.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 set_source_files_properties(small_gemm.cpp PROPERTIES
   COMPILE_OPTIONS "-O3" SKIP_PRECOMPILE_HEADERS ON)

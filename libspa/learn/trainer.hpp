@@ -1,10 +1,7 @@
 #pragma once
-// The training loop of Algorithm 1 (and the BC pipeline), with its run-directory outputs:
-//   metrics/train.csv   one row per training episode
-//   metrics/eval.csv    one row per periodic evaluation (the seven metrics and standard errors)
-//   checkpoints/        latest.ckpt (complete: resumable) and periodic policy snapshots
-//   results.json        the final summary
-// No torch in this header: the CLI includes it.
+// Training: the RL loop of Algorithm 1 (rl_loop.cpp) or the BC pipeline (bc_pipeline.cpp), with
+// the run-directory outputs of core/run_dir.hpp (metrics/train.csv, metrics/eval.csv,
+// checkpoints/, results.json). No torch in this header: the CLI includes it.
 
 #include <atomic>
 #include <cstdint>
@@ -20,6 +17,7 @@
 #include "core/policy.hpp"
 #include "learn/learn_config.hpp"
 #include "learn/trained_policy.hpp"
+#include "learn/trainer_state.hpp"
 
 namespace spdlog {
 class logger;
@@ -36,7 +34,7 @@ std::filesystem::path latest_checkpoint(const std::filesystem::path& run_dir);
 
 /// What the progress callback receives, after every episode (and every 1000 BC iterations).
 struct TrainProgress {
-  std::string phase;                  ///< "train" (RL), "collect" or "fit" (BC)
+  TrainPhase phase = TrainPhase::kTrain;  ///< kTrain (RL), kCollect or kFit (BC)
   std::int64_t episode = 0;           ///< episodes completed
   std::int64_t episodes_total = 0;    ///< train.episodes (BC: train.bc_episodes)
   std::int64_t iteration = 0;         ///< BC fit iterations done

@@ -61,7 +61,7 @@ class ProgressReporter {
 
   void operator()(const TrainProgress& p, const std::string& extra = "") {
     const auto now = std::chrono::steady_clock::now();
-    const bool fit = p.phase == "fit";
+    const bool fit = p.phase == TrainPhase::kFit;
     const double done = fit ? double(p.iteration) : double(p.episode);
     const double total = fit ? double(p.iterations_total) : double(p.episodes_total);
     const double rate = fit ? p.iterations_per_s : p.episodes_per_s;
@@ -74,12 +74,12 @@ class ProgressReporter {
     char stats[256];
     if (fit)
       std::snprintf(stats, sizeof stats, "%s %lld/%lld it  %.0f it/s  ETA %s  loss %.4g",
-                    p.phase.c_str(), static_cast<long long>(p.iteration),
+                    phase_name(p.phase), static_cast<long long>(p.iteration),
                     static_cast<long long>(p.iterations_total), rate, eta.c_str(), p.actor_loss);
     else
       std::snprintf(stats, sizeof stats,
                     "%s %lld/%lld ep  %.1f ep/s  ETA %s  success %.2f  reward %.2f%s",
-                    p.phase.c_str(), static_cast<long long>(p.episode),
+                    phase_name(p.phase), static_cast<long long>(p.episode),
                     static_cast<long long>(p.episodes_total), rate, eta.c_str(),
                     p.recent_success_rate, p.recent_mean_reward,
                     p.has_eval ? ("  eval success " + fmt::format("{:.2f}", p.last_eval.success_rate.mean)).c_str() : "");
@@ -132,7 +132,7 @@ class PackProgress {
     double rate = 0.0;
     seeds_line.clear();
     for (const auto& q : latest_) {
-      const bool fit = q.phase == "fit";
+      const bool fit = q.phase == TrainPhase::kFit;
       if (fit ? q.iteration < c.iteration : q.episode < c.episode) {
         c.episode = q.episode;
         c.iteration = q.iteration;
@@ -142,7 +142,7 @@ class PackProgress {
       seeds_line += fmt::format(" {:.2f}", q.recent_success_rate);
     }
     // the pack's ETA is its slowest member's: the rate of one member
-    if (c.phase == "fit") c.iterations_per_s = rate / static_cast<double>(latest_.size());
+    if (c.phase == TrainPhase::kFit) c.iterations_per_s = rate / static_cast<double>(latest_.size());
     else c.episodes_per_s = rate / static_cast<double>(latest_.size());
     return c;
   }

@@ -1,0 +1,63 @@
+#pragma once
+// The layout of a training run's directory, named in one place, and the two kinds of file the
+// trainer writes row by row:
+//   config.json         the resolved experiment (spa-cli writes it before training)
+//   metrics/train.csv   one row per training episode
+//   metrics/eval.csv    one row per periodic evaluation
+//   checkpoints/        latest.ckpt (complete: resumable) and periodic policy snapshots
+//   results.json        the final summary
+// Writes that fail (a full or read-only disk) throw std::runtime_error naming the file and the
+// system's reason, so a run stops instead of going on with a silently short metrics file.
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace spa {
+
+struct RunDir {
+  std::filesystem::path root;
+
+  explicit RunDir(std::filesystem::path dir) : root(std::move(dir)) {}
+  std::filesystem::path config() const { return root / "config.json"; }
+  std::filesystem::path metrics() const { return root / "metrics"; }
+  std::filesystem::path train_csv() const { return metrics() / "train.csv"; }
+  std::filesystem::path eval_csv() const { return metrics() / "eval.csv"; }
+  std::filesystem::path checkpoints() const { return root / "checkpoints"; }
+  std::filesystem::path checkpoint(const std::string& file) const { return checkpoints() / file; }
+  std::filesystem::path latest_checkpoint() const { return checkpoint("latest.ckpt"); }
+  std::filesystem::path results() const { return root / "results.json"; }
+};
+
+/// How the metrics files write a number: "%.9g" (round-trips a float, not a double: enough for
+/// metrics and short rows), non-finite values as "nan".
+std::string format_number(double v);
+
+/// A metrics CSV written a row at a time and flushed after every row, so that a checkpoint can
+/// record its length and a resumed run cut it back to exactly that.
+class CsvAppender {
+ public:
+  /// keep_bytes < 0: creates `path` holding `header`. keep_bytes >= 0 (resuming): the file must
+  /// hold at least that many bytes; it is cut to them and appended to (std::invalid_argument
+  /// when it is shorter). I/O failures throw std::runtime_error naming the file and errno.
+  CsvAppender(std::filesystem::path path, std::string_view header, std::int64_t keep_bytes);
+  ~CsvAppender();
+  CsvAppender(const CsvAppender&) = delete;
+  CsvAppender& operator=(const CsvAppender&) = delete;
+
+  /// Writes `row` (ending in '\n') and flushes.
+  void append(std::string_view row);
+  /// The file's length: every row appended so far is in it.
+  std::int64_t bytes() const { return bytes_; }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  void write(std::string_view text);
+  std::filesystem::path path_;
+  std::FILE* file_ = nullptr;
+  std::int64_t bytes_ = 0;
+};
+
+}  // namespace spa

@@ -1,0 +1,119 @@
+// The RL loop of the paper's Algorithm 1 (MADDPG, SPA-MARL and its ablations, MATD3), one env
+// step per advance():
+//   a = pi(o) + N  ->  o', r = env(a)  ->  store (o, a, r, o', mu(o), mu(o'))
+//   -> one update of every agent each learner.update_every steps after the warm-up
+//   -> at an episode's end: its train.csv row, every train.eval_every episodes an evaluation,
+//      every train.save_every a checkpoint.
+// Which update (the critic target, the actor loss, twin critics) is the Learner's: learner.hpp,
+// and its readable statement reference_update.cpp.
+
+#include <cmath>
+#include <memory>
+
+#include "learn/action_box.hpp"
+#include "learn/learner.hpp"
+#include "learn/training_run.hpp"
+
+namespace spa {
+
+namespace {
+
+class RlLoop final : public TrainingRun {
+ public:
+  RlLoop(const LearnerConfig& lc, const TrainConfig& tc, const MultiAgentEnv& env, const Policy& mu,
+         std::filesystem::path run_dir)
+      : TrainingRun(lc, tc, env, mu, std::move(run_dir)) {
+    Rng init_rng(mix64(tc.seed) ^ 0x1001);
+    learner_ = std::make_unique<Learner>(lc, n_, obs_dim_, act_dim_, init_rng);
+  }
+
+  /// One env step of Algorithm 1; false once train.episodes are done.
+  bool advance(const ProgressCallback& report) override {
+    if (state_.episode >= tc_.episodes) return false;
+    sigma_ = noise_sigma(state_.episode);
+    if (!state_.in_episode) begin_episode();
+    learner_->act(obs_, policy_action_);
+    explore();
+    tally_thrust(policy_action_);
+    const StepResult& r = step(action_);
+    if (buffer_->size() >= lc_.warmup_transitions && state_.env_steps % lc_.update_every == 0)
+      update();
+    if (!r.terminated && !r.truncated) return true;
+    end_episode(r);
+    if (tc_.eval_every > 0 && state_.episode % tc_.eval_every == 0) periodic_eval(state_.episode);
+    if (tc_.save_every > 0 && state_.episode % tc_.save_every == 0)
+      save_snapshot("episode", state_.episode);
+    if (report) report(progress());
+    return state_.episode < tc_.episodes;
+  }
+
+ private:
+  /// sigma_e = max(sigma_min, sigma_0 * decay^e) of episode e.
+  double noise_sigma(std::int64_t e) const {
+    return std::max(lc_.noise_sigma_min,
+                    lc_.noise_sigma * std::pow(lc_.noise_decay, static_cast<double>(e)));
+  }
+
+  /// a = pi(o) + N(0, sigma^2) (or the OU process driven by it): the thrust clipped to [-1, 1],
+  /// the angle wrapped into [-1, 1); the buffer stores this a, the action the env received.
+  void explore() {
+    action_ = policy_action_;
+    const bool ou = lc_.noise_type == NoiseType::kOu;
+    for (Eigen::Index k = 0; k < action_.size(); ++k) {
+      const bool periodic = static_cast<int>(k % act_dim_) == lc_.angle_component;
+      double noise = sigma_ * state_.explore_rng.normal();
+      // OU: the Gaussian draw is the increment; the process itself is the noise
+      if (ou) noise = ou_step(state_.ou_state[k], lc_.ou_theta, noise);
+      action_.data()[k] = to_box(action_.data()[k] + noise, periodic);
+    }
+  }
+
+  /// One update of every agent, each from its own mini-batch.
+  void update() {
+    const UpdateStats u = learner_->update(*buffer_, state_.sample_rng);
+    // a non-finite loss poisons every later update: stop, keeping the last good checkpoint
+    if (!std::isfinite(u.critic_loss) || !std::isfinite(u.actor_loss))
+      numerical_fault("critic loss " + format_number(u.critic_loss) + ", actor loss " +
+                      format_number(u.actor_loss) + " at update " +
+                      std::to_string(state_.updates + 1));
+    ++state_.updates;
+    EpisodeTally& t = state_.tally;
+    ++t.updates;
+    t.critic_loss += u.critic_loss;
+    t.actor_loss += u.actor_loss;
+    t.alpha += u.alpha;
+    t.clone_fraction += u.clone_fraction;
+    t.actor_grad_norm += u.actor_grad_norm;
+    t.q_pi += u.q_mean;
+    if (learner_->evaluates_q_mu()) t.q_mu += u.q_mu_mean;
+  }
+
+  BatchedMlp& actor() const override { return learner_->actor(); }
+  std::vector<BatchedMlp*> networks() const override {
+    std::vector<BatchedMlp*> nets = {&learner_->actor(), &learner_->critic(),
+                                     &learner_->target_actor(), &learner_->target_critic()};
+    if (learner_->twin_critics()) {
+      nets.push_back(&learner_->critic2());
+      nets.push_back(&learner_->target_critic2());
+    }
+    return nets;
+  }
+  void save_model(CheckpointWriter& out) const override { learner_->save(out); }
+  void load_model(const CheckpointReader& in) override { learner_->load(in); }
+  bool logs_q_mu() const override { return learner_->evaluates_q_mu(); }
+  TrainPhase starting_phase(TrainPhase) const override { return TrainPhase::kTrain; }
+  std::int64_t episodes_total() const override { return tc_.episodes; }
+
+  std::unique_ptr<Learner> learner_;
+  AgentArray policy_action_, action_;  // pi(o), and the action sent: pi(o) + N in the box
+};
+
+}  // namespace
+
+std::unique_ptr<TrainingRun> make_rl_loop(const LearnerConfig& learner, const TrainConfig& train,
+                                          const MultiAgentEnv& env, const Policy& mu,
+                                          std::filesystem::path run_dir) {
+  return std::make_unique<RlLoop>(learner, train, env, mu, std::move(run_dir));
+}
+
+}  // namespace spa

@@ -1,0 +1,393 @@
+#include "learn/training_run.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+namespace spa {
+
+namespace {
+
+constexpr std::uint32_t kResumable = 1;  // checkpoint flag: holds the replay buffer
+constexpr double kSaturated = 0.99;      // |u0| above this counts as a saturated thrust output
+
+double mean_or_nan(double sum, std::int64_t count) {
+  return count > 0 ? sum / static_cast<double>(count) : std::numeric_limits<double>::quiet_NaN();
+}
+
+// the keys of two JSON objects whose values differ, "a.b" style
+void diff_keys(const Json& a, const Json& b, const std::string& prefix, std::string& out) {
+  if (a.is_object() && b.is_object()) {
+    for (const auto& item : a.items()) {
+      const std::string key = prefix.empty() ? item.key() : prefix + "." + item.key();
+      if (!b.contains(item.key())) out += (out.empty() ? "" : ", ") + key + " (missing)";
+      else diff_keys(item.value(), b.at(item.key()), key, out);
+    }
+    for (const auto& item : b.items())
+      if (!a.contains(item.key()))
+        out += (out.empty() ? "" : ", ") + (prefix.empty() ? item.key() : prefix + "." + item.key()) +
+               " (not in this run)";
+    return;
+  }
+  if (a != b) out += (out.empty() ? "" : ", ") + prefix + " = " + a.dump() + " in the checkpoint, " +
+                     b.dump() + " now";
+}
+
+std::string train_csv_header(int n) {
+  std::string h = "episode,seed,outcome,length";
+  for (int i = 0; i < n; ++i) h += ",return_" + std::to_string(i);
+  return h + ",updates,critic_loss,actor_loss,alpha,clone_fraction,thrust_abs_mean,"
+             "thrust_saturation,noise_sigma,actor_grad_norm,q_pi,q_mu\n";
+}
+
+std::string eval_csv_header() {
+  std::string h = "episode,env_steps,updates,iteration";
+  for (const auto& name : metric_names()) h += "," + name + "," + name + "_se";
+  return h + "\n";
+}
+
+}  // namespace
+
+TrainingRun::TrainingRun(const LearnerConfig& learner, const TrainConfig& train,
+                         const MultiAgentEnv& env, const Policy& mu, std::filesystem::path run_dir)
+    : log_(spdlog::default_logger()),
+      lc_(learner),
+      tc_(train),
+      env_(env.clone()),
+      mu_(mu.clone()),
+      dir_(std::move(run_dir)),
+      n_(env.num_agents()),
+      obs_dim_(env.observation_spec().dim()),
+      act_dim_(env.action_spec().dim()),
+      buffer_(std::make_unique<ReplayBuffer>(learner.buffer_capacity, n_, obs_dim_, act_dim_)) {
+  // three independent streams of the run seed; the subclass draws its networks from the first
+  state_.explore_rng = Rng(mix64(train.seed) ^ 0x2002);
+  state_.sample_rng = Rng(mix64(train.seed) ^ 0x3003);
+}
+
+TrainingRun::~TrainingRun() = default;
+
+// --- setup and resume ------------------------------------------------------------------------
+
+Json TrainingRun::fingerprint() const {
+  Json train;
+  to_json(train, tc_);
+  // budget and bookkeeping may change between a run and its resumption
+  for (const char* key : {"episodes", "bc_iterations", "threads", "save_every", "bc_save_every",
+                          "progress_window"})
+    train.erase(key);
+  Json learner_json;
+  to_json(learner_json, lc_);
+  // matd3's fields change nothing under maddpg: left out there, so that a checkpoint of a
+  // build before them resumes, and maddpg's checkpoints stay what they were
+  if (lc_.base == BaseLearner::kMaddpg)
+    for (const char* key : {"base", "target_noise_sigma", "target_noise_clip", "policy_delay"})
+      learner_json.erase(key);
+  // 2: the replay buffer's queue of episode-ending observations (and learner.noise_type);
+  // 3: train.csv's q_mu column
+  return Json{{"format", "spa-marl trainer checkpoint 3"},
+              {"learner", learner_json},
+              {"train", train},
+              {"num_agents", n_},
+              {"obs_dim", obs_dim_},
+              {"act_dim", act_dim_},
+              {"max_episode_steps", env_->max_episode_steps()},
+              {"mu", mu_->name()}};
+}
+
+void TrainingRun::start() {
+  torch::set_num_threads(tc_.threads);
+  if (!train_csv_) {
+    std::filesystem::create_directories(dir_.metrics());
+    std::filesystem::create_directories(dir_.checkpoints());
+    train_csv_ = std::make_unique<CsvAppender>(dir_.train_csv(), train_csv_header(n_),
+                                               resumed_ ? state_.train_csv_bytes : -1);
+    eval_csv_ = std::make_unique<CsvAppender>(dir_.eval_csv(), eval_csv_header(),
+                                              resumed_ ? state_.eval_csv_bytes : -1);
+  }
+  started_ = std::chrono::steady_clock::now();
+  episodes_at_start_ = state_.episode;
+  iterations_at_start_ = state_.iteration;
+  state_.phase = starting_phase(state_.phase);
+  log_->info("training {} ({} agents, obs {}, act {}) from episode {}", lc_.algo, n_, obs_dim_,
+             act_dim_, state_.episode);
+}
+
+void TrainingRun::resume(const std::filesystem::path& path) {
+  CheckpointReader in(path);
+  const std::string where = "cannot resume from '" + path.string() + "': ";
+  if (!(in.flags() & kResumable))
+    throw std::invalid_argument(where + "it is a policy snapshot without the replay buffer; "
+                                "resume from checkpoints/latest.ckpt");
+  Json saved;
+  TrainerState state;
+  try {
+    saved = Json::parse(in.get_text("fingerprint"));
+    state = trainer_state_from_json(Json::parse(in.get_text("state.json")));
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(where + "bad state record: " + e.what());
+  }
+  std::string differences;
+  diff_keys(saved, fingerprint(), "", differences);
+  if (!differences.empty())
+    throw std::invalid_argument(where + "the checkpoint was written with another configuration "
+                                "or shapes: " + differences);
+  load_model(in);
+  buffer_->restore_layout(state.buffer_layout);
+  for (const auto& f : buffer_->fields()) in.get(f.name, f.data, f.bytes);
+  state_ = std::move(state);
+  resumed_ = true;
+  if (state_.in_episode) {
+    // the env at the checkpoint: the episode's seed and its actions so far
+    obs_ = env_->reset(training_episode_seed(tc_.seed, state_.episode));
+    const auto per_step = static_cast<std::size_t>(n_ * act_dim_);
+    AgentArray a(n_, act_dim_);
+    for (std::size_t at = 0; at < state_.episode_actions.size(); at += per_step) {
+      std::copy_n(state_.episode_actions.begin() + static_cast<std::ptrdiff_t>(at), per_step, a.data());
+      obs_ = env_->step(a).observations;
+    }
+    if (state_.obs.size() != static_cast<std::size_t>(obs_.size()) ||
+        !std::equal(state_.obs.begin(), state_.obs.end(), obs_.data()))
+      throw std::invalid_argument(where + "replaying the episode in progress does not reproduce "
+                                  "its observations (is the env deterministic and configured "
+                                  "as before?)");
+    mu_->act(obs_, mu_obs_);
+  }
+  last_checkpoint_ = path;
+  log_->info("resumed from {} at episode {}, {} env steps, {} iterations", path.string(),
+             state_.episode, state_.env_steps, state_.iteration);
+}
+
+// --- playing episodes ------------------------------------------------------------------------
+
+void TrainingRun::begin_episode() {
+  obs_ = env_->reset(training_episode_seed(tc_.seed, state_.episode));
+  mu_->act(obs_, mu_obs_);
+  state_.tally = EpisodeTally{};
+  state_.tally.returns.assign(n_, 0.0);
+  state_.episode_actions.clear();
+  // Algorithm 1: "initialise a random process N" with every episode
+  state_.ou_state.assign(static_cast<std::size_t>(n_ * act_dim_), 0.0);
+  state_.in_episode = true;
+}
+
+void TrainingRun::tally_thrust(const AgentArray& deterministic) {
+  EpisodeTally& t = state_.tally;
+  for (int i = 0; i < n_; ++i) {
+    const double u0 = std::fabs(deterministic(i, 0));
+    t.thrust_abs += u0;
+    t.thrust_saturated += u0 > kSaturated ? 1.0 : 0.0;
+    ++t.thrust_count;
+  }
+}
+
+const StepResult& TrainingRun::step(const AgentArray& action) {
+  const StepResult& r = env_->step(action);
+  mu_->act(r.observations, mu_next_);
+  buffer_->add(obs_, action, r.rewards, r.observations, mu_obs_, mu_next_, r.terminated,
+               r.truncated);
+  state_.episode_actions.insert(state_.episode_actions.end(), action.data(),
+                                action.data() + action.size());
+  for (int i = 0; i < n_; ++i) state_.tally.returns[i] += r.rewards[i];
+  ++state_.env_steps;
+  obs_ = r.observations;
+  mu_obs_ = mu_next_;
+  return r;
+}
+
+void TrainingRun::end_episode(const StepResult& r) {
+  const EpisodeTally& t = state_.tally;
+  std::string row = std::to_string(state_.episode) + "," +
+                    std::to_string(training_episode_seed(tc_.seed, state_.episode)) + "," +
+                    outcome_name(r.outcome) + "," + std::to_string(r.t);
+  double mean_return = 0.0;
+  for (double ret : t.returns) {
+    row += "," + format_number(ret);
+    mean_return += ret / n_;
+  }
+  const auto per_update = [&](double sum) { return "," + format_number(mean_or_nan(sum, t.updates)); };
+  row += "," + std::to_string(t.updates) + per_update(t.critic_loss) + per_update(t.actor_loss) +
+         per_update(t.alpha) + per_update(t.clone_fraction) + "," +
+         format_number(mean_or_nan(t.thrust_abs, t.thrust_count)) + "," +
+         format_number(mean_or_nan(t.thrust_saturated, t.thrust_count)) + "," +
+         format_number(sigma_) + per_update(t.actor_grad_norm) + per_update(t.q_pi) + "," +
+         format_number(logs_q_mu() ? mean_or_nan(t.q_mu, t.updates)
+                                   : std::numeric_limits<double>::quiet_NaN()) +
+         "\n";
+  train_csv_->append(row);
+  state_.recent.emplace_back(r.outcome == Outcome::kSuccess, mean_return);
+  while (static_cast<int>(state_.recent.size()) > tc_.progress_window) state_.recent.pop_front();
+  ++state_.episode;
+  state_.in_episode = false;
+  state_.episode_actions.clear();
+}
+
+// --- evaluation and outputs ------------------------------------------------------------------
+
+ActorWeights TrainingRun::actor_weights() const {
+  BatchedMlp& net = actor();
+  ActorWeights w;
+  w.num_agents = n_;
+  w.obs_dim = obs_dim_;
+  w.act_dim = act_dim_;
+  w.hidden = lc_.actor_hidden;
+  const float* p = net->flat().data_ptr<float>();
+  w.params.assign(p, p + net->flat().numel());
+  return w;
+}
+
+std::unique_ptr<ActorPolicy> TrainingRun::policy() const {
+  return std::make_unique<ActorPolicy>(actor_weights(), lc_.algo + " actor");
+}
+
+void TrainingRun::periodic_eval(std::int64_t at) {
+  EvalConfig ec;
+  ec.episodes = tc_.eval_episodes;
+  ec.seed_base = tc_.eval_seed_base;
+  ec.threads = tc_.threads;
+  const auto p = policy();
+  state_.last_eval = evaluate(*env_, *p, ec).metrics;
+  state_.has_eval = true;
+  state_.last_eval_at = at;
+  std::string row = std::to_string(state_.episode) + "," + std::to_string(state_.env_steps) + "," +
+                    std::to_string(state_.updates) + "," + std::to_string(state_.iteration);
+  for (std::size_t k = 0; k < metric_names().size(); ++k) {
+    const Metric& m = metric_at(state_.last_eval, k);
+    row += "," + format_number(m.mean) + "," + format_number(m.stderr_);
+  }
+  eval_csv_->append(row + "\n");
+  log_->info("eval after {} episodes, {} iterations: success {:.3f}, reward {:.3f}",
+             state_.episode, state_.iteration, state_.last_eval.success_rate.mean,
+             state_.last_eval.reward.mean);
+}
+
+void TrainingRun::numerical_fault(const std::string& what) {
+  const std::string msg =
+      "numerical fault: " + what + " (episode " + std::to_string(state_.episode) + ", env step " +
+      std::to_string(state_.env_steps) + "); the run stopped, " +
+      (last_checkpoint_.empty() ? std::string("no checkpoint was written yet")
+                                : "its last good checkpoint is " + last_checkpoint_.string());
+  log_->error("{}", msg);
+  write_results("numerical_fault", msg);
+  throw NumericalFault(msg);
+}
+
+void TrainingRun::check_parameters() {
+  for (BatchedMlp* net : networks())
+    if (!torch::isfinite((*net)->flat()).all().item<bool>())
+      numerical_fault("a non-finite network parameter");
+}
+
+std::filesystem::path TrainingRun::save_checkpoint(const std::string& file, bool resumable) {
+  check_parameters();
+  // the snapshot fields of the state
+  state_.obs = state_.in_episode ? std::vector<double>(obs_.data(), obs_.data() + obs_.size())
+                                 : std::vector<double>();
+  state_.buffer_layout = buffer_->layout();
+  state_.train_csv_bytes = train_csv_->bytes();
+  state_.eval_csv_bytes = eval_csv_->bytes();
+  const auto path = dir_.checkpoint(file);
+  CheckpointWriter out(path, resumable ? kResumable : 0);
+  out.put("fingerprint", fingerprint().dump());
+  out.put("state.json", to_json(state_).dump());
+  const ActorWeights w = actor_weights();
+  out.put("policy.json", Json{{"name", lc_.algo + " actor"},
+                              {"num_agents", n_},
+                              {"obs_dim", obs_dim_},
+                              {"act_dim", act_dim_},
+                              {"hidden", w.hidden}}
+                             .dump());
+  out.put("policy.actor", w.params.data(), w.params.size() * sizeof(float));
+  if (resumable) {
+    save_model(out);
+    for (const auto& f : buffer_->fields()) out.put(f.name, f.data, f.bytes);
+  }
+  out.commit();
+  log_->debug("checkpoint {}", path.string());
+  return path;
+}
+
+void TrainingRun::save_snapshot(const char* kind, std::int64_t at) {
+  char name[48];
+  std::snprintf(name, sizeof name, "%s_%09lld.ckpt", kind, static_cast<long long>(at));
+  save_checkpoint(name, false);
+  save_latest();
+}
+
+void TrainingRun::write_results(const std::string& status, const std::string& error) {
+  Json j{{"status", status},
+         {"algo", lc_.algo},
+         {"episodes", state_.episode},
+         {"env_steps", state_.env_steps},
+         {"updates", state_.updates},
+         {"bc_iterations", state_.iteration},
+         {"checkpoint", last_checkpoint_.empty()
+                            ? Json()
+                            : Json(std::filesystem::relative(last_checkpoint_, dir_.root).string())},
+         {"final_eval", state_.has_eval ? to_json(state_.last_eval) : Json()},
+         {"final_eval_at", state_.last_eval_at}};
+  if (!error.empty()) j["error"] = error;
+  write_file_atomic(dir_.results(), j.dump(2) + "\n");
+}
+
+TrainProgress TrainingRun::progress() const {
+  const EpisodeTally& t = state_.tally;
+  TrainProgress p;
+  p.phase = state_.phase;
+  p.episode = state_.episode;
+  p.episodes_total = episodes_total();
+  p.iteration = state_.iteration;
+  p.iterations_total = iterations_total();
+  p.env_steps = state_.env_steps;
+  p.updates = state_.updates;
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  if (wall > 0) {
+    p.episodes_per_s = static_cast<double>(state_.episode - episodes_at_start_) / wall;
+    p.iterations_per_s = static_cast<double>(state_.iteration - iterations_at_start_) / wall;
+  }
+  for (const auto& [success, ret] : state_.recent) {
+    p.recent_success_rate += success ? 1.0 / state_.recent.size() : 0.0;
+    p.recent_mean_reward += ret / state_.recent.size();
+  }
+  p.critic_loss = mean_or_nan(t.critic_loss, t.updates);
+  p.actor_loss = mean_or_nan(t.actor_loss, t.updates);
+  p.alpha = mean_or_nan(t.alpha, t.updates);
+  p.clone_fraction = mean_or_nan(t.clone_fraction, t.updates);
+  p.noise_sigma = sigma_;
+  p.has_eval = state_.has_eval;
+  p.last_eval = state_.last_eval;
+  return p;
+}
+
+TrainResult TrainingRun::finish(TrainStatus status) {
+  if (status == TrainStatus::kInterrupted) {
+    log_->info("interrupted after {} episodes, {} env steps; writing a checkpoint",
+               state_.episode, state_.env_steps);
+    save_latest();
+  } else {
+    state_.phase = TrainPhase::kDone;
+    // checkpoint first: a run resumed from it with a larger budget cuts the final-evaluation
+    // row below and so writes the same eval.csv as a run that never stopped
+    save_latest();
+    // a final evaluation unless the last periodic one saw these very parameters
+    if (evaluates() && state_.last_eval_at != eval_position()) periodic_eval(eval_position());
+  }
+  write_results(status == TrainStatus::kCompleted ? "completed" : "interrupted");
+  TrainResult r;
+  r.status = status;
+  r.episodes = state_.episode;
+  r.env_steps = state_.env_steps;
+  r.updates = state_.updates;
+  r.iterations = state_.iteration;
+  r.checkpoint = last_checkpoint_;
+  r.has_eval = state_.has_eval;
+  r.last_eval = state_.last_eval;
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  return r;
+}
+
+}  // namespace spa

@@ -1,0 +1,110 @@
+// RunDir's layout, the metrics files' number format and CsvAppender's fresh / resumed / failing
+// writes (a full disk is /dev/full: every write fails with ENOSPC).
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "core/run_dir.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path fresh_dir(const char* name) {
+  const fs::path dir = fs::temp_directory_path() / (std::string(name) + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+}  // namespace
+
+TEST_CASE("run dir: one place names every file of a run", "[run_dir]") {
+  const spa::RunDir d("runs/x");
+  CHECK(d.config() == fs::path("runs/x/config.json"));
+  CHECK(d.train_csv() == fs::path("runs/x/metrics/train.csv"));
+  CHECK(d.eval_csv() == fs::path("runs/x/metrics/eval.csv"));
+  CHECK(d.checkpoint("episode_000000100.ckpt") == fs::path("runs/x/checkpoints/episode_000000100.ckpt"));
+  CHECK(d.latest_checkpoint() == fs::path("runs/x/checkpoints/latest.ckpt"));
+  CHECK(d.results() == fs::path("runs/x/results.json"));
+}
+
+TEST_CASE("run dir: numbers are written with 9 significant digits, non-finite as nan", "[run_dir]") {
+  CHECK(spa::format_number(0.1) == "0.1");
+  CHECK(spa::format_number(2.0 / 3.0) == "0.666666667");
+  CHECK(spa::format_number(-2.5) == "-2.5");
+  CHECK(spa::format_number(1234567891.0) == "1.23456789e+09");
+  CHECK(spa::format_number(3e-12) == "3e-12");
+  CHECK(spa::format_number(0.0) == "0");
+  CHECK(spa::format_number(std::nan("")) == "nan");
+  CHECK(spa::format_number(std::numeric_limits<double>::infinity()) == "nan");
+}
+
+TEST_CASE("run dir: a CSV appender writes its header, rows, and resumes cut back", "[run_dir]") {
+  const fs::path dir = fresh_dir("spa-run-dir");
+  const fs::path path = dir / "m.csv";
+  {
+    spa::CsvAppender csv(path, "a,b\n", -1);
+    CHECK(csv.bytes() == 4);
+    csv.append("1,2\n");
+    // flushed row by row: the file holds it before the appender closes
+    CHECK(slurp(path) == "a,b\n1,2\n");
+    csv.append("3,4\n");
+    CHECK(csv.bytes() == 12);
+  }
+  {
+    // resumed at 8 bytes: the row written after that point goes, new rows follow
+    spa::CsvAppender csv(path, "ignored\n", 8);
+    CHECK(csv.bytes() == 8);
+    csv.append("5,6\n");
+  }
+  CHECK(slurp(path) == "a,b\n1,2\n5,6\n");
+  SECTION("a file shorter than the checkpoint says is refused, untouched") {
+    try {
+      spa::CsvAppender csv(path, "", 100);
+      FAIL("expected an error");
+    } catch (const std::invalid_argument& e) {
+      CHECK_THAT(e.what(), Catch::Contains(path.string()) && Catch::Contains("12 bytes") &&
+                               Catch::Contains("at least 100"));
+    }
+    CHECK(slurp(path) == "a,b\n1,2\n5,6\n");
+  }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("run dir: a failing write names the file and the reason, and nothing more is written",
+          "[run_dir]") {
+  if (!fs::exists("/dev/full")) {
+    WARN("skipped: no /dev/full on this machine");
+    return;
+  }
+  // fopen succeeds; the header's write fails as on a full disk
+  try {
+    spa::CsvAppender csv("/dev/full", "a,b\n", -1);
+    FAIL("expected an error");
+  } catch (const std::runtime_error& e) {
+    CHECK_THAT(e.what(), Catch::Contains("'/dev/full'") && Catch::Contains("No space left on device"));
+  }
+  // a directory that cannot be written
+  try {
+    spa::CsvAppender csv("/proc/spa-no-such-dir/m.csv", "a\n", -1);
+    FAIL("expected an error");
+  } catch (const std::runtime_error& e) {
+    CHECK_THAT(e.what(), Catch::Contains("/proc/spa-no-such-dir/m.csv"));
+  }
+}
