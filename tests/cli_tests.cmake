@@ -11,11 +11,13 @@ endforeach()
 
 # reliability of training: signals, SIGKILL + resume, hostile input (tests/reliability_test.sh)
 set(SPA_RELIABILITY_CASES
-  sigint sigterm sigkill_resume sigkill_resume_pack concurrent_run existing_run_dir corrupted_checkpoint mismatched_checkpoint hostile_input)
+  sigint sigterm sigkill_resume sigkill_resume_pack concurrent_run existing_run_dir corrupted_checkpoint mismatched_checkpoint hostile_input
+  disk_full_checkpoint disk_full_csv read_only)
 foreach(case ${SPA_RELIABILITY_CASES})
   add_test(NAME reliability_${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reliability_test.sh $<TARGET_FILE:spa-cli> ${case})
-  set_tests_properties(reliability_${case} PROPERTIES TIMEOUT 300)
+  # the disk cases skip (77) where no tmpfs can be mounted
+  set_tests_properties(reliability_${case} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 endforeach()
 
 # spa-cli export (tests/export_test.sh): `actor` loads the exported actors with Python's torch

@@ -15,6 +15,27 @@ cd "$work"
 tiny=(--set learner.warmup_transitions=100 --set train.save_every=4 --set train.eval_every=10
       --set train.eval_episodes=5 --set learner.buffer_capacity=20000)
 
+# the disk-fault cases: a real run with its default buffer (a checkpoint at 100 episodes is
+# ~1.6 MB, at 200 ~1.9 MB), on a tmpfs made here; skipped (77) where this machine cannot mount one
+disk=(--algo spa-marl --seed 0 --set train.eval_every=50 --set train.eval_episodes=20
+      --set train.save_every=100)
+mnt=""
+mount_tmpfs() {  # SIZE: a tmpfs at $work/mnt, unmounted on exit
+  mkdir -p "$work/mnt"
+  mount -t tmpfs -o "size=$1" spa-test "$work/mnt" 2>/dev/null ||
+    { echo "SKIPPED: cannot mount a tmpfs here (needs root or CAP_SYS_ADMIN)"; exit 77; }
+  mnt="$work/mnt"
+  trap 'umount "$mnt" 2>/dev/null; rm -rf "$work"' EXIT
+}
+# the reference: the same run on the ordinary disk, uninterrupted
+reference() { expect 0 "done" "$cli" train "${disk[@]}" --episodes 300 --name ref --runs-dir runs; }
+# same_as_reference DIR: every fixed-seed output of DIR equals the reference's
+same_as_reference() {
+  for f in metrics/train.csv metrics/eval.csv checkpoints/latest.ckpt checkpoints/episode_000000300.ckpt results.json; do
+    cmp "runs/ref/$f" "$1/$f" || fail "$f differs from the uninterrupted run"
+  done
+}
+
 # waits until FILE exists (at most ~60 s)
 wait_for() { for _ in $(seq 600); do [ -e "$1" ] && return 0; sleep 0.1; done; fail "timed out waiting for $1"; }
 
@@ -156,6 +177,47 @@ case "$case_name" in
     expect 2 "train.seed" "$cli" train --algo maddpg --config neg.json --runs-dir runs
     expect 2 "no config.json|not a run" "$cli" train --resume nowhere
     [ ! -e runs ] || fail "a run directory was created: $(ls runs)"
+    ;;
+  disk_full_checkpoint)
+    # 3 MB holds the run and its checkpoint at 100 episodes, not that one and the next beside it
+    mount_tmpfs 3m
+    reference
+    expect 1 "cannot write checkpoint '$mnt/r/checkpoints/latest.ckpt'.*No space left on device" \
+      "$cli" train "${disk[@]}" --episodes 300 --name r --runs-dir "$mnt"
+    ls "$mnt/r/checkpoints" | grep -q tmp && fail "a temporary checkpoint was left behind"
+    # the previous complete checkpoint survives: it is the reference's at episode 100
+    grep -q '"status"' "$mnt/r/results.json" 2>/dev/null && fail "results.json claims an end"
+    grep -aq '"episode":100,' "$mnt/r/checkpoints/latest.ckpt" || fail "latest.ckpt is not the one of episode 100"
+    expect 0 "success" "$cli" evaluate --run "$mnt/r" --episodes 5 --out e
+    mount -o remount,size=20m "$mnt" || fail "cannot grow the tmpfs"
+    expect 0 "done" "$cli" train --resume "$mnt/r"
+    same_as_reference "$mnt/r"
+    ;;
+  disk_full_csv)
+    # the disk fills while only metrics rows are written: the run stops at the failed row
+    mount_tmpfs 20m
+    reference
+    expect 0 "done" "$cli" train "${disk[@]}" --episodes 100 --name r --runs-dir "$mnt"
+    cp "$mnt/r/checkpoints/latest.ckpt" at100.ckpt
+    avail=$(df -k --output=avail "$mnt" | tail -1)
+    dd if=/dev/zero of="$mnt/filler" bs=1k count=$((avail - 8)) 2>/dev/null
+    expect 1 "cannot write '$mnt/r/metrics/(train|eval).csv': No space left on device" \
+      "$cli" train --resume "$mnt/r" --episodes 300
+    cmp at100.ckpt "$mnt/r/checkpoints/latest.ckpt" || fail "the checkpoint at episode 100 changed"
+    rm "$mnt/filler"
+    expect 0 "done" "$cli" train --resume "$mnt/r" --episodes 300
+    same_as_reference "$mnt/r"
+    ;;
+  read_only)
+    # the run's filesystem turns read-only between a run and its resumption
+    mount_tmpfs 20m
+    reference
+    expect 0 "done" "$cli" train "${disk[@]}" --episodes 100 --name r --runs-dir "$mnt"
+    mount -o remount,ro "$mnt" || fail "cannot remount read-only"
+    expect 1 "'$mnt/r/.lock': Read-only file system" "$cli" train --resume "$mnt/r" --episodes 300
+    mount -o remount,rw "$mnt" || fail "cannot remount read-write"
+    expect 0 "done" "$cli" train --resume "$mnt/r" --episodes 300
+    same_as_reference "$mnt/r"
     ;;
   *) fail "unknown case" ;;
 esac

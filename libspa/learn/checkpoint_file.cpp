@@ -32,15 +32,22 @@ CheckpointWriter::CheckpointWriter(std::filesystem::path path, std::uint32_t fla
     : path_(std::move(path)), hash_(kCheckpointHashSeed) {
   tmp_ = path_.string() + ".tmp." + std::to_string(::getpid());
   file_ = std::fopen(tmp_.c_str(), "wb");
-  if (!file_)
-    throw std::runtime_error("cannot write checkpoint '" + tmp_.string() +
-                             "': " + std::strerror(errno));
+  if (!file_) fail(errno);
   char header[kHeaderBytes] = {};
   std::memcpy(header, kMagic, 16);
   std::memcpy(header + 16, &kVersion, 4);
   std::memcpy(header + 20, &flags, 4);
-  if (std::fwrite(header, 1, kHeaderBytes, file_) != kHeaderBytes)
-    throw std::runtime_error("cannot write checkpoint '" + tmp_.string() + "'");
+  if (std::fwrite(header, 1, kHeaderBytes, file_) != kHeaderBytes) fail(errno);
+}
+
+void CheckpointWriter::fail(int err) {
+  if (file_) std::fclose(file_);
+  file_ = nullptr;
+  std::error_code ec;
+  std::filesystem::remove(tmp_, ec);
+  throw std::runtime_error("cannot write checkpoint '" + path_.string() + "' (through '" +
+                           tmp_.string() + "'): " + std::strerror(err) + "; the previous '" +
+                           path_.filename().string() + "', if any, is unchanged");
 }
 
 CheckpointWriter::~CheckpointWriter() {
@@ -53,9 +60,7 @@ CheckpointWriter::~CheckpointWriter() {
 
 void CheckpointWriter::write(const void* data, std::size_t bytes) {
   if (bytes == 0) return;
-  if (std::fwrite(data, 1, bytes, file_) != bytes)
-    throw std::runtime_error("cannot write checkpoint '" + tmp_.string() +
-                             "': " + std::strerror(errno));
+  if (std::fwrite(data, 1, bytes, file_) != bytes) fail(errno);
   hash_ = checkpoint_hash(hash_, data, bytes);
   payload_ += bytes;
 }
@@ -73,15 +78,10 @@ void CheckpointWriter::commit() {
   const bool ok = std::fseek(file_, 24, SEEK_SET) == 0 && std::fwrite(&payload_, 8, 1, file_) == 1 &&
                   std::fwrite(&hash_, 8, 1, file_) == 1 && std::fflush(file_) == 0 &&
                   ::fsync(fileno(file_)) == 0;
-  const int err = errno;
+  if (!ok) fail(errno);
   std::fclose(file_);
   file_ = nullptr;
   std::error_code ec;
-  if (!ok) {
-    std::filesystem::remove(tmp_, ec);
-    throw std::runtime_error("cannot write checkpoint '" + tmp_.string() +
-                             "': " + std::strerror(err));
-  }
   std::filesystem::rename(tmp_, path_, ec);
   if (ec) {
     std::filesystem::remove(tmp_, ec);

@@ -32,6 +32,8 @@ class CheckpointWriter {
 
  private:
   void write(const void* data, std::size_t bytes);
+  /// Closes and removes the temporary file, then throws std::runtime_error naming both files.
+  [[noreturn]] void fail(int err);
   std::filesystem::path path_, tmp_;
   std::FILE* file_ = nullptr;
   std::uint64_t payload_ = 0;
@@ -48,7 +50,6 @@ class CheckpointReader {
   CheckpointReader& operator=(const CheckpointReader&) = delete;
 
   std::uint32_t flags() const { return flags_; }
-  bool has(std::string_view name) const { return index_.count(std::string(name)) != 0; }
   std::size_t size_of(std::string_view name) const;
   /// Reads blob `name` into dst, which must hold exactly `bytes` (std::invalid_argument otherwise).
   void get(std::string_view name, void* dst, std::size_t bytes) const;
