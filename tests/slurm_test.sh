@@ -127,6 +127,29 @@ done
 echo "cluster up: node $host ($cpus CPUs), slurmctld port $ctld_port, slurmd port $slurmd_port"
 
 # --- the sweep -------------------------------------------------------------------------------
+# wait_for_aggregation JOB SECONDS: until the aggregation job completed (fails otherwise)
+wait_for_aggregation() {
+  local deadline=$((SECONDS + $2)) agg_state reason
+  while :; do
+    agg_state="$(scontrol show job "$1" 2>/dev/null | grep -oE 'JobState=[A-Z_]+' | head -n 1 | cut -d= -f2)"
+    reason="$(squeue -h -j "$1" -o %r 2>/dev/null)"
+    case "$agg_state" in
+      COMPLETED) return 0 ;;
+      FAILED | CANCELLED | TIMEOUT | NODE_FAIL | OUT_OF_MEMORY) fail "the aggregation job ended $agg_state" ;;
+    esac
+    [ "$reason" = "DependencyNeverSatisfied" ] && fail "an array task failed: the aggregation will never run"
+    [ $SECONDS -lt $deadline ] || fail "timed out waiting for the jobs (aggregation: ${agg_state:-?} ${reason:-})"
+    sleep 1
+  done
+}
+# submit DIR OUT: submits DIR's sweep from another directory; sets array_id and agg_id
+submit() {
+  # submitted from another directory: the scripts must not depend on the caller's
+  (cd / && bash "$1/submit.sh") >"$2" 2>&1 || fail "submit.sh failed: $(cat "$2")"
+  read -r array_id agg_id < <(grep -oE "job array [0-9]+|aggregation [0-9]+" "$2" | grep -oE "[0-9]+" | tr '\n' ' ')
+  [ -n "${agg_id:-}" ] || fail "could not read the job ids from: $(cat "$2")"
+  echo "submitted array $array_id, aggregation $agg_id"
+}
 out="$work/sweep"
 "$cli" sweep --algos spa-marl,maddpg --seeds 0,1 --episodes 3 --eval-episodes 20 \
   --set train.eval_every=1 --set train.eval_episodes=3 --set learner.warmup_transitions=50 \
@@ -134,25 +157,10 @@ out="$work/sweep"
 grep -q "submit with: bash $out/submit.sh" "$work/emit.out" || fail "no submit command printed: $(cat "$work/emit.out")"
 # packs by default: one array task per algorithm, both seeds in it
 [ "$(wc -l <"$out/runs.txt")" -eq 2 ] || fail "runs.txt should list 2 packs: $(cat "$out/runs.txt")"
+submit "$out" "$work/submit.out"
 
-# submitted from another directory: the scripts must not depend on the caller's
-(cd / && bash "$out/submit.sh") >"$work/submit.out" 2>&1 || fail "submit.sh failed: $(cat "$work/submit.out")"
-read -r array_id agg_id < <(grep -oE "job array [0-9]+|aggregation [0-9]+" "$work/submit.out" | grep -oE "[0-9]+" | tr '\n' ' ')
-[ -n "${agg_id:-}" ] || fail "could not read the job ids from: $(cat "$work/submit.out")"
-echo "submitted array $array_id, aggregation $agg_id"
 
-deadline=$((SECONDS + 150))
-while :; do
-  agg_state="$(scontrol show job "$agg_id" 2>/dev/null | grep -oE 'JobState=[A-Z_]+' | head -n 1 | cut -d= -f2)"
-  reason="$(squeue -h -j "$agg_id" -o %r 2>/dev/null)"
-  case "$agg_state" in
-    COMPLETED) break ;;
-    FAILED | CANCELLED | TIMEOUT | NODE_FAIL | OUT_OF_MEMORY) fail "the aggregation job ended $agg_state" ;;
-  esac
-  [ "$reason" = "DependencyNeverSatisfied" ] && fail "an array task failed: the aggregation will never run"
-  [ $SECONDS -lt $deadline ] || fail "timed out waiting for the jobs (aggregation: ${agg_state:-?} ${reason:-})"
-  sleep 1
-done
+wait_for_aggregation "$agg_id" 150
 
 # --- what the cluster produced ---------------------------------------------------------------
 [ -s "$out/aggregate.csv" ] || fail "no aggregate.csv"
@@ -179,4 +187,40 @@ done
 for name in spa-marl-s0 spa-marl-s1 maddpg-s0 maddpg-s1; do
   [ -s "$out/runs/$name/pack.json" ] || fail "$name was not trained in a pack"
 done
+
+# --- requeue: a running array task is requeued (Slurm's SIGTERM, then a restart of the task); the
+# sweep must end with the results of an uninterrupted one
+rq="$work/requeue"
+rq_args=(--algos spa-marl --seeds 0,1 --pack 1 --episodes 1500 --eval-episodes 50 --set train.eval_every=250
+         --set train.eval_episodes=10 --set train.save_every=50)
+"$cli" sweep "${rq_args[@]}" --out "$rq" --emit slurm >"$work/emit-rq.out" 2>&1 || fail "--emit slurm failed: $(cat "$work/emit-rq.out")"
+submit "$rq" "$work/submit-rq.out"
+task="${array_id}_0"
+deadline=$((SECONDS + 60))
+until [ -f "$rq/runs/spa-marl-s0/checkpoints/latest.ckpt" ]; do
+  [ $SECONDS -lt $deadline ] || fail "task $task wrote no checkpoint within 60 s"
+  sleep 0.2
+done
+[ "$(squeue -h -j "$task" -o %T 2>/dev/null)" = "RUNNING" ] || fail "task $task is not running any more: too fast to requeue"
+scontrol requeue "$task" || fail "scontrol requeue $task failed"
+echo "requeued $task"
+# Slurm holds a requeued job back for a while before it may start again; let it start now
+for _ in $(seq 50); do
+  [ "$(squeue -h -j "$task" -o %T 2>/dev/null)" = "PENDING" ] && break
+  sleep 0.2
+done
+scontrol update JobId="$task" StartTime=now >/dev/null 2>&1 || true
+wait_for_aggregation "$agg_id" 240
+log="$rq/logs/spa-marl-s0.log"
+grep -q "interrupted" "$log" || fail "the requeued task's training was not interrupted by SIGTERM: $(tail -n 20 "$log")"
+grep -q "(restart 1)" "$log" || fail "task $task did not run again after the requeue: $(tail -n 20 "$log")"
+grep -q "resuming from" "$log" || fail "the requeued task did not resume its run: $(tail -n 20 "$log")"
+# the reference: the same sweep, here, never interrupted
+"$cli" sweep "${rq_args[@]}" --out "$work/requeue-ref" --jobs 2 >"$work/ref.out" 2>&1 || fail "the reference sweep failed: $(tail -n 5 "$work/ref.out")"
+for name in spa-marl-s0 spa-marl-s1; do
+  for f in metrics/train.csv metrics/eval.csv checkpoints/latest.ckpt eval/episodes.csv; do
+    cmp "$work/requeue-ref/runs/$name/$f" "$rq/runs/$name/$f" || fail "$name/$f differs from the uninterrupted sweep's"
+  done
+done
+cmp "$work/requeue-ref/aggregate.csv" "$rq/aggregate.csv" || fail "aggregate.csv differs from the uninterrupted sweep's"
 echo "PASS [slurm]"

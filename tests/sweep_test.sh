@@ -291,8 +291,16 @@ case "$case_name" in
     grep -q '"num_obstacles": 4' sw/apf/metrics.json || fail "the --set did not reach the APF evaluation"
     # a task of a finished pack does nothing
     (SLURM_ARRAY_TASK_ID=0 bash sw/sweep.sbatch) || fail "re-running task 0 failed"
-    tail -n 4 "sw/logs/spa-marl-s0+1.log" | grep -q "spa-marl-s1: evaluation present" ||
+    tail -n 8 "sw/logs/spa-marl-s0+1.log" | grep -q "spa-marl-s1: skipped: finished" ||
       fail "task 0 did not skip its finished runs"
+    # a task runs `spa-cli sweep --member`: the skip/resume rule is the local sweep's, not bash's
+    grep -q 'exec "$spa_cli" sweep --out "$sweep" --member "$label"' sw/sweep.sbatch ||
+      fail "the array task does not call spa-cli sweep --member"
+    grep -q "^#SBATCH --requeue$" sw/sweep.sbatch || fail "the array is not requeueable"
+    # and --member checks its input like the rest
+    expect 2 "invalid --member 'nope'.*spa-marl-s0\+1, maddpg-s0\+1" "$cli" sweep --out sw --member nope
+    expect 2 "--member reads the sweep from DIR/sweep.json; drop --seeds" "$cli" sweep --out sw --member maddpg-s0+1 --seeds 3
+    expect 2 "no sweep manifest" "$cli" sweep --out nowhere --member maddpg-s0+1
     # a task whose pack was cut short resumes it from one of its runs
     rm sw/runs/maddpg-s1/results.json sw/runs/maddpg-s1/eval/metrics.json
     (SLURM_ARRAY_TASK_ID=1 bash sw/sweep.sbatch) || fail "re-running task 1 failed"
@@ -304,8 +312,8 @@ case "$case_name" in
       fail "bad runs.txt for --pack 1: $(cat one/runs.txt)"
     # a preset travels to every child, and is part of what the sweep is
     expect 0 "submit with" "$cli" sweep --algos spa-marl --seeds 0 --preset literal --out lit --emit slurm "${tiny[@]}"
-    grep -q -- "--preset literal" lit/sweep.sbatch && grep -q -- "--preset literal" lit/aggregate.sbatch ||
-      fail "the scripts do not pass --preset"
+    # (array tasks read it from sweep.json through --member; the APF evaluation is given it)
+    grep -q -- "--preset literal" lit/aggregate.sbatch || fail "aggregate.sbatch does not pass --preset"
     grep -q '"preset": "literal"' lit/sweep.json || fail "the manifest does not record the preset"
     ;;
   marl_eval)

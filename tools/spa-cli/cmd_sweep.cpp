@@ -34,6 +34,7 @@ struct SweepOptions {
   std::string out = "sweep";
   std::string emit;                ///< empty: run here; "slurm": write batch scripts
   bool aggregate_only = false;
+  std::string member;              ///< a pack's label: that pack alone (a Slurm array task)
   bool force = false;
   std::vector<std::string> plan_flags_given;  ///< flags that --aggregate-only takes from the manifest
 };
@@ -134,7 +135,29 @@ void run_aggregate_only(const SweepOptions& opt) {
   }
 }
 
+/// The sweep in DIR/sweep.json, restricted to one pack (what each Slurm array task runs).
+void run_member(const SweepOptions& opt) {
+  for (const auto& flag : opt.plan_flags_given)
+    if (flag != "--threads-per-run")
+      throw std::invalid_argument("--member reads the sweep from DIR/sweep.json; drop " + flag);
+  require(opt.threads_per_run >= 1, "--threads-per-run", opt.threads_per_run, ">= 1");
+  const fs::path dir(opt.out);
+  const fs::path file = dir / "sweep.json";
+  if (!fs::exists(file)) throw std::invalid_argument("--member: no sweep manifest '" + file.string() + "'");
+  const SweepManifest m = manifest_from_json(read_json_file(file), file.string());
+  LocalSweepOptions local;
+  local.threads_per_run = opt.threads_per_run;
+  local.member = opt.member;
+  run_sweep_locally(m, dir, local);
+}
+
 void run_sweep(const SweepOptions& opt) {
+  if (opt.aggregate_only && !opt.member.empty())
+    throw std::invalid_argument("--member and --aggregate-only exclude each other");
+  if (!opt.member.empty()) {
+    run_member(opt);
+    return;
+  }
   if (opt.aggregate_only) {
     run_aggregate_only(opt);
     return;
@@ -196,6 +219,10 @@ void setup_sweep(CLI::App& app) {
                                  "slurm: write sweep.sbatch, aggregate.sbatch and submit.sh instead of running"));
   cmd->add_flag("--aggregate-only", opt->aggregate_only,
                 "only pool the evaluations present in --out, as its sweep.json describes");
+  cmd->add_option("--member", opt->member,
+                  "only this pack of --out's sweep (a label of runs.txt, e.g. spa-marl-s0+1): train, "
+                  "resume or skip it and evaluate its runs, as the whole sweep would; what each Slurm "
+                  "array task runs");
   plan.push_back(cmd->add_flag("--force", opt->force,
                                "continue a sweep directory written for other arguments, retraining the runs "
                                "whose configuration differs"));

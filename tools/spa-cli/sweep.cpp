@@ -14,6 +14,7 @@
 #include <fcntl.h>
 #include <fstream>
 #include <map>
+#include <algorithm>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -298,6 +299,19 @@ const char* kind_name(Task::Kind k) {
   return "?";
 }
 
+/// The orchestrator's log file beside its console output, for as long as the sweep runs.
+class SweepLog {
+ public:
+  explicit SweepLog(const fs::path& file) {
+    auto sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>(file.string());
+    sink->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%l] %v");
+    spdlog::default_logger()->sinks().push_back(sink);
+  }
+  ~SweepLog() { spdlog::default_logger()->sinks().pop_back(); }
+  SweepLog(const SweepLog&) = delete;
+  SweepLog& operator=(const SweepLog&) = delete;
+};
+
 }  // namespace
 
 // --- the local sweep -----------------------------------------------------------------------
@@ -313,8 +327,22 @@ void run_sweep_locally(const SweepManifest& m, const fs::path& dir, const LocalS
     bool evaluated = false;  // eval/metrics.json covers eval_episodes
     std::string note;        // why it is skipped, resumed or restarted
   };
+  // --member: that pack alone (the others may be running elsewhere: not even looked at)
+  auto packs = sweep_packs(m);
+  if (!opt.member.empty()) {
+    std::string labels;
+    for (const auto& pk : packs) labels += (labels.empty() ? "" : ", ") + pk.label;
+    const auto it = std::find_if(packs.begin(), packs.end(), [&](const SweepPack& pk) { return pk.label == opt.member; });
+    if (it == packs.end())
+      throw std::invalid_argument("invalid --member '" + opt.member + "': expected one of the sweep's packs: " + labels);
+    packs = {*it};
+  }
+  std::vector<bool> selected(members.size(), false);
+  for (const auto& pk : packs)
+    for (int i : pk.members) selected[i] = true;
   std::vector<State> states(members.size());
   for (std::size_t i = 0; i < members.size(); ++i) {
+    if (!selected[i]) continue;
     const fs::path run = dir / "runs" / members[i].name;
     State& st = states[i];
     st.usable = fs::exists(run / "config.json");
@@ -355,7 +383,7 @@ void run_sweep_locally(const SweepManifest& m, const fs::path& dir, const LocalS
 
   int finished_units = 0;  // trainings and evaluations found done
   std::vector<Task> first;
-  for (const auto& pk : sweep_packs(m)) {
+  for (const auto& pk : packs) {
     std::vector<int> pending;
     for (int i : pk.members) {
       State& st = states[i];
@@ -404,30 +432,33 @@ void run_sweep_locally(const SweepManifest& m, const fs::path& dir, const LocalS
       first.push_back(Task{Task::kTrain, pending, pk.label, fresh_train_args(m, pk.algo, seeds, dir, threads), log});
     }
   }
+  const bool whole = opt.member.empty();
   std::optional<Task> apf;
-  if (read_evaluation(dir / "apf", m.eval_episodes))
+  if (!whole || read_evaluation(dir / "apf", m.eval_episodes))
     ++finished_units;
   else
     apf = Task{Task::kApf, {}, "apf", evaluate_apf_args(m, dir, threads), dir / "logs" / "apf.log"};
 
-  write_manifest(dir, m);
-  auto file_sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>((dir / "logs" / "sweep.log").string());
-  file_sink->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%l] %v");
-  spdlog::default_logger()->sinks().push_back(file_sink);
-  struct SinkGuard {
-    ~SinkGuard() { spdlog::default_logger()->sinks().pop_back(); }
-  } guard;
+  // a member logs to its own output (the Slurm task's log); only the whole sweep owns sweep.log
+  std::optional<SweepLog> sweep_log;
+  if (whole) {
+    write_manifest(dir, m);
+    sweep_log.emplace(dir / "logs" / "sweep.log");
+  }
 
   const std::string self = self_path();
-  const int total = 2 * int(members.size()) + 1;  // a training and an evaluation per run, apf
+  int units = 1;  // a training and an evaluation per run, apf
+  for (std::size_t i = 0; i < members.size(); ++i) units += selected[i] ? 2 : 0;
+  const int total = units;
   int done = finished_units;
   spdlog::info("sweep {}: {} algorithm(s) x {} seed(s), packs of up to {} seed(s), {} job(s) at a time, {} "
                "thread(s) each",
                dir.string(), m.algos.size(), m.seeds.size(), m.pack, opt.jobs, threads);
   std::deque<Task> ready(first.begin(), first.end());
-  for (std::size_t i = 0; i < members.size(); ++i) spdlog::info("{}: {}", members[i].name, states[i].note);
+  for (std::size_t i = 0; i < members.size(); ++i)
+    if (selected[i]) spdlog::info("{}: {}", members[i].name, states[i].note);
   if (apf) ready.push_back(*apf);
-  else spdlog::info("apf: skipped: evaluated (apf/metrics.json present)");
+  else if (whole) spdlog::info("apf: skipped: evaluated (apf/metrics.json present)");
 
   const std::atomic<bool>* stop = install_interrupt_handlers();
   struct Running {
@@ -495,6 +526,14 @@ void run_sweep_locally(const SweepManifest& m, const fs::path& dir, const LocalS
     throw Interrupted("sweep interrupted (" + std::to_string(interrupted) +
                       " child(ren) stopped; trainings checkpointed); run the same command again to continue");
 
+  if (!whole) {
+    if (!failures.empty()) {
+      std::string msg = std::to_string(failures.size()) + " child process(es) of " + opt.member + " failed:";
+      for (const auto& f : failures) msg += "\n  " + f;
+      throw std::runtime_error(msg);
+    }
+    return;
+  }
   const auto missing = aggregate_sweep(m, dir);
   spdlog::info("wrote {}, {} and {}", (dir / "aggregate.csv").string(), (dir / "results.json").string(),
                (dir / "marl_eval.json").string());
@@ -767,6 +806,8 @@ std::string write_slurm_scripts(const SweepManifest& m, const fs::path& dir_in, 
   s += "# trains that pack of seeds in one process (resumes it, or skips the runs already finished) and\n";
   s += "# evaluates each of its runs.\n";
   s += "#SBATCH --job-name=spa-sweep\n";
+  s += "#SBATCH --requeue\n";
+  s += "#SBATCH --open-mode=append\n";
   s += "#SBATCH --array=" + array + "\n";
   s += "#SBATCH --ntasks=1\n";
   s += "#SBATCH --cpus-per-task=" + threads + "\n";
@@ -775,37 +816,15 @@ std::string write_slurm_scripts(const SweepManifest& m, const fs::path& dir_in, 
   s += "spa_cli=" + cli + "\n";
   s += "sweep=" + sweep + "\n";
   s += "line=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" \"$sweep/runs.txt\")\n";
-  s += "read -r label algo seeds <<<\"$line\" || true\n";
+  s += "read -r label _ <<<\"$line\" || true\n";
   s += "if [ -z \"${label:-}\" ]; then echo \"no line $SLURM_ARRAY_TASK_ID in $sweep/runs.txt\" >&2; exit 2; fi\n";
   s += "exec >>\"$sweep/logs/$label.log\" 2>&1\n";
-  s += "echo \"=== $(date '+%F %T') slurm task ${SLURM_ARRAY_JOB_ID:-?}_${SLURM_ARRAY_TASK_ID} on $(hostname): $label\"\n";
-  s += "IFS=, read -ra all <<<\"$seeds\"\n";
-  s += "pending=()\n";
-  s += "for seed in \"${all[@]}\"; do\n";
-  s += "  run=\"$sweep/runs/$algo-s$seed\"\n";
-  s += "  if [ -f \"$run/results.json\" ] && grep -q '\"status\": \"completed\"' \"$run/results.json\"; then\n";
-  s += "    echo \"$algo-s$seed: training finished earlier\"\n";
-  s += "  else\n";
-  s += "    pending+=(\"$seed\")\n";
-  s += "  fi\n";
-  s += "done\n";
-  s += "if [ ${#pending[@]} -gt 0 ]; then\n";
-  s += "  first=\"$sweep/runs/$algo-s${pending[0]}\"\n";
-  s += "  # a pack resumes whole from any of its runs (pack.json); a lone run from its checkpoint\n";
-  s += "  if [ -f \"$first/pack.json\" ] || [ -f \"$first/checkpoints/latest.ckpt\" ]; then\n";
-  s += "    \"$spa_cli\" train --resume \"$first\" --threads " + threads + "\n";
-  s += "  else\n";
-  s += "    \"$spa_cli\" train --algo \"$algo\" --seeds \"$(IFS=,; echo \"${pending[*]}\")\" --runs-dir \"$sweep/runs\" "
-       "--name \"$algo\" --force" + join_quoted(shared_train_flags(m, threads_per_run)) + "\n";
-  s += "  fi\n";
-  s += "fi\n";
-  s += "# the manifest guarantees the evaluation episodes did not change since an evaluation was written\n";
-  s += "for seed in \"${all[@]}\"; do\n";
-  s += "  run=\"$sweep/runs/$algo-s$seed\"\n";
-  s += "  [ -f \"$run/eval/metrics.json\" ] && { echo \"$algo-s$seed: evaluation present\"; continue; }\n";
-  s += "  \"$spa_cli\" evaluate --run \"$run\" --episodes " + std::to_string(m.eval_episodes) + " --threads " +
-       threads + " --out \"$run/eval\" --force\n";
-  s += "done\n";
+  s += "echo \"=== $(date '+%F %T') slurm task ${SLURM_ARRAY_JOB_ID:-?}_${SLURM_ARRAY_TASK_ID} on $(hostname): $label"
+       " (restart ${SLURM_RESTART_COUNT:-0})\"\n";
+  s += "# skip what is finished, resume what is checkpointed, train the rest: the local sweep's rule, in\n";
+  s += "# spa-cli. Slurm's SIGTERM (preemption, scontrol requeue) checkpoints the training; the requeued\n";
+  s += "# task resumes it.\n";
+  s += "exec \"$spa_cli\" sweep --out \"$sweep\" --member \"$label\" --threads-per-run " + threads + "\n";
   write_script(dir / "sweep.sbatch", s);
 
   std::vector<std::string> apf_flags;

@@ -70,6 +70,9 @@ struct LocalSweepOptions {
   int jobs = 1;             ///< child processes at a time
   int threads_per_run = 1;  ///< --threads of every child
   bool force = false;       ///< retrain runs whose config.json differs from the manifest's
+  /// A pack's label (sweep_packs): only that pack's training and its runs' evaluations, one
+  /// after the other; no APF evaluation, no aggregate. What a Slurm array task runs.
+  std::string member;
 };
 
 /// Plans the sweep (skip finished runs, resume checkpointed ones, restart the rest) and runs it.
@@ -81,7 +84,8 @@ struct LocalSweepOptions {
 void run_sweep_locally(const SweepManifest& m, const std::filesystem::path& dir,
                        const LocalSweepOptions& opt);
 
-/// Writes DIR/runs.txt, DIR/sweep.sbatch (a job array: train then evaluate one run per task),
+/// Writes DIR/runs.txt, DIR/sweep.sbatch (a job array: `spa-cli sweep --member LABEL` per task,
+/// requeueable: Slurm's SIGTERM checkpoints the training, the requeued task resumes it),
 /// DIR/aggregate.sbatch (APF evaluation, then `spa-cli sweep --aggregate-only`) and DIR/submit.sh;
 /// returns the command that submits them. `max_parallel` > 0 throttles the array ("%J").
 std::string write_slurm_scripts(const SweepManifest& m, const std::filesystem::path& dir,
