@@ -1,5 +1,6 @@
 // Performance of spa::learn: microseconds per update of all agents (MADDPG, SPA-MARL, MATD3,
-// SPA-MATD3, and a straightforward per-agent LibTorch baseline of the first two measured here),
+// SPA-MATD3, and for the first two the per-agent LibTorch baseline: the library's plain statement
+// of the update, libspa/learn/reference_update.cpp, with autograd and one module per agent),
 // the same per seed when K = 3 or 6 seeds are updated in turn in one process as a pack does, actor latency at batch 1, end-to-end
 // training speed on the real flocking env with the APF controller as mu (one run, three runs one
 // after another, and the same three as a pack), and peak resident memory with full replay
@@ -24,6 +25,7 @@
 #include "apf/apf_policy.hpp"
 #include "flocking/flocking_env.hpp"
 #include "learn/learner.hpp"
+#include "learn/reference_update.hpp"
 #include "learn/trainer.hpp"
 #include "timing.hpp"
 
@@ -57,105 +59,6 @@ void fill_random(spa::ReplayBuffer& b, std::int64_t count, spa::Rng& rng) {
     b.add(obs, act, r, obs2, mu, mu2, term, trunc);
     if (term || trunc) randomise(obs);  // the next episode's first observation
     else obs = obs2;
-  }
-}
-
-// --- the per-agent baseline: how typical MADDPG code is written ------------------------------
-// One torch::nn module and one Adam per network and agent, autograd, one loop iteration per agent.
-struct BaselineAgent {
-  torch::nn::Sequential actor, critic, target_actor, target_critic;
-  std::unique_ptr<torch::optim::Adam> actor_opt, critic_opt;
-};
-
-torch::nn::Sequential mlp(int in, int out, bool tanh_out) {
-  torch::nn::Sequential s(torch::nn::Linear(in, 64), torch::nn::Tanh(), torch::nn::Linear(64, 64),
-                          torch::nn::Tanh(), torch::nn::Linear(64, 64), torch::nn::Tanh(),
-                          torch::nn::Linear(64, out));
-  if (tanh_out) s->push_back(torch::nn::Tanh());
-  return s;
-}
-
-std::vector<BaselineAgent> make_baseline() {
-  std::vector<BaselineAgent> agents(kN);
-  for (auto& a : agents) {
-    a.actor = mlp(kObs, kAct, true);
-    a.critic = mlp(kN * (kObs + kAct), 1, false);
-    a.target_actor = mlp(kObs, kAct, true);
-    a.target_critic = mlp(kN * (kObs + kAct), 1, false);
-    torch::NoGradGuard ng;
-    auto copy = [](torch::nn::Sequential& dst, torch::nn::Sequential& src) {
-      auto d = dst->parameters(), s = src->parameters();
-      for (std::size_t k = 0; k < d.size(); ++k) d[k].copy_(s[k]);
-    };
-    copy(a.target_actor, a.actor);
-    copy(a.target_critic, a.critic);
-    a.actor_opt = std::make_unique<torch::optim::Adam>(a.actor->parameters(), torch::optim::AdamOptions(1e-3));
-    a.critic_opt = std::make_unique<torch::optim::Adam>(a.critic->parameters(), torch::optim::AdamOptions(1e-3));
-  }
-  return agents;
-}
-
-struct BaselineData {
-  torch::Tensor obs, act, rew, obs2, mu, mu2, term;  // [buf, n, ...] like the Python reference
-};
-
-void baseline_update(std::vector<BaselineAgent>& agents, const BaselineData& d, bool spa) {
-  const std::int64_t B = 32, size = d.obs.size(0);
-  for (int i = 0; i < kN; ++i) {
-    auto& ag = agents[i];
-    auto idx = torch::randint(size, {B}, torch::kLong);
-    auto o = d.obs.index_select(0, idx), a = d.act.index_select(0, idx);
-    auto o2 = d.obs2.index_select(0, idx), m = d.mu.index_select(0, idx);
-    auto m2 = d.mu2.index_select(0, idx);
-    auto r = d.rew.index_select(0, idx).select(1, i), nt = 1 - d.term.index_select(0, idx);
-    torch::Tensor y;
-    {
-      torch::NoGradGuard ng;
-      std::vector<torch::Tensor> a2;
-      for (int j = 0; j < kN; ++j) a2.push_back(agents[j].target_actor->forward(o2.select(1, j)));
-      auto q = ag.target_critic->forward(torch::cat({o2.flatten(1), torch::cat(a2, 1)}, 1)).squeeze(1);
-      if (spa) {
-        a2[i] = m2.select(1, i);
-        q = torch::max(q, ag.target_critic->forward(torch::cat({o2.flatten(1), torch::cat(a2, 1)}, 1)).squeeze(1));
-      }
-      y = r + 0.95 * nt * q;
-    }
-    auto q = ag.critic->forward(torch::cat({o.flatten(1), a.flatten(1)}, 1)).squeeze(1);
-    auto critic_loss = (q - y).pow(2).mean();
-    ag.critic_opt->zero_grad();
-    critic_loss.backward();
-    ag.critic_opt->step();
-
-    auto pi = ag.actor->forward(o.select(1, i));
-    std::vector<torch::Tensor> parts;
-    for (int j = 0; j < kN; ++j) parts.push_back(a.select(1, j));
-    parts[i] = pi;
-    auto q_pi = ag.critic->forward(torch::cat({o.flatten(1), torch::cat(parts, 1)}, 1)).squeeze(1);
-    auto loss = -q_pi.mean();
-    if (spa) {
-      torch::Tensor mask;
-      {
-        torch::NoGradGuard ng;
-        parts[i] = m.select(1, i);
-        auto q_mu = ag.critic->forward(torch::cat({o.flatten(1), torch::cat(parts, 1)}, 1)).squeeze(1);
-        mask = (q_mu > q_pi.detach()).to(torch::kFloat32);
-      }
-      auto alpha = q_pi.abs().mean().detach();
-      auto diff = pi - m.select(1, i);
-      auto d1 = diff.select(1, 1);
-      auto dist = diff.select(1, 0).pow(2) + (d1 - 2 * torch::floor((d1 + 1) / 2)).pow(2);
-      loss = loss + alpha * (dist * mask).mean();
-    }
-    ag.actor_opt->zero_grad();
-    loss.backward();
-    ag.actor_opt->step();
-  }
-  torch::NoGradGuard ng;
-  for (auto& ag : agents) {
-    for (auto [net, tgt] : {std::pair{&ag.actor, &ag.target_actor}, std::pair{&ag.critic, &ag.target_critic}}) {
-      auto p = (*net)->parameters(), t = (*tgt)->parameters();
-      for (std::size_t k = 0; k < p.size(); ++k) t[k].mul_(1 - 0.0004).add_(p[k], 0.0004);
-    }
   }
 }
 
@@ -263,18 +166,18 @@ int main(int argc, char** argv) {
       }) / K;
     }
   }
-  BaselineData d;
-  d.obs = torch::rand({10000, kN, kObs});
-  d.act = torch::rand({10000, kN, kAct}) * 2 - 1;
-  d.rew = torch::randn({10000, kN});
-  d.obs2 = torch::rand({10000, kN, kObs});
-  d.mu = torch::rand({10000, kN, kAct}) * 2 - 1;
-  d.mu2 = torch::rand({10000, kN, kAct}) * 2 - 1;
-  d.term = (torch::rand({10000}) < 0.05).to(torch::kFloat32);
-  for (bool spa : {false, true}) {
-    auto agents = make_baseline();
-    us[spa ? "baseline spa-marl" : "baseline maddpg"] =
-        median_us(std::max(100, updates / 4), [&] { baseline_update(agents, d, spa); });
+  // the baseline: the same update as reference_update.cpp states it (per-agent modules, autograd)
+  for (const char* algo : {"maddpg", "spa-marl"}) {
+    spa::LearnerConfig cfg;
+    spa::apply_algo_preset(algo, cfg);
+    spa::Rng init(2), sample(3);
+    spa::Learner fast(cfg, kN, kObs, kAct, init);
+    spa::ReferenceLearner reference(fast);
+    std::vector<std::int64_t> idx;
+    us[std::string("baseline ") + algo] = median_us(std::max(100, updates / 4), [&] {
+      buffer.sample_indices(sample, cfg.batch_size, idx);
+      reference.update(buffer, idx);
+    });
   }
   std::map<std::string, double> py;
   if (!skip_python) {

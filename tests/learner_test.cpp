@@ -7,6 +7,7 @@
 
 #include "learn/action_box.hpp"
 #include "learn/learner.hpp"
+#include "learn/reference_update.hpp"
 
 using spa::LearnerConfig;
 
@@ -345,63 +346,9 @@ TEST_CASE("learner: MATD3 saves and restores its second critic and delay counter
   CHECK(sa.actor_loss == sb.actor_loss);
 }
 
-// --- the batched update against n separate networks with autograd ----------------------------
+// --- the batched update against reference_update.cpp: n separate networks with autograd -------
 
 namespace {
-
-struct Reference {
-  // per agent: actors without their output tanh (so the pre-activation is at hand)
-  std::vector<torch::nn::Sequential> actor_pre, critic, target_actor_pre, target_critic;
-  std::vector<torch::nn::Sequential> critic2, target_critic2;  // matd3
-  std::vector<std::unique_ptr<torch::optim::Adam>> actor_opt, critic_opt, critic2_opt;
-  std::vector<torch::Tensor> actor_grads, critic_grads, critic2_grads;  // flattened, per agent, last update
-};
-
-torch::nn::Sequential without_output_tanh(const spa::BatchedMlp& net, int a) {
-  auto options = net->options();
-  options.tanh_output(false);
-  spa::BatchedMlp plain(options);
-  plain->flat().copy_(net->flat());
-  return spa::unbatched_agent(plain, a);
-}
-
-Reference make_reference(spa::Learner& L, int n, const LearnerConfig& cfg) {
-  Reference R;
-  for (int a = 0; a < n; ++a) {
-    R.actor_pre.push_back(without_output_tanh(L.actor(), a));
-    R.target_actor_pre.push_back(without_output_tanh(L.target_actor(), a));
-    R.critic.push_back(spa::unbatched_agent(L.critic(), a));
-    R.target_critic.push_back(spa::unbatched_agent(L.target_critic(), a));
-    R.actor_opt.push_back(std::make_unique<torch::optim::Adam>(
-        R.actor_pre.back()->parameters(), torch::optim::AdamOptions(cfg.actor_lr)));
-    R.critic_opt.push_back(std::make_unique<torch::optim::Adam>(
-        R.critic.back()->parameters(), torch::optim::AdamOptions(cfg.critic_lr)));
-    if (L.twin_critics()) {
-      R.critic2.push_back(spa::unbatched_agent(L.critic2(), a));
-      R.target_critic2.push_back(spa::unbatched_agent(L.target_critic2(), a));
-      R.critic2_opt.push_back(std::make_unique<torch::optim::Adam>(
-          R.critic2.back()->parameters(), torch::optim::AdamOptions(cfg.critic_lr)));
-    }
-  }
-  R.actor_grads.resize(n);
-  R.critic_grads.resize(n);
-  R.critic2_grads.resize(n);
-  return R;
-}
-
-torch::Tensor rows(const spa::ReplayBuffer& b, const std::vector<std::int64_t>& idx,
-                   const float* (spa::ReplayBuffer::*field)(std::int64_t) const, int width) {
-  auto out = torch::empty({static_cast<std::int64_t>(idx.size()), width});
-  for (std::size_t k = 0; k < idx.size(); ++k)
-    std::copy_n((b.*field)(idx[k]), width, out[k].data_ptr<float>());
-  return out;
-}
-
-torch::Tensor grads_of(torch::nn::Sequential& seq) {
-  std::vector<torch::Tensor> g;
-  for (auto& p : seq->parameters()) g.push_back(p.grad().flatten().clone());
-  return torch::cat(g);
-}
 
 // agent a's parameters of a batched net in the order of its unbatched Sequential
 torch::Tensor agent_flat(const spa::BatchedMlp& net, const torch::Tensor& flat, int a) {
@@ -422,117 +369,6 @@ torch::Tensor params_of(torch::nn::Sequential& seq) {
   std::vector<torch::Tensor> g;
   for (auto& p : seq->parameters()) g.push_back(p.detach().flatten());
   return torch::cat(g);
-}
-
-// SPEC 7, one agent after the other: critic then actor; then every target network. matd3: both
-// critics on the twin-minimum target, with the learner's smoothing noise (its trace, layout
-// [n_j, n_i B, A]); the actor and the targets only when actor_step.
-void reference_update(Reference& R, const LearnerConfig& cfg, const spa::ReplayBuffer& buf,
-                      const std::vector<std::int64_t>& indices, int n, int O, int A,
-                      bool detach_alpha = true, const std::vector<float>* noise = nullptr,
-                      bool actor_step = true) {
-  const auto B = static_cast<std::int64_t>(cfg.batch_size);
-  const bool twin = cfg.base == spa::BaseLearner::kMatd3;
-  auto target_q = [&](int i, const torch::Tensor& in) {
-    auto q = R.target_critic[i]->forward(in).squeeze(1);
-    return twin ? torch::min(q, R.target_critic2[i]->forward(in).squeeze(1)) : q;
-  };
-  for (int i = 0; i < n; ++i) {
-    std::vector<std::int64_t> idx(indices.begin() + i * B, indices.begin() + (i + 1) * B);
-    auto o = rows(buf, idx, &spa::ReplayBuffer::obs, n * O);
-    auto a = rows(buf, idx, &spa::ReplayBuffer::actions, n * A);
-    auto o2 = rows(buf, idx, &spa::ReplayBuffer::next_obs, n * O);
-    auto mu = rows(buf, idx, &spa::ReplayBuffer::mu_action, n * A);
-    auto mu2 = rows(buf, idx, &spa::ReplayBuffer::mu_next_action, n * A);
-    auto r = torch::empty({B}), nt = torch::empty({B});
-    for (std::int64_t b = 0; b < B; ++b) {
-      r[b] = buf.rewards(idx[b])[i];
-      nt[b] = buf.terminated(idx[b]) ? 0.0 : 1.0;
-    }
-    torch::Tensor y;
-    {
-      torch::NoGradGuard ng;
-      std::vector<torch::Tensor> a2;
-      for (int j = 0; j < n; ++j) {
-        a2.push_back(torch::tanh(R.target_actor_pre[j]->forward(o2.slice(1, j * O, (j + 1) * O))));
-        if (noise) {  // thrust clipped, the angle (component 1) wrapped back into the box
-          auto eps = torch::empty({B, A});
-          for (std::int64_t b = 0; b < B; ++b)
-            for (int c = 0; c < A; ++c) eps[b][c] = (*noise)[((j * n + i) * B + b) * A + c];
-          auto u = a2[j] + eps;
-          auto u1 = u.select(1, 1);
-          a2[j] = torch::stack({u.select(1, 0).clamp(-1, 1), u1 - 2 * torch::floor((u1 + 1) / 2)}, 1);
-        }
-      }
-      auto q = target_q(i, torch::cat({o2, torch::cat(a2, 1)}, 1));
-      if (cfg.critic_target == spa::CriticTarget::kSpa) {
-        a2[i] = mu2.slice(1, i * A, (i + 1) * A);
-        q = torch::max(q, target_q(i, torch::cat({o2, torch::cat(a2, 1)}, 1)));
-      }
-      y = r + cfg.gamma * nt * q;
-    }
-    R.critic_opt[i]->zero_grad();
-    auto critic_loss = (R.critic[i]->forward(torch::cat({o, a}, 1)).squeeze(1) - y).pow(2).mean();
-    critic_loss.backward();
-    if (cfg.grad_clip_norm > 0)
-      torch::nn::utils::clip_grad_norm_(R.critic[i]->parameters(), cfg.grad_clip_norm);
-    R.critic_grads[i] = grads_of(R.critic[i]);
-    R.critic_opt[i]->step();
-    if (twin) {
-      R.critic2_opt[i]->zero_grad();
-      auto loss2 = (R.critic2[i]->forward(torch::cat({o, a}, 1)).squeeze(1) - y).pow(2).mean();
-      loss2.backward();
-      if (cfg.grad_clip_norm > 0)
-        torch::nn::utils::clip_grad_norm_(R.critic2[i]->parameters(), cfg.grad_clip_norm);
-      R.critic2_grads[i] = grads_of(R.critic2[i]);
-      R.critic2_opt[i]->step();
-    }
-    if (!actor_step) continue;
-
-    auto pre = R.actor_pre[i]->forward(o.slice(1, i * O, (i + 1) * O));
-    auto pi = torch::tanh(pre);
-    std::vector<torch::Tensor> parts;
-    for (int j = 0; j < n; ++j) parts.push_back(a.slice(1, j * A, (j + 1) * A));
-    parts[i] = pi;
-    auto q_pi = R.critic[i]->forward(torch::cat({o, torch::cat(parts, 1)}, 1)).squeeze(1);
-    auto loss = -q_pi.mean();
-    if (cfg.actor_loss != spa::ActorLoss::kMaddpg) {
-      auto alpha = detach_alpha ? q_pi.abs().mean().detach() : q_pi.abs().mean();
-      auto mu_i = mu.slice(1, i * A, (i + 1) * A);
-      auto diff = pi - mu_i;
-      auto d1 = diff.select(1, 1);
-      auto dist = diff.select(1, 0).pow(2) + (d1 - 2 * torch::floor((d1 + 1) / 2)).pow(2);
-      auto mask = torch::ones({B});
-      if (cfg.actor_loss == spa::ActorLoss::kDac) {
-        torch::NoGradGuard ng;
-        auto mu_parts = parts;
-        if (cfg.mu_reference == spa::MuReference::kOwn) mu_parts[i] = mu_i;
-        else for (int j = 0; j < n; ++j) mu_parts[j] = mu.slice(1, j * A, (j + 1) * A);
-        auto q_mu = R.critic[i]->forward(torch::cat({o, torch::cat(mu_parts, 1)}, 1)).squeeze(1);
-        mask = (q_mu > q_pi.detach()).to(torch::kFloat32);
-      }
-      loss = loss + alpha * (dist * mask).mean();
-    }
-    if (cfg.preact_penalty > 0) loss = loss + cfg.preact_penalty * pre.pow(2).mean();
-    R.actor_opt[i]->zero_grad();
-    loss.backward();
-    if (cfg.grad_clip_norm > 0)
-      torch::nn::utils::clip_grad_norm_(R.actor_pre[i]->parameters(), cfg.grad_clip_norm);
-    R.actor_grads[i] = grads_of(R.actor_pre[i]);
-    R.actor_opt[i]->step();
-  }
-  if (!actor_step) return;
-  torch::NoGradGuard ng;
-  for (int i = 0; i < n; ++i) {
-    auto soft = [&](torch::nn::Sequential& target, torch::nn::Sequential& online) {
-      auto tp = target->parameters();
-      auto op = online->parameters();
-      for (std::size_t k = 0; k < tp.size(); ++k) tp[k].add_(cfg.tau * (op[k] - tp[k]));
-    };
-    soft(R.target_actor_pre[i], R.actor_pre[i]);
-    soft(R.target_critic[i], R.critic[i]);
-    if (twin) soft(R.target_critic2[i], R.critic2[i]);
-  }
 }
 
 spa::ReplayBuffer random_buffer(int n, int O, int A, int size, std::uint64_t seed) {
@@ -557,12 +393,15 @@ void check_against_reference(LearnerConfig cfg) {
   cfg.warmup_transitions = 8;
   cfg.buffer_capacity = 64;
   cfg.tau = 0.05;  // large enough for the target update to show
-  cfg.angle_component = 1;  // the reference wraps the second component's difference
+  cfg.angle_component = 1;  // the cloning distance and the smoothed targets wrap u1
   spa::Rng init(21);
   spa::Learner L(cfg, n, O, A, init);
-  auto R = make_reference(L, n, cfg);
+  spa::ReferenceOptions keep;
+  keep.keep_gradients = true;
+  spa::ReferenceLearner R(L, keep);
   auto buffer = random_buffer(n, O, A, 64, 5);
-  spa::Rng sample(9), noise(13);
+  // two generators in the same state: both draw the same smoothing noise
+  spa::Rng sample(9), noise(13), reference_noise(13);
   std::vector<std::int64_t> idx;
   const bool twin = L.twin_critics();
   for (int step = 0; step < 4; ++step) {
@@ -576,39 +415,40 @@ void check_against_reference(LearnerConfig cfg) {
       REQUIRE(eps.size() == static_cast<std::size_t>(n * n * cfg.batch_size * A));
       for (float e : eps) CHECK(std::abs(e) <= cfg.target_noise_clip + 1e-6);
     }
-    reference_update(R, cfg, buffer, idx, n, O, A, true, smoothed ? &L.trace().target_noise : nullptr,
-                     actor_step);
+    const bool reference_actor_step = R.update(buffer, idx, &reference_noise);
+    CHECK(reference_actor_step == actor_step);
+    auto& agents = R.agents();
     if (twin) {
       for (int a = 0; a < n; ++a) {
         INFO("update " << step << ", agent " << a << ", second critic");
         CHECK(torch::allclose(agent_flat(L.critic2(), L.critic2()->grad_flat(), a),
-                              R.critic2_grads[a], 1e-4, 1e-6));
+                              agents[a].critic2_grad, 1e-4, 1e-6));
         CHECK(torch::allclose(agent_flat(L.critic2(), L.critic2()->flat(), a),
-                              params_of(R.critic2[a]), 1e-4, 1e-5));
+                              params_of(agents[a].critic2), 1e-4, 1e-5));
         CHECK(torch::allclose(agent_flat(L.target_critic2(), L.target_critic2()->flat(), a),
-                              params_of(R.target_critic2[a]), 1e-4, 1e-5));
+                              params_of(agents[a].target_critic2), 1e-4, 1e-5));
       }
     }
     if (!actor_step) continue;  // the actor's gradient is the last actor step's
     if (cfg.grad_clip_norm == 0) {  // the reference keeps its gradients after clipping
       double norm = 0.0;
-      for (int a = 0; a < n; ++a) norm += R.actor_grads[a].norm().item<double>() / n;
+      for (int a = 0; a < n; ++a) norm += agents[a].actor_grad.norm().item<double>() / n;
       CHECK(stats.actor_grad_norm == Approx(norm).epsilon(1e-4));
     }
     for (int a = 0; a < n; ++a) {
       INFO("update " << step << ", agent " << a);
-      CHECK(torch::allclose(agent_flat(L.critic(), L.critic()->grad_flat(), a), R.critic_grads[a],
+      CHECK(torch::allclose(agent_flat(L.critic(), L.critic()->grad_flat(), a), agents[a].critic_grad,
                             1e-4, 1e-6));
-      CHECK(torch::allclose(agent_flat(L.actor(), L.actor()->grad_flat(), a), R.actor_grads[a],
+      CHECK(torch::allclose(agent_flat(L.actor(), L.actor()->grad_flat(), a), agents[a].actor_grad,
                             1e-4, 1e-6));
-      CHECK(torch::allclose(agent_flat(L.critic(), L.critic()->flat(), a), params_of(R.critic[a]),
+      CHECK(torch::allclose(agent_flat(L.critic(), L.critic()->flat(), a), params_of(agents[a].critic),
                             1e-4, 1e-5));
-      CHECK(torch::allclose(agent_flat(L.actor(), L.actor()->flat(), a), params_of(R.actor_pre[a]),
+      CHECK(torch::allclose(agent_flat(L.actor(), L.actor()->flat(), a), params_of(agents[a].actor_pre),
                             1e-4, 1e-5));
       CHECK(torch::allclose(agent_flat(L.target_critic(), L.target_critic()->flat(), a),
-                            params_of(R.target_critic[a]), 1e-4, 1e-5));
+                            params_of(agents[a].target_critic), 1e-4, 1e-5));
       CHECK(torch::allclose(agent_flat(L.target_actor(), L.target_actor()->flat(), a),
-                            params_of(R.target_actor_pre[a]), 1e-4, 1e-5));
+                            params_of(agents[a].target_actor_pre), 1e-4, 1e-5));
     }
   }
 }
@@ -655,18 +495,21 @@ TEST_CASE("learner: alpha is detached (no gradient flows through it)", "[learner
   cfg.buffer_capacity = 64;
   spa::Rng init(4);
   spa::Learner L(cfg, n, O, A, init);
-  auto detached = make_reference(L, n, cfg);
-  auto attached = make_reference(L, n, cfg);
+  spa::ReferenceOptions detach;
+  detach.keep_gradients = true;
+  auto attach = detach;
+  attach.detach_alpha = false;
+  spa::ReferenceLearner detached(L, detach), attached(L, attach);
   auto buffer = random_buffer(n, O, A, 64, 8);
   spa::Rng sample(2);
   std::vector<std::int64_t> idx;
   buffer.sample_indices(sample, cfg.batch_size, idx);
   L.update(buffer, idx);
-  reference_update(detached, cfg, buffer, idx, n, O, A, true);
-  reference_update(attached, cfg, buffer, idx, n, O, A, false);
+  detached.update(buffer, idx);
+  attached.update(buffer, idx);
   const auto ours = agent_flat(L.actor(), L.actor()->grad_flat(), 0);
-  CHECK(torch::allclose(ours, detached.actor_grads[0], 1e-4, 1e-6));
-  CHECK((ours - attached.actor_grads[0]).abs().max().item<float>() > 1e-4);
+  CHECK(torch::allclose(ours, detached.agents()[0].actor_grad, 1e-4, 1e-6));
+  CHECK((ours - attached.agents()[0].actor_grad).abs().max().item<float>() > 1e-4);
 }
 
 TEST_CASE("learner: acting is deterministic and inside the box", "[learner]") {

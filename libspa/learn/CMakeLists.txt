@@ -23,6 +23,7 @@ add_library(spa_learn
   small_gemm_avx512.cpp
   batched_mlp.cpp
   learner.cpp
+  reference_update.cpp
   behaviour_cloning.cpp
   trained_policy.cpp
   trainer.cpp

@@ -10,7 +10,8 @@
 //
 // The backward passes are written out (BatchedMlp::backward): each loss below is followed by its
 // gradient with respect to the network output, which is all the chain rule needs from it.
-// tests/learner_test.cpp checks the result against autograd on n separate networks.
+// tests/learner_test.cpp checks the result against reference_update.cpp (autograd on n separate
+// networks), the plain statement of this update.
 //
 // MATD3 (learner.base = matd3) changes three things and nothing else: a second critic per agent,
 // trained on the same target, whose target network's minimum with the first's is the bootstrap

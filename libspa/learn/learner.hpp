@@ -3,6 +3,17 @@
 // dynamic action cloning actor loss) behind the flags of LearnerConfig; or MATD3 (learner.base)
 // under the same two changes. Internal to spa::learn (it includes torch); the trainer is the
 // public face.
+//
+// This is the fast version of reference_update.cpp, which states the same update plainly (per
+// agent its own torch::nn modules and Adam, autograd, a loop over the agents) and is the file to
+// read against the paper. What this one does differently, for speed alone: each network group
+// of all agents is one BatchedMlp (one flat buffer, one small_gemm per agent and layer on raw
+// floats, no torch operator in an update); the backward passes are written out by hand; all
+// critics step before all actors (the same computation: learner.cpp says why); the SPA target's
+// two candidates and DAC's Q_pi and Q_mu are each one critic pass over 2 B rows; Adam, the soft
+// update and the clipping run over flat arrays (FlatAdam); the mini-batch is copied into tensors
+// allocated once. tests/learner_test.cpp checks that the two give the same gradients and weights
+// over four updates of every preset.
 
 #include <cstdint>
 #include <memory>
