@@ -111,7 +111,6 @@ TEST_CASE("learner: MADDPG target bootstraps on truncation, not termination", "[
 TEST_CASE("learner: the SPA target takes the max with mu's next action", "[learner]") {
   HandUpdate h("spa-marl");
   const auto& L = h.L;
-  const auto& stats = h.stats;
   const double q_pi = std::tanh(std::tanh(kBeta0));
   const auto& y = L.trace().target;
   // agent 0: mu(o'_0) thrust 0.5 rates higher than pi'; agent 1: -0.5 rates lower
@@ -170,7 +169,6 @@ TEST_CASE("learner: log_q_mu reports Q at mu's action and changes nothing learnt
 
 TEST_CASE("learner: naive SPA clones every sample", "[learner]") {
   HandUpdate h("naive-spa");
-  const auto& L = h.L;
   const auto& stats = h.stats;
   const double pi0 = std::tanh(kBeta0), pi1 = std::tanh(kBeta1), q_pi = std::tanh(pi0);
   auto dist = [&](double m0, double m1) {

@@ -1,8 +1,9 @@
 // One update of every agent (SPEC 7), as typical MADDPG code writes it: per agent its own
 // torch::nn modules and Adam, autograd, one loop over the agents. This is the statement of the
-// update to read against the paper: Algorithm 1 with MADDPG's eqs. 1-3, SPA-MARL's target
-// y^SPA and actor losses (eqs. dac + spawhole, L^naiveSPA), and MATD3 (docs/learners.md, "Another
-// base learner"). learner.cpp computes the same thing fast; tests/learner_test.cpp checks the
+// update to read against the paper: Algorithm 1 with MADDPG's critic loss, target and actor loss
+// (the paper's equ-critic-on, equ-y-on, equ-actor-on), SPA-MARL's target y^SPA (equ-y-spa) and
+// actor loss L^SPA = L_actor + alpha_i L_dac (equ-actor-spawhole, with L_dac of equ-actor-spa;
+// naive: every sample cloned), and MATD3 (docs/learners.md, "Another base learner"). learner.cpp computes the same thing fast; tests/learner_test.cpp checks the
 // two against each other for every flag read here, and learn_benchmark times this file as its
 // per-agent baseline.
 
