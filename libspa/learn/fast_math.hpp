@@ -1,7 +1,7 @@
 #pragma once
 // Elementwise kernels faster than LibTorch's own on our sizes. torch::tanh goes through SLEEF's
-// 1-ULP tanh (about 2.2 ns per float here) and was the largest single cost of an update; a
-// rational approximation vectorised for AVX2 costs about 0.3 ns (less with AVX-512). The AVX-512
+// 1-ULP tanh and was the largest single cost of an update; a rational approximation vectorised
+// for AVX2 costs a fraction of it (docs/performance.md: the update's profile). The AVX-512
 // or AVX2 build is chosen at run time, so the binary still runs on any x86-64 CPU. No torch in
 // this header.
 

@@ -4,8 +4,8 @@
 //
 // o' is not stored twice: within an episode o'_t is o_{t+1}, the next row's observation, so a
 // row keeps only a link to it; only the o' that ends an episode (or that the next row does not
-// continue) is copied, into a queue of its own. This saves 54 of the 128 MB a full buffer of the
-// default task takes, with the same values bit for bit. The queue holds one entry per such row
+// continue) is copied, into a queue of its own. That saves the o' column of nearly every row (the memory
+// is in docs/performance.md), with the same values bit for bit. The queue holds one entry per such row
 // still stored (about one per episode), in row order: an entry leaves when its row is
 // overwritten, so its memory follows the episodes in the buffer, not the episodes ever played.
 //
