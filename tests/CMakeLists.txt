@@ -31,7 +31,8 @@ if(TARGET spa::learn)
   target_compile_definitions(fuzz_test PRIVATE SPA_HAVE_LEARN)
 endif()
 
-# --- spa::learn and spa-cli ---
+# --- spa-cli without the learners, then spa::learn and the CLI's training ---
+include(${CMAKE_CURRENT_SOURCE_DIR}/cli_torch_free_tests.cmake)
 if(SPA_BUILD_LEARN)
   include(${CMAKE_CURRENT_SOURCE_DIR}/learn_tests.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.cmake)

@@ -114,6 +114,21 @@ case "$case_name" in
     expect 2 "learner.policy_delay" "$cli" train --algo matd3 --set learner.policy_delay=0 --name bad --runs-dir runs
     [ ! -e runs/bad ] || fail "a run directory was created for a bad learner config"
     ;;
+  no_learner)
+    # a build without LibTorch: what trains or loads a trained actor says so, exit 2, nothing written
+    "$cli" config --print-defaults > defaults.json || fail "config --print-defaults"
+    mkdir fake && cp defaults.json fake/config.json
+    expect 2 "train needs the learners.*SPA_BUILD_LEARN=OFF" "$cli" train --algo spa-marl --episodes 3 --runs-dir runs
+    expect 2 "run fake \(a trained policy\) needs the learners" "$cli" evaluate --run fake --episodes 3 --out o
+    expect 2 "needs the learners" "$cli" render --run fake --seed 1 --out r.svg
+    expect 2 "export --run needs the learners" "$cli" export --run fake --out a.pt
+    expect 2 "sweep \(its runs' training\) needs the learners" "$cli" sweep --algos spa-marl --seeds 0 --out sw
+    expect 2 "needs the learners" "$cli" sweep --algos spa-marl --seeds 0 --out sw --emit slurm
+    expect 2 "sweep --member needs the learners" "$cli" sweep --out sw --member spa-marl-s0
+    [ "$(ls -A | sort | tr '\n' ' ')" = "defaults.json fake " ] || fail "files were written: $(ls -A)"
+    # and what needs none works
+    expect 0 "success_rate" "$cli" evaluate --policy apf --episodes 5
+    ;;
   bad_policy)
     expect 2 "policy" "$cli" evaluate --policy dqn --out o
     [ ! -e o ] || fail "output directory was created" ;;

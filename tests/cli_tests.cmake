@@ -1,9 +1,9 @@
-# spa-cli smoke and error-path tests, one ctest entry per case of cli_test.sh.
+# spa-cli cases that train (cli_test.sh, reliability_test.sh, export_test.sh); the torch-free
+# ones are in cli_torch_free_tests.cmake.
 set(SPA_CLI_CASES
-  evaluate_apf evaluate_baselines priors more_agents config_defaults render_apf plot
+  priors more_agents plot
   pack_train matd3_resume train_maddpg train_spa-marl train_spa-marl-actor train_spa-marl-critic
-  train_naive-spa train_matd3 train_spa-matd3 train_bc
-  bad_episodes bad_unknown_key bad_negative_radius bad_missing_file bad_set_key bad_policy bad_flag)
+  train_naive-spa train_matd3 train_spa-matd3 train_bc)
 foreach(case ${SPA_CLI_CASES})
   add_test(NAME cli_${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:spa-cli> ${case})

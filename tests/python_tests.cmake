@@ -4,7 +4,8 @@
 set(SPA_PYTHON_TESTS env vec_env policies readme)
 if(SPA_HAVE_PYTHON)
   set(env "PYTHONPATH=${PROJECT_BINARY_DIR}/python;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
-  if(TARGET spa-cli)
+  # a spa-cli without learners cannot train the runs those cases need: they skip as without one
+  if(TARGET spa-cli AND SPA_BUILD_LEARN)
     list(APPEND env "SPA_CLI=$<TARGET_FILE:spa-cli>")
   endif()
   if(SPA_SANITIZE)

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "core/run_dir.hpp"
 
@@ -37,6 +38,9 @@ fs::path fresh_dir(const char* name) {
 TEST_CASE("run dir: one place names every file of a run", "[run_dir]") {
   const spa::RunDir d("runs/x");
   CHECK(d.config() == fs::path("runs/x/config.json"));
+  CHECK(d.command() == fs::path("runs/x/command.txt"));
+  CHECK(d.log() == fs::path("runs/x/log.txt"));
+  CHECK(d.pack() == fs::path("runs/x/pack.json"));
   CHECK(d.train_csv() == fs::path("runs/x/metrics/train.csv"));
   CHECK(d.eval_csv() == fs::path("runs/x/metrics/eval.csv"));
   CHECK(d.checkpoint("episode_000000100.ckpt") == fs::path("runs/x/checkpoints/episode_000000100.ckpt"));
@@ -53,6 +57,32 @@ TEST_CASE("run dir: numbers are written with 9 significant digits, non-finite as
   CHECK(spa::format_number(0.0) == "0");
   CHECK(spa::format_number(std::nan("")) == "nan");
   CHECK(spa::format_number(std::numeric_limits<double>::infinity()) == "nan");
+  CHECK(spa::format_number(2.0 / 3.0, 10) == "0.6666666667");
+  // the shortest text that reads back exactly; a missing value is empty
+  CHECK(spa::format_exact(0.1) == "0.1");
+  CHECK(spa::format_exact(2.0 / 3.0) == "0.6666666666666666");
+  CHECK(spa::format_exact(1e300) == "1e+300");
+  CHECK(spa::format_exact(std::nan("")).empty());
+}
+
+TEST_CASE("run dir: CSV lines split at commas, trimmed; a table keeps line numbers", "[run_dir]") {
+  using V = std::vector<std::string>;
+  CHECK(spa::split_csv_line("a,b,c") == V{"a", "b", "c"});
+  CHECK(spa::split_csv_line(" a , \"b\",c\r") == V{"a", "b", "c"});
+  CHECK(spa::split_csv_line("a,,b,") == V{"a", "", "b", ""});
+  CHECK(spa::split_csv_line("") == V{});
+  const fs::path dir = fresh_dir("spa-run-dir-csv");
+  std::ofstream(dir / "t.csv") << "episode,x\n\n1,2.5\n  \n3,nan\n";
+  const spa::CsvTable t = spa::read_csv_table(dir / "t.csv");
+  CHECK(t.header == V{"episode", "x"});
+  CHECK(t.header_text == "episode,x");
+  REQUIRE(t.rows.size() == 2);
+  CHECK(t.rows[0].line == 3);
+  CHECK(t.rows[0].fields == V{"1", "2.5"});
+  CHECK(t.rows[1].line == 5);
+  CHECK(t.rows[1].fields == V{"3", "nan"});
+  CHECK_THROWS_WITH(spa::read_csv_table(dir / "none.csv"), Catch::Contains("none.csv"));
+  fs::remove_all(dir);
 }
 
 TEST_CASE("run dir: a CSV appender writes its header, rows, and resumes cut back", "[run_dir]") {

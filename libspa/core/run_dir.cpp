@@ -1,17 +1,56 @@
 #include "core/run_dir.hpp"
 
+#include <fmt/format.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace spa {
 
-std::string format_number(double v) {
+std::string format_number(double v, int significant) {
   if (!std::isfinite(v)) return "nan";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", significant, v);
   return buf;
+}
+
+std::string format_exact(double v) { return std::isfinite(v) ? fmt::format("{}", v) : ""; }
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  const auto trim = [](const std::string& f) {
+    const auto b = f.find_first_not_of(" \t\r\"");
+    if (b == std::string::npos) return std::string();
+    return f.substr(b, f.find_last_not_of(" \t\r\"") - b + 1);
+  };
+  std::vector<std::string> fields;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, ',')) fields.push_back(trim(field));
+  if (!line.empty() && line.back() == ',') fields.emplace_back();
+  return fields;
+}
+
+CsvTable read_csv_table(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument("cannot read '" + path.string() + "'");
+  CsvTable t;
+  std::string line;
+  bool header = true;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    if (header) {
+      t.header = split_csv_line(line);
+      t.header_text = line;
+      header = false;
+    } else {
+      t.rows.push_back({n, split_csv_line(line)});
+    }
+  }
+  return t;
 }
 
 CsvAppender::CsvAppender(std::filesystem::path path, std::string_view header,

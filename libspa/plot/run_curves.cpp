@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "core/config_io.hpp"
+#include "core/run_dir.hpp"
 
 namespace spa {
 
@@ -27,45 +28,14 @@ std::string dir_name(const fs::path& dir) {
   return p.filename().string();
 }
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\"");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r\"");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) fields.push_back(trim(field));
-  if (!line.empty() && line.back() == ',') fields.emplace_back();
-  return fields;
-}
-
-bool blank(const std::string& line) { return line.find_first_not_of(" \t\r") == std::string::npos; }
-
-// The non-blank lines of a file with their 1-based line numbers.
-std::vector<std::pair<int, std::string>> read_lines(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument("cannot read " + quoted(path));
-  std::vector<std::pair<int, std::string>> lines;
-  std::string line;
-  for (int n = 1; std::getline(in, line); ++n)
-    if (!blank(line)) lines.emplace_back(n, line);
-  return lines;
-}
-
-fs::path eval_csv_path(const fs::path& run_dir) { return run_dir / "metrics" / "eval.csv"; }
-
 // A sweep member that has not evaluated yet has no eval.csv, or only its header.
 bool has_eval_rows(const fs::path& run_dir) {
-  const fs::path csv = eval_csv_path(run_dir);
-  return fs::is_regular_file(csv) && read_lines(csv).size() >= 2;
+  const fs::path csv = RunDir(run_dir).eval_csv();
+  return fs::is_regular_file(csv) && !read_csv_table(csv).rows.empty();
 }
 
 void read_config(const fs::path& run_dir, RunCurve& run) {
-  const fs::path path = run_dir / "config.json";
+  const fs::path path = RunDir(run_dir).config();
   if (!fs::exists(path)) return;
   const Json j = read_json_file(path);
   if (!j.is_object()) throw std::invalid_argument(quoted(path) + " is not a JSON object");
@@ -87,12 +57,12 @@ void read_eval_csv(const fs::path& path, const std::vector<std::string>& metrics
   if (!fs::is_regular_file(path))
     throw std::invalid_argument("run " + quoted(run.dir) + " has no metrics/eval.csv (" + quoted(path) +
                                 " does not exist)");
-  const auto lines = read_lines(path);
-  if (lines.empty()) throw std::invalid_argument(quoted(path) + " is empty: expected a header row");
-  if (lines.size() == 1)
+  const CsvTable table = read_csv_table(path);
+  if (table.header.empty()) throw std::invalid_argument(quoted(path) + " is empty: expected a header row");
+  if (table.rows.empty())
     throw std::invalid_argument(quoted(path) + " has a header but no evaluation rows");
 
-  const std::vector<std::string> header = split_csv_line(lines.front().second);
+  const std::vector<std::string>& header = table.header;
   std::vector<std::string> wanted{"episode"};  // training episodes seen at that evaluation
   wanted.insert(wanted.end(), metrics.begin(), metrics.end());
   std::vector<std::size_t> column;
@@ -100,7 +70,7 @@ void read_eval_csv(const fs::path& path, const std::vector<std::string>& metrics
     const auto it = std::find(header.begin(), header.end(), name);
     if (it == header.end())
       throw std::invalid_argument(quoted(path) + " has no column '" + name + "' (header: " +
-                                  lines.front().second + ")");
+                                  table.header_text + ")");
     if (std::find(it + 1, header.end(), name) != header.end())
       throw std::invalid_argument(quoted(path) + " has the column '" + name + "' twice");
     column.push_back(static_cast<std::size_t>(it - header.begin()));
@@ -108,9 +78,7 @@ void read_eval_csv(const fs::path& path, const std::vector<std::string>& metrics
 
   // rows[r][c]: value of wanted[c]; a later row with the same episodes replaces an earlier one
   std::map<double, std::vector<double>> rows;
-  for (std::size_t r = 1; r < lines.size(); ++r) {
-    const auto& [line_no, text] = lines[r];
-    const std::vector<std::string> fields = split_csv_line(text);
+  for (const auto& [line_no, fields] : table.rows) {
     std::vector<double> values;
     for (std::size_t c = 0; c < wanted.size(); ++c) {
       const std::string where = quoted(path) + " line " + std::to_string(line_no);
@@ -142,13 +110,13 @@ RunCurve read_run(const fs::path& run_dir, const std::vector<std::string>& metri
   run.dir = run_dir;
   run.algo = dir_name(run_dir);
   read_config(run_dir, run);
-  read_eval_csv(eval_csv_path(run_dir), metrics, run);
+  read_eval_csv(RunDir(run_dir).eval_csv(), metrics, run);
   return run;
 }
 
 bool is_run_dir(const fs::path& dir) {
   return fs::is_directory(dir) &&
-         (fs::is_regular_file(dir / "config.json") || fs::is_regular_file(eval_csv_path(dir)));
+         (fs::is_regular_file(RunDir(dir).config()) || fs::is_regular_file(RunDir(dir).eval_csv()));
 }
 
 bool is_sweep_dir(const fs::path& dir) { return fs::is_directory(dir / "runs"); }
@@ -268,11 +236,7 @@ std::string curves_csv(const std::vector<AlgoCurves>& curves) {
     for (char ch : s) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
     return q + "\"";
   };
-  const auto number = [](double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.10g", v);
-    return std::string(buf);
-  };
+  const auto number = [](double v) { return format_number(v, 10); };
   std::string out = "algorithm,episodes,metric,mean,lower,upper\n";
   for (const auto& c : curves)
     for (const auto& [metric, band] : c.metrics)

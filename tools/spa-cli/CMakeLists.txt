@@ -5,10 +5,9 @@ add_library(spa::experiment ALIAS spa_experiment)
 target_include_directories(spa_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(spa_experiment PUBLIC spa::core spa::env spa::apf spa::boids spa::olfati_saber
                       spa::baselines spa::learn_config PRIVATE spa_options)
-if(NOT SPA_BUILD_LEARN)
-  return()
-endif()
-
+# spa-cli builds with or without the learners: without them (SPA_BUILD_LEARN=OFF, the sanitizer
+# build) train, evaluate/render/export --run and a sweep's training say that this build has no
+# learner; evaluate --policy, render, config, plot and sweep --aggregate-only work as usual
 add_executable(spa-cli
   main.cpp
   interrupt.cpp
@@ -16,11 +15,19 @@ add_executable(spa-cli
   cmd_evaluate.cpp
   cmd_config.cpp
   cmd_render.cpp
-  cmd_train.cpp
   cmd_plot.cpp
   cmd_sweep.cpp
   cmd_export.cpp
   sweep.cpp
 )
 target_include_directories(spa-cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(spa-cli PRIVATE spa::experiment spa::core spa::env spa::apf spa::baselines spa::learn spa::plot CLI11::CLI11 spa_options)
+target_link_libraries(spa-cli PRIVATE spa::experiment spa::core spa::env spa::apf spa::baselines spa::plot
+                      CLI11::CLI11 spa_options)
+if(SPA_BUILD_LEARN)
+  target_sources(spa-cli PRIVATE cmd_train.cpp)
+  target_link_libraries(spa-cli PRIVATE spa::learn)
+  target_compile_definitions(spa-cli PRIVATE SPA_HAVE_LEARN=1)
+else()
+  target_sources(spa-cli PRIVATE cmd_train_unavailable.cpp)
+  target_compile_definitions(spa-cli PRIVATE SPA_HAVE_LEARN=0)
+endif()

@@ -9,8 +9,11 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "core/run_dir.hpp"
 #include "flocking/flocking_env.hpp"
+#if SPA_HAVE_LEARN
 #include "learn/trained_policy.hpp"
+#endif
 #include "sweep.hpp"
 
 namespace spa::cli {
@@ -48,10 +51,11 @@ void export_marl_eval(const ExportOptions& opt) {
 void export_actor(const ExportOptions& opt) {
   if (opt.out.empty()) throw std::invalid_argument("--run needs --out FILE (e.g. --out actor.pt)");
   const fs::path run(opt.source.run_dir);
-  if (!fs::is_regular_file(run / "config.json"))
+  if (!fs::is_regular_file(RunDir(run).config()))
     throw std::invalid_argument("--run '" + run.string() + "': not a run directory (no config.json)");
   // the run's env checks the checkpoint's shapes, as evaluate does
-  const ExperimentConfig config = experiment_from_json(read_json_file(run / "config.json"));
+  const ExperimentConfig config = experiment_from_json(read_json_file(RunDir(run).config()));
+#if SPA_HAVE_LEARN
   const FlockingEnv env(config.env);
   const auto policy = load_trained_policy(checkpoint_path(opt.source), &env);
   prepare_output_file(opt.out, opt.force);
@@ -61,6 +65,9 @@ void export_actor(const ExportOptions& opt) {
   for (int h : w.hidden) hidden += (hidden.empty() ? "" : ",") + std::to_string(h);
   spdlog::info("wrote {}: {} actors, obs_dim {}, act_dim {}, hidden [{}]", opt.out, w.num_agents, w.obs_dim,
                w.act_dim, hidden);
+#else
+  no_learner("export --run");
+#endif
 }
 
 void run_export(const ExportOptions& opt) {

@@ -154,12 +154,14 @@ void run_member(const SweepOptions& opt) {
 void run_sweep(const SweepOptions& opt) {
   if (opt.aggregate_only && !opt.member.empty())
     throw std::invalid_argument("--member and --aggregate-only exclude each other");
-  if (!opt.member.empty()) {
-    run_member(opt);
-    return;
-  }
   if (opt.aggregate_only) {
     run_aggregate_only(opt);
+    return;
+  }
+  // every other form trains, here or through scripts that call this binary
+  if (!kHaveLearner) no_learner(opt.member.empty() ? "sweep (its runs' training)" : "sweep --member");
+  if (!opt.member.empty()) {
+    run_member(opt);
     return;
   }
   require(opt.emit.empty() || opt.emit == "slurm", "--emit", opt.emit, "slurm");

@@ -18,6 +18,7 @@
 #include "core/run_lock.hpp"
 #include "flocking/flocking_env.hpp"
 #include "interrupt.hpp"
+#include "core/run_dir.hpp"
 #include "learn/trainer.hpp"
 
 namespace spa::cli {
@@ -111,8 +112,6 @@ std::string time_stamp() {
   return stamp;
 }
 
-/// The seeds of a pack, run side by side: its members' directory names, in pack.json of each.
-constexpr const char* kPackFile = "pack.json";
 
 /// One run of this command: its config, directory and, in a pack, its own logger.
 struct Member {
@@ -195,7 +194,7 @@ std::vector<Member> fresh_members(const TrainOptions& opt) {
 /// The members of the run (or pack) in `dir`, from their config.json files.
 std::vector<Member> resumed_members(const TrainOptions& opt) {
   const fs::path dir = opt.resume;
-  if (!fs::exists(dir / "config.json"))
+  if (!fs::exists(RunDir(dir).config()))
     throw std::invalid_argument("--resume " + opt.resume + ": not a run directory (no config.json)");
   if (!opt.config.config_file.empty() || !opt.config.overrides.empty() || !opt.config.preset.empty() ||
       !opt.seed.empty() ||
@@ -203,24 +202,24 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
     throw std::invalid_argument("--resume continues a run with its own config.json; "
                                 "only --episodes and --threads may change");
   std::vector<fs::path> dirs = {dir};
-  if (fs::exists(dir / kPackFile)) {
+  if (fs::exists(RunDir(dir).pack())) {
     // a pack is resumed whole, from any of its members
     dirs.clear();
     try {
-      for (const auto& name : read_json_file(dir / kPackFile).at("runs").get<std::vector<std::string>>())
+      for (const auto& name : read_json_file(RunDir(dir).pack()).at("runs").get<std::vector<std::string>>())
         dirs.push_back(dir.parent_path() / name);
     } catch (const nlohmann::json::exception& e) {
-      throw std::invalid_argument("--resume " + opt.resume + ": bad " + kPackFile + ": " + e.what());
+      throw std::invalid_argument("--resume " + opt.resume + ": bad " + RunDir(dir).pack().string() + ": " + e.what());
     }
   }
   std::vector<Member> members;
   for (const auto& d : dirs) {
-    if (!fs::exists(d / "config.json"))
+    if (!fs::exists(RunDir(d).config()))
       throw std::invalid_argument("--resume " + opt.resume + ": its pack member '" + d.string() +
                                   "' is missing (no config.json); a pack resumes only whole");
     Member m;
     m.dir = d;
-    m.cfg = experiment_from_json(read_json_file(d / "config.json"));
+    m.cfg = experiment_from_json(read_json_file(RunDir(d).config()));
     if (opt.episodes_flag->count() > 0) m.cfg.train.episodes = opt.episodes;
     if (opt.threads_flag->count() > 0) m.cfg.train.threads = opt.threads;
     m.cfg.train.validate();
@@ -234,7 +233,7 @@ void run_train(const TrainOptions& opt) {
   const std::atomic<bool>* stop = install_interrupt_handlers();
   const bool resuming = !opt.resume.empty();
   std::vector<Member> members = resuming ? resumed_members(opt) : fresh_members(opt);
-  const bool pack = members.size() > 1 || fs::exists(members.front().dir / kPackFile);
+  const bool pack = members.size() > 1 || fs::exists(RunDir(members.front().dir).pack());
 
   // every env and mu from its member's config; envs are copied by the trainers
   std::vector<std::unique_ptr<FlockingEnv>> envs;
@@ -263,9 +262,9 @@ void run_train(const TrainOptions& opt) {
       // third process lock a new one beside ours)
       for (const auto& entry : fs::directory_iterator(m.dir))
         if (entry.path().filename() != RunLock::kFileName) fs::remove_all(entry.path());
-      write_file_atomic(m.dir / "config.json", to_json(m.cfg).dump(2) + "\n");
-      write_file_atomic(m.dir / "command.txt", opt.command_line + "\n");
-      if (pack) write_file_atomic(m.dir / kPackFile, pack_json.dump(2) + "\n");
+      write_file_atomic(RunDir(m.dir).config(), to_json(m.cfg).dump(2) + "\n");
+      write_file_atomic(RunDir(m.dir).command(), opt.command_line + "\n");
+      if (pack) write_file_atomic(RunDir(m.dir).pack(), pack_json.dump(2) + "\n");
     }
   }
   // each run logs into its own log.txt; in a pack through its own logger, its seed on every line
@@ -275,7 +274,7 @@ void run_train(const TrainOptions& opt) {
     for (auto& sink : console->sinks()) sink->set_pattern("[%H:%M:%S] [%^%l%$] [%n] %v");
   std::vector<std::shared_ptr<spdlog::sinks::basic_file_sink_mt>> files;
   for (auto& m : members) {
-    files.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>((m.dir / "log.txt").string()));
+    files.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(RunDir(m.dir).log().string()));
     files.back()->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%l] %v");
     if (pack) {
       std::vector<spdlog::sink_ptr> sinks = console->sinks();
@@ -359,18 +358,7 @@ void run_train(const TrainOptions& opt) {
 
 std::string quote_command(int argc, char** argv) {
   std::string s;
-  for (int i = 0; i < argc; ++i) {
-    std::string a = argv[i];
-    const bool plain = a.find_first_of(" \t\"'\\$`*?;&|<>()") == std::string::npos && !a.empty();
-    if (!s.empty()) s += ' ';
-    if (plain) {
-      s += a;
-    } else {
-      s += '\'';
-      for (char ch : a) s += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-      s += '\'';
-    }
-  }
+  for (int i = 0; i < argc; ++i) s += (i ? " " : "") + shell_quote(argv[i]);
   return s;
 }
 

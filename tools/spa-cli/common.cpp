@@ -2,12 +2,30 @@
 
 #include <algorithm>
 
+#include "core/run_dir.hpp"
 #include "flocking/flocking_env.hpp"
+#if SPA_HAVE_LEARN
 #include "learn/trained_policy.hpp"
+#endif
 
 namespace spa::cli {
 
 namespace fs = std::filesystem;
+
+void no_learner(const std::string& what) {
+  throw std::invalid_argument(what + " needs the learners, and this spa-cli was built without them "
+                              "(SPA_BUILD_LEARN=OFF: no LibTorch); evaluate --policy, render --policy, "
+                              "config, plot and sweep --aggregate-only work here");
+}
+
+std::string shell_quote(const std::string& word) {
+  const bool plain = !word.empty() && word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                             "0123456789_-+./=:,@%") == std::string::npos;
+  if (plain) return word;
+  std::string q = "'";
+  for (char ch : word) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
+}
 
 void add_config_flags(CLI::App& cmd, ConfigFlags& flags) {
   cmd.add_option("--preset", flags.preset,
@@ -43,11 +61,11 @@ void add_policy_flags(CLI::App& cmd, PolicySource& source) {
 fs::path checkpoint_path(const PolicySource& source) {
   const fs::path run(source.run_dir);
   if (source.checkpoint == "latest") return run;
-  const fs::path ckpt = fs::exists(run / "checkpoints" / source.checkpoint) ? run / "checkpoints" / source.checkpoint
-                                                                           : fs::path(source.checkpoint);
+  const fs::path in_run = RunDir(run).checkpoint(source.checkpoint);
+  const fs::path ckpt = fs::exists(in_run) ? in_run : fs::path(source.checkpoint);
   if (!fs::exists(ckpt))
     throw std::invalid_argument("invalid --checkpoint = " + source.checkpoint + ": no such file in " +
-                                (run / "checkpoints").string());
+                                RunDir(run).checkpoints().string());
   return ckpt;
 }
 
@@ -55,12 +73,16 @@ LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags) {
   LoadedPolicy loaded;
   if (!source.run_dir.empty()) {
     const fs::path run(source.run_dir);
-    if (!fs::exists(run / "config.json"))
+    if (!fs::exists(RunDir(run).config()))
       throw std::invalid_argument("--run " + source.run_dir + ": not a run directory (no config.json)");
     // the run's own config is the base, so the env matches the one it was trained on
-    loaded.config = load_experiment(flags, experiment_from_json(read_json_file(run / "config.json")));
+    loaded.config = load_experiment(flags, experiment_from_json(read_json_file(RunDir(run).config())));
+#if SPA_HAVE_LEARN
     const FlockingEnv env(loaded.config.env);
     loaded.policy = load_trained_policy(checkpoint_path(source), &env);
+#else
+    no_learner("--run " + source.run_dir + " (a trained policy)");
+#endif
     loaded.label = loaded.config.learner.algo + "-s" + std::to_string(loaded.config.train.seed);
     return loaded;
   }

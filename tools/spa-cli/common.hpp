@@ -15,6 +15,16 @@
 
 namespace spa::cli {
 
+/// Whether this spa-cli has the learners (built with SPA_BUILD_LEARN, i.e. with LibTorch).
+constexpr bool kHaveLearner = SPA_HAVE_LEARN;
+
+/// Throws std::invalid_argument: `what` needs the learners, which this build does not have.
+[[noreturn]] void no_learner(const std::string& what);
+
+/// A word for a POSIX shell: as is when it has only safe characters, else single-quoted (the
+/// command lines in command.txt, the sweep's logs and Slurm scripts).
+std::string shell_quote(const std::string& word);
+
 /// Flags every config-reading subcommand takes.
 struct ConfigFlags {
   std::string preset;                  ///< --preset: a named patch over the defaults

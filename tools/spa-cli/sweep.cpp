@@ -25,7 +25,7 @@
 
 #include "interrupt.hpp"
 #include "learn/learn_config.hpp"
-#include "learn/trainer.hpp"
+#include "core/run_dir.hpp"
 
 namespace spa::cli {
 
@@ -176,7 +176,7 @@ std::vector<std::string> evaluate_apf_args(const SweepManifest& m, const fs::pat
 
 bool training_completed(const fs::path& run) {
   try {
-    const Json j = read_json_file(run / "results.json");
+    const Json j = read_json_file(RunDir(run).results());
     return j.value("status", "") == "completed";
   } catch (const std::exception&) {
     return false;  // absent or half-written: not finished
@@ -200,7 +200,7 @@ std::optional<EvalMetrics> read_evaluation(const fs::path& eval_dir, int episode
 std::string run_config_difference(const fs::path& run, const ExperimentConfig& expected) {
   // read back through the config structs, so that a config.json of an earlier build, without
   // the fields added since, compares by the defaults it was trained with
-  Json there = to_json(experiment_from_json(read_json_file(run / "config.json")));
+  Json there = to_json(experiment_from_json(read_json_file(RunDir(run).config())));
   Json now = to_json(expected);
   // threads change speed, not results
   for (Json* j : {&there, &now})
@@ -345,7 +345,7 @@ void run_sweep_locally(const SweepManifest& m, const fs::path& dir, const LocalS
     if (!selected[i]) continue;
     const fs::path run = dir / "runs" / members[i].name;
     State& st = states[i];
-    st.usable = fs::exists(run / "config.json");
+    st.usable = fs::exists(RunDir(run).config());
     if (st.usable) {
       std::string diff;
       try {
@@ -373,7 +373,7 @@ void run_sweep_locally(const SweepManifest& m, const fs::path& dir, const LocalS
   auto pack_of = [&](int i) {
     std::vector<std::string> names;
     try {
-      const fs::path file = dir / "runs" / members[i].name / "pack.json";
+      const fs::path file = RunDir(dir / "runs" / members[i].name).pack();
       if (fs::exists(file)) names = read_json_file(file).at("runs").get<std::vector<std::string>>();
     } catch (const std::exception&) {
       names = {"(unreadable)"};
@@ -408,7 +408,7 @@ void run_sweep_locally(const SweepManifest& m, const fs::path& dir, const LocalS
     for (int i : pending) {
       const fs::path run = dir / "runs" / members[i].name;
       resumable = resumable && states[i].usable && pack_of(i) == names &&
-                  (!names.empty() || fs::exists(latest_checkpoint(run))) &&
+                  (!names.empty() || fs::exists(RunDir(run).latest_checkpoint())) &&
                   (names.empty() || std::find(names.begin(), names.end(), members[i].name) != names.end());
     }
     for (const auto& name : names) {
@@ -419,7 +419,7 @@ void run_sweep_locally(const SweepManifest& m, const fs::path& dir, const LocalS
     const fs::path log = dir / "logs" / (pk.label + ".log");
     if (resumable) {
       const fs::path run = dir / "runs" / members[pending.front()].name;
-      for (int i : pending) states[i].note = "resuming from " + latest_checkpoint(dir / "runs" / members[i].name).string();
+      for (int i : pending) states[i].note = "resuming from " + RunDir(dir / "runs" / members[i].name).latest_checkpoint().string();
       first.push_back(Task{Task::kResume, pending, pk.label,
                            {"train", "--resume", run.string(), "--threads", std::to_string(threads)}, log});
     } else {
@@ -555,45 +555,33 @@ void run_sweep_locally(const SweepManifest& m, const fs::path& dir, const LocalS
 
 namespace {
 
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) out.push_back(field);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
 /// RUN/metrics/eval.csv column by column, keyed by header name (the episode column as
 /// "episodes", whichever spelling the header uses); null when there is no such file.
 Json read_eval_curve(const fs::path& csv) {
-  std::ifstream in(csv);
-  if (!in) return nullptr;
-  std::string line;
-  if (!std::getline(in, line)) return nullptr;
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  std::vector<std::string> header = split_csv(line);
+  if (!fs::is_regular_file(csv)) return nullptr;
+  CsvTable table;
+  try {
+    table = read_csv_table(csv);
+  } catch (const std::invalid_argument&) {
+    return nullptr;
+  }
+  if (table.header.empty()) return nullptr;
+  std::vector<std::string> header = table.header;
   for (auto& h : header)
     if (h == "episode") h = "episodes";
   std::vector<Json> columns(header.size(), Json::array());
-  while (std::getline(in, line)) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const auto fields = split_csv(line);
+  for (const auto& row : table.rows)
     for (std::size_t c = 0; c < header.size(); ++c) {
       char* end = nullptr;
-      const std::string f = c < fields.size() ? fields[c] : "";
+      const std::string f = c < row.fields.size() ? row.fields[c] : "";
       const double v = std::strtod(f.c_str(), &end);
       if (f.empty() || *end != '\0' || !std::isfinite(v)) columns[c].push_back(nullptr);
       else columns[c].push_back(v);
     }
-  }
   Json curve = Json::object();
   for (std::size_t c = 0; c < header.size(); ++c) curve[header[c]] = std::move(columns[c]);
   return curve;
 }
-
-std::string csv_number(double x) { return std::isfinite(x) ? fmt::format("{}", x) : ""; }
 
 }  // namespace
 
@@ -608,7 +596,7 @@ std::vector<std::string> aggregate_sweep(const SweepManifest& m, const fs::path&
   auto csv_row = [&csv](const std::string& algo, std::size_t n, const char* over, const EvalMetrics* e) {
     csv += algo + "," + std::to_string(n) + "," + over;
     for (std::size_t k = 0; k < metric_names().size(); ++k)
-      csv += e ? "," + csv_number(metric_at(*e, k).mean) + "," + csv_number(metric_at(*e, k).stderr_) : ",,";
+      csv += e ? "," + format_exact(metric_at(*e, k).mean) + "," + format_exact(metric_at(*e, k).stderr_) : ",,";
     csv += "\n";
   };
 
@@ -631,7 +619,7 @@ std::vector<std::string> aggregate_sweep(const SweepManifest& m, const fs::path&
                        {"seed", mb.seed},
                        {"dir", (fs::path("runs") / mb.name).string()},
                        {"metrics", to_json(*eval)},
-                       {"curve", read_eval_curve(run / "metrics" / "eval.csv")}};
+                       {"curve", read_eval_curve(RunDir(run).eval_csv())}};
     }
     const EvalMetrics pooled = pool_over_seeds(per_seed);
     algorithms[algo] = {{"runs", names},
@@ -670,7 +658,7 @@ namespace {
 std::string marl_eval_task(const SweepManifest& m, const fs::path& dir, const std::vector<SweepMember>& members) {
   for (const auto& mb : members) {
     try {
-      const Json env = read_json_file(dir / "runs" / mb.name / "config.json").at("env");
+      const Json env = read_json_file(RunDir(dir / "runs" / mb.name).config()).at("env");
       return "n" + std::to_string(env.at("num_agents").get<int>()) + "-m" +
              std::to_string(env.at("num_obstacles").get<int>());
     } catch (const std::exception&) {
@@ -709,7 +697,7 @@ MarlEvalExport marl_eval_export(const SweepManifest& m, const fs::path& dir) {
         continue;
       }
       Ordered steps = Ordered::object();
-      const Json curve = read_eval_curve(run / "metrics" / "eval.csv");
+      const Json curve = read_eval_curve(RunDir(run).eval_csv());
       // behaviour cloning evaluates during its fit, after all its env steps: its x axis is the
       // fit's iteration
       LearnerConfig learner;
@@ -717,7 +705,7 @@ MarlEvalExport marl_eval_export(const SweepManifest& m, const fs::path& dir) {
       const std::string x = is_behaviour_cloning(learner) ? "iteration" : "env_steps";
       if (curve.is_null() || !curve.contains(x)) {
         spdlog::warn("marl-eval export: {} has no periodic evaluations ({}); only its absolute_metrics",
-                     mb.name, (run / "metrics" / "eval.csv").string());
+                     mb.name, RunDir(run).eval_csv().string());
       } else {
         const Json& counts = curve.at(x);
         for (std::size_t j = 0; j < counts.size(); ++j) {
@@ -751,15 +739,6 @@ MarlEvalExport marl_eval_export(const SweepManifest& m, const fs::path& dir) {
 }
 
 // --- Slurm ---------------------------------------------------------------------------------
-
-std::string shell_quote(const std::string& word) {
-  const bool plain = !word.empty() && word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                                             "0123456789_-+./=:,@%") == std::string::npos;
-  if (plain) return word;
-  std::string q = "'";
-  for (char ch : word) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  return q + "'";
-}
 
 namespace {
 

@@ -108,7 +108,5 @@ struct MarlEvalExport {
 };
 MarlEvalExport marl_eval_export(const SweepManifest& m, const std::filesystem::path& dir);
 
-/// A word for a POSIX shell: as is when it has only safe characters, else single-quoted.
-std::string shell_quote(const std::string& word);
 
 }  // namespace spa::cli

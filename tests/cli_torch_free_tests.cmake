@@ -1,0 +1,12 @@
+# spa-cli cases of cli_test.sh that need no learner: registered in every build, so the sanitizer
+# build (SPA_BUILD_LEARN=OFF) runs the CLI too. `no_learner` checks what such a build refuses.
+set(SPA_CLI_TORCH_FREE_CASES
+  evaluate_apf evaluate_baselines config_defaults render_apf
+  bad_episodes bad_unknown_key bad_negative_radius bad_missing_file bad_set_key bad_policy bad_flag)
+if(NOT SPA_BUILD_LEARN)
+  list(APPEND SPA_CLI_TORCH_FREE_CASES no_learner)
+endif()
+foreach(case ${SPA_CLI_TORCH_FREE_CASES})
+  add_test(NAME cli_${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:spa-cli> ${case})
+endforeach()
