@@ -383,7 +383,9 @@ spa::ReplayBuffer random_buffer(int n, int O, int A, int size, std::uint64_t see
   return b;
 }
 
-void check_against_reference(LearnerConfig cfg) {
+// saturate_targets: the target actors' weights scaled up, so that pi' sits near +-1 and the
+// smoothing noise pushes it out of the box (the thrust must be clipped, the angle wrapped)
+void check_against_reference(LearnerConfig cfg, bool saturate_targets = false) {
   const int n = 3, O = 4, A = 2;
   cfg.actor_hidden = {16, 16};
   cfg.critic_hidden = {16, 16};
@@ -394,6 +396,10 @@ void check_against_reference(LearnerConfig cfg) {
   cfg.angle_component = 1;  // the cloning distance and the smoothed targets wrap u1
   spa::Rng init(21);
   spa::Learner L(cfg, n, O, A, init);
+  if (saturate_targets) {
+    torch::NoGradGuard no_grad;
+    L.target_actor()->flat().mul_(8.0);
+  }
   spa::ReferenceOptions keep;
   keep.keep_gradients = true;
   spa::ReferenceLearner R(L, keep);
@@ -479,6 +485,11 @@ TEST_CASE("learner: the batched update equals n separate networks updated one by
     cfg.target_noise_sigma = 0.3;
     cfg.target_noise_clip = 0.1;
     check_against_reference(cfg);
+  }
+  SECTION("spa-matd3 with saturated target actors: smoothed actions leave the box") {
+    LearnerConfig cfg;
+    spa::apply_algo_preset("spa-matd3", cfg);
+    check_against_reference(cfg, true);
   }
 }
 
