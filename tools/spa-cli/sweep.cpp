@@ -583,10 +583,33 @@ Json read_eval_curve(const fs::path& csv) {
   return curve;
 }
 
+/// What the aggregate and the marl-eval export read of one run: its final evaluation (when its
+/// training completed and the evaluation covers the sweep's episodes) and its eval.csv curve.
+struct RunResults {
+  SweepMember member;
+  fs::path dir;
+  std::optional<EvalMetrics> eval;
+  Json curve;  ///< read_eval_curve; null without eval.csv
+};
+
+/// Every member's results, each run's files read once.
+std::vector<RunResults> read_run_results(const SweepManifest& m, const fs::path& dir) {
+  std::vector<RunResults> out;
+  for (const auto& mb : sweep_members(m)) {
+    RunResults r{mb, dir / "runs" / mb.name, std::nullopt, nullptr};
+    r.eval = training_completed(r.dir) ? read_evaluation(r.dir / "eval", m.eval_episodes) : std::nullopt;
+    if (r.eval) r.curve = read_eval_curve(RunDir(r.dir).eval_csv());
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+MarlEvalExport marl_eval_from(const SweepManifest& m, const fs::path& dir, const std::vector<RunResults>& results);
+
 }  // namespace
 
 std::vector<std::string> aggregate_sweep(const SweepManifest& m, const fs::path& dir) {
-  const auto members = sweep_members(m);
+  const auto results_of_runs = read_run_results(m, dir);
   std::vector<std::string> missing;
   Json algorithms = Json::object(), runs = Json::object();
 
@@ -603,23 +626,22 @@ std::vector<std::string> aggregate_sweep(const SweepManifest& m, const fs::path&
   for (const auto& algo : m.algos) {
     std::vector<EvalMetrics> per_seed;
     Json names = Json::array(), seeds = Json::array(), absent = Json::array();
-    for (const auto& mb : members) {
+    for (const auto& r : results_of_runs) {
+      const SweepMember& mb = r.member;
       if (mb.algo != algo) continue;
-      const fs::path run = dir / "runs" / mb.name;
-      const auto eval = training_completed(run) ? read_evaluation(run / "eval", m.eval_episodes) : std::nullopt;
-      if (!eval) {
+      if (!r.eval) {
         missing.push_back(mb.name);
         absent.push_back(mb.name);
         continue;
       }
-      per_seed.push_back(*eval);
+      per_seed.push_back(*r.eval);
       names.push_back(mb.name);
       seeds.push_back(mb.seed);
       runs[mb.name] = {{"algo", mb.algo},
                        {"seed", mb.seed},
                        {"dir", (fs::path("runs") / mb.name).string()},
-                       {"metrics", to_json(*eval)},
-                       {"curve", read_eval_curve(RunDir(run).eval_csv())}};
+                       {"metrics", to_json(*r.eval)},
+                       {"curve", r.curve}};
     }
     const EvalMetrics pooled = pool_over_seeds(per_seed);
     algorithms[algo] = {{"runs", names},
@@ -647,7 +669,7 @@ std::vector<std::string> aggregate_sweep(const SweepManifest& m, const fs::path&
                      {"algorithms", algorithms}, {"runs", runs},                     {"missing", missing}};
   write_file_atomic(dir / "aggregate.csv", csv);
   write_file_atomic(dir / "results.json", results.dump(2) + "\n");
-  write_file_atomic(dir / "marl_eval.json", marl_eval_export(m, dir).text);
+  write_file_atomic(dir / "marl_eval.json", marl_eval_from(m, dir, results_of_runs).text);
   return missing;
 }
 
@@ -681,23 +703,30 @@ std::string marl_eval_metric(const std::string& name) { return name == "reward" 
 }  // namespace
 
 MarlEvalExport marl_eval_export(const SweepManifest& m, const fs::path& dir) {
+  return marl_eval_from(m, dir, read_run_results(m, dir));
+}
+
+namespace {
+
+MarlEvalExport marl_eval_from(const SweepManifest& m, const fs::path& dir, const std::vector<RunResults>& results) {
   using Ordered = nlohmann::ordered_json;  // marl-eval reads steps and runs in file order
   const auto members = sweep_members(m);
   MarlEvalExport result;
   Ordered algorithms = Ordered::object();
   for (const auto& algo : m.algos) {
     Ordered runs = Ordered::object();
-    for (const auto& mb : members) {
+    for (const auto& r : results) {
+      const SweepMember& mb = r.member;
       if (mb.algo != algo) continue;
-      const fs::path run = dir / "runs" / mb.name;
-      const auto eval = training_completed(run) ? read_evaluation(run / "eval", m.eval_episodes) : std::nullopt;
-      if (!eval) {
+      const fs::path& run = r.dir;
+      if (!r.eval) {
         spdlog::warn("marl-eval export: leaving out {}: no usable evaluation in {}", mb.name, run.string());
         result.skipped.push_back(mb.name);
         continue;
       }
+      const EvalMetrics* eval = &*r.eval;
       Ordered steps = Ordered::object();
-      const Json curve = read_eval_curve(RunDir(run).eval_csv());
+      const Json& curve = r.curve;
       // behaviour cloning evaluates during its fit, after all its env steps: its x axis is the
       // fit's iteration
       LearnerConfig learner;
@@ -737,6 +766,8 @@ MarlEvalExport marl_eval_export(const SweepManifest& m, const fs::path& dir) {
   result.text = doc.dump(2) + "\n";
   return result;
 }
+
+}  // namespace
 
 // --- Slurm ---------------------------------------------------------------------------------
 
