@@ -692,3 +692,14 @@ TEST_CASE("determinism: a fixed seed and action sequence give a fixed hash", "[e
   CHECK(episodes > 10);
   CHECK(h == 0x4a5a7aa6833cf799ULL);
 }
+
+TEST_CASE("flocking env: reward terms are in SPEC section 5's order", "[flocking_env]") {
+  const auto& names = spa::reward_term_names();
+  REQUIRE(names.size() == 6);
+  CHECK(names[spa::kTrans] == "trans");
+  CHECK(names[spa::kFlock] == "flock");
+  CHECK(names[spa::kCol] == "col");
+  CHECK(names[spa::kCross] == "cross");
+  CHECK(names[spa::kStep] == "step");
+  CHECK(names[spa::kStab] == "stab");
+}

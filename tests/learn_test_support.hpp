@@ -47,7 +47,7 @@ class PointFlockEnv final : public MultiAgentEnv {
     result_.rewards = Eigen::ArrayXd::Zero(n_);
     result_.force = Eigen::ArrayXd::Zero(n_);
     result_.flock_distance = Eigen::ArrayXd::Zero(n_);
-    result_.reward_terms = AgentArray::Zero(n_, kNumRewardTerms);
+    result_.reward_terms = AgentArray::Zero(n_, 0);  // a stand-in: its reward has no terms
     observe();
     return result_.observations;
   }

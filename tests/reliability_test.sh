@@ -15,8 +15,8 @@ cd "$work"
 tiny=(--set learner.warmup_transitions=100 --set train.save_every=4 --set train.eval_every=10
       --set train.eval_episodes=5 --set learner.buffer_capacity=20000)
 
-# the disk-fault cases: a real run with its default buffer (a checkpoint at 100 episodes is
-# ~1.6 MB, at 200 ~1.9 MB), on a tmpfs made here; skipped (77) where this machine cannot mount one
+# the disk-fault cases: a real run with its default buffer (its checkpoints grow with the
+# buffer, episode by episode), on a tmpfs made here; skipped (77) where this machine cannot mount one
 disk=(--algo spa-marl --seed 0 --set train.eval_every=50 --set train.eval_episodes=20
       --set train.save_every=100)
 mnt=""
@@ -179,9 +179,13 @@ case "$case_name" in
     [ ! -e runs ] || fail "a run directory was created: $(ls runs)"
     ;;
   disk_full_checkpoint)
-    # 3 MB holds the run and its checkpoint at 100 episodes, not that one and the next beside it
-    mount_tmpfs 3m
+    # a tmpfs that holds the run and its checkpoint at episode 100, but not that one and the next
+    # beside it: sized from the same run's checkpoints on the ordinary disk
     reference
+    expect 0 "done" "$cli" train "${disk[@]}" --episodes 100 --name ref100 --runs-dir runs
+    at100=$(stat -c %s runs/ref100/checkpoints/latest.ckpt)
+    at300=$(stat -c %s runs/ref/checkpoints/latest.ckpt)
+    mount_tmpfs "$(( (at100 + at300 / 2) / 1024 ))k"
     expect 1 "cannot write checkpoint '$mnt/r/checkpoints/latest.ckpt'.*No space left on device" \
       "$cli" train "${disk[@]}" --episodes 300 --name r --runs-dir "$mnt"
     ls "$mnt/r/checkpoints" | grep -q tmp && fail "a temporary checkpoint was left behind"

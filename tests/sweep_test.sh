@@ -297,6 +297,10 @@ case "$case_name" in
     grep -q 'exec "$spa_cli" sweep --out "$sweep" --member "$label"' sw/sweep.sbatch ||
       fail "the array task does not call spa-cli sweep --member"
     grep -q "^#SBATCH --requeue$" sw/sweep.sbatch || fail "the array is not requeueable"
+    grep -q -- '--member "$label" --threads-per-run 1$' sw/sweep.sbatch || fail "the tasks retrain without --force"
+    # emitted with --force, the tasks retrain runs of another configuration, as a local --force would
+    expect 0 "submit with" "$cli" sweep --algos spa-marl --seeds 0 --out fz --emit slurm --force "${tiny[@]}"
+    grep -q -- '--member "$label" --threads-per-run 1 --force$' fz/sweep.sbatch || fail "--force does not reach the tasks"
     # and --member checks its input like the rest
     expect 2 "invalid --member 'nope'.*spa-marl-s0\+1, maddpg-s0\+1" "$cli" sweep --out sw --member nope
     expect 2 "--member reads the sweep from DIR/sweep.json; drop --seeds" "$cli" sweep --out sw --member maddpg-s0+1 --seeds 3

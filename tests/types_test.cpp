@@ -11,14 +11,3 @@ TEST_CASE("outcome names are the ones the CSV files and the docs use") {
   CHECK(std::string(spa::outcome_name(spa::Outcome::kCrossing)) == "crossing");
   CHECK(std::string(spa::outcome_name(spa::Outcome::kTimeout)) == "timeout");
 }
-
-TEST_CASE("reward terms are in SPEC section 5's order") {
-  const auto& names = spa::reward_term_names();
-  REQUIRE(names.size() == 6);
-  CHECK(names[spa::kTrans] == "trans");
-  CHECK(names[spa::kFlock] == "flock");
-  CHECK(names[spa::kCol] == "col");
-  CHECK(names[spa::kCross] == "cross");
-  CHECK(names[spa::kStep] == "step");
-  CHECK(names[spa::kStab] == "stab");
-}

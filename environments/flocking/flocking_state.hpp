@@ -10,6 +10,7 @@
 
 #include "core/types.hpp"
 #include "flocking/flocking_config.hpp"
+#include "flocking/reward_terms.hpp"
 
 namespace spa {
 

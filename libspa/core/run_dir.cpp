@@ -59,7 +59,10 @@ CsvAppender::CsvAppender(std::filesystem::path path, std::string_view header,
   if (keep_bytes >= 0) {
     std::error_code ec;
     const auto size = std::filesystem::exists(path_) ? std::filesystem::file_size(path_, ec) : 0;
-    if (ec || static_cast<std::int64_t>(size) < keep_bytes)
+    if (ec)
+      throw std::runtime_error("cannot resume: cannot read the size of '" + path_.string() + "': " +
+                               ec.message());
+    if (static_cast<std::int64_t>(size) < keep_bytes)
       throw std::invalid_argument("cannot resume: '" + path_.string() + "' has " +
                                   std::to_string(size) + " bytes, the checkpoint expects at least " +
                                   std::to_string(keep_bytes));

@@ -13,10 +13,4 @@ const char* outcome_name(Outcome outcome) {
   return "unknown";
 }
 
-const std::array<std::string_view, kNumRewardTerms>& reward_term_names() {
-  static const std::array<std::string_view, kNumRewardTerms> names = {"trans", "flock", "col",
-                                                                      "cross", "step",  "stab"};
-  return names;
-}
-
 }  // namespace spa

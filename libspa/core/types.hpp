@@ -3,10 +3,8 @@
 
 #include <Eigen/Core>
 
-#include <array>
 #include <cstdint>
 #include <string>
-#include <string_view>
 #include <vector>
 
 namespace spa {
@@ -30,17 +28,11 @@ enum class Outcome : std::uint8_t { kRunning = 0, kSuccess, kCollision, kCrossin
 
 const char* outcome_name(Outcome outcome);
 
-/// The six reward terms of SPEC section 5, in this order in every array of terms.
-enum RewardTerm : int { kTrans = 0, kFlock, kCol, kCross, kStep, kStab, kNumRewardTerms };
-
-/// Names of the reward terms, indexed by RewardTerm ("trans", "flock", ...).
-const std::array<std::string_view, kNumRewardTerms>& reward_term_names();
-
 /// What one env step returns. Owned by the env and overwritten by the next step.
 struct StepResult {
   AgentArray observations;     ///< [n_agents, obs_dim], after the move
   Eigen::ArrayXd rewards;      ///< [n_agents], the weighted sum of the terms
-  AgentArray reward_terms;     ///< [n_agents, kNumRewardTerms], unweighted terms (px, or as configured)
+  AgentArray reward_terms;     ///< [n_agents, the env's terms]: the reward's unweighted terms, in an order the env names (may be empty)
   Eigen::ArrayXd force;        ///< [n_agents], applied force magnitude F in units/step^2
   Eigen::ArrayXd flock_distance;  ///< [n_agents], d_f after the move, in units
   bool terminated = false;     ///< success, collision or crossing

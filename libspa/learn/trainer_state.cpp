@@ -96,7 +96,7 @@ TrainerState trainer_state_from_json(const Json& j) {
     if (s.has_eval) s.last_eval = metrics_from_json(j.at("last_eval"));
     j.at("last_eval_at").get_to(s.last_eval_at);
   } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(std::string("bad trainer state: ") + e.what());
+    throw std::invalid_argument(e.what());
   }
   return s;
 }

@@ -122,19 +122,27 @@ void TrainingRun::resume(const std::filesystem::path& path) {
   if (!(in.flags() & kResumable))
     throw std::invalid_argument(where + "it is a policy snapshot without the replay buffer; "
                                 "resume from checkpoints/latest.ckpt");
+  // the fingerprint first: a checkpoint of another configuration or format says so, rather
+  // than failing on a state field that format lacks
   Json saved;
-  TrainerState state;
   try {
     saved = Json::parse(in.get_text("fingerprint"));
-    state = trainer_state_from_json(Json::parse(in.get_text("state.json")));
-  } catch (const std::exception& e) {
-    throw std::invalid_argument(where + "bad state record: " + e.what());
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(where + "bad fingerprint record: " + e.what());
   }
   std::string differences;
   diff_keys(saved, fingerprint(), "", differences);
   if (!differences.empty())
     throw std::invalid_argument(where + "the checkpoint was written with another configuration "
                                 "or shapes: " + differences);
+  TrainerState state;
+  try {
+    state = trainer_state_from_json(Json::parse(in.get_text("state.json")));
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(where + "bad state record: " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(where + "bad state record: " + e.what());
+  }
   load_model(in);
   buffer_->restore_layout(state.buffer_layout);
   for (const auto& f : buffer_->fields()) in.get(f.name, f.data, f.bytes);

@@ -44,7 +44,8 @@ class TrainingRun {
   /// Completed: checkpoint, then a final evaluation unless the last one saw these parameters;
   /// interrupted: checkpoint. Then results.json.
   TrainResult finish(TrainStatus status);
-  /// Trainer::resume.
+  /// Trainer::resume, from a checkpoint file (Trainer resolves a run directory to its
+  /// latest.ckpt).
   void resume(const std::filesystem::path& checkpoint);
   std::unique_ptr<ActorPolicy> policy() const;
   void set_logger(std::shared_ptr<spdlog::logger> logger) { log_ = std::move(logger); }

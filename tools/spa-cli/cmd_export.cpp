@@ -11,7 +11,7 @@
 #include "common.hpp"
 #include "core/run_dir.hpp"
 #include "flocking/flocking_env.hpp"
-#if SPA_HAVE_LEARN
+#ifdef SPA_HAVE_LEARN
 #include "learn/trained_policy.hpp"
 #endif
 #include "sweep.hpp"
@@ -55,7 +55,7 @@ void export_actor(const ExportOptions& opt) {
     throw std::invalid_argument("--run '" + run.string() + "': not a run directory (no config.json)");
   // the run's env checks the checkpoint's shapes, as evaluate does
   const ExperimentConfig config = experiment_from_json(read_json_file(RunDir(run).config()));
-#if SPA_HAVE_LEARN
+#ifdef SPA_HAVE_LEARN
   const FlockingEnv env(config.env);
   const auto policy = load_trained_policy(checkpoint_path(opt.source), &env);
   prepare_output_file(opt.out, opt.force);

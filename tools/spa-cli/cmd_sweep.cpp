@@ -138,7 +138,7 @@ void run_aggregate_only(const SweepOptions& opt) {
 /// The sweep in DIR/sweep.json, restricted to one pack (what each Slurm array task runs).
 void run_member(const SweepOptions& opt) {
   for (const auto& flag : opt.plan_flags_given)
-    if (flag != "--threads-per-run")
+    if (flag != "--threads-per-run" && flag != "--force")
       throw std::invalid_argument("--member reads the sweep from DIR/sweep.json; drop " + flag);
   require(opt.threads_per_run >= 1, "--threads-per-run", opt.threads_per_run, ">= 1");
   const fs::path dir(opt.out);
@@ -147,6 +147,7 @@ void run_member(const SweepOptions& opt) {
   const SweepManifest m = manifest_from_json(read_json_file(file), file.string());
   LocalSweepOptions local;
   local.threads_per_run = opt.threads_per_run;
+  local.force = opt.force;
   local.member = opt.member;
   run_sweep_locally(m, dir, local);
 }
@@ -173,7 +174,7 @@ void run_sweep(const SweepOptions& opt) {
   check_manifest(dir, m, opt.force);
 
   if (opt.emit == "slurm") {
-    const std::string submit = write_slurm_scripts(m, dir, opt.jobs_given ? opt.jobs : 0, opt.threads_per_run);
+    const std::string submit = write_slurm_scripts(m, dir, opt.jobs_given ? opt.jobs : 0, opt.threads_per_run, opt.force);
     spdlog::info("wrote {}/sweep.sbatch ({} array tasks), aggregate.sbatch and submit.sh",
                  fs::absolute(dir).lexically_normal().string(), sweep_packs(m).size());
     std::fputs(("submit with: " + submit + "\n").c_str(), stdout);

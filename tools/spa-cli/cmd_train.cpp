@@ -15,10 +15,10 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "core/run_dir.hpp"
 #include "core/run_lock.hpp"
 #include "flocking/flocking_env.hpp"
 #include "interrupt.hpp"
-#include "core/run_dir.hpp"
 #include "learn/trainer.hpp"
 
 namespace spa::cli {
@@ -111,7 +111,6 @@ std::string time_stamp() {
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
   return stamp;
 }
-
 
 /// One run of this command: its config, directory and, in a pack, its own logger.
 struct Member {

@@ -4,7 +4,7 @@
 
 #include "core/run_dir.hpp"
 #include "flocking/flocking_env.hpp"
-#if SPA_HAVE_LEARN
+#ifdef SPA_HAVE_LEARN
 #include "learn/trained_policy.hpp"
 #endif
 
@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 void no_learner(const std::string& what) {
   throw std::invalid_argument(what + " needs the learners, and this spa-cli was built without them "
                               "(SPA_BUILD_LEARN=OFF: no LibTorch); evaluate --policy, render --policy, "
-                              "config, plot and sweep --aggregate-only work here");
+                              "config, plot, sweep --aggregate-only and export --marl-eval work here");
 }
 
 std::string shell_quote(const std::string& word) {
@@ -77,7 +77,7 @@ LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags) {
       throw std::invalid_argument("--run " + source.run_dir + ": not a run directory (no config.json)");
     // the run's own config is the base, so the env matches the one it was trained on
     loaded.config = load_experiment(flags, experiment_from_json(read_json_file(RunDir(run).config())));
-#if SPA_HAVE_LEARN
+#ifdef SPA_HAVE_LEARN
     const FlockingEnv env(loaded.config.env);
     loaded.policy = load_trained_policy(checkpoint_path(source), &env);
 #else

@@ -16,7 +16,11 @@
 namespace spa::cli {
 
 /// Whether this spa-cli has the learners (built with SPA_BUILD_LEARN, i.e. with LibTorch).
-constexpr bool kHaveLearner = SPA_HAVE_LEARN;
+#ifdef SPA_HAVE_LEARN
+constexpr bool kHaveLearner = true;
+#else
+constexpr bool kHaveLearner = false;
+#endif
 
 /// Throws std::invalid_argument: `what` needs the learners, which this build does not have.
 [[noreturn]] void no_learner(const std::string& what);

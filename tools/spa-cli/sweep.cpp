@@ -3,6 +3,7 @@
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <chrono>
@@ -14,7 +15,6 @@
 #include <fcntl.h>
 #include <fstream>
 #include <map>
-#include <algorithm>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -23,9 +23,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "core/run_dir.hpp"
 #include "interrupt.hpp"
 #include "learn/learn_config.hpp"
-#include "core/run_dir.hpp"
 
 namespace spa::cli {
 
@@ -444,16 +444,22 @@ void run_sweep_locally(const SweepManifest& m, const fs::path& dir, const LocalS
   if (whole) {
     write_manifest(dir, m);
     sweep_log.emplace(dir / "logs" / "sweep.log");
+  } else {
+    fs::create_directories(dir / "logs");  // the children's logs
   }
 
   const std::string self = self_path();
-  int units = 1;  // a training and an evaluation per run, apf
-  for (std::size_t i = 0; i < members.size(); ++i) units += selected[i] ? 2 : 0;
-  const int total = units;
+  // a training and an evaluation per selected run, and the APF evaluation (a member counts it
+  // as done: it is the aggregation job's)
+  int total = 1;
+  for (std::size_t i = 0; i < members.size(); ++i) total += selected[i] ? 2 : 0;
   int done = finished_units;
-  spdlog::info("sweep {}: {} algorithm(s) x {} seed(s), packs of up to {} seed(s), {} job(s) at a time, {} "
-               "thread(s) each",
-               dir.string(), m.algos.size(), m.seeds.size(), m.pack, opt.jobs, threads);
+  if (whole)
+    spdlog::info("sweep {}: {} algorithm(s) x {} seed(s), packs of up to {} seed(s), {} job(s) at a time, {} "
+                 "thread(s) each",
+                 dir.string(), m.algos.size(), m.seeds.size(), m.pack, opt.jobs, threads);
+  else
+    spdlog::info("sweep {}: pack {} alone, {} thread(s)", dir.string(), opt.member, threads);
   std::deque<Task> ready(first.begin(), first.end());
   for (std::size_t i = 0; i < members.size(); ++i)
     if (selected[i]) spdlog::info("{}: {}", members[i].name, states[i].note);
@@ -788,7 +794,7 @@ void write_script(const fs::path& path, const std::string& text) {
 }  // namespace
 
 std::string write_slurm_scripts(const SweepManifest& m, const fs::path& dir_in, int max_parallel,
-                                int threads_per_run) {
+                                int threads_per_run, bool force) {
   const fs::path dir = fs::absolute(dir_in).lexically_normal();
   const auto members = sweep_members(m);
   const std::string cli = shell_quote(m.spa_cli), sweep = shell_quote(dir.string());
@@ -834,7 +840,8 @@ std::string write_slurm_scripts(const SweepManifest& m, const fs::path& dir_in, 
   s += "# skip what is finished, resume what is checkpointed, train the rest: the local sweep's rule, in\n";
   s += "# spa-cli. Slurm's SIGTERM (preemption, scontrol requeue) checkpoints the training; the requeued\n";
   s += "# task resumes it.\n";
-  s += "exec \"$spa_cli\" sweep --out \"$sweep\" --member \"$label\" --threads-per-run " + threads + "\n";
+  s += "exec \"$spa_cli\" sweep --out \"$sweep\" --member \"$label\" --threads-per-run " + threads +
+       (force ? " --force" : "") + "\n";
   write_script(dir / "sweep.sbatch", s);
 
   std::vector<std::string> apf_flags;

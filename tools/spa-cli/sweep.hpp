@@ -88,8 +88,10 @@ void run_sweep_locally(const SweepManifest& m, const std::filesystem::path& dir,
 /// requeueable: Slurm's SIGTERM checkpoints the training, the requeued task resumes it),
 /// DIR/aggregate.sbatch (APF evaluation, then `spa-cli sweep --aggregate-only`) and DIR/submit.sh;
 /// returns the command that submits them. `max_parallel` > 0 throttles the array ("%J").
+/// `force`: the tasks retrain runs whose config.json differs from the manifest's (as a local
+/// sweep with --force), else they refuse them.
 std::string write_slurm_scripts(const SweepManifest& m, const std::filesystem::path& dir,
-                                int max_parallel, int threads_per_run);
+                                int max_parallel, int threads_per_run, bool force);
 
 /// Writes DIR/aggregate.csv, DIR/results.json and DIR/marl_eval.json from the evaluations
 /// present. Returns the runs (and "apf") that had no usable evaluation; they are listed in
