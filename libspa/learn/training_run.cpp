@@ -103,10 +103,11 @@ void TrainingRun::start() {
   if (!train_csv_) {
     std::filesystem::create_directories(dir_.metrics());
     std::filesystem::create_directories(dir_.checkpoints());
+    // the lengths are -1 in a fresh state (new files) and the checkpoint's after resume()
     train_csv_ = std::make_unique<CsvAppender>(dir_.train_csv(), train_csv_header(n_),
-                                               resumed_ ? state_.train_csv_bytes : -1);
+                                               state_.train_csv_bytes);
     eval_csv_ = std::make_unique<CsvAppender>(dir_.eval_csv(), eval_csv_header(),
-                                              resumed_ ? state_.eval_csv_bytes : -1);
+                                              state_.eval_csv_bytes);
   }
   started_ = std::chrono::steady_clock::now();
   episodes_at_start_ = state_.episode;
@@ -147,7 +148,6 @@ void TrainingRun::resume(const std::filesystem::path& path) {
   buffer_->restore_layout(state.buffer_layout);
   for (const auto& f : buffer_->fields()) in.get(f.name, f.data, f.bytes);
   state_ = std::move(state);
-  resumed_ = true;
   if (state_.in_episode) {
     // the env at the checkpoint: the episode's seed and its actions so far
     obs_ = env_->reset(training_episode_seed(tc_.seed, state_.episode));

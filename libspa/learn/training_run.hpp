@@ -110,7 +110,6 @@ class TrainingRun {
   ActorWeights actor_weights() const;
 
   std::unique_ptr<CsvAppender> train_csv_, eval_csv_;
-  bool resumed_ = false;
   std::filesystem::path last_checkpoint_;
   std::chrono::steady_clock::time_point started_;
   std::int64_t episodes_at_start_ = 0, iterations_at_start_ = 0;
