@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
       last = spa::evaluate(env, apf, cfg);
       best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
-    const double steps = last.metrics.time_steps.mean * episodes;
+    const double steps = last.metrics.at("time_steps").mean * episodes;
     std::printf("%-10d %12.3f %14.0f %16.0f\n", threads, best, episodes / best, steps / best);
     if (hw == 1) break;
   }

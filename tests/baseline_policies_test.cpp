@@ -35,13 +35,13 @@ TEST_CASE("baselines: standing still scores the step penalty, 100 x -1/36", "[ba
   spa::EvalConfig ec;
   ec.episodes = 50;
   const auto m = spa::evaluate(env, still, ec).metrics;
-  CHECK(m.time_steps.mean == 100.0);
-  CHECK(m.force.mean == 0.0);
-  CHECK(m.success_rate.mean == 0.0);
+  CHECK(m.at("time_steps").mean == 100.0);
+  CHECK(m.at("force").mean == 0.0);
+  CHECK(m.at("success_rate").mean == 0.0);
   // spawned 1 unit apart and 2 units from every obstacle, and on these 50 seeds more than
   // th_col from the walls: no proximity penalty, no motion (over 2 500 seeds a few spawns near a
   // wall pay r_col: -2.787 under units, -2.985 under px)
-  CHECK(m.reward.mean == Approx(-100.0 / 36.0));
+  CHECK(m.at("reward").mean == Approx(-100.0 / 36.0));
 }
 
 TEST_CASE("baselines: crash steers at full thrust into the nearest obstacle seen", "[baselines]") {
@@ -69,6 +69,6 @@ TEST_CASE("baselines: crash steers at full thrust into the nearest obstacle seen
   spa::EvalConfig ec;
   ec.episodes = 50;
   const auto m = spa::evaluate(env, crash, ec).metrics;
-  CHECK(m.collision_rate.mean + m.crossing_rate.mean >= 0.9);
-  CHECK(m.time_steps.mean < 40.0);
+  CHECK(m.at("collision_rate").mean + m.at("crossing_rate").mean >= 0.9);
+  CHECK(m.at("time_steps").mean < 40.0);
 }

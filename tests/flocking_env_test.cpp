@@ -23,6 +23,9 @@ using spa::Outcome;
 
 namespace {
 
+/// The StepResult code of a flocking outcome.
+int code(Outcome o) { return static_cast<int>(o); }
+
 // two obstacles (one disc, one square) so that hand-built states stay small
 FlockingConfig small_config() {
   FlockingConfig c;
@@ -91,9 +94,9 @@ TEST_CASE("force mapping F = (u0 + 1)/2 F_max, phi = u1 pi, and the angle wraps"
   CHECK(s.velocities(2, 0) == 0.0);
   CHECK(s.positions(2, 0) == 300.0);
   // F in units/step^2 and r_stab = -F / unit
-  CHECK(r.force[0] == Approx(0.25));
-  CHECK(r.force[1] == Approx(0.5));
-  CHECK(r.force[2] == 0.0);
+  CHECK(r.info(0, spa::kInfoForce) == Approx(0.25));
+  CHECK(r.info(1, spa::kInfoForce) == Approx(0.5));
+  CHECK(r.info(2, spa::kInfoForce) == 0.0);
   CHECK(r.reward_terms(0, spa::kStab) == Approx(-0.25));
   CHECK(r.reward_terms(1, spa::kStab) == Approx(-0.5));
   CHECK(r.reward_terms(2, spa::kStab) == 0.0);
@@ -116,7 +119,7 @@ TEST_CASE("out-of-box actions: u0 is clipped, u1 wraps periodically", "[env]") {
     CHECK(clipped.state().velocities(i, 1) == Approx(inside.state().velocities(i, 1)).margin(1e-12));
   }
   CHECK(clipped.state().velocities(0, 1) == Approx(10));
-  CHECK(clipped.last_result().force[0] == Approx(0.5));
+  CHECK(clipped.last_result().info(0, spa::kInfoForce) == Approx(0.5));
 }
 
 TEST_CASE("cartesian actions: F = (u0, u1) F_max, scaled back onto the disc", "[env]") {
@@ -142,9 +145,9 @@ TEST_CASE("cartesian actions: F = (u0, u1) F_max, scaled back onto the disc", "[
   CHECK(s.velocities(1, 1) == Approx(10 / std::sqrt(2.0)));
   CHECK(s.velocities(2, 0) == 0.0);
   CHECK(s.velocities(2, 1) == 0.0);
-  CHECK(r.force[0] == Approx(0.25));
-  CHECK(r.force[1] == Approx(0.5));
-  CHECK(r.force[2] == 0.0);
+  CHECK(r.info(0, spa::kInfoForce) == Approx(0.25));
+  CHECK(r.info(1, spa::kInfoForce) == Approx(0.5));
+  CHECK(r.info(2, spa::kInfoForce) == 0.0);
   CHECK(r.reward_terms(1, spa::kStab) == Approx(-0.5));
   // out-of-box components are clipped first: (3, -9) acts as (1, -1)
   FlockingEnv clipped(c), inside(c);
@@ -204,7 +207,7 @@ TEST_CASE("step before reset and after the end throws logic_error", "[env]") {
   // agent 0 coasting into the left wall: collision on the first step
   env.set_state(hand_state(env.model(), {{5, 300}, {200, 200}, {300, 100}},
                            {{-5, 0}, kZero, kZero}, {380, 380}));
-  CHECK(env.step(coast(3)).outcome == Outcome::kCollision);
+  CHECK(env.step(coast(3)).outcome == code(Outcome::kCollision));
   CHECK_THROWS_AS(env.step(coast(3)), std::logic_error);
   env.reset(3);
   CHECK_NOTHROW(env.step(coast(3)));
@@ -219,7 +222,7 @@ TEST_CASE("r_trans, r_flock, r_step and the weighted sum", "[env][reward]") {
   env.set_state(hand_state(env.model(), {{100, 100}, {100, 200}, {200, 100}},
                            {{6, 8}, kZero, kZero}, {400, 500}));
   const auto& r = env.step(coast(3));
-  REQUIRE(r.outcome == Outcome::kRunning);
+  REQUIRE(r.outcome == code(Outcome::kRunning));
   CHECK(r.reward_terms(0, spa::kTrans) == Approx(10));
   CHECK(r.reward_terms(0, spa::kFlock) == Approx(std::sqrt(5000.0) - std::sqrt(3700.0)));
   CHECK(r.reward_terms(0, spa::kFlock) == Approx(9.883053));
@@ -234,7 +237,7 @@ TEST_CASE("r_trans, r_flock, r_step and the weighted sum", "[env][reward]") {
   CHECK(r.reward_terms(1, spa::kTrans) == Approx(0).margin(1e-9));
   CHECK(r.reward_terms(1, spa::kFlock) == Approx(std::sqrt(12500.0) - std::sqrt(12025.0)));
   // flock distance after the move, in units: 60.8276 / 20
-  CHECK(r.flock_distance[0] == Approx(std::sqrt(3700.0) / 20));
+  CHECK(r.info(0, spa::kInfoFlockDistance) == Approx(std::sqrt(3700.0) / 20));
 }
 
 TEST_CASE("r_flock is zero inside th_f (the relu)", "[env][reward]") {
@@ -254,12 +257,12 @@ TEST_CASE("flock centre: others or all", "[env][reward]") {
   FlockingEnv others(c);
   others.set_state(hand_state(others.model(), pos, {kZero, kZero, kZero}, {380, 380}));
   // others: (150, 150), |(50, 50)| = 70.7107 px = 3.53553 units
-  CHECK(others.step(coast(3)).flock_distance[0] == Approx(std::sqrt(5000.0) / 20));
+  CHECK(others.step(coast(3)).info(0, spa::kInfoFlockDistance) == Approx(std::sqrt(5000.0) / 20));
   c.flock_centre = spa::FlockCentre::kAll;
   FlockingEnv all(c);
   all.set_state(hand_state(all.model(), pos, {kZero, kZero, kZero}, {380, 380}));
   // all: (133.33, 133.33), |(33.33, 33.33)| = 47.1405 px = 2.35702 units
-  CHECK(all.step(coast(3)).flock_distance[0] == Approx(std::sqrt(2.0) * 100.0 / 3.0 / 20));
+  CHECK(all.step(coast(3)).info(0, spa::kInfoFlockDistance) == Approx(std::sqrt(2.0) * 100.0 / 3.0 / 20));
 }
 
 TEST_CASE("r_col from the smallest rangefinder reading, in px or units", "[env][reward]") {
@@ -271,7 +274,7 @@ TEST_CASE("r_col from the smallest rangefinder reading, in px or units", "[env][
   FlockingEnv px(c);
   px.set_state(hand_state(px.model(), pos, {kZero, kZero, kZero}, {10, 700}));
   const auto& r = px.step(coast(3));
-  REQUIRE(r.outcome == Outcome::kRunning);
+  REQUIRE(r.outcome == code(Outcome::kRunning));
   CHECK(r.reward_terms(0, spa::kCol) == Approx(-4));
   CHECK(r.reward_terms(1, spa::kCol) == 0.0);
   CHECK(r.rewards[0] == Approx((40.0 * -4.0 - 1.0) / 36.0 + 0.25 * r.reward_terms(0, spa::kTrans) / 36.0 +
@@ -290,7 +293,7 @@ TEST_CASE("r_cross sums d_ij - th_cross over the close agents", "[env][reward]")
   FlockingEnv px(c);
   px.set_state(hand_state(px.model(), pos, {kZero, kZero, kZero}, {380, 380}));
   const auto& r = px.step(coast(3));
-  REQUIRE(r.outcome == Outcome::kRunning);
+  REQUIRE(r.outcome == code(Outcome::kRunning));
   CHECK(r.reward_terms(0, spa::kCross) == Approx((15 - 20) + (12 - 20)));
   CHECK(r.reward_terms(1, spa::kCross) == Approx((15 - 20) + (std::sqrt(369.0) - 20)));
   CHECK(r.reward_terms(2, spa::kCross) == Approx((12 - 20) + (std::sqrt(369.0) - 20)));
@@ -310,13 +313,13 @@ TEST_CASE("terminal_only pays r_col and r_cross only on the terminating step", "
   env.set_state(hand_state(env.model(), {{300, 300}, {300, 315}, {312, 300}},
                            {kZero, kZero, kZero}, {380, 380}));
   const auto& r = env.step(coast(3));
-  REQUIRE(r.outcome == Outcome::kRunning);
+  REQUIRE(r.outcome == code(Outcome::kRunning));
   CHECK(r.reward_terms(0, spa::kCross) == 0.0);
   // agents 0 and 1 6 px apart: crossing; agent 0 pays 6 - 20 = -14 px
   env.set_state(hand_state(env.model(), {{300, 300}, {306, 300}, {200, 200}},
                            {kZero, kZero, kZero}, {380, 380}));
   const auto& t = env.step(coast(3));
-  REQUIRE(t.outcome == Outcome::kCrossing);
+  REQUIRE(t.outcome == code(Outcome::kCrossing));
   CHECK(t.reward_terms(0, spa::kCross) == Approx(-14));
   CHECK(t.reward_terms(2, spa::kCross) == 0.0);
 }
@@ -332,7 +335,7 @@ TEST_CASE("termination precedence: collision > crossing > success > timeout", "[
     env.set_state(hand_state(m, {{6, 300}, {300, 300}, {305, 300}}, {{-4, 0}, kZero, kZero},
                              {380, 380}));
     const auto& r = env.step(coast(3));
-    CHECK(r.outcome == Outcome::kCollision);
+    CHECK(r.outcome == code(Outcome::kCollision));
     CHECK(r.terminated);
     CHECK_FALSE(r.truncated);
   }
@@ -340,7 +343,7 @@ TEST_CASE("termination precedence: collision > crossing > success > timeout", "[
     // all within d_arr = 60 of the target (300, 300); agents 0 and 1 are 5 px < 8 px apart
     env.set_state(hand_state(m, {{300, 300}, {305, 300}, {300, 340}}, {kZero, kZero, kZero},
                              {300, 300}));
-    CHECK(env.step(coast(3)).outcome == Outcome::kCrossing);
+    CHECK(env.step(coast(3)).outcome == code(Outcome::kCrossing));
   }
   SECTION("success on the last step: success, not timeout") {
     FlockingState s = hand_state(m, {{300, 300}, {330, 300}, {300, 340}}, {kZero, kZero, kZero},
@@ -348,7 +351,7 @@ TEST_CASE("termination precedence: collision > crossing > success > timeout", "[
     s.t = m.episode_steps - 1;
     env.set_state(s);
     const auto& r = env.step(coast(3));
-    CHECK(r.outcome == Outcome::kSuccess);
+    CHECK(r.outcome == code(Outcome::kSuccess));
     CHECK(r.t == 100);
     CHECK(r.terminated);
     CHECK_FALSE(r.truncated);
@@ -359,7 +362,7 @@ TEST_CASE("termination precedence: collision > crossing > success > timeout", "[
     s.t = m.episode_steps - 1;
     env.set_state(s);
     const auto& r = env.step(coast(3));
-    CHECK(r.outcome == Outcome::kTimeout);
+    CHECK(r.outcome == code(Outcome::kTimeout));
     CHECK(r.truncated);
     CHECK_FALSE(r.terminated);
   }
@@ -367,7 +370,7 @@ TEST_CASE("termination precedence: collision > crossing > success > timeout", "[
     // agent 2 at 61 px from the target
     env.set_state(hand_state(m, {{300, 300}, {330, 300}, {300, 361}}, {kZero, kZero, kZero},
                              {300, 300}));
-    CHECK(env.step(coast(3)).outcome == Outcome::kRunning);
+    CHECK(env.step(coast(3)).outcome == code(Outcome::kRunning));
   }
   SECTION("a disc touching a wall or an obstacle is not a collision; overlapping is") {
     FlockingState s = hand_state(m, {{4, 300}, {200, 200}, {300, 100}}, {kZero, kZero, kZero},
@@ -389,10 +392,10 @@ TEST_CASE("termination precedence: collision > crossing > success > timeout", "[
   SECTION("crossing is strict at 2 agent radii") {
     env.set_state(hand_state(m, {{200, 300}, {208, 300}, {300, 100}}, {kZero, kZero, kZero},
                              {380, 380}));
-    CHECK(env.step(coast(3)).outcome == Outcome::kRunning);
+    CHECK(env.step(coast(3)).outcome == code(Outcome::kRunning));
     env.set_state(hand_state(m, {{200, 300}, {207.9, 300}, {300, 100}}, {kZero, kZero, kZero},
                              {380, 380}));
-    CHECK(env.step(coast(3)).outcome == Outcome::kCrossing);
+    CHECK(env.step(coast(3)).outcome == code(Outcome::kCrossing));
   }
 }
 

@@ -88,8 +88,8 @@ void check_against_single_envs(int threads) {
       REQUIRE(static_cast<bool>(buf.truncated[i]) == r.truncated);
       for (int j = 0; j < n; ++j) {
         REQUIRE(buf.rewards[std::size_t(i) * n + j] == r.rewards[j]);
-        REQUIRE(buf.force[std::size_t(i) * n + j] == r.force[j]);
-        REQUIRE(buf.dist[std::size_t(i) * n + j] == r.flock_distance[j]);
+        REQUIRE(buf.force[std::size_t(i) * n + j] == r.info(j, spa::kInfoForce));
+        REQUIRE(buf.dist[std::size_t(i) * n + j] == r.info(j, spa::kInfoFlockDistance));
         for (int k = 0; k < spa::kNumRewardTerms; ++k)
           REQUIRE(buf.terms[(std::size_t(i) * n + j) * spa::kNumRewardTerms + k] == r.reward_terms(j, k));
       }

@@ -1,7 +1,9 @@
 #pragma once
 // A tiny stand-in env and sub-optimal policy for the learner tests: n point agents on the unit
 // square steer towards a target. Deterministic from the seed, cheap, and shaped like the real
-// task: observations [target - own, others - own, velocity], actions (thrust u0, angle u1).
+// task: observations [target - own, others - own, velocity], actions (thrust u0, angle u1). Its
+// outcomes, info and metrics are its own (success, out of bounds, timeout; the thrust), not the
+// flocking env's.
 
 #include <algorithm>
 #include <array>
@@ -17,6 +19,8 @@ namespace spa::test {
 
 class PointFlockEnv final : public MultiAgentEnv {
  public:
+  enum Outcome : int { kRunning = 0, kSuccess, kOutOfBounds, kTimeout };
+
   /// n agents, episodes of at most max_steps; success when every agent is within `arrival` of
   /// the target
   explicit PointFlockEnv(int n = 3, int max_steps = 20, double arrival = 0.08)
@@ -27,11 +31,21 @@ class PointFlockEnv final : public MultiAgentEnv {
     act_spec_.low = {-1.0, -1.0};
     act_spec_.high = {1.0, 1.0};
     act_spec_.periodic = {false, true};  // (thrust, angle / pi), as the polar flocking actions
+    episode_.outcomes = {"running", "success", "out_of_bounds", "timeout"};
+    episode_.success_outcome = kSuccess;
+    episode_.info = {{"thrust", InfoSpec::Reduce::kSumOverAgentSteps}};
+    using Of = MetricSpec::Of;
+    episode_.metrics = {{"success_rate", Of::kOutcomeRate, kSuccess},
+                        {"out_of_bounds_rate", Of::kOutcomeRate, kOutOfBounds},
+                        {"reward", Of::kReturn, 0},
+                        {"time_steps", Of::kLength, 0},
+                        {"thrust", Of::kInfo, 0}};
   }
   int num_agents() const override { return n_; }
   const BoxSpec& observation_spec() const override { return obs_spec_; }
   const BoxSpec& action_spec() const override { return act_spec_; }
   int max_episode_steps() const override { return max_steps_; }
+  const EpisodeSpec& episode_spec() const override { return episode_; }
 
   const AgentArray& reset(std::uint64_t seed) override {
     Rng rng(seed);
@@ -45,8 +59,7 @@ class PointFlockEnv final : public MultiAgentEnv {
     }
     result_ = StepResult{};
     result_.rewards = Eigen::ArrayXd::Zero(n_);
-    result_.force = Eigen::ArrayXd::Zero(n_);
-    result_.flock_distance = Eigen::ArrayXd::Zero(n_);
+    result_.info = AgentArray::Zero(n_, 1);
     result_.reward_terms = AgentArray::Zero(n_, 0);  // a stand-in: its reward has no terms
     observe();
     return result_.observations;
@@ -64,16 +77,13 @@ class PointFlockEnv final : public MultiAgentEnv {
       pos_.row(i) += vel_.row(i);
       const double d1 = distance(i);
       result_.rewards[i] = 10.0 * (d0 - d1) - 0.01;
-      result_.force[i] = thrust;
+      result_.info(i, 0) = thrust;
       out = out || pos_(i, 0) < 0 || pos_(i, 0) > 1 || pos_(i, 1) < 0 || pos_(i, 1) > 1;
       arrived = arrived && d1 < arrival_;
     }
-    result_.outcome = out       ? Outcome::kCollision
-                      : arrived ? Outcome::kSuccess
-                      : result_.t >= max_steps_ ? Outcome::kTimeout
-                                                : Outcome::kRunning;
+    result_.outcome = out ? kOutOfBounds : arrived ? kSuccess : result_.t >= max_steps_ ? kTimeout : kRunning;
     result_.terminated = out || arrived;
-    result_.truncated = result_.outcome == Outcome::kTimeout;
+    result_.truncated = result_.outcome == kTimeout;
     observe();
     return result_;
   }
@@ -100,13 +110,13 @@ class PointFlockEnv final : public MultiAgentEnv {
       }
       o(i, c++) = vel_(i, 0) * 20.0;
       o(i, c++) = vel_(i, 1) * 20.0;
-      result_.flock_distance[i] = 0.0;
     }
   }
 
   int n_, max_steps_;
   double arrival_;
   BoxSpec obs_spec_, act_spec_;
+  EpisodeSpec episode_;
   std::array<double, 2> target_{};
   AgentArray pos_, vel_;
   StepResult result_;

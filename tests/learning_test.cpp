@@ -47,10 +47,10 @@ Learned train_and_evaluate(const std::string& algo, std::uint64_t seed, std::int
   const auto before = spa::evaluate(env, *trainer.policy(), ec).metrics;
   trainer.run();
   const auto after = spa::evaluate(env, *trainer.policy(), ec).metrics;
-  out.success_before = before.success_rate.mean;
-  out.success = after.success_rate.mean;
-  out.reward_before = before.reward.mean;
-  out.reward = after.reward.mean;
+  out.success_before = before.at("success_rate").mean;
+  out.success = after.at("success_rate").mean;
+  out.reward_before = before.at("reward").mean;
+  out.reward = after.at("reward").mean;
   std::printf("learning_test: %s seed %llu, %d agent(s), %lld episodes: success %.3f, reward %.3f "
               "(before: %.3f, %.3f)\n",
               algo.c_str(), static_cast<unsigned long long>(seed), agents,

@@ -49,14 +49,15 @@ TEST_CASE("trainer state: every field survives its JSON form", "[trainer_state]"
   s.train_csv_bytes = 400;
   s.eval_csv_bytes = 90;
   s.has_eval = true;
-  s.last_eval.success_rate.mean = 0.75;
-  s.last_eval.success_rate.stderr_ = 0.05;
+  s.last_eval.episodes = 20;
+  s.last_eval.names = {"success_rate", "reward"};
+  s.last_eval.values = {{0.75, 0.05}, {-2.5, 0.5}};
   s.last_eval_at = 5;
 
   const spa::Json j = spa::to_json(s);
   CHECK(j.at("phase") == "collect");
   CHECK(j.at("episode_actions").size() == 4);
-  const spa::TrainerState back = spa::trainer_state_from_json(j);
+  const spa::TrainerState back = spa::trainer_state_from_json(j, {"success_rate", "reward"});
   CHECK(back.phase == s.phase);
   CHECK(back.episode == 7);
   CHECK(back.env_steps == 123);
@@ -78,8 +79,12 @@ TEST_CASE("trainer state: every field survives its JSON form", "[trainer_state]"
   CHECK(back.train_csv_bytes == 400);
   CHECK(back.eval_csv_bytes == 90);
   CHECK(back.has_eval);
-  CHECK(back.last_eval.success_rate.mean == 0.75);
-  CHECK(back.last_eval.success_rate.stderr_ == 0.05);
+  CHECK(back.last_eval.names == s.last_eval.names);
+  CHECK(back.last_eval.at("success_rate").mean == 0.75);
+  CHECK(back.last_eval.at("success_rate").stderr_ == 0.05);
+  CHECK(back.last_eval.at("reward").mean == -2.5);
+  // the env's metrics name what is read: one the checkpoint lacks is named
+  CHECK_THROWS_WITH(spa::trainer_state_from_json(j, {"success_rate", "force"}), Catch::Contains("\"force\""));
   CHECK(back.last_eval_at == 5);
   // and the JSON of what was read is the JSON written: nothing is dropped or renamed
   CHECK(spa::to_json(back) == j);
@@ -91,10 +96,10 @@ TEST_CASE("trainer state: without an evaluation last_eval is null; a missing fie
   spa::Json j = spa::to_json(s);
   CHECK(j.at("last_eval").is_null());
   CHECK(j.at("phase") == "train");
-  CHECK_FALSE(spa::trainer_state_from_json(j).has_eval);
+  CHECK_FALSE(spa::trainer_state_from_json(j, {"success_rate"}).has_eval);
   j.erase("sample_rng");
-  CHECK_THROWS_WITH(spa::trainer_state_from_json(j), Catch::Contains("sample_rng"));
+  CHECK_THROWS_WITH(spa::trainer_state_from_json(j, {}), Catch::Contains("sample_rng"));
   j = spa::to_json(s);
   j["phase"] = "warmup";
-  CHECK_THROWS_WITH(spa::trainer_state_from_json(j), Catch::Contains("warmup"));
+  CHECK_THROWS_WITH(spa::trainer_state_from_json(j, {}), Catch::Contains("warmup"));
 }

@@ -72,6 +72,7 @@ class PointFlockWrapper : public spa::MultiAgentEnv {
   const spa::BoxSpec& observation_spec() const override { return env_.observation_spec(); }
   const spa::BoxSpec& action_spec() const override { return env_.action_spec(); }
   int max_episode_steps() const override { return env_.max_episode_steps(); }
+  const spa::EpisodeSpec& episode_spec() const override { return env_.episode_spec(); }
   const spa::AgentArray& reset(std::uint64_t seed) override { return env_.reset(seed); }
 
  protected:
@@ -551,6 +552,7 @@ TEST_CASE("trainer: the learner's periodic component must be the env's", "[train
     const spa::BoxSpec& observation_spec() const override { return env_.observation_spec(); }
     const spa::BoxSpec& action_spec() const override { return spec_; }
     int max_episode_steps() const override { return env_.max_episode_steps(); }
+    const spa::EpisodeSpec& episode_spec() const override { return env_.episode_spec(); }
     const spa::AgentArray& reset(std::uint64_t seed) override { return env_.reset(seed); }
     const spa::StepResult& step(const spa::AgentArray& a) override { return env_.step(a); }
     std::unique_ptr<spa::MultiAgentEnv> clone() const override {

@@ -1,5 +1,6 @@
 add_library(spa_env
   flocking_config.cpp
+  flocking_spec.cpp
   geometry.cpp
   flocking_env.cpp
   flocking_vec_env.cpp

@@ -42,7 +42,7 @@ EpisodeTrace record_episode(FlockingEnv& env, Policy& policy, std::uint64_t seed
     step.actions = actions;
     step.reward_terms = r.reward_terms;
     step.rewards = r.rewards;
-    step.outcome = r.outcome;
+    step.outcome = static_cast<Outcome>(r.outcome);
     trace.steps.push_back(std::move(step));
     obs = &r.observations;
     if (r.terminated || r.truncated) break;

@@ -399,8 +399,7 @@ void size_result(const FlockingModel& m, StepResult& out) {
   if (out.rewards.size() != n) out.rewards.resize(n);
   if (out.reward_terms.rows() != n || out.reward_terms.cols() != kNumRewardTerms)
     out.reward_terms.resize(n, kNumRewardTerms);
-  if (out.force.size() != n) out.force.resize(n);
-  if (out.flock_distance.size() != n) out.flock_distance.resize(n);
+  if (out.info.rows() != n || out.info.cols() != kNumInfoColumns) out.info.resize(n, kNumInfoColumns);
 }
 
 }  // namespace
@@ -446,12 +445,12 @@ void step_state(const FlockingModel& m, FlockingState& s, const AgentArray& acti
     s.velocities(i, 1) = vy;
     s.positions(i, 0) += vx * m.dt;
     s.positions(i, 1) += vy * m.dt;
-    out.force[i] = force / m.unit;
+    out.info(i, kInfoForce) = force / m.unit;
   }
   s.t += 1;
 
   s.outcome = classify_outcome(m, s);
-  out.outcome = s.outcome;
+  out.outcome = static_cast<int>(s.outcome);
   out.terminated = s.outcome == Outcome::kCollision || s.outcome == Outcome::kCrossing ||
                    s.outcome == Outcome::kSuccess;
   out.truncated = s.outcome == Outcome::kTimeout;
@@ -485,11 +484,11 @@ void step_state(const FlockingModel& m, FlockingState& s, const AgentArray& acti
     terms[kCol] = pay_proximity ? r_col * m.proximity_scale : 0.0;
     terms[kCross] = pay_proximity ? r_cross * m.proximity_scale : 0.0;
     terms[kStep] = -1.0;
-    terms[kStab] = -out.force[i];
+    terms[kStab] = -out.info(i, kInfoForce);
     double r = 0.0;
     for (int k = 0; k < kNumRewardTerms; ++k) r += m.weight[k] * terms[k];
     out.rewards[i] = r;
-    out.flock_distance[i] = d_f / m.unit;
+    out.info(i, kInfoFlockDistance) = d_f / m.unit;
 
     s.prev_target_distance[i] = d_tar;
     s.prev_flock_distance[i] = d_f;
@@ -510,8 +509,7 @@ FlockingEnv::FlockingEnv(const FlockingConfig& config)
   result_.observations.setZero();
   result_.rewards.setZero();
   result_.reward_terms.setZero();
-  result_.force.setZero();
-  result_.flock_distance.setZero();
+  result_.info.setZero();
 }
 
 const AgentArray& FlockingEnv::reset(std::uint64_t seed) {
@@ -519,12 +517,13 @@ const AgentArray& FlockingEnv::reset(std::uint64_t seed) {
   observe(model_, state_, result_.observations);
   result_.rewards.setZero();
   result_.reward_terms.setZero();
-  result_.force.setZero();
-  for (int i = 0; i < model_.num_agents; ++i)
-    result_.flock_distance[i] = state_.prev_flock_distance[i] / model_.unit;
+  for (int i = 0; i < model_.num_agents; ++i) {
+    result_.info(i, kInfoForce) = 0.0;
+    result_.info(i, kInfoFlockDistance) = state_.prev_flock_distance[i] / model_.unit;
+  }
   result_.terminated = false;
   result_.truncated = false;
-  result_.outcome = Outcome::kRunning;
+  result_.outcome = static_cast<int>(Outcome::kRunning);
   result_.t = 0;
   has_episode_ = true;
   return result_.observations;
@@ -544,7 +543,7 @@ const AgentArray& FlockingEnv::set_state(const FlockingState& state) {
   check_state_shapes(model_, state);
   state_ = state;
   observe(model_, state_, result_.observations);
-  result_.outcome = state_.outcome;
+  result_.outcome = static_cast<int>(state_.outcome);
   result_.terminated = state_.outcome == Outcome::kCollision ||
                        state_.outcome == Outcome::kCrossing || state_.outcome == Outcome::kSuccess;
   result_.truncated = state_.outcome == Outcome::kTimeout;

@@ -73,6 +73,7 @@ class FlockingEnv final : public MultiAgentEnv {
   const BoxSpec& observation_spec() const override { return observation_spec_; }
   const BoxSpec& action_spec() const override { return action_spec_; }
   int max_episode_steps() const override { return model_.episode_steps; }
+  const EpisodeSpec& episode_spec() const override { return flocking_episode_spec(); }
 
   const AgentArray& reset(std::uint64_t seed) override;
   const StepResult& step(const AgentArray& actions) override;

@@ -10,7 +10,7 @@
 
 #include "core/types.hpp"
 #include "flocking/flocking_config.hpp"
-#include "flocking/reward_terms.hpp"
+#include "flocking/flocking_spec.hpp"
 
 namespace spa {
 

@@ -143,8 +143,8 @@ void FlockingVecEnv::step(const double* actions, const VecOutputs<T>& out) {
       const std::size_t row = ui * static_cast<std::size_t>(n);
       for (int a = 0; a < n; ++a) {
         if (out.rewards) out.rewards[row + a] = static_cast<T>(r.rewards[a]);
-        if (out.force) out.force[row + a] = static_cast<T>(r.force[a]);
-        if (out.flock_distance) out.flock_distance[row + a] = static_cast<T>(r.flock_distance[a]);
+        if (out.force) out.force[row + a] = static_cast<T>(r.info(a, kInfoForce));
+        if (out.flock_distance) out.flock_distance[row + a] = static_cast<T>(r.info(a, kInfoFlockDistance));
         if (out.reward_terms)
           for (int k = 0; k < kNumRewardTerms; ++k)
             out.reward_terms[(row + a) * kNumRewardTerms + k] = static_cast<T>(r.reward_terms(a, k));

@@ -29,18 +29,25 @@ void from_json(const Json& j, EvalConfig& c) {
 }
 
 EpisodeRecord run_episode(MultiAgentEnv& env, Policy& policy, std::uint64_t seed) {
+  const EpisodeSpec& spec = env.episode_spec();
+  const auto n_info = static_cast<Eigen::Index>(spec.info.size());
   EpisodeRecord rec;
   rec.seed = seed;
   AgentArray actions;
   const AgentArray* obs = &env.reset(seed);
   const int n = env.num_agents();
-  double return_sum = 0.0, flock_sum = 0.0, force_sum = 0.0;
+  double return_sum = 0.0;
+  std::vector<double> info_sum(spec.info.size(), 0.0);
   for (;;) {
     policy.act(*obs, actions);
     const StepResult& r = env.step(actions);
+    if (r.info.cols() != n_info || (n_info > 0 && r.info.rows() != n))
+      throw std::logic_error("the env's step result has info of shape [" +
+                             std::to_string(r.info.rows()) + ", " + std::to_string(r.info.cols()) +
+                             "], its episode spec says [" + std::to_string(n) + ", " +
+                             std::to_string(n_info) + "]");
     return_sum += r.rewards.sum();
-    flock_sum += r.flock_distance.sum();
-    force_sum += r.force.sum();
+    for (Eigen::Index c = 0; c < n_info; ++c) info_sum[static_cast<std::size_t>(c)] += r.info.col(c).sum();
     obs = &r.observations;
     if (r.terminated || r.truncated) {
       rec.outcome = r.outcome;
@@ -49,13 +56,17 @@ EpisodeRecord run_episode(MultiAgentEnv& env, Policy& policy, std::uint64_t seed
     }
   }
   rec.ret = return_sum / n;
-  rec.flock_distance = flock_sum / (static_cast<double>(n) * rec.length);
-  rec.force = force_sum;
+  rec.info.resize(spec.info.size());
+  for (std::size_t c = 0; c < spec.info.size(); ++c)
+    rec.info[c] = spec.info[c].reduce == InfoSpec::Reduce::kSumOverAgentSteps
+                      ? info_sum[c]
+                      : info_sum[c] / (static_cast<double>(n) * rec.length);
   return rec;
 }
 
 EvalResult evaluate(const MultiAgentEnv& env, const Policy& policy, const EvalConfig& cfg) {
   cfg.validate();
+  env.episode_spec().validate();
   EvalResult result;
   result.episodes.resize(static_cast<std::size_t>(cfg.episodes));
   int threads = cfg.threads > 0 ? cfg.threads : static_cast<int>(std::thread::hardware_concurrency());
@@ -87,7 +98,7 @@ EvalResult evaluate(const MultiAgentEnv& env, const Policy& policy, const EvalCo
     for (auto& t : pool) t.join();
   }
   if (error) std::rethrow_exception(error);
-  result.metrics = summarize(result.episodes);
+  result.metrics = summarize(result.episodes, env.episode_spec());
   return result;
 }
 
@@ -108,68 +119,75 @@ Metric mean_and_stderr(std::size_t count, F&& x) {
   return m;
 }
 
-Metric* metric_ptr(EvalMetrics& m, std::size_t index) {
-  Metric* all[] = {&m.success_rate, &m.collision_rate, &m.crossing_rate, &m.reward,
-                   &m.flock_distance, &m.time_steps, &m.force};
-  return all[index];
-}
-
 }  // namespace
 
-EvalMetrics summarize(const std::vector<EpisodeRecord>& eps) {
+const Metric& EvalMetrics::at(const std::string& name) const {
+  for (std::size_t k = 0; k < names.size(); ++k)
+    if (names[k] == name) return values[k];
+  std::string known;
+  for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+  throw std::out_of_range("no metric \"" + name + "\" in this evaluation (it has " + known + ")");
+}
+
+EvalMetrics summarize(const std::vector<EpisodeRecord>& eps, const EpisodeSpec& spec) {
   EvalMetrics m;
   m.episodes = static_cast<int>(eps.size());
   const std::size_t n = eps.size();
-  auto rate = [&](Outcome o) {
-    return mean_and_stderr(n, [&](std::size_t i) { return eps[i].outcome == o ? 1.0 : 0.0; });
-  };
-  m.success_rate = rate(Outcome::kSuccess);
-  m.collision_rate = rate(Outcome::kCollision);
-  m.crossing_rate = rate(Outcome::kCrossing);
-  m.reward = mean_and_stderr(n, [&](std::size_t i) { return eps[i].ret; });
-  m.flock_distance = mean_and_stderr(n, [&](std::size_t i) { return eps[i].flock_distance; });
-  m.time_steps = mean_and_stderr(n, [&](std::size_t i) { return double(eps[i].length); });
-  m.force = mean_and_stderr(n, [&](std::size_t i) { return eps[i].force; });
+  for (const MetricSpec& s : spec.metrics) {
+    const auto k = static_cast<std::size_t>(s.index);
+    Metric value;
+    switch (s.of) {
+      case MetricSpec::Of::kOutcomeRate:
+        value = mean_and_stderr(n, [&](std::size_t i) { return eps[i].outcome == s.index ? 1.0 : 0.0; });
+        break;
+      case MetricSpec::Of::kReturn:
+        value = mean_and_stderr(n, [&](std::size_t i) { return eps[i].ret; });
+        break;
+      case MetricSpec::Of::kLength:
+        value = mean_and_stderr(n, [&](std::size_t i) { return double(eps[i].length); });
+        break;
+      case MetricSpec::Of::kInfo:
+        value = mean_and_stderr(n, [&](std::size_t i) { return eps[i].info.at(k); });
+        break;
+    }
+    m.names.push_back(s.name);
+    m.values.push_back(value);
+  }
   return m;
 }
 
 EvalMetrics pool_over_seeds(const std::vector<EvalMetrics>& per_seed) {
   EvalMetrics pooled;
-  for (const auto& s : per_seed) pooled.episodes += s.episodes;
-  for (std::size_t k = 0; k < metric_names().size(); ++k)
-    *metric_ptr(pooled, k) = mean_and_stderr(
-        per_seed.size(), [&](std::size_t i) { return metric_at(per_seed[i], k).mean; });
+  if (per_seed.empty()) return pooled;
+  pooled.names = per_seed.front().names;
+  for (const auto& s : per_seed) {
+    if (s.names != pooled.names)
+      throw std::invalid_argument("pool_over_seeds: the seeds' evaluations list different metrics");
+    pooled.episodes += s.episodes;
+  }
+  for (std::size_t k = 0; k < pooled.names.size(); ++k)
+    pooled.values.push_back(mean_and_stderr(
+        per_seed.size(), [&](std::size_t i) { return per_seed[i].values[k].mean; }));
   return pooled;
-}
-
-const std::vector<std::string>& metric_names() {
-  static const std::vector<std::string> names = {"success_rate",   "collision_rate", "crossing_rate",
-                                                 "reward",         "flock_distance", "time_steps",
-                                                 "force"};
-  return names;
-}
-
-const Metric& metric_at(const EvalMetrics& m, std::size_t index) {
-  return *metric_ptr(const_cast<EvalMetrics&>(m), index);
 }
 
 Json to_json(const EvalMetrics& m) {
   Json j;
   j["episodes"] = m.episodes;
-  for (std::size_t k = 0; k < metric_names().size(); ++k) {
-    const Metric& x = metric_at(m, k);
-    j[metric_names()[k]] = {{"mean", x.mean}, {"stderr", x.stderr_}};
-  }
+  for (std::size_t k = 0; k < m.names.size(); ++k)
+    j[m.names[k]] = {{"mean", m.values[k].mean}, {"stderr", m.values[k].stderr_}};
   return j;
 }
 
-EvalMetrics metrics_from_json(const Json& j) {
+EvalMetrics metrics_from_json(const Json& j, const std::vector<std::string>& names) {
   EvalMetrics m;
   try {
     m.episodes = j.at("episodes").get<int>();
-    for (std::size_t k = 0; k < metric_names().size(); ++k) {
-      const Json& x = j.at(metric_names()[k]);
-      *metric_ptr(m, k) = {x.at("mean").get<double>(), x.at("stderr").get<double>()};
+    for (const auto& name : names) {
+      if (!j.contains(name)) throw std::invalid_argument("malformed metrics JSON: no metric \"" + name + "\"");
+      const Json& x = j.at(name);
+      m.names.push_back(name);
+      m.values.push_back({x.at("mean").get<double>(), x.at("stderr").get<double>()});
     }
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("malformed metrics JSON: ") + e.what());
@@ -183,27 +201,32 @@ std::string format_table(const EvalMetrics& m, const std::string& title) {
   out << title << " (" << m.episodes << " episodes)\n";
   std::snprintf(line, sizeof line, "  %-16s %12s %12s\n", "metric", "mean", "std. err.");
   out << line;
-  for (std::size_t k = 0; k < metric_names().size(); ++k) {
-    const Metric& x = metric_at(m, k);
-    std::snprintf(line, sizeof line, "  %-16s %12.4f %12.4f\n", metric_names()[k].c_str(), x.mean,
+  for (std::size_t k = 0; k < m.names.size(); ++k) {
+    const Metric& x = m.values[k];
+    std::snprintf(line, sizeof line, "  %-16s %12.4f %12.4f\n", m.names[k].c_str(), x.mean,
                   x.stderr_);
     out << line;
   }
   return out.str();
 }
 
-std::string episodes_csv(const std::vector<EpisodeRecord>& eps) {
-  std::ostringstream out;
-  out << "seed,outcome,length,return,flock_distance,force\n";
-  char line[160];
+std::string episodes_csv(const std::vector<EpisodeRecord>& eps, const EpisodeSpec& spec) {
+  std::string out = "seed,outcome,length,return";
+  for (const auto& c : spec.info) out += "," + c.name;
+  out += "\n";
+  char number[32];
   for (const auto& e : eps) {
+    out += std::to_string(e.seed) + "," + spec.outcome_name(e.outcome) + "," + std::to_string(e.length);
     // %.17g keeps every bit, so the CSV is byte-identical whenever the numbers are
-    std::snprintf(line, sizeof line, "%llu,%s,%d,%.17g,%.17g,%.17g\n",
-                  static_cast<unsigned long long>(e.seed), outcome_name(e.outcome), e.length, e.ret,
-                  e.flock_distance, e.force);
-    out << line;
+    std::snprintf(number, sizeof number, ",%.17g", e.ret);
+    out += number;
+    for (double x : e.info) {
+      std::snprintf(number, sizeof number, ",%.17g", x);
+      out += number;
+    }
+    out += "\n";
   }
-  return out.str();
+  return out;
 }
 
 }  // namespace spa

@@ -1,7 +1,8 @@
 #pragma once
 // The evaluator of SPEC section 8: runs a Policy deterministically over N seeded episodes, in
-// parallel, and reduces them to the paper's seven metrics. Episodes are reduced in seed order,
-// so results are identical for any thread count.
+// parallel, and reduces them to the metrics the env's EpisodeSpec lists (for the flocking env,
+// the paper's seven). Episodes are reduced in seed order, so results are identical for any
+// thread count.
 
 #include <cstdint>
 #include <string>
@@ -28,11 +29,10 @@ void from_json(const Json& j, EvalConfig& c);
 /// One episode's record (one CSV row).
 struct EpisodeRecord {
   std::uint64_t seed = 0;
-  Outcome outcome = Outcome::kRunning;
+  int outcome = 0;             ///< the env's outcome code
   int length = 0;              ///< steps
   double ret = 0.0;            ///< mean over agents of the undiscounted return
-  double flock_distance = 0.0; ///< mean over steps and agents of d_f, units
-  double force = 0.0;          ///< sum over agents and steps of F, units/step^2
+  std::vector<double> info;    ///< per info column of the spec, reduced as it says
 };
 
 struct Metric {
@@ -40,10 +40,14 @@ struct Metric {
   double stderr_ = 0.0;  ///< standard error of the mean (sample std / sqrt(count))
 };
 
-/// The paper's seven metrics.
+/// An evaluation table: values[k] is the metric called names[k], in the env's order.
 struct EvalMetrics {
   int episodes = 0;
-  Metric success_rate, collision_rate, crossing_rate, reward, flock_distance, time_steps, force;
+  std::vector<std::string> names;
+  std::vector<Metric> values;
+
+  /// The metric called `name`; std::out_of_range naming it and the table's names otherwise.
+  const Metric& at(const std::string& name) const;
 };
 
 struct EvalResult {
@@ -57,21 +61,20 @@ EpisodeRecord run_episode(MultiAgentEnv& env, Policy& policy, std::uint64_t seed
 /// Evaluates copies of `policy` on copies of `env` over cfg.episodes seeds.
 EvalResult evaluate(const MultiAgentEnv& env, const Policy& policy, const EvalConfig& cfg);
 
-/// Reduces episode records to the seven metrics.
-EvalMetrics summarize(const std::vector<EpisodeRecord>& episodes);
+/// Reduces episode records to the spec's metrics.
+EvalMetrics summarize(const std::vector<EpisodeRecord>& episodes, const EpisodeSpec& spec);
 
-/// Pools per-seed metrics: mean over seeds, standard error over seeds.
+/// Pools per-seed metrics: mean over seeds, standard error over seeds. Every table must have
+/// the same names (std::invalid_argument otherwise).
 EvalMetrics pool_over_seeds(const std::vector<EvalMetrics>& per_seed);
 
-/// Metric names in table order ("success_rate", ...), and access by index.
-const std::vector<std::string>& metric_names();
-const Metric& metric_at(const EvalMetrics& m, std::size_t index);
-
 Json to_json(const EvalMetrics& m);
-EvalMetrics metrics_from_json(const Json& j);
+/// Reads the metrics called `names` (in that order) from to_json's form; std::invalid_argument
+/// naming what is missing or malformed.
+EvalMetrics metrics_from_json(const Json& j, const std::vector<std::string>& names);
 /// A fixed-width text table, one metric a row: name, mean, standard error.
 std::string format_table(const EvalMetrics& m, const std::string& title);
-/// CSV with a header: seed,outcome,length,return,flock_distance,force.
-std::string episodes_csv(const std::vector<EpisodeRecord>& episodes);
+/// CSV with a header: seed,outcome,length,return, then the spec's info columns.
+std::string episodes_csv(const std::vector<EpisodeRecord>& episodes, const EpisodeSpec& spec);
 
 }  // namespace spa

@@ -18,6 +18,9 @@ class MultiAgentEnv {
   /// Per-agent action space: the normalised box [-1, 1]^act_dim.
   virtual const BoxSpec& action_spec() const = 0;
   virtual int max_episode_steps() const = 0;
+  /// The env's outcomes, reward terms, info columns and evaluation metrics (valid as long as
+  /// the env; the same for every episode).
+  virtual const EpisodeSpec& episode_spec() const = 0;
 
   /// Starts an episode; a pure function of the seed and the configuration.
   /// Returns observations [n_agents, obs_dim], valid until the next call.

@@ -22,22 +22,60 @@ struct BoxSpec {
   int dim() const { return static_cast<int>(low.size()); }
 };
 
-/// How an episode stands after a step. Success, collision and crossing terminate (no bootstrap);
-/// timeout truncates (the critic bootstraps).
-enum class Outcome : std::uint8_t { kRunning = 0, kSuccess, kCollision, kCrossing, kTimeout };
+/// A column of StepResult::info and how one episode reduces it to a number.
+struct InfoSpec {
+  enum class Reduce : std::uint8_t {
+    kMeanOverAgentSteps,  ///< mean over the episode's steps and agents
+    kSumOverAgentSteps,   ///< sum over the episode's steps and agents
+  };
+  std::string name;
+  Reduce reduce = Reduce::kMeanOverAgentSteps;
+};
 
-const char* outcome_name(Outcome outcome);
+/// One metric of an env's evaluation table: over episodes, the mean of a per-episode number.
+struct MetricSpec {
+  enum class Of : std::uint8_t {
+    kOutcomeRate,  ///< 1 if the episode ended with outcome `index`, else 0
+    kReturn,       ///< mean over agents of the undiscounted return
+    kLength,       ///< steps
+    kInfo,         ///< info column `index`, reduced as its InfoSpec says
+  };
+  std::string name;
+  Of of = Of::kReturn;
+  int index = 0;  ///< the outcome code (kOutcomeRate) or the info column (kInfo); else unused
+};
+
+/// What an env reports besides observations and rewards, and how the evaluator reads it. The
+/// env owns the meaning (which outcomes exist, what its info measures); spa::core only counts,
+/// sums and averages.
+struct EpisodeSpec {
+  /// Names of the StepResult::outcome codes; code 0 is the running state of an unfinished
+  /// episode. These names go into CSV files, so an env keeps them stable.
+  std::vector<std::string> outcomes;
+  /// The code that training progress counts as a success; -1: the env has no such outcome.
+  int success_outcome = -1;
+  std::vector<std::string> reward_terms;  ///< StepResult::reward_terms' columns (may be empty)
+  std::vector<InfoSpec> info;             ///< StepResult::info's columns (may be empty)
+  std::vector<MetricSpec> metrics;        ///< the evaluation table, in its order
+
+  /// Throws std::invalid_argument naming the first problem: no outcomes, an index out of range,
+  /// an empty or repeated name.
+  void validate() const;
+  /// The outcome's name; std::out_of_range naming the code when it is not one.
+  const std::string& outcome_name(int code) const;
+  /// The names of `metrics`, in order.
+  std::vector<std::string> metric_names() const;
+};
 
 /// What one env step returns. Owned by the env and overwritten by the next step.
 struct StepResult {
   AgentArray observations;     ///< [n_agents, obs_dim], after the move
   Eigen::ArrayXd rewards;      ///< [n_agents], the weighted sum of the terms
-  AgentArray reward_terms;     ///< [n_agents, the env's terms]: the reward's unweighted terms, in an order the env names (may be empty)
-  Eigen::ArrayXd force;        ///< [n_agents], applied force magnitude F in units/step^2
-  Eigen::ArrayXd flock_distance;  ///< [n_agents], d_f after the move, in units
-  bool terminated = false;     ///< success, collision or crossing
-  bool truncated = false;      ///< timeout
-  Outcome outcome = Outcome::kRunning;
+  AgentArray reward_terms;     ///< [n_agents, spec's reward_terms]: the reward's unweighted terms
+  AgentArray info;             ///< [n_agents, spec's info]: what the env measures per agent and step
+  bool terminated = false;     ///< the episode ended in a terminal state (no bootstrap)
+  bool truncated = false;      ///< the episode ran out of time (the critic bootstraps)
+  int outcome = 0;             ///< a code of the env's EpisodeSpec::outcomes; 0 = running
   int t = 0;                   ///< steps taken in this episode, including this one
 };
 

@@ -73,7 +73,7 @@ Json to_json(const TrainerState& s) {
               {"last_eval_at", s.last_eval_at}};
 }
 
-TrainerState trainer_state_from_json(const Json& j) {
+TrainerState trainer_state_from_json(const Json& j, const std::vector<std::string>& metric_names) {
   TrainerState s;
   try {
     s.phase = phase_from_name(j.at("phase").get<std::string>());
@@ -93,7 +93,7 @@ TrainerState trainer_state_from_json(const Json& j) {
     j.at("train_csv_bytes").get_to(s.train_csv_bytes);
     j.at("eval_csv_bytes").get_to(s.eval_csv_bytes);
     j.at("has_eval").get_to(s.has_eval);
-    if (s.has_eval) s.last_eval = metrics_from_json(j.at("last_eval"));
+    if (s.has_eval) s.last_eval = metrics_from_json(j.at("last_eval"), metric_names);
     j.at("last_eval_at").get_to(s.last_eval_at);
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(e.what());

@@ -58,7 +58,8 @@ struct TrainerState {
 };
 
 Json to_json(const TrainerState& s);
+/// last_eval is read as the metrics called `metric_names`, in that order (the env's).
 /// std::invalid_argument naming the missing or malformed field.
-TrainerState trainer_state_from_json(const Json& j);
+TrainerState trainer_state_from_json(const Json& j, const std::vector<std::string>& metric_names);
 
 }  // namespace spa

@@ -43,9 +43,9 @@ std::string train_csv_header(int n) {
              "thrust_saturation,noise_sigma,actor_grad_norm,q_pi,q_mu\n";
 }
 
-std::string eval_csv_header() {
+std::string eval_csv_header(const EpisodeSpec& spec) {
   std::string h = "episode,env_steps,updates,iteration";
-  for (const auto& name : metric_names()) h += "," + name + "," + name + "_se";
+  for (const auto& m : spec.metrics) h += "," + m.name + "," + m.name + "_se";
   return h + "\n";
 }
 
@@ -106,7 +106,7 @@ void TrainingRun::start() {
     // the lengths are -1 in a fresh state (new files) and the checkpoint's after resume()
     train_csv_ = std::make_unique<CsvAppender>(dir_.train_csv(), train_csv_header(n_),
                                                state_.train_csv_bytes);
-    eval_csv_ = std::make_unique<CsvAppender>(dir_.eval_csv(), eval_csv_header(),
+    eval_csv_ = std::make_unique<CsvAppender>(dir_.eval_csv(), eval_csv_header(env_->episode_spec()),
                                               state_.eval_csv_bytes);
   }
   started_ = std::chrono::steady_clock::now();
@@ -138,7 +138,7 @@ void TrainingRun::resume(const std::filesystem::path& path) {
                                 "or shapes: " + differences);
   TrainerState state;
   try {
-    state = trainer_state_from_json(Json::parse(in.get_text("state.json")));
+    state = trainer_state_from_json(Json::parse(in.get_text("state.json")), env_->episode_spec().metric_names());
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(where + "bad state record: " + e.what());
   } catch (const std::invalid_argument& e) {
@@ -210,7 +210,7 @@ void TrainingRun::end_episode(const StepResult& r) {
   const EpisodeTally& t = state_.tally;
   std::string row = std::to_string(state_.episode) + "," +
                     std::to_string(training_episode_seed(tc_.seed, state_.episode)) + "," +
-                    outcome_name(r.outcome) + "," + std::to_string(r.t);
+                    env_->episode_spec().outcome_name(r.outcome) + "," + std::to_string(r.t);
   double mean_return = 0.0;
   for (double ret : t.returns) {
     row += "," + format_number(ret);
@@ -226,7 +226,7 @@ void TrainingRun::end_episode(const StepResult& r) {
                                    : std::numeric_limits<double>::quiet_NaN()) +
          "\n";
   train_csv_->append(row);
-  state_.recent.emplace_back(r.outcome == Outcome::kSuccess, mean_return);
+  state_.recent.emplace_back(r.outcome == env_->episode_spec().success_outcome, mean_return);
   while (static_cast<int>(state_.recent.size()) > tc_.progress_window) state_.recent.pop_front();
   ++state_.episode;
   state_.in_episode = false;
@@ -262,14 +262,14 @@ void TrainingRun::periodic_eval(std::int64_t at) {
   state_.last_eval_at = at;
   std::string row = std::to_string(state_.episode) + "," + std::to_string(state_.env_steps) + "," +
                     std::to_string(state_.updates) + "," + std::to_string(state_.iteration);
-  for (std::size_t k = 0; k < metric_names().size(); ++k) {
-    const Metric& m = metric_at(state_.last_eval, k);
+  std::string summary;
+  for (std::size_t k = 0; k < state_.last_eval.names.size(); ++k) {
+    const Metric& m = state_.last_eval.values[k];
     row += "," + format_number(m.mean) + "," + format_number(m.stderr_);
+    summary += fmt::format("{}{} {:.3f}", k ? ", " : "", state_.last_eval.names[k], m.mean);
   }
   eval_csv_->append(row + "\n");
-  log_->info("eval after {} episodes, {} iterations: success {:.3f}, reward {:.3f}",
-             state_.episode, state_.iteration, state_.last_eval.success_rate.mean,
-             state_.last_eval.reward.mean);
+  log_->info("eval after {} episodes, {} iterations: {}", state_.episode, state_.iteration, summary);
 }
 
 void TrainingRun::numerical_fault(const std::string& what) {

@@ -101,9 +101,8 @@ class ParallelEnv {
       throw py::value_error("ParallelEnv: " + std::to_string(names.size()) + " agent names for " +
                             std::to_string(env_.num_agents()) + " agents");
     for (auto& n : names) names_.push_back(py::str(n));
-    for (const auto& n : spa::reward_term_names()) term_names_.push_back(py::str(std::string(n)));
-    for (int k = 0; k <= static_cast<int>(spa::Outcome::kTimeout); ++k)
-      outcome_names_.push_back(py::str(spa::outcome_name(static_cast<spa::Outcome>(k))));
+    for (const auto& n : env_.episode_spec().reward_terms) term_names_.push_back(py::str(n));
+    for (const auto& o : env_.episode_spec().outcomes) outcome_names_.push_back(py::str(o));
     key_outcome_ = py::str("outcome");
     key_t_ = py::str("t");
     key_force_ = py::str("force");
@@ -173,10 +172,10 @@ class ParallelEnv {
       for (int k = 0; k < spa::kNumRewardTerms; ++k)
         terms[term_names_[k]] = py::float_(r.reward_terms(i, k));
       py::dict info;
-      info[key_outcome_] = outcome_names_[static_cast<int>(r.outcome)];
+      info[key_outcome_] = outcome_names_[static_cast<std::size_t>(r.outcome)];
       info[key_t_] = py::int_(r.t);
-      info[key_force_] = py::float_(r.force[i]);
-      info[key_flock_] = py::float_(r.flock_distance[i]);
+      info[key_force_] = py::float_(r.info(i, spa::kInfoForce));
+      info[key_flock_] = py::float_(r.info(i, spa::kInfoFlockDistance));
       info[key_terms_] = terms;
       infos[name] = info;
     }
@@ -446,8 +445,8 @@ py::tuple evaluate(const py::object& policy, const Config& config) {
     outcome.mutable_data()[k] = static_cast<std::int8_t>(e.outcome);
     length.mutable_data()[k] = e.length;
     ret.mutable_data()[k] = e.ret;
-    flock.mutable_data()[k] = e.flock_distance;
-    force.mutable_data()[k] = e.force;
+    flock.mutable_data()[k] = e.info[spa::kInfoFlockDistance];
+    force.mutable_data()[k] = e.info[spa::kInfoForce];
   }
   py::dict episodes;
   episodes["seed"] = seed;
@@ -482,18 +481,9 @@ PYBIND11_MODULE(_core, m) {
 
   m.def("defaults_json", [] { return spa::cli::to_json(ExperimentConfig{}).dump(); });
   m.def("preset_names", [] { return spa::cli::preset_names(); });
-  m.def("outcome_names", [] {
-    std::vector<std::string> names;
-    for (int k = 0; k <= static_cast<int>(spa::Outcome::kTimeout); ++k)
-      names.emplace_back(spa::outcome_name(static_cast<spa::Outcome>(k)));
-    return names;
-  });
-  m.def("reward_term_names", [] {
-    std::vector<std::string> names;
-    for (const auto& n : spa::reward_term_names()) names.emplace_back(n);
-    return names;
-  });
-  m.def("metric_names", [] { return spa::metric_names(); });
+  m.def("outcome_names", [] { return spa::flocking_episode_spec().outcomes; });
+  m.def("reward_term_names", [] { return spa::flocking_episode_spec().reward_terms; });
+  m.def("metric_names", [] { return spa::flocking_episode_spec().metric_names(); });
 
   py::class_<Config>(m, "Config")
       .def(py::init([](const std::string& patch_json, const std::string& preset, const Config* base) {

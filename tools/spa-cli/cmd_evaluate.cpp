@@ -56,7 +56,7 @@ void run_evaluate(const EvaluateOptions& opt) {
   doc["policy"] = loaded.label;
   doc["metrics"] = to_json(result.metrics);
   doc["config"] = to_json(loaded.config);
-  write_file_atomic(out / "episodes.csv", episodes_csv(result.episodes));
+  write_file_atomic(out / "episodes.csv", episodes_csv(result.episodes, env.episode_spec()));
   write_file_atomic(out / "metrics.json", doc.dump(2) + "\n");
 
   std::fputs(format_table(result.metrics, "policy " + loaded.label).c_str(), stdout);

@@ -83,7 +83,7 @@ class ProgressReporter {
                     phase_name(p.phase), static_cast<long long>(p.episode),
                     static_cast<long long>(p.episodes_total), rate, eta.c_str(),
                     p.recent_success_rate, p.recent_mean_reward,
-                    p.has_eval ? ("  eval success " + fmt::format("{:.2f}", p.last_eval.success_rate.mean)).c_str() : "");
+                    p.has_eval ? ("  eval success " + fmt::format("{:.2f}", p.last_eval.at("success_rate").mean)).c_str() : "");
     const std::string line = stats + extra;
     if (bar_) {
       const int width = 24, filled = static_cast<int>(frac * width);

@@ -24,6 +24,7 @@
 #include <unistd.h>
 
 #include "core/run_dir.hpp"
+#include "flocking/flocking_spec.hpp"
 #include "interrupt.hpp"
 #include "learn/learn_config.hpp"
 
@@ -187,7 +188,8 @@ bool training_completed(const fs::path& run) {
 std::optional<EvalMetrics> read_evaluation(const fs::path& eval_dir, int episodes) {
   try {
     if (!fs::exists(eval_dir / "metrics.json")) return std::nullopt;
-    EvalMetrics m = metrics_from_json(read_json_file(eval_dir / "metrics.json").at("metrics"));
+    EvalMetrics m = metrics_from_json(read_json_file(eval_dir / "metrics.json").at("metrics"),
+                                      flocking_episode_spec().metric_names());
     if (m.episodes != episodes) return std::nullopt;
     return m;
   } catch (const std::exception&) {
@@ -619,13 +621,15 @@ std::vector<std::string> aggregate_sweep(const SweepManifest& m, const fs::path&
   std::vector<std::string> missing;
   Json algorithms = Json::object(), runs = Json::object();
 
+  // every run trains the flocking env: its metrics are the table's columns
+  const std::vector<std::string> metric_names = flocking_episode_spec().metric_names();
   std::string csv = "algo,runs,se_over";
-  for (const auto& name : metric_names()) csv += "," + name + "," + name + "_se";
+  for (const auto& name : metric_names) csv += "," + name + "," + name + "_se";
   csv += "\n";
-  auto csv_row = [&csv](const std::string& algo, std::size_t n, const char* over, const EvalMetrics* e) {
+  auto csv_row = [&](const std::string& algo, std::size_t n, const char* over, const EvalMetrics* e) {
     csv += algo + "," + std::to_string(n) + "," + over;
-    for (std::size_t k = 0; k < metric_names().size(); ++k)
-      csv += e ? "," + format_exact(metric_at(*e, k).mean) + "," + format_exact(metric_at(*e, k).stderr_) : ",,";
+    for (const auto& name : metric_names)
+      csv += e ? "," + format_exact(e->at(name).mean) + "," + format_exact(e->at(name).stderr_) : ",,";
     csv += "\n";
   };
 
@@ -746,7 +750,7 @@ MarlEvalExport marl_eval_from(const SweepManifest& m, const fs::path& dir, const
         for (std::size_t j = 0; j < counts.size(); ++j) {
           Ordered step = Ordered::object();
           step["step_count"] = counts[j].is_number() ? static_cast<std::int64_t>(counts[j].get<double>()) : 0;
-          for (const auto& name : metric_names()) {
+          for (const auto& name : eval->names) {
             // a value eval.csv does not hold as a number stays null rather than vanishing
             const Json& v = curve.contains(name) ? curve.at(name)[j] : Json();
             step[marl_eval_metric(name)] = Ordered::array({v.is_number() ? Ordered(v.get<double>()) : Ordered()});
@@ -755,8 +759,8 @@ MarlEvalExport marl_eval_from(const SweepManifest& m, const fs::path& dir, const
         }
       }
       Ordered absolute = Ordered::object();
-      for (std::size_t k = 0; k < metric_names().size(); ++k)
-        absolute[marl_eval_metric(metric_names()[k])] = Ordered::array({metric_at(*eval, k).mean});
+      for (std::size_t k = 0; k < eval->names.size(); ++k)
+        absolute[marl_eval_metric(eval->names[k])] = Ordered::array({eval->values[k].mean});
       steps["absolute_metrics"] = std::move(absolute);
       runs["run_" + std::to_string(runs.size())] = std::move(steps);
       ++result.runs;
