@@ -11,16 +11,13 @@
 #include <string>
 
 #include "core/run_lock.hpp"
+#include "test_files.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-fs::path fresh_dir(const char* name) {
-  const fs::path dir = fs::temp_directory_path() / (std::string(name) + "-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  return dir;
-}
+using spa::test::scratch_path;
 
 // runs fn in a child process; returns its exit code
 template <class Fn>
@@ -35,7 +32,7 @@ int in_child(Fn fn) {
 }  // namespace
 
 TEST_CASE("run lock: a second process is refused, naming the holder; then takes it over", "[run_lock]") {
-  const fs::path dir = fresh_dir("spa-run-lock");
+  const fs::path dir = scratch_path("spa-run-lock");
   {
     spa::RunLock lock(dir);  // creates the directory
     REQUIRE(fs::exists(dir / spa::RunLock::kFileName));

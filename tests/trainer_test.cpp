@@ -15,29 +15,20 @@
 #include "learn/replay_buffer.hpp"
 #include "learn/trainer.hpp"
 #include "learn_test_support.hpp"
+#include "test_files.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using spa::test::slurp;
 
 int lines(const fs::path& p) {
   const auto text = slurp(p);
   return static_cast<int>(std::count(text.begin(), text.end(), '\n'));
 }
 
-fs::path fresh_dir(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("spa_trainer_test_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path fresh_dir(const std::string& name) { return spa::test::fresh_dir("spa_trainer_test_" + name); }
 
 spa::LearnerConfig tiny_learner(const std::string& algo) {
   spa::LearnerConfig c;
