@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "core/config_io.hpp"
 
@@ -104,4 +106,16 @@ TEST_CASE("read_json_file reports missing files and bad JSON with the path") {
   CHECK(files == 2);
   CHECK_THROWS_AS(spa::write_file_atomic(dir / "no" / "such" / "dir.json", "x"), std::runtime_error);
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("json_differences names every differing key, nested as a.b, in key order") {
+  const Json was = Json::parse(R"({"env": {"n": 3, "r": 0.5}, "seeds": [0, 1], "gone": true, "same": "x"})");
+  const Json now = Json::parse(R"({"env": {"n": 4, "r": 0.5, "new": 1}, "seeds": [0, 1, 2], "same": "x"})");
+  CHECK(spa::json_differences(was, now, "there") ==
+        std::vector<std::string>{"env.n = 3 there, 4 now", "env.new = (absent) there, 1 now",
+                                 "gone = true there, (absent) now", "seeds = [0,1] there, [0,1,2] now"});
+  CHECK(spa::json_differences(was, was, "there").empty());
+  // an object on one side and a value on the other compares whole
+  CHECK(spa::json_differences(Json{{"a", 1}}, Json{{"a", {{"b", 1}}}}, "in the checkpoint") ==
+        std::vector<std::string>{"a = 1 in the checkpoint, {\"b\":1} now"});
 }

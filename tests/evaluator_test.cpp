@@ -15,8 +15,8 @@ enum ScriptedOutcome : int { kRunning = 0, kReached, kHit, kOutOfTime };
 
 // A scripted env with a spec of its own (not the flocking one): seed % 3 picks the episode
 // (0: reached at t = 2, 1: hit at t = 1, 2: out of time at t = 3); agent 0 earns 1 per step,
-// agent 1 earns 3; its info is a spread of 0.5 and 1.5 (averaged over an episode) and the
-// thrust (u0 + 1) / 2 * 0.5 (summed).
+// agent 1 earns 3; its info is a spread of 0.5 t and 1.5 t (averaged over an episode's
+// agent-steps: (L + 1) / 2 for length L) and the thrust (u0 + 1) / 2 * 0.5 (summed).
 class ScriptedEnv final : public spa::MultiAgentEnv {
  public:
   ScriptedEnv() {
@@ -32,8 +32,8 @@ class ScriptedEnv final : public spa::MultiAgentEnv {
                         {"reward", Of::kReturn, 0},  {"spread", Of::kInfo, 0},
                         {"steps", Of::kLength, 0},   {"thrust", Of::kInfo, 1}};
   }
-  /// The columns its info block has, whatever the spec says (other than 2: a wrong env).
-  int info_columns = 2;
+  /// The shape of its info block, whatever the spec says (other than [2, 2]: a wrong env).
+  int info_rows = 2, info_columns = 2;
   const spa::EpisodeSpec& episode_spec() const override { return episode_; }
   spa::EpisodeSpec& mutable_spec() { return episode_; }
   int num_agents() const override { return 2; }
@@ -50,9 +50,9 @@ class ScriptedEnv final : public spa::MultiAgentEnv {
     r_.t += 1;
     r_.rewards = Eigen::ArrayXd(2);
     r_.rewards << 1.0, 3.0;
-    r_.info = spa::AgentArray::Zero(2, info_columns);
-    if (info_columns == 2) {
-      r_.info.col(0) << 0.5, 1.5;
+    r_.info = spa::AgentArray::Zero(info_rows, info_columns);
+    if (info_rows == 2 && info_columns == 2) {
+      r_.info.col(0) << 0.5 * r_.t, 1.5 * r_.t;
       r_.info.col(1) = (a.col(0) + 1.0) / 2.0 * 0.5;
     }
     if (kind_ == 0 && r_.t == 2) r_.outcome = kReached;
@@ -87,35 +87,35 @@ class HalfThrust final : public spa::Policy {
 
 TEST_CASE("the env's metrics match hand-computed values, in the env's order") {
   spa::EvalConfig cfg;
-  cfg.episodes = 6;
+  cfg.episodes = 7;
   cfg.seed_base = 0;
   cfg.threads = 1;
   const auto res = spa::evaluate(ScriptedEnv{}, HalfThrust{}, cfg);
   const auto& m = res.metrics;
-  // outcomes R H O R H O; lengths 2 1 3 2 1 3
-  CHECK(m.episodes == 6);
+  // outcomes R H O R H O R; lengths 2 1 3 2 1 3 2
+  CHECK(m.episodes == 7);
   CHECK(m.names == std::vector<std::string>{"reach_rate", "hit_rate", "reward", "spread", "steps", "thrust"});
   REQUIRE(m.values.size() == 6);
-  CHECK(m.at("reach_rate").mean == Approx(1.0 / 3.0));
-  CHECK(m.at("hit_rate").mean == Approx(1.0 / 3.0));
-  // sample variance of 2-of-6 ones: (2 (2/3)^2 + 4 (1/3)^2) / 5 = 4/15; stderr sqrt(4/15/6)
-  CHECK(m.at("reach_rate").stderr_ == Approx(std::sqrt(4.0 / 90.0)));
+  CHECK(m.at("reach_rate").mean == Approx(3.0 / 7.0));
+  CHECK(m.at("hit_rate").mean == Approx(2.0 / 7.0));
+  // sample variance of 3-of-7 ones: (3 (4/7)^2 + 4 (3/7)^2) / 6 = 2/7; stderr sqrt(2/7/7)
+  CHECK(m.at("reach_rate").stderr_ == Approx(std::sqrt(2.0) / 7.0));
   CHECK(m.at("steps").mean == Approx(2.0));
   // per-step mean over agents is (1 + 3) / 2 = 2, so the return is 2 * length
   CHECK(m.at("reward").mean == Approx(4.0));
-  // the mean over agent-steps of 0.5 and 1.5, whatever the length
-  CHECK(m.at("spread").mean == Approx(1.0));
-  CHECK(m.at("spread").stderr_ == 0.0);
+  // (L + 1) / 2 per episode: 1.5 1 2 1.5 1 2 1.5, mean 1.5, sample variance 1/6
+  CHECK(m.at("spread").mean == Approx(1.5));
+  CHECK(m.at("spread").stderr_ == Approx(std::sqrt(1.0 / 42.0)));
   // 0.75 * 0.5 = 0.375 per agent-step, summed: 2 agents * mean length 2 * 0.375
   CHECK(m.at("thrust").mean == Approx(1.5));
   CHECK(&m.at("thrust") == &m.values[5]);
   CHECK_THROWS_WITH(m.at("success_rate"), Catch::Contains("no metric \"success_rate\"") &&
                                               Catch::Contains("reach_rate, hit_rate"));
-  REQUIRE(res.episodes.size() == 6);
+  REQUIRE(res.episodes.size() == 7);
   CHECK(res.episodes[4].seed == 4);
   CHECK(res.episodes[4].outcome == kHit);
   CHECK(res.episodes[5].ret == Approx(6.0));
-  CHECK(res.episodes[5].info == std::vector<double>{1.0, 2.25});
+  CHECK(res.episodes[5].info == std::vector<double>{2.0, 2.25});
 }
 
 TEST_CASE("the table follows the spec: another order, no info, a rate of an outcome that never happens") {
@@ -135,6 +135,7 @@ TEST_CASE("the table follows the spec: another order, no info, a rate of an outc
   CHECK(res.metrics.names == std::vector<std::string>{"steps", "out_rate", "reach_rate", "never_rate"});
   CHECK(res.metrics.values[0].mean == Approx(2.0));
   CHECK(res.metrics.values[1].mean == Approx(1.0 / 3.0));
+  CHECK(res.metrics.values[2].mean == Approx(1.0 / 3.0));
   CHECK(res.metrics.values[3].mean == 0.0);
   CHECK(res.episodes[0].info.empty());
   CHECK(spa::episodes_csv(res.episodes, s) == "seed,outcome,length,return\n0,reached,2,4\n1,hit,1,2\n2,out_of_time,3,6\n");
@@ -148,9 +149,69 @@ TEST_CASE("an env whose step disagrees with its spec, or whose spec does not hol
   wrong_info.info_columns = 1;
   CHECK_THROWS_WITH(spa::evaluate(wrong_info, HalfThrust{}, cfg),
                     Catch::Contains("info of shape [2, 1]") && Catch::Contains("says [2, 2]"));
+  ScriptedEnv wrong_rows;
+  wrong_rows.info_rows = 1;
+  CHECK_THROWS_WITH(spa::evaluate(wrong_rows, HalfThrust{}, cfg), Catch::Contains("info of shape [1, 2]"));
+  ScriptedEnv wrong_terms;
+  wrong_terms.mutable_spec().reward_terms = {"progress"};
+  CHECK_THROWS_WITH(spa::evaluate(wrong_terms, HalfThrust{}, cfg),
+                    Catch::Contains("reward_terms of shape [0, 0]") && Catch::Contains("says [2, 1]"));
   ScriptedEnv bad_spec;
   bad_spec.mutable_spec().metrics[5].index = 2;
   CHECK_THROWS_WITH(spa::evaluate(bad_spec, HalfThrust{}, cfg), Catch::Contains("\"thrust\" reads info column 2"));
+}
+
+namespace {
+
+// four agents, one step, an info column whose sum depends on the order of the additions
+class FourAgents final : public spa::MultiAgentEnv {
+ public:
+  FourAgents() {
+    box_.low = {-1};
+    box_.high = {1};
+    spec_.outcomes = {"running", "done"};
+    spec_.info = {{"x", spa::InfoSpec::Reduce::kSumOverAgentSteps}};
+    spec_.metrics = {{"x", spa::MetricSpec::Of::kInfo, 0}};
+  }
+  int num_agents() const override { return 4; }
+  const spa::BoxSpec& observation_spec() const override { return box_; }
+  const spa::BoxSpec& action_spec() const override { return box_; }
+  int max_episode_steps() const override { return 1; }
+  const spa::EpisodeSpec& episode_spec() const override { return spec_; }
+  const spa::AgentArray& reset(std::uint64_t) override {
+    r_ = spa::StepResult{};
+    r_.observations = spa::AgentArray::Zero(4, 1);
+    return r_.observations;
+  }
+  const spa::StepResult& step(const spa::AgentArray&) override {
+    r_.rewards = Eigen::ArrayXd::Zero(4);
+    r_.info = spa::AgentArray(4, 1);
+    r_.info.col(0) << 1e16, 1.0, -1e16, 1.0;
+    r_.t = 1;
+    r_.outcome = 1;
+    r_.terminated = true;
+    return r_;
+  }
+  std::unique_ptr<spa::MultiAgentEnv> clone() const override { return std::make_unique<FourAgents>(*this); }
+
+ private:
+  spa::BoxSpec box_;
+  spa::EpisodeSpec spec_;
+  spa::StepResult r_;
+};
+
+}  // namespace
+
+TEST_CASE("a step's info is summed over agents as a contiguous Eigen sum, as results always were") {
+  // in order the sum is ((1e16 + 1) - 1e16) + 1 = 1; Eigen's SIMD pairs give (1e16 - 1e16) + (1 + 1)
+  Eigen::ArrayXd contiguous(4);
+  contiguous << 1e16, 1.0, -1e16, 1.0;
+  FourAgents env;
+  HalfThrust policy;
+  const spa::EpisodeRecord rec = spa::run_episode(env, policy, 0);
+  REQUIRE(rec.info.size() == 1);
+  CHECK(rec.info[0] == contiguous.sum());
+  if (contiguous.sum() == ((1e16 + 1.0) - 1e16) + 1.0) WARN("this build's Eigen sums 4 doubles in order: the case tells nothing here");
 }
 
 TEST_CASE("pooling over seeds takes the mean and standard error of the per-seed means") {
@@ -169,6 +230,10 @@ TEST_CASE("pooling over seeds takes the mean and standard error of the per-seed 
   CHECK(p.at("reward").stderr_ == Approx(1.0));
   b.names = {"reward", "success_rate"};
   CHECK_THROWS_WITH(spa::pool_over_seeds({a, b}), Catch::Contains("different metrics"));
+  const auto none = spa::pool_over_seeds({});
+  CHECK(none.episodes == 0);
+  CHECK(none.names.empty());
+  CHECK(none.values.empty());
 }
 
 TEST_CASE("metrics JSON round-trips and the CSV has one row per episode") {

@@ -19,7 +19,8 @@ namespace spa::test {
 
 class PointFlockEnv final : public MultiAgentEnv {
  public:
-  enum Outcome : int { kRunning = 0, kSuccess, kOutOfBounds, kTimeout };
+  // success is not code 1 as in the flocking env, so code that assumed it would fail here
+  enum Outcome : int { kRunning = 0, kOutOfBounds, kSuccess, kTimeout };
 
   /// n agents, episodes of at most max_steps; success when every agent is within `arrival` of
   /// the target
@@ -31,7 +32,7 @@ class PointFlockEnv final : public MultiAgentEnv {
     act_spec_.low = {-1.0, -1.0};
     act_spec_.high = {1.0, 1.0};
     act_spec_.periodic = {false, true};  // (thrust, angle / pi), as the polar flocking actions
-    episode_.outcomes = {"running", "success", "out_of_bounds", "timeout"};
+    episode_.outcomes = {"running", "out_of_bounds", "success", "timeout"};
     episode_.success_outcome = kSuccess;
     episode_.info = {{"thrust", InfoSpec::Reduce::kSumOverAgentSteps}};
     using Of = MetricSpec::Of;

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -11,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/run_dir.hpp"
 #include "learn/checkpoint_file.hpp"
 #include "learn/replay_buffer.hpp"
 #include "learn/trainer.hpp"
@@ -212,6 +214,39 @@ TEST_CASE("trainer: every algo runs at a tiny budget and writes its outputs", "[
     policy->act(env.reset(1), actions);
     CHECK((actions.abs() <= 1.0).all());
   }
+}
+
+TEST_CASE("trainer: train.csv's outcomes, eval.csv's columns and the success window follow the env's spec",
+          "[trainer]") {
+  spa::test::PointFlockEnv env(3, 20, 0.3);  // a wide arrival radius: some episodes succeed
+  spa::test::SteerToTarget mu;
+  const auto dir = fresh_dir("spec");
+  spa::TrainConfig tc = tiny_train(12);
+  tc.progress_window = 100;
+  spa::Trainer trainer(tiny_learner("spa-marl"), tc, env, mu, dir);
+  spa::TrainProgress last;
+  trainer.run([&](const spa::TrainProgress& p) { last = p; });
+  std::istringstream train(slurp(dir / "metrics" / "train.csv"));
+  std::string line;
+  std::getline(train, line);
+  std::map<std::string, int> outcomes;
+  while (std::getline(train, line)) {
+    const auto cells = spa::split_csv_line(line);
+    REQUIRE(cells.size() > 2);
+    ++outcomes[cells[2]];
+  }
+  for (const auto& [name, count] : outcomes) {
+    INFO(name);
+    CHECK((name == "success" || name == "out_of_bounds" || name == "timeout"));
+  }
+  INFO("success " << outcomes["success"] << ", out of bounds " << outcomes["out_of_bounds"]);
+  CHECK(outcomes["success"] > 0);
+  CHECK(last.recent_success_rate == Approx(outcomes["success"] / 12.0));
+  std::istringstream eval(slurp(dir / "metrics" / "eval.csv"));
+  std::getline(eval, line);
+  CHECK(line == "episode,env_steps,updates,iteration,success_rate,success_rate_se,out_of_bounds_rate,"
+                "out_of_bounds_rate_se,reward,reward_se,time_steps,time_steps_se,thrust,thrust_se");
+  CHECK(last.last_eval.names == env.episode_spec().metric_names());
 }
 
 TEST_CASE("trainer: learner.log_q_mu adds train.csv's q_mu and changes nothing else",
@@ -561,6 +596,23 @@ TEST_CASE("trainer: the learner's periodic component must be the env's", "[train
                         Catch::Contains("set learner.angle_component=-1"));
   lc.angle_component = -1;
   CHECK_NOTHROW(spa::Trainer(lc, tiny_train(2), NoPeriodic(), spa::test::SteerToTarget(), dir));
+}
+
+TEST_CASE("trainer: an env whose episode spec does not hold is refused before training", "[trainer]") {
+  class BadSpec final : public PointFlockWrapper {
+   public:
+    BadSpec() : spec_(PointFlockWrapper::episode_spec()) { spec_.success_outcome = 7; }
+    const spa::EpisodeSpec& episode_spec() const override { return spec_; }
+    const spa::StepResult& step(const spa::AgentArray& a) override { return env_.step(a); }
+    std::unique_ptr<spa::MultiAgentEnv> clone() const override { return std::make_unique<BadSpec>(*this); }
+
+   private:
+    spa::EpisodeSpec spec_;
+  };
+  const auto dir = fresh_dir("bad_spec");
+  CHECK_THROWS_WITH(spa::Trainer(tiny_learner("spa-marl"), tiny_train(2), BadSpec(), spa::test::SteerToTarget(), dir),
+                    Catch::Contains("success_outcome = 7"));
+  CHECK(fs::is_empty(dir));
 }
 
 TEST_CASE("trainer: corrupted, truncated and mismatched checkpoints are rejected", "[trainer]") {

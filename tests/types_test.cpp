@@ -56,6 +56,33 @@ TEST_CASE("an episode spec that does not hold together is refused, naming the pr
     s.success_outcome = 3;
     CHECK_THROWS_WITH(s.validate(), Catch::Contains("success_outcome = 3"));
   }
+  SECTION("success below -1") {
+    s.success_outcome = -2;
+    CHECK_THROWS_WITH(s.validate(), Catch::Contains("success_outcome = -2"));
+  }
+  SECTION("an empty outcome name") {
+    s.outcomes[1] = "";
+    CHECK_THROWS_WITH(s.validate(), Catch::Contains("empty outcome name"));
+  }
+  SECTION("a repeated reward term or info column") {
+    s.reward_terms = {"trans", "trans"};
+    CHECK_THROWS_WITH(s.validate(), Catch::Contains("reward term \"trans\" appears twice"));
+    s.reward_terms = {"trans"};
+    s.info.push_back(s.info[0]);
+    CHECK_THROWS_WITH(s.validate(), Catch::Contains("info column \"energy\" appears twice"));
+  }
+  SECTION("a name that would break a CSV file") {
+    s.outcomes[2] = "lost,badly";
+    CHECK_THROWS_WITH(s.validate(), Catch::Contains("outcome \"lost,badly\"") && Catch::Contains("without commas"));
+    s.outcomes[2] = "lost";
+    s.metrics[1].name = "re\nward";
+    CHECK_THROWS_WITH(s.validate(), Catch::Contains("line breaks"));
+  }
+  SECTION("an info column named like one of episodes.csv's own") {
+    s.info[0].name = "return";
+    s.metrics[3].name = "energy";
+    CHECK_THROWS_WITH(s.validate(), Catch::Contains("info column \"return\" would repeat"));
+  }
   SECTION("no success outcome is allowed") {
     s.success_outcome = -1;
     CHECK_NOTHROW(s.validate());
@@ -63,6 +90,14 @@ TEST_CASE("an episode spec that does not hold together is refused, naming the pr
   SECTION("a rate of the running state") {
     s.metrics[0].index = 0;
     CHECK_THROWS_WITH(s.validate(), Catch::Contains("\"reach_rate\" counts outcome 0"));
+  }
+  SECTION("a rate of a code past the outcomes") {
+    s.metrics[0].index = 3;
+    CHECK_THROWS_WITH(s.validate(), Catch::Contains("\"reach_rate\" counts outcome 3") && Catch::Contains("[1, 2]"));
+  }
+  SECTION("a negative info column") {
+    s.metrics[3].index = -1;
+    CHECK_THROWS_WITH(s.validate(), Catch::Contains("\"energy\" reads info column -1"));
   }
   SECTION("an info column that is not there") {
     s.metrics[3].index = 1;

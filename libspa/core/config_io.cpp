@@ -47,6 +47,37 @@ void ConfigReader::finish() const {
                                 " (see `spa-cli config --print-defaults` for the valid keys)");
 }
 
+namespace {
+
+void collect_differences(const Json* was, const Json* now, const std::string& key,
+                         const std::string& was_label, std::vector<std::string>& out) {
+  if (was && now && was->is_object() && now->is_object()) {
+    // both sides' keys in one sorted walk (nlohmann::json objects iterate in key order)
+    auto a = was->begin(), b = now->begin();
+    while (a != was->end() || b != now->end()) {
+      const bool take_a = b == now->end() || (a != was->end() && a.key() <= b.key());
+      const bool take_b = a == was->end() || (b != now->end() && b.key() <= a.key());
+      const std::string& name = take_a ? a.key() : b.key();
+      collect_differences(take_a ? &*a : nullptr, take_b ? &*b : nullptr,
+                          key.empty() ? name : key + "." + name, was_label, out);
+      if (take_a) ++a;
+      if (take_b) ++b;
+    }
+    return;
+  }
+  if (was && now && *was == *now) return;
+  out.push_back(key + " = " + (was ? was->dump() : "(absent)") + " " + was_label + ", " +
+                (now ? now->dump() : "(absent)") + " now");
+}
+
+}  // namespace
+
+std::vector<std::string> json_differences(const Json& was, const Json& now, const std::string& was_label) {
+  std::vector<std::string> out;
+  collect_differences(&was, &now, "", was_label, out);
+  return out;
+}
+
 Json read_json_file(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in) throw std::invalid_argument("cannot read '" + path.string() + "': " + std::strerror(errno));

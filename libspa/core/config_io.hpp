@@ -162,6 +162,11 @@ const char* enum_name(E value, std::initializer_list<std::pair<const char*, E>> 
 /// naming the path (these are user errors: the user named the file).
 Json read_json_file(const std::filesystem::path& path);
 
+/// Where two configuration documents differ, for a message: every key whose values differ
+/// ("a.b" inside objects; arrays and other values compare whole), in key order, each as
+/// "key = <was> <was_label>, <now> now", a key on one side only showing "(absent)" on the other.
+std::vector<std::string> json_differences(const Json& was, const Json& now, const std::string& was_label);
+
 /// Applies "a.b.c=value" to a JSON document. The key path must exist; the value is parsed as
 /// JSON (so 1e-3, true, "text" work) or else taken as a string; its JSON type must match the
 /// existing value's (an integer field takes only integers; a field holding "auto" takes a

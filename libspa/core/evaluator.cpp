@@ -28,6 +28,19 @@ void from_json(const Json& j, EvalConfig& c) {
   r.finish();
 }
 
+namespace {
+
+/// An env's block of `cols` columns per agent (none: may be empty) has the shape its spec says.
+void check_shape(const AgentArray& a, int n, Eigen::Index cols, const char* what) {
+  if (a.cols() == cols && (cols == 0 || a.rows() == n)) return;
+  throw std::logic_error("the env's step result has " + std::string(what) + " of shape [" +
+                         std::to_string(a.rows()) + ", " + std::to_string(a.cols()) +
+                         "], its episode spec says [" + std::to_string(n) + ", " +
+                         std::to_string(cols) + "]");
+}
+
+}  // namespace
+
 EpisodeRecord run_episode(MultiAgentEnv& env, Policy& policy, std::uint64_t seed) {
   const EpisodeSpec& spec = env.episode_spec();
   const auto n_info = static_cast<Eigen::Index>(spec.info.size());
@@ -38,16 +51,20 @@ EpisodeRecord run_episode(MultiAgentEnv& env, Policy& policy, std::uint64_t seed
   const int n = env.num_agents();
   double return_sum = 0.0;
   std::vector<double> info_sum(spec.info.size(), 0.0);
+  // each column is copied out before summing: Eigen sums a contiguous array in SIMD pairs and a
+  // strided column strictly in order, and for four or more agents the last bits differ; results
+  // have always been the contiguous sum
+  Eigen::ArrayXd column(n);
   for (;;) {
     policy.act(*obs, actions);
     const StepResult& r = env.step(actions);
-    if (r.info.cols() != n_info || (n_info > 0 && r.info.rows() != n))
-      throw std::logic_error("the env's step result has info of shape [" +
-                             std::to_string(r.info.rows()) + ", " + std::to_string(r.info.cols()) +
-                             "], its episode spec says [" + std::to_string(n) + ", " +
-                             std::to_string(n_info) + "]");
+    check_shape(r.info, n, n_info, "info");
+    check_shape(r.reward_terms, n, static_cast<Eigen::Index>(spec.reward_terms.size()), "reward_terms");
     return_sum += r.rewards.sum();
-    for (Eigen::Index c = 0; c < n_info; ++c) info_sum[static_cast<std::size_t>(c)] += r.info.col(c).sum();
+    for (Eigen::Index c = 0; c < n_info; ++c) {
+      column = r.info.col(c);
+      info_sum[static_cast<std::size_t>(c)] += column.sum();
+    }
     obs = &r.observations;
     if (r.terminated || r.truncated) {
       rec.outcome = r.outcome;
@@ -133,6 +150,11 @@ EvalMetrics summarize(const std::vector<EpisodeRecord>& eps, const EpisodeSpec& 
   EvalMetrics m;
   m.episodes = static_cast<int>(eps.size());
   const std::size_t n = eps.size();
+  for (const auto& e : eps)
+    if (e.info.size() != spec.info.size())
+      throw std::invalid_argument("summarize: episode " + std::to_string(e.seed) + " has " +
+                                  std::to_string(e.info.size()) + " info values, the spec " +
+                                  std::to_string(spec.info.size()) + " columns");
   for (const MetricSpec& s : spec.metrics) {
     const auto k = static_cast<std::size_t>(s.index);
     Metric value;
@@ -147,7 +169,7 @@ EvalMetrics summarize(const std::vector<EpisodeRecord>& eps, const EpisodeSpec& 
         value = mean_and_stderr(n, [&](std::size_t i) { return double(eps[i].length); });
         break;
       case MetricSpec::Of::kInfo:
-        value = mean_and_stderr(n, [&](std::size_t i) { return eps[i].info.at(k); });
+        value = mean_and_stderr(n, [&](std::size_t i) { return eps[i].info[k]; });
         break;
     }
     m.names.push_back(s.name);

@@ -1,8 +1,7 @@
 #pragma once
 // The evaluator of SPEC section 8: runs a Policy deterministically over N seeded episodes, in
-// parallel, and reduces them to the metrics the env's EpisodeSpec lists (for the flocking env,
-// the paper's seven). Episodes are reduced in seed order, so results are identical for any
-// thread count.
+// parallel, and reduces them to the metrics the env's EpisodeSpec lists. Episodes are reduced in
+// seed order, so results are identical for any thread count.
 
 #include <cstdint>
 #include <string>

@@ -7,10 +7,14 @@ namespace spa {
 
 namespace {
 
+// the names become CSV headers and cells, written unquoted
 void check_names(const std::vector<std::string>& names, const char* what) {
   std::set<std::string> seen;
   for (const auto& name : names) {
     if (name.empty()) throw std::invalid_argument(std::string("episode spec: an empty ") + what + " name");
+    if (name.find_first_of(",\"\r\n") != std::string::npos)
+      throw std::invalid_argument(std::string("episode spec: ") + what + " \"" + name +
+                                  "\": expected a name without commas, quotes or line breaks");
     if (!seen.insert(name).second)
       throw std::invalid_argument(std::string("episode spec: ") + what + " \"" + name + "\" appears twice");
   }
@@ -26,6 +30,10 @@ void EpisodeSpec::validate() const {
   std::vector<std::string> info_names;
   for (const auto& c : info) info_names.push_back(c.name);
   check_names(info_names, "info column");
+  for (const auto& name : info_names)
+    if (name == "seed" || name == "outcome" || name == "length" || name == "return")
+      throw std::invalid_argument("episode spec: info column \"" + name +
+                                  "\" would repeat a column episodes.csv always has");
   check_names(metric_names(), "metric");
   const int n_outcomes = static_cast<int>(outcomes.size());
   if (success_outcome < -1 || success_outcome == 0 || success_outcome >= n_outcomes)

@@ -18,24 +18,6 @@ double mean_or_nan(double sum, std::int64_t count) {
   return count > 0 ? sum / static_cast<double>(count) : std::numeric_limits<double>::quiet_NaN();
 }
 
-// the keys of two JSON objects whose values differ, "a.b" style
-void diff_keys(const Json& a, const Json& b, const std::string& prefix, std::string& out) {
-  if (a.is_object() && b.is_object()) {
-    for (const auto& item : a.items()) {
-      const std::string key = prefix.empty() ? item.key() : prefix + "." + item.key();
-      if (!b.contains(item.key())) out += (out.empty() ? "" : ", ") + key + " (missing)";
-      else diff_keys(item.value(), b.at(item.key()), key, out);
-    }
-    for (const auto& item : b.items())
-      if (!a.contains(item.key()))
-        out += (out.empty() ? "" : ", ") + (prefix.empty() ? item.key() : prefix + "." + item.key()) +
-               " (not in this run)";
-    return;
-  }
-  if (a != b) out += (out.empty() ? "" : ", ") + prefix + " = " + a.dump() + " in the checkpoint, " +
-                     b.dump() + " now";
-}
-
 std::string train_csv_header(int n) {
   std::string h = "episode,seed,outcome,length";
   for (int i = 0; i < n; ++i) h += ",return_" + std::to_string(i);
@@ -132,7 +114,8 @@ void TrainingRun::resume(const std::filesystem::path& path) {
     throw std::invalid_argument(where + "bad fingerprint record: " + e.what());
   }
   std::string differences;
-  diff_keys(saved, fingerprint(), "", differences);
+  for (const auto& d : json_differences(saved, fingerprint(), "in the checkpoint"))
+    differences += (differences.empty() ? "" : "; ") + d;
   if (!differences.empty())
     throw std::invalid_argument(where + "the checkpoint was written with another configuration "
                                 "or shapes: " + differences);

@@ -105,8 +105,7 @@ class ParallelEnv {
     for (const auto& o : env_.episode_spec().outcomes) outcome_names_.push_back(py::str(o));
     key_outcome_ = py::str("outcome");
     key_t_ = py::str("t");
-    key_force_ = py::str("force");
-    key_flock_ = py::str("flock_distance");
+    for (const auto& c : env_.episode_spec().info) info_keys_.push_back(py::str(c.name));
     key_terms_ = py::str("reward_terms");
     key_seed_ = py::str("seed");
   }
@@ -169,13 +168,13 @@ class ParallelEnv {
       terminations[name] = terminated;
       truncations[name] = truncated;
       py::dict terms;
-      for (int k = 0; k < spa::kNumRewardTerms; ++k)
-        terms[term_names_[k]] = py::float_(r.reward_terms(i, k));
+      for (std::size_t k = 0; k < term_names_.size(); ++k)
+        terms[term_names_[k]] = py::float_(r.reward_terms(i, static_cast<Eigen::Index>(k)));
       py::dict info;
       info[key_outcome_] = outcome_names_[static_cast<std::size_t>(r.outcome)];
       info[key_t_] = py::int_(r.t);
-      info[key_force_] = py::float_(r.info(i, spa::kInfoForce));
-      info[key_flock_] = py::float_(r.info(i, spa::kInfoFlockDistance));
+      for (std::size_t c = 0; c < info_keys_.size(); ++c)
+        info[info_keys_[c]] = py::float_(r.info(i, static_cast<Eigen::Index>(c)));
       info[key_terms_] = terms;
       infos[name] = info;
     }
@@ -247,7 +246,8 @@ class ParallelEnv {
   AgentArray actions_;
   bool running_ = false;
   std::vector<py::str> names_, term_names_, outcome_names_;
-  py::str key_outcome_, key_t_, key_force_, key_flock_, key_terms_, key_seed_;
+  std::vector<py::str> info_keys_;  ///< the env's info columns ("flock_distance", "force")
+  py::str key_outcome_, key_t_, key_terms_, key_seed_;
 };
 
 // --- B envs ---------------------------------------------------------------------------------

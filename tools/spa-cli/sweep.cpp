@@ -72,9 +72,8 @@ std::string manifest_difference(const SweepManifest& stored, const SweepManifest
   // the binary may move or be rebuilt without changing what the sweep is
   a.erase("spa_cli");
   b.erase("spa_cli");
-  for (auto it = a.begin(); it != a.end(); ++it)
-    if (*it != b[it.key()]) return it.key() + " = " + it->dump() + " there, " + b[it.key()].dump() + " now";
-  return {};
+  const auto differences = json_differences(a, b, "there");
+  return differences.empty() ? std::string() : differences.front();
 }
 
 std::vector<SweepMember> sweep_members(const SweepManifest& m) {
@@ -207,17 +206,8 @@ std::string run_config_difference(const fs::path& run, const ExperimentConfig& e
   // threads change speed, not results
   for (Json* j : {&there, &now})
     if (j->contains("train") && (*j)["train"].is_object()) (*j)["train"].erase("threads");
-  if (there == now) return {};
-  const Json patch = Json::diff(there, now);
-  if (patch.empty()) return {};
-  const Json& op = patch.front();
-  const Json::json_pointer ptr(op.at("path").get<std::string>());
-  std::string key = ptr.to_string().substr(1);
-  for (auto& ch : key)
-    if (ch == '/') ch = '.';
-  const std::string a = there.contains(ptr) ? there.at(ptr).dump() : "(absent)";
-  const std::string b = now.contains(ptr) ? now.at(ptr).dump() : "(absent)";
-  return key + " = " + a + " there, " + b + " now";
+  const auto differences = json_differences(there, now, "there");
+  return differences.empty() ? std::string() : differences.front();
 }
 
 // --- child processes -----------------------------------------------------------------------
