@@ -356,9 +356,7 @@ void run_train(const TrainOptions& opt) {
 }
 
 std::string quote_command(int argc, char** argv) {
-  std::string s;
-  for (int i = 0; i < argc; ++i) s += (i ? " " : "") + shell_quote(argv[i]);
-  return s;
+  return shell_quote(argv[0]) + join_quoted(std::vector<std::string>(argv + 1, argv + argc));
 }
 
 }  // namespace

@@ -27,6 +27,12 @@ std::string shell_quote(const std::string& word) {
   return q + "'";
 }
 
+std::string join_quoted(const std::vector<std::string>& words) {
+  std::string s;
+  for (const auto& w : words) s += " " + shell_quote(w);
+  return s;
+}
+
 void add_config_flags(CLI::App& cmd, ConfigFlags& flags) {
   cmd.add_option("--preset", flags.preset,
                  "a named configuration applied over the defaults, before --config and --set: " +

@@ -28,6 +28,8 @@ constexpr bool kHaveLearner = false;
 /// A word for a POSIX shell: as is when it has only safe characters, else single-quoted (the
 /// command lines in command.txt, the sweep's logs and Slurm scripts).
 std::string shell_quote(const std::string& word);
+/// Each word shell_quote()d and preceded by a space: the arguments to append to a command.
+std::string join_quoted(const std::vector<std::string>& words);
 
 /// Flags every config-reading subcommand takes.
 struct ConfigFlags {

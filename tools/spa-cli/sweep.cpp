@@ -225,9 +225,7 @@ pid_t spawn_child(const std::string& self, const std::vector<std::string>& args,
     std::strftime(stamp, sizeof stamp, "%Y-%m-%d %H:%M:%S", std::localtime(&now));
     header += stamp;
   }
-  header += " " + shell_quote(self);
-  for (const auto& a : args) header += " " + shell_quote(a);
-  header += "\n";
+  header += " " + shell_quote(self) + join_quoted(args) + "\n";
   if (::write(log_fd, header.data(), header.size()) < 0) { /* the header is a courtesy */ }
 
   // argv is built before fork: after it the child may only call async-signal-safe functions
@@ -772,12 +770,6 @@ MarlEvalExport marl_eval_from(const SweepManifest& m, const fs::path& dir, const
 // --- Slurm ---------------------------------------------------------------------------------
 
 namespace {
-
-std::string join_quoted(const std::vector<std::string>& words) {
-  std::string s;
-  for (const auto& w : words) s += " " + shell_quote(w);
-  return s;
-}
 
 void write_script(const fs::path& path, const std::string& text) {
   write_file_atomic(path, text);

@@ -110,5 +110,4 @@ struct MarlEvalExport {
 };
 MarlEvalExport marl_eval_export(const SweepManifest& m, const std::filesystem::path& dir);
 
-
 }  // namespace spa::cli
