@@ -1,12 +1,28 @@
 #!/usr/bin/env bash
-# README's main command: installs what is missing, builds, trains SPA-MARL briefly with the
-# built-in defaults, then evaluates the trained actors and the APF controller over 2 500 seeds.
+# README's main command: installs what is missing, builds spa-cli (not the tests), trains SPA-MARL
+# with the built-in defaults on seeds 0, 1 and 2 for the smallest budget at which every seed passes
+# the APF controller (docs/results.md, "The main command's budget"), evaluates the three runs and
+# the APF controller over 2 500 seeds, then writes the report (tables, curves with APF drawn, a
+# trajectory) and says what it shows.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-"$root/scripts/build.sh"
+SPA_BUILD_TARGETS=spa-cli "$root/scripts/build.sh"
 cli="${SPA_BUILD_DIR:-$root/build}/tools/spa-cli/spa-cli"
 cd "$root"
-name="quickstart-$(date +%Y%m%d-%H%M%S)"
-"$cli" train --algo spa-marl --episodes "${SPA_QUICKSTART_EPISODES:-2000}" --name "$name"
-"$cli" evaluate --run "runs/$name"
-"$cli" evaluate --policy apf --out "runs/$name/eval-apf"
+episodes="${SPA_QUICKSTART_EPISODES:-20000}"
+jobs="$(nproc)"
+[ "$jobs" -gt 3 ] && jobs=3
+out="runs/quickstart-$(date +%Y%m%d-%H%M%S)"
+start=$(date +%s)
+# one process per seed, as many at once as there are cores (up to the three seeds)
+"$cli" sweep --algos spa-marl --seeds 0,1,2 --pack 1 --jobs "$jobs" --episodes "$episodes" --out "$out"
+"$cli" report "$out" --out "$out/report" > "$out/summary.txt"
+"$cli" plot "$out" --out "$out/figures" --trajectory-seed 3 --success-axis linear 2>/dev/null
+minutes=$(( ($(date +%s) - start + 30) / 60 ))
+echo
+echo "== What you just saw ($minutes min) =="
+cat "$out/summary.txt"
+echo "SPA-MARL was trained for $episodes episodes on each of 3 seeds with the built-in defaults, then it and"
+echo "the APF controller were evaluated on the same 2 500 unseen scenarios (the table above is aggregate.csv)."
+echo "Report: $out/report/index.html (Table 1, every seed, curves with APF dashed, a trajectory)"
+echo "Figures: $out/figures/convergence.svg, $out/figures/trajectory.svg"

@@ -13,6 +13,11 @@ packages=(
   librsvg2-bin
 )
 
+# --tests: also what only the test suite needs (headless chromium loads the report's page)
+if [ "${1:-}" = "--tests" ]; then
+  packages=(chromium fonts-dejavu-core)
+fi
+
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -27,3 +27,15 @@ foreach(case actor errors)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_test.sh $<TARGET_FILE:spa-cli> ${case})
   set_tests_properties(cli_export_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 endforeach()
+
+# hostile run names and paths, --force on what is not a run (tests/run_paths_test.sh)
+foreach(case names force sweep export_out)
+  add_test(NAME run_paths_${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_paths_test.sh $<TARGET_FILE:spa-cli> ${case})
+  set_tests_properties(run_paths_${case} PROPERTIES TIMEOUT 300)
+endforeach()
+
+# spa-cli report of a tiny sweep (tests/report_test.sh; the torch-free cases are in
+# cli_torch_free_tests.cmake)
+add_test(NAME cli_report_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:spa-cli> sweep)
+set_tests_properties(cli_report_sweep PROPERTIES TIMEOUT 300)

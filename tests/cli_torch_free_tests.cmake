@@ -10,3 +10,17 @@ foreach(case ${SPA_CLI_TORCH_FREE_CASES})
   add_test(NAME cli_${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:spa-cli> ${case})
 endforeach()
+
+# the torch-free cases of tests/run_paths_test.sh: evaluate/render outputs, infeasible obstacles
+foreach(case outputs obstacles)
+  add_test(NAME run_paths_${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_paths_test.sh $<TARGET_FILE:spa-cli> ${case})
+endforeach()
+
+# spa-cli report of a committed sweep summary, and that page in headless chromium (skipped, 77,
+# where chromium is missing)
+foreach(case summary browser)
+  add_test(NAME cli_report_${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:spa-cli> ${case})
+  set_tests_properties(cli_report_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
+endforeach()

@@ -244,3 +244,28 @@ TEST_CASE("an agent set the spawn cannot draw is refused, naming the fields", "[
   c.spawn_radius = 1.5;
   CHECK_NOTHROW(c.validate());
 }
+
+TEST_CASE("an obstacle set that cannot be placed is refused up front, naming the fields", "[config]") {
+  FlockingConfig c;
+  c.num_obstacles = 1000;
+  // 500 discs of diameter 3 cover 500 pi 1.5^2 = 3534.29 units^2 and 500 squares of side 3 cover
+  // 4500: 8034.29 against the 36^2 - pi (1.5 + 0.2)^2 = 1286.92 of the map beside the spawn disc
+  std::string msg = message_of([&] { c.validate(); });
+  CHECK_THAT(msg, Catch::StartsWith("invalid env.num_obstacles = 1000 with env.obstacle_size_min = 3 units"));
+  CHECK_THAT(msg, Catch::Contains("500 discs and 500 squares cover at least 8034.29 units^2"));
+  CHECK_THAT(msg, Catch::Contains("at most the 1286.92 units^2"));
+  // past the area bound, the probe resets: 60 obstacles fit by area (482 units^2 at their
+  // smallest) but not in 3 restarts of random placement
+  c.num_obstacles = 60;
+  c.obstacle_max_restarts = 3;
+  msg = message_of([&] { c.validate(); });
+  CHECK_THAT(msg, Catch::StartsWith("invalid env.num_obstacles = 60 (obstacle sizes 3 to 5 units"));
+  CHECK_THAT(msg, Catch::Contains("a probe reset could not place them"));
+  CHECK_THAT(msg, Catch::Contains("env.obstacle_max_restarts"));
+  // the paper's 10, and a crowded 30, are placed
+  c.obstacle_max_restarts = FlockingConfig{}.obstacle_max_restarts;
+  c.num_obstacles = 30;
+  CHECK_NOTHROW(c.validate());
+  c.num_obstacles = 10;
+  CHECK_NOTHROW(c.validate());
+}

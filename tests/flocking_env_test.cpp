@@ -623,8 +623,11 @@ TEST_CASE("an impossible obstacle set throws runtime_error naming the limit", "[
   c.num_obstacles = 200;  // 100 discs of >= 3 units cannot fit with 100 squares in 36 x 36
   c.obstacle_max_draws = 50;
   c.obstacle_max_restarts = 3;
-  FlockingEnv env(c);
-  CHECK_THROWS_WITH(env.reset(0), Catch::Contains("env.obstacle_max_restarts"));
+  // validate() refuses it up front (flocking_config_test); reset's own limit is still there for a
+  // layout that passes the probe and fails some later seed
+  CHECK_THROWS_WITH(FlockingEnv(c), Catch::Contains("invalid env.num_obstacles = 200"));
+  const auto model = spa::FlockingModel::from_checked_config(c);
+  CHECK_THROWS_WITH(spa::reset_state(model, 0), Catch::Contains("env.obstacle_max_restarts"));
 }
 
 // --- buffers, clone, determinism ------------------------------------------------------------

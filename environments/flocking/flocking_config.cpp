@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "core/rng.hpp"
@@ -21,6 +22,8 @@ const std::initializer_list<std::pair<const char*, ProximityPenalty>> kProximity
 
 const std::initializer_list<std::pair<const char*, ActionMode>> kActionModeNames = {
     {"polar", ActionMode::kPolar}, {"cartesian", ActionMode::kCartesian}};
+
+constexpr double kPi = 3.14159265358979323846;
 
 bool positive(double x) { return std::isfinite(x) && x > 0.0; }
 bool non_negative(double x) { return std::isfinite(x) && x >= 0.0; }
@@ -135,6 +138,44 @@ void FlockingConfig::validate() const {
               proximity_penalty == ProximityPenalty::kTerminalOnly,
           "env.proximity_penalty", static_cast<int>(proximity_penalty),
           "every_step | terminal_only");
+
+  validate_obstacle_layout();
+}
+
+void FlockingConfig::validate_obstacle_layout() const {
+  if (num_obstacles == 0) return;
+  // necessary first: at their smallest the obstacles and the spawn disc's bodies must fit in the
+  // map side by side (SPEC 1: discs first, ceil(m / 2) of them, then squares)
+  const int discs = (num_obstacles + 1) / 2, squares = num_obstacles / 2;
+  const double s = obstacle_size_min, body = resolved_spawn_radius() + agent_radius;
+  const double least = discs * kPi * 0.25 * s * s + squares * s * s;
+  const double room = map_size * map_size - kPi * body * body;
+  if (least > room) {
+    std::ostringstream msg;
+    msg << "invalid env.num_obstacles = " << num_obstacles << " with env.obstacle_size_min = " << s
+        << " units: " << discs << " discs and " << squares << " squares cover at least " << least
+        << " units^2, expected at most the " << room << " units^2 of the " << map_size
+        << "-unit map (env.map_size) beside the spawn disc; lower env.num_obstacles or "
+           "env.obstacle_size_min, or raise env.map_size";
+    throw std::invalid_argument(msg.str());
+  }
+  // then what reset does, for a few fixed seeds outside every training and evaluation range: a
+  // layout that these cannot place would fail some episode's reset mid-run
+  const FlockingModel model = FlockingModel::from_checked_config(*this);
+  FlockingState state;
+  for (const std::uint64_t seed : {0x0b57ac1eULL, 0x0b57ac1fULL, 0x0b57ac20ULL}) {
+    try {
+      reset_state(model, seed, state);
+    } catch (const std::runtime_error& e) {
+      std::ostringstream msg;
+      msg << "invalid env.num_obstacles = " << num_obstacles << " (obstacle sizes " << obstacle_size_min << " to "
+          << obstacle_size_max << " units, env.obstacle_spawn_clearance = " << obstacle_spawn_clearance
+          << ", env.map_size = " << map_size << "): a probe reset could not place them (" << e.what()
+          << "); lower env.num_obstacles or env.obstacle_size_max, or raise env.map_size, "
+             "env.obstacle_max_draws or env.obstacle_max_restarts";
+      throw std::invalid_argument(msg.str());
+    }
+  }
 }
 
 FlockingConfig FlockingConfig::resolved() const {

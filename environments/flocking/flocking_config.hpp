@@ -77,6 +77,9 @@ struct FlockingConfig {
   /// Throws std::invalid_argument naming the field, its value and what was expected. An agent
   /// set the spawn cannot draw (too many agents for the disc) is refused here, naming the fields.
   void validate() const;
+  /// validate()'s last check: an area bound, then a probe reset of three fixed seeds, so that an
+  /// obstacle set that cannot be placed is refused up front (exit 2), not at a reset mid-run.
+  void validate_obstacle_layout() const;
 
   /// The value of each "auto" length for this num_agents (SPEC 1, 4, 5 tie them to n).
   double resolved_spawn_radius() const { return spawn_radius.value_or(0.5 * num_agents); }

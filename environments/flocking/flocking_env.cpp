@@ -28,6 +28,10 @@ double wrap_unit_angle(double u) { return u - 2.0 * std::floor((u + 1.0) * 0.5);
 
 FlockingModel FlockingModel::from_config(const FlockingConfig& c) {
   c.validate();
+  return from_checked_config(c);
+}
+
+FlockingModel FlockingModel::from_checked_config(const FlockingConfig& c) {
   FlockingModel m;
   const double u = c.unit_px;
   m.num_agents = c.num_agents;

@@ -65,6 +65,9 @@ struct FlockingModel {
 
   /// Validates the config and converts it.
   static FlockingModel from_config(const FlockingConfig& config);
+  /// Converts a config whose fields FlockingConfig::validate has already checked (its obstacle
+  /// probe resets a model before the whole validation has returned).
+  static FlockingModel from_checked_config(const FlockingConfig& config);
 };
 
 /// One episode's mutable state. Rows are agents (or obstacles); columns are x, y in px with the

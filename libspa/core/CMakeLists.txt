@@ -6,6 +6,7 @@ add_library(spa_core
   xml.cpp
   run_lock.cpp
   run_dir.cpp
+  run_paths.cpp
 )
 add_library(spa::core ALIAS spa_core)
 target_include_directories(spa_core PUBLIC ${PROJECT_SOURCE_DIR}/libspa)

@@ -243,7 +243,11 @@ struct LegendEntry {
   std::string label;
   std::string colour;
   bool band = false;
+  bool dashed = false;  ///< a reference line's entry
 };
+
+constexpr const char* kReferenceColour = "#444444";
+constexpr const char* kReferenceDash = "7 4";
 
 void check_series(const Series& s) {
   const auto check = [&](const std::vector<double>& v, const char* name, bool may_be_empty) {
@@ -296,6 +300,7 @@ void data_range(const LineChart& chart, double& x_lo, double& x_hi, double& y_lo
       }
     }
   }
+  for (const auto& r : chart.references) take_y(r.y);
   if (chart.y_min) y_lo = *chart.y_min;
   if (chart.y_max) y_hi = *chart.y_max;
 }
@@ -387,6 +392,12 @@ void render_panel(std::ostringstream& out, const LineChart& chart, int index, do
       out << "\"/>\n";
     }
   }
+  for (const auto& r : chart.references) {
+    if (!std::isfinite(r.y)) continue;
+    out << "<line class=\"reference\" x1=\"" << num(a.left) << "\" y1=\"" << num(a.py(r.y)) << "\" x2=\""
+        << num(a.right) << "\" y2=\"" << num(a.py(r.y)) << "\" stroke=\"" << colours.at(r.label)
+        << "\" stroke-width=\"" << kLineWidth << "\" stroke-dasharray=\"" << kReferenceDash << "\"/>\n";
+  }
   out << "</g>\n";
 
   // frame, axes, ticks and their labels
@@ -448,6 +459,13 @@ std::string render_svg(const Figure& figure, const ChartStyle& style) {
         it->band = it->band || !s.lower.empty();
       }
     }
+    for (const auto& r : panel.references) {
+      if (colours.count(r.label)) continue;
+      const std::string colour = r.colour.empty() ? kReferenceColour : r.colour;
+      LegendEntry e{r.label, colour, false, true};
+      legend.push_back(e);
+      colours[r.label] = colour;
+    }
   }
 
   const double row_h = 1.7 * fs;
@@ -504,7 +522,8 @@ std::string render_svg(const Figure& figure, const ChartStyle& style) {
         out << "<rect x=\"" << num(sx) << "\" y=\"" << num(cy - 6.0) << "\" width=\"" << num(swatch_w)
             << "\" height=\"12\" fill=\"" << e.colour << "\" fill-opacity=\"" << kBandOpacity << "\"/>\n";
       out << "<line x1=\"" << num(sx) << "\" y1=\"" << num(cy) << "\" x2=\"" << num(sx + swatch_w) << "\" y2=\""
-          << num(cy) << "\" stroke=\"" << e.colour << "\" stroke-width=\"" << kLineWidth + 0.5 << "\"/>\n";
+          << num(cy) << "\" stroke=\"" << e.colour << "\" stroke-width=\"" << kLineWidth + 0.5 << "\""
+          << (e.dashed ? std::string(" stroke-dasharray=\"") + kReferenceDash + "\"" : std::string()) << "/>\n";
       out << "<text x=\"" << num(sx + swatch_w + 8.0) << "\" y=\"" << num(cy + 0.35 * fs) << "\">"
           << xml_escape(e.label) << "</text>\n";
     }

@@ -67,6 +67,14 @@ struct Series {
   std::vector<double> upper;  ///< [n] or empty: upper edge of the shaded band
 };
 
+/// A horizontal dashed line across a panel at a fixed value: a reference the series are read
+/// against (the APF controller's success rate beside the learners' curves).
+struct ReferenceLine {
+  std::string label;   ///< legend text; lines with equal labels share a colour and an entry
+  double y = 0.0;      ///< data value; a non-finite one is not drawn
+  std::string colour;  ///< CSS colour; empty: dark grey
+};
+
 /// One panel: axes, grid, series. The legend is drawn by the figure, outside the plot areas.
 struct LineChart {
   std::string title;                   ///< above the plot area; may be empty
@@ -76,6 +84,7 @@ struct LineChart {
   std::optional<double> y_min;         ///< empty: from the data (bands included)
   std::optional<double> y_max;         ///< empty: from the data (bands included)
   std::vector<Series> series;
+  std::vector<ReferenceLine> references;  ///< drawn over the series; their values widen the y range
 };
 
 /// Several panels side by side with one title, one subtitle and one shared legend.

@@ -1,6 +1,7 @@
 """Policies and evaluate(): identical to spa-cli evaluate / render for APF and for a trained run."""
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -139,3 +140,16 @@ def test_load_policy_refuses_bad_paths(tmp_path, trained_run):
         spa_marl.load_policy(trained_run, checkpoint=str(bad))
     with pytest.raises(ValueError, match="agents"):
         spa_marl.load_policy(trained_run, num_agents=4)  # actors for 3 agents, env of 4
+
+
+def test_load_policy_refuses_hostile_paths(tmp_path, trained_run):
+    # a NUL would cut the path short at the file system; an empty path would mean the cwd
+    for hostile in ("", "runs\0/x", str(trained_run) + "\0"):
+        with pytest.raises(ValueError, match="expected a path to a run directory"):
+            spa_marl.load_policy(hostile)
+    with pytest.raises(ValueError, match="expected a file name or a path"):
+        spa_marl.load_policy(trained_run, checkpoint="latest\0.ckpt")
+    # resolved once: a path through a link reads the run it points at, and says which
+    link = tmp_path / "link"
+    link.symlink_to(trained_run)
+    assert spa_marl.load_policy(link).run_dir == os.path.realpath(trained_run)

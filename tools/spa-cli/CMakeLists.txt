@@ -18,6 +18,7 @@ add_executable(spa-cli
   cmd_plot.cpp
   cmd_sweep.cpp
   cmd_export.cpp
+  cmd_report.cpp
   sweep.cpp
 )
 target_include_directories(spa-cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

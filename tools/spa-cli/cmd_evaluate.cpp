@@ -8,9 +8,12 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "core/run_paths.hpp"
 #include "flocking/flocking_env.hpp"
 
 namespace spa::cli {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -43,7 +46,10 @@ void run_evaluate(const EvaluateOptions& opt) {
       !opt.out.empty() ? opt.out
                        : !opt.source.run_dir.empty() ? opt.source.run_dir + "/eval"
                                                      : "runs/eval-" + loaded.label);
-  prepare_output_dir(out, {"metrics.json", "episodes.csv"}, opt.force);
+  const std::vector<std::string> files = {"metrics.json", "episodes.csv"};
+  // --force replaces an earlier evaluation's two files, not files of the same name from elsewhere
+  if (opt.force && fs::is_directory(out)) require_replaceable_evaluation(out, files);
+  prepare_output_dir(out, files, opt.force);
 
   FlockingEnv env(loaded.config.env);
   spdlog::info("evaluating {} over {} episodes (seeds {}..), {} thread(s)", loaded.label,
@@ -74,7 +80,7 @@ void setup_evaluate(CLI::App& app) {
   opt->episodes_flag = cmd->add_option("--episodes", opt->episodes, "number of episodes (default: eval.episodes = 2500)");
   cmd->add_option("--seed-base", opt->seed_base, "episode k uses seed S + k (default: eval.seed_base)");
   opt->threads_flag = cmd->add_option("--threads", opt->threads, "worker threads, 0 = all cores (default: eval.threads)");
-  cmd->add_option("--out", opt->out, "output directory (default: runs/eval-<policy>, or RUN/eval)");
+  cmd->add_option("--out", opt->out, "output directory (default: runs/eval-<policy>, or RUN/eval)")->check(path_flag());
   cmd->add_flag("--force", opt->force, "overwrite metrics.json / episodes.csv in --out");
   cmd->callback([opt]() { run_evaluate(*opt); });
 }

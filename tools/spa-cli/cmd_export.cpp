@@ -87,14 +87,16 @@ void setup_export(CLI::App& app) {
   auto opt = std::make_shared<ExportOptions>();
   auto* cmd = app.add_subcommand("export", "write a sweep for marl-eval, or a run's actors for Python's torch.load");
   cmd->add_option("--marl-eval", opt->marl_eval,
-                  "a sweep directory: write its runs as marl-eval's raw-data JSON (default DIR/marl_eval.json)");
+                  "a sweep directory: write its runs as marl-eval's raw-data JSON (default DIR/marl_eval.json)")
+      ->check(path_flag());
   cmd->add_option("--run", opt->source.run_dir,
-                  "a training run directory: write its actors as a torch.load file (a dict with a state_dict)");
+                  "a training run directory: write its actors as a torch.load file (a dict with a state_dict)")
+      ->check(path_flag());
   opt->checkpoint_flag = cmd->add_option("--checkpoint", opt->source.checkpoint,
                                          "with --run: 'latest' (RUN/checkpoints/latest.ckpt), a file name in RUN/checkpoints "
                                          "or a path")
                              ->capture_default_str();
-  cmd->add_option("--out", opt->out, "file to write (required with --run; default DIR/marl_eval.json)");
+  cmd->add_option("--out", opt->out, "file to write (required with --run; default DIR/marl_eval.json)")->check(path_flag());
   cmd->add_flag("--force", opt->force, "overwrite --out if it exists");
   cmd->callback([opt]() { run_export(*opt); });
 }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -14,8 +15,11 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "core/config_io.hpp"
+#include "core/evaluator.hpp"
+#include "core/run_dir.hpp"
 #include "flocking/episode_render.hpp"
 #include "flocking/flocking_env.hpp"
+#include "flocking/flocking_spec.hpp"
 #include "plot/run_curves.hpp"
 #include "plot/svg_chart.hpp"
 
@@ -33,7 +37,31 @@ struct PlotOptions {
   double reward_linthresh = 1.0;    ///< reward units: where the symlog axis turns logarithmic
   std::string trajectory_seed;      ///< empty: no trajectory figure
   std::vector<std::string> trajectory_policies;  ///< two of: apf, a run directory
+  std::string success_axis = "fifth-root";       ///< fifth-root (the paper's Fig. 6) | linear
+  std::string apf_line = "auto";                 ///< auto: a sweep's APF evaluation, else evaluated | none
 };
+
+// --- the APF controller as a reference line ---
+
+/// The APF controller's success rate and reward, from a sweep's apf/metrics.json when an input is
+/// a sweep that has one, else evaluated here on the first run's env (its config.json, eval
+/// section included: 2 500 seeds by default), as `spa-cli evaluate --policy apf` would.
+std::optional<EvalMetrics> apf_reference(const std::vector<fs::path>& inputs, const std::vector<RunCurve>& runs) {
+  const std::vector<std::string> names = flocking_episode_spec().metric_names();
+  for (const auto& in : inputs) {
+    const fs::path file = in / "apf" / "metrics.json";
+    if (!is_sweep_dir(in) || !fs::is_regular_file(file)) continue;
+    const Json doc = read_json_file(file);
+    if (doc.contains("metrics")) return metrics_from_json(doc.at("metrics"), names);
+  }
+  if (runs.empty() || !fs::is_regular_file(RunDir(runs.front().dir).config())) return std::nullopt;
+  const ExperimentConfig cfg = experiment_from_json(read_json_file(RunDir(runs.front().dir).config()));
+  FlockingEnv env(cfg.env);
+  const auto apf = make_policy("apf", cfg);
+  spdlog::info("evaluating the APF controller for the reference line ({} episodes, the env of {})",
+               cfg.eval.episodes, runs.front().dir.string());
+  return evaluate(env, *apf, cfg.eval).metrics;
+}
 
 // --- trajectory figure (the paper's Fig. 4): two policies side by side on one seed ---
 
@@ -115,13 +143,22 @@ void run_plot(const PlotOptions& opt) {
                    c.algo, c.dropped_points);
   }
 
-  LineChart success = curve_chart(curves, "success_rate", "Success rate (fifth-root scale)",
-                                  "success rate", AxisTransform{AxisScale::kFifthRoot, 1.0});
+  const bool linear = opt.success_axis == "linear";
+  LineChart success = curve_chart(curves, "success_rate",
+                                  linear ? "Success rate" : "Success rate (fifth-root scale)", "success rate",
+                                  AxisTransform{linear ? AxisScale::kLinear : AxisScale::kFifthRoot, 1.0});
   success.y_min = 0.0;  // a rate: the whole [0, 1], so that figures of different runs compare
   success.y_max = 1.0;
   LineChart reward = curve_chart(curves, "reward", "Reward (symlog scale)", "reward",
                                  AxisTransform{AxisScale::kSymlog, opt.reward_linthresh});
-  const std::string subtitle = "line: mean over seeds; band: " + spread_description(spread);
+  std::string subtitle = "line: mean over seeds; band: " + spread_description(spread);
+  if (opt.apf_line == "auto") {
+    if (const auto apf = apf_reference(inputs, selection.runs)) {
+      success.references.push_back({"APF controller", apf->at("success_rate").mean, ""});
+      reward.references.push_back({"APF controller", apf->at("reward").mean, ""});
+      subtitle += "; dashed: the APF controller";
+    }
+  }
 
   const auto single = [&](LineChart chart) {
     Figure fig;
@@ -165,7 +202,8 @@ void setup_plot(CLI::App& app) {
   cmd->add_option("dirs", opt->inputs, "run directories (RUN/metrics/eval.csv) and sweep directories (SWEEP/runs/*/)")
       ->required();
   cmd->add_option("--out", opt->out, "output directory for convergence.svg, success_rate.svg, reward.svg, curves.csv (and trajectory.svg)")
-      ->required();
+      ->required()
+      ->check(path_flag());
   cmd->add_flag("--force", opt->force, "overwrite those files in --out");
   cmd->add_option("--spread", opt->spread,
                   "band around the mean: minmax = lowest to highest seed, se = mean ± standard error over seeds")
@@ -180,6 +218,15 @@ void setup_plot(CLI::App& app) {
                   "the two policies of trajectory.svg, each apf or a run directory (default: the first "
                   "run of the first two algorithms, or apf beside the only one)")
       ->delimiter(',');
+  cmd->add_option("--success-axis", opt->success_axis,
+                  "the success rate's y axis: fifth-root (the paper's Fig. 6, spreads out rates near 0) or linear")
+      ->check(CLI::IsMember({"fifth-root", "linear"}))
+      ->capture_default_str();
+  cmd->add_option("--apf-line", opt->apf_line,
+                  "auto: draw the APF controller's success and reward as dashed lines (a sweep's apf/ "
+                  "evaluation, else evaluated on the runs' env); none: leave them out")
+      ->check(CLI::IsMember({"auto", "none"}))
+      ->capture_default_str();
   cmd->callback([opt]() { run_plot(*opt); });
 }
 

@@ -46,8 +46,8 @@ void setup_render(CLI::App& app) {
   add_policy_flags(*cmd, opt->source);
   add_config_flags(*cmd, opt->config);
   cmd->add_option("--seed", opt->seed, "episode seed")->capture_default_str();
-  cmd->add_option("--out", opt->out, "SVG file to write")->capture_default_str();
-  cmd->add_option("--json", opt->json, "also write the scenario and every step as JSON");
+  cmd->add_option("--out", opt->out, "SVG file to write")->check(path_flag())->capture_default_str();
+  cmd->add_option("--json", opt->json, "also write the scenario and every step as JSON")->check(path_flag());
   cmd->add_option("--title", opt->title, "figure title (default: policy and seed)");
   cmd->add_flag("--force", opt->force, "overwrite existing files");
   cmd->callback([opt]() { run_render(*opt); });

@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "core/run_paths.hpp"
 #include "learn/learn_config.hpp"
 #include "sweep.hpp"
 
@@ -98,10 +99,25 @@ void validate_children(const SweepManifest& m, int threads) {
 
 /// Refuses a sweep directory whose manifest describes another sweep, unless forced.
 void check_manifest(const fs::path& dir, const SweepManifest& m, bool force) {
+  validate_user_path(dir.string(), "--out");
   const fs::path file = dir / "sweep.json";
   if (fs::exists(dir) && !fs::is_directory(dir))
     throw std::invalid_argument("--out '" + dir.string() + "' exists and is not a directory");
-  if (!fs::exists(file)) return;
+  if (!fs::exists(file)) {
+    // --force replaces what a sweep made; a folder without a manifest is somebody else's
+    if (force && fs::is_directory(dir) && !fs::is_empty(dir)) {
+      std::vector<std::string> there;
+      for (const auto& e : fs::directory_iterator(dir)) there.push_back(e.path().filename().string());
+      std::sort(there.begin(), there.end());
+      std::string list;
+      for (std::size_t k = 0; k < there.size() && k < 12; ++k) list += (k ? ", " : "") + printable(there[k]);
+      if (there.size() > 12) list += " and " + std::to_string(there.size() - 12) + " more";
+      throw std::invalid_argument("--force: --out '" + printable(dir.string()) +
+                                  "' is not a sweep directory (no sweep.json) and is not empty: it holds " + list +
+                                  "; nothing was replaced (choose another --out)");
+    }
+    return;
+  }
   const SweepManifest stored = manifest_from_json(read_json_file(file), file.string());
   const std::string diff = manifest_difference(stored, m);
   if (!diff.empty()) {
@@ -217,6 +233,7 @@ void setup_sweep(CLI::App& app) {
   add_config_flags(*cmd, opt->config);
   for (const char* name : {"--preset", "--config", "--env-config", "--set"}) plan.push_back(cmd->get_option(name));
   cmd->add_option("--out", opt->out, "the sweep directory (runs/, logs/, apf/, aggregate.csv, results.json)")
+      ->check(path_flag())
       ->capture_default_str();
   plan.push_back(cmd->add_option("--emit", opt->emit,
                                  "slurm: write sweep.sbatch, aggregate.sbatch and submit.sh instead of running"));

@@ -17,6 +17,7 @@
 #include "common.hpp"
 #include "core/run_dir.hpp"
 #include "core/run_lock.hpp"
+#include "core/run_paths.hpp"
 #include "flocking/flocking_env.hpp"
 #include "interrupt.hpp"
 #include "learn/trainer.hpp"
@@ -36,6 +37,7 @@ struct TrainOptions {
   int threads = 0;            ///< unless given: train.threads of the config
   CLI::Option* episodes_flag = nullptr;
   CLI::Option* threads_flag = nullptr;
+  CLI::Option* name_flag = nullptr;
   ConfigFlags config;
   std::string name;           ///< empty: <algo>-s<seed>-<timestamp>
   std::string runs_dir = "runs";
@@ -151,6 +153,9 @@ class PackProgress {
 
 /// The members of a fresh run: one per seed; a single --seed (or none) is a pack of one.
 std::vector<Member> fresh_members(const TrainOptions& opt) {
+  // the user's names first, before anything is read or created
+  validate_user_path(opt.runs_dir, "--runs-dir");
+  if (opt.name_flag->count() > 0) validate_run_name(opt.name, "--name");
   std::vector<std::string> seeds = opt.seeds;
   if (seeds.empty()) seeds.push_back(opt.seed);  // "" = the config's train.seed
   if (seeds.size() > 1) {
@@ -181,10 +186,15 @@ std::vector<Member> fresh_members(const TrainOptions& opt) {
     std::string name;
     if (opt.seeds.empty()) name = opt.name.empty() ? m.cfg.learner.algo + "-s" + s + "-" + stamp : opt.name;
     else name = (opt.name.empty() ? m.cfg.learner.algo : opt.name) + "-s" + s + (opt.name.empty() ? "-" + stamp : "");
+    // one path component, so the run stays a child of --runs-dir whatever --name says
+    validate_run_name(name, seeds.size() > 1 ? "--name (with its -s<seed>)" : "--name");
     m.dir = fs::path(opt.runs_dir) / name;
-    if (fs::exists(m.dir) && !opt.force)
-      throw std::invalid_argument("run directory '" + m.dir.string() +
-                                  "' already exists; choose another --name, --resume it, or pass --force to replace it");
+    if (fs::exists(fs::symlink_status(m.dir))) {
+      if (!opt.force)
+        throw std::invalid_argument("run directory '" + m.dir.string() +
+                                    "' already exists; choose another --name, --resume it, or pass --force to replace it");
+      require_replaceable_run(m.dir, "--force");
+    }
     members.push_back(std::move(m));
   }
   return members;
@@ -192,7 +202,10 @@ std::vector<Member> fresh_members(const TrainOptions& opt) {
 
 /// The members of the run (or pack) in `dir`, from their config.json files.
 std::vector<Member> resumed_members(const TrainOptions& opt) {
-  const fs::path dir = opt.resume;
+  validate_user_path(opt.resume, "--resume");
+  // resolved once: "R/x/", "." or "../x" all name the run whose siblings a pack's members are
+  fs::path dir = fs::absolute(opt.resume).lexically_normal();
+  if (dir.filename().empty()) dir = dir.parent_path();
   if (!fs::exists(RunDir(dir).config()))
     throw std::invalid_argument("--resume " + opt.resume + ": not a run directory (no config.json)");
   if (!opt.config.config_file.empty() || !opt.config.overrides.empty() || !opt.config.preset.empty() ||
@@ -205,8 +218,11 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
     // a pack is resumed whole, from any of its members
     dirs.clear();
     try {
-      for (const auto& name : read_json_file(RunDir(dir).pack()).at("runs").get<std::vector<std::string>>())
+      for (const auto& name : read_json_file(RunDir(dir).pack()).at("runs").get<std::vector<std::string>>()) {
+        // a member is a sibling of this run: a name that leaves the runs directory is refused
+        validate_run_name(name, "a member of " + RunDir(dir).pack().string());
         dirs.push_back(dir.parent_path() / name);
+      }
     } catch (const nlohmann::json::exception& e) {
       throw std::invalid_argument("--resume " + opt.resume + ": bad " + RunDir(dir).pack().string() + ": " + e.what());
     }
@@ -257,10 +273,11 @@ void run_train(const TrainOptions& opt) {
       }
     }
     for (const auto& m : members) {
-      // --force: empty the directory, keeping the lock file we hold (removing it would let a
-      // third process lock a new one beside ours)
-      for (const auto& entry : fs::directory_iterator(m.dir))
-        if (entry.path().filename() != RunLock::kFileName) fs::remove_all(entry.path());
+      // --force: checked again under the lock (the directory may have changed since), then only
+      // the old run's own files go, and the lock file we hold stays (removing it would let a third
+      // process lock a new one beside ours)
+      require_replaceable_run(m.dir, "--force");
+      remove_run_files(m.dir);
       write_file_atomic(RunDir(m.dir).config(), to_json(m.cfg).dump(2) + "\n");
       write_file_atomic(RunDir(m.dir).command(), opt.command_line + "\n");
       if (pack) write_file_atomic(RunDir(m.dir).pack(), pack_json.dump(2) + "\n");
@@ -380,13 +397,16 @@ void setup_train(CLI::App& app, int argc, char** argv) {
       ->excludes(seed);
   opt->threads_flag = cmd->add_option("--threads", opt->threads, "torch and evaluation threads (default: train.threads = 1)");
   add_config_flags(*cmd, opt->config);
-  cmd->add_option("--name", opt->name,
-                  "run name (default: <algo>-s<seed>-<date>-<time>; with --seeds, <name>-s<seed>)");
-  cmd->add_option("--runs-dir", opt->runs_dir, "where run directories go")->capture_default_str();
+  opt->name_flag = cmd->add_option("--name", opt->name,
+                                   "run name, one path component of letters, digits, '.', '_', '-' (default: "
+                                   "<algo>-s<seed>-<date>-<time>; with --seeds, <name>-s<seed>)");
+  cmd->add_option("--runs-dir", opt->runs_dir, "where run directories go")->check(path_flag())->capture_default_str();
   cmd->add_option("--resume", opt->resume,
                   "continue the run in this directory from its latest checkpoint (a pack's member: "
-                  "the whole pack)");
-  cmd->add_flag("--force", opt->force, "replace an existing run directory of the same name");
+                  "the whole pack)")
+      ->check(path_flag());
+  cmd->add_flag("--force", opt->force,
+                "replace an existing run directory of the same name, if it holds only a run's files");
   cmd->callback([opt]() { run_train(*opt); });
 }
 

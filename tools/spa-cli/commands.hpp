@@ -13,5 +13,6 @@ void setup_train(CLI::App& app, int argc, char** argv);
 void setup_plot(CLI::App& app);
 void setup_sweep(CLI::App& app);
 void setup_export(CLI::App& app);
+void setup_report(CLI::App& app, int argc, char** argv);
 
 }  // namespace spa::cli

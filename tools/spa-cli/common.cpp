@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/run_dir.hpp"
+#include "core/run_paths.hpp"
 #include "flocking/flocking_env.hpp"
 #ifdef SPA_HAVE_LEARN
 #include "learn/trained_policy.hpp"
@@ -58,7 +59,7 @@ void add_policy_flags(CLI::App& cmd, PolicySource& source) {
                  "flocking controllers, docs/priors.md), still (zero thrust), crash (full thrust "
                  "into the nearest obstacle seen)")
       ->capture_default_str();
-  cmd.add_option("--run", source.run_dir, "a training run directory: evaluate its trained actors");
+  cmd.add_option("--run", source.run_dir, "a training run directory: evaluate its trained actors")->check(path_flag());
   cmd.add_option("--checkpoint", source.checkpoint,
                  "with --run: 'latest' or a checkpoint file name in RUN/checkpoints (episode_NNNNNNNNN.ckpt, ...) or a path")
       ->capture_default_str();
@@ -102,19 +103,45 @@ LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags) {
   return loaded;
 }
 
+const CLI::Validator& path_flag() {
+  static const CLI::Validator v(
+      [](std::string& value) -> std::string {
+        if (value.empty()) return "expected a path, got ''";
+        if (value.find('\0') != std::string::npos) return "expected a path without a NUL byte";
+        return "";
+      },
+      "PATH");
+  return v;
+}
+
 void prepare_output_dir(const fs::path& dir, const std::vector<std::string>& files, bool force) {
+  validate_user_path(dir.string(), "--out");
   if (fs::exists(dir) && !fs::is_directory(dir))
-    throw std::invalid_argument("output '" + dir.string() + "' exists and is not a directory");
-  for (const auto& f : files)
-    if (!force && fs::exists(dir / f))
-      throw std::invalid_argument("'" + (dir / f).string() +
+    throw std::invalid_argument("output '" + printable(dir.string()) + "' exists and is not a directory");
+  for (const auto& f : files) {
+    const auto st = fs::symlink_status(dir / f);
+    if (!fs::exists(st)) continue;
+    // --force replaces a file, never a folder (or what a link points at) that happens to share its name
+    if (!fs::is_regular_file(st))
+      throw std::invalid_argument("'" + printable((dir / f).string()) +
+                                  "' exists and is not a file (a folder or a link); choose another --out");
+    if (!force)
+      throw std::invalid_argument("'" + printable((dir / f).string()) +
                                   "' already exists; choose another --out or pass --force");
+  }
   fs::create_directories(dir);
 }
 
 void prepare_output_file(const fs::path& file, bool force) {
-  if (!force && fs::exists(file))
-    throw std::invalid_argument("'" + file.string() + "' already exists; choose another path or pass --force");
+  validate_user_path(file.string(), "--out");
+  const auto st = fs::symlink_status(file);
+  if (fs::is_directory(fs::status(file)) || file.filename().empty() || file.filename() == "." ||
+      file.filename() == "..")
+    throw std::invalid_argument("output '" + printable(file.string()) + "' is a directory; expected a file path");
+  if (fs::exists(st) && !fs::is_regular_file(st) && !fs::is_symlink(st))
+    throw std::invalid_argument("output '" + printable(file.string()) + "' exists and is not a regular file");
+  if (!force && fs::exists(st))
+    throw std::invalid_argument("'" + printable(file.string()) + "' already exists; choose another path or pass --force");
   if (file.has_parent_path()) fs::create_directories(file.parent_path());
 }
 

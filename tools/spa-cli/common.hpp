@@ -40,6 +40,10 @@ struct ConfigFlags {
 };
 
 void add_config_flags(CLI::App& cmd, ConfigFlags& flags);
+
+/// The check of every path flag (--out, --run, --runs-dir, --resume): not empty, no NUL byte. An
+/// empty --out would otherwise mean the default, and an empty --runs-dir the working directory.
+const CLI::Validator& path_flag();
 ExperimentConfig load_experiment(const ConfigFlags& flags, ExperimentConfig base = {});
 
 /// Where a policy comes from: a built-in name ("apf") or a training run directory.

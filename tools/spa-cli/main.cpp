@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   spa::cli::setup_plot(app);
   spa::cli::setup_sweep(app);
   spa::cli::setup_export(app);
+  spa::cli::setup_report(app, argc, argv);
 
   try {
     app.parse(argc, argv);

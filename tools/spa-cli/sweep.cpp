@@ -24,6 +24,7 @@
 #include <unistd.h>
 
 #include "core/run_dir.hpp"
+#include "core/run_paths.hpp"
 #include "flocking/flocking_spec.hpp"
 #include "interrupt.hpp"
 #include "learn/learn_config.hpp"
@@ -79,7 +80,11 @@ std::string manifest_difference(const SweepManifest& stored, const SweepManifest
 std::vector<SweepMember> sweep_members(const SweepManifest& m) {
   std::vector<SweepMember> members;
   for (const auto& algo : m.algos)
-    for (const auto seed : m.seeds) members.push_back({algo, seed, algo + "-s" + std::to_string(seed)});
+    for (const auto seed : m.seeds) {
+      members.push_back({algo, seed, algo + "-s" + std::to_string(seed)});
+      // the run directory's name, under DIR/runs: one path component, as train --name requires
+      validate_run_name(members.back().name, "the sweep's run name");
+    }
   return members;
 }
 

@@ -92,6 +92,10 @@ def load_policy(run_dir, checkpoint="latest", config=None, **overrides):
     if not _core.has_learn:
         raise RuntimeError("this build of spa_marl has no learner (built without LibTorch)")
     run_dir = os.fspath(run_dir)
+    if not isinstance(run_dir, str) or not run_dir or "\0" in run_dir:
+        raise ValueError(f"run_dir = {run_dir!r}: expected a path to a run directory")
+    # resolved once, so the config and the checkpoint are read from the same directory
+    run_dir = os.path.realpath(run_dir)
     config_path = os.path.join(run_dir, "config.json")
     if not os.path.isfile(config_path):
         raise ValueError(f"run_dir = '{run_dir}': not a run directory (no config.json)")
@@ -99,7 +103,10 @@ def load_policy(run_dir, checkpoint="latest", config=None, **overrides):
     cfg = make_config(config, base=base, **overrides)
     path = run_dir
     if checkpoint != "latest":
-        in_run = os.path.join(run_dir, "checkpoints", os.fspath(checkpoint))
+        checkpoint = os.fspath(checkpoint)
+        if not isinstance(checkpoint, str) or not checkpoint or "\0" in checkpoint:
+            raise ValueError(f"invalid checkpoint = {checkpoint!r}: expected a file name or a path")
+        in_run = os.path.join(run_dir, "checkpoints", checkpoint)
         path = in_run if os.path.exists(in_run) else os.fspath(checkpoint)
         if not os.path.exists(path):
             raise ValueError(f"invalid checkpoint = '{checkpoint}': no such file in {os.path.join(run_dir, 'checkpoints')}")

@@ -1,0 +1,514 @@
+// spa-cli report: one self-contained index.html of a sweep (inline SVG and CSS, no script, no
+// network): the paper's Table 1 layout over seeds, every seed's row, budgets and wall time,
+// convergence curves with the APF controller drawn, trajectories, each algorithm's configuration
+// against the defaults, and the commands that made it. It reads what the sweep wrote (sweep.json,
+// results.json, and runs/ and logs/ where they are), so it also works on a sweep's committed
+// summary (docs/results/<name>/) without its run directories.
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "core/config_io.hpp"
+#include "core/evaluator.hpp"
+#include "core/run_dir.hpp"
+#include "core/xml.hpp"
+#include "flocking/episode_render.hpp"
+#include "flocking/flocking_env.hpp"
+#include "flocking/flocking_spec.hpp"
+#include "plot/run_curves.hpp"
+#include "plot/svg_chart.hpp"
+#include "sweep.hpp"
+
+namespace spa::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ReportOptions {
+  std::string sweep;
+  std::string out;
+  bool force = false;
+  std::uint64_t trajectory_seed = 3;
+  std::string command_line;
+};
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string esc(const std::string& s) { return xml_escape(s); }
+
+/// How many decimals a metric's column shows: rates to 3, reward to 3, lengths to 2, steps and
+/// force to 1 (the paper's Table 1 precision).
+int decimals(const std::string& metric) {
+  if (metric == "time_steps" || metric == "force") return 1;
+  if (metric == "flock_distance") return 2;
+  return 3;
+}
+
+std::string cell(const EvalMetrics& m, const std::string& name) {
+  const auto& v = m.at(name);
+  const int d = decimals(name);
+  if (!std::isfinite(v.mean)) return "&ndash;";
+  return fmt::format("{:.{}f}<span class=\"se\"> &plusmn; {:.{}f}</span>", v.mean, d, v.stderr_, d);
+}
+
+/// One algorithm's row of results.json, read back.
+struct AlgoResult {
+  std::string algo;
+  std::optional<EvalMetrics> pooled;
+  std::vector<std::string> runs;
+  std::string stderr_over;
+};
+
+/// One run: its final evaluation, its curve, what the trainer and the logs recorded.
+struct RunResult {
+  std::string name, algo;
+  std::uint64_t seed = 0;
+  EvalMetrics metrics;
+  RunCurve curve;
+  double env_steps = kNaN, updates = kNaN, episodes = kNaN;
+  std::string command;  ///< runs/<name>/command.txt, when the run directory is there
+};
+
+RunCurve curve_from_json(const std::string& name, const std::string& algo, std::uint64_t seed, const Json& c) {
+  RunCurve r;
+  r.dir = fs::path("runs") / name;
+  r.algo = algo;
+  r.seed = static_cast<std::int64_t>(seed);
+  if (!c.is_object() || !c.contains("episodes")) return r;
+  const auto column = [&](const Json& col) {
+    std::vector<double> v;
+    for (const auto& x : col) v.push_back(x.is_number() ? x.get<double>() : kNaN);
+    return v;
+  };
+  r.episodes = column(c.at("episodes"));
+  for (const auto& [k, v] : c.items())
+    if (k != "episodes") r.metrics[k] = column(v);
+  return r;
+}
+
+double last_finite(const RunCurve& c, const std::string& column) {
+  const auto it = c.metrics.find(column);
+  if (it == c.metrics.end()) return kNaN;
+  for (auto v = it->second.rbegin(); v != it->second.rend(); ++v)
+    if (std::isfinite(*v)) return *v;
+  return kNaN;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+  return s;
+}
+
+/// Wall seconds of each child the sweep finished, by label (logs/sweep.log: "finished train
+/// <label> in S s"); a restarted sweep's later line wins.
+std::map<std::string, double> child_wall_times(const fs::path& dir, const std::string& kind) {
+  std::map<std::string, double> out;
+  std::ifstream in(dir / "logs" / "sweep.log");
+  const std::string key = "finished " + kind + " ";
+  for (std::string line; std::getline(in, line);) {
+    const auto at = line.find(key);
+    const auto in_pos = line.rfind(" in ");
+    if (at == std::string::npos || in_pos == std::string::npos || in_pos < at) continue;
+    const std::string label = line.substr(at + key.size(), in_pos - at - key.size());
+    try {
+      out[label] = std::stod(line.substr(in_pos + 4));
+    } catch (const std::exception&) {
+    }
+  }
+  return out;
+}
+
+std::string format_seconds(double s) {
+  if (!std::isfinite(s)) return "&ndash;";
+  if (s >= 3600) return fmt::format("{:.1f} h", s / 3600.0);
+  if (s >= 60) return fmt::format("{:.1f} min", s / 60.0);
+  return fmt::format("{:.0f} s", s);
+}
+
+std::string format_count(double v) {
+  if (!std::isfinite(v)) return "&ndash;";
+  return fmt::format("{:.0f}", v);
+}
+
+/// The `spa-cli sweep` command that makes this sweep again (its manifest's flags).
+std::string sweep_command(const SweepManifest& m, const fs::path& dir) {
+  std::vector<std::string> args{"sweep", "--algos"};
+  std::string algos, seeds;
+  for (const auto& a : m.algos) algos += (algos.empty() ? "" : ",") + a;
+  for (auto s : m.seeds) seeds += (seeds.empty() ? "" : ",") + std::to_string(s);
+  args.insert(args.end(), {algos, "--seeds", seeds});
+  if (m.episodes > 0) args.insert(args.end(), {"--episodes", std::to_string(m.episodes)});
+  args.insert(args.end(), {"--eval-episodes", std::to_string(m.eval_episodes)});
+  if (m.pack > 1) args.insert(args.end(), {"--pack", std::to_string(m.pack)});
+  if (!m.config.preset.empty()) args.insert(args.end(), {"--preset", m.config.preset});
+  if (!m.config.config_file.empty()) args.insert(args.end(), {"--config", m.config.config_file});
+  if (!m.config.env_config_file.empty()) args.insert(args.end(), {"--env-config", m.config.env_config_file});
+  for (const auto& o : m.config.overrides) args.insert(args.end(), {"--set", o});
+  args.insert(args.end(), {"--out", dir.filename().string()});
+  return "spa-cli" + join_quoted(args);
+}
+
+/// What an algorithm's runs change against the defaults of its preset: the sweep's --preset,
+/// --config and --set flags as they resolve (the budget and seed are shown in their own tables).
+std::vector<std::string> config_differences(const SweepManifest& m, const std::string& algo) {
+  const SweepMember member{algo, m.seeds.empty() ? 0 : m.seeds.front(), algo};
+  ConfigFlags plain;
+  plain.overrides.push_back("learner.algo=" + algo);
+  Json base = to_json(load_experiment(plain)), used = to_json(member_config(m, member, 1));
+  for (Json* j : {&base, &used}) {
+    (*j)["train"].erase("seed");
+    (*j)["train"].erase("episodes");
+    (*j)["train"].erase("threads");
+    (*j)["eval"].erase("threads");
+  }
+  return json_differences(base, used, "by default");
+}
+
+/// The first evaluation seed of the sweep's runs (eval.seed_base of their resolved config).
+std::string eval_seed_base(const SweepManifest& m) {
+  if (m.algos.empty() || m.seeds.empty()) return "eval.seed_base";
+  try {
+    return std::to_string(member_config(m, {m.algos.front(), m.seeds.front(), m.algos.front()}, 1).eval.seed_base);
+  } catch (const std::exception&) {
+    return "eval.seed_base";
+  }
+}
+
+/// The convergence figure: success and reward against episodes, the APF controller dashed.
+std::string convergence_svg(const std::vector<AlgoCurves>& curves, const std::optional<EvalMetrics>& apf,
+                            bool linear_success) {
+  LineChart success = curve_chart(curves, "success_rate", linear_success ? "Success rate" : "Success rate (fifth-root scale)",
+                                  "success rate",
+                                  AxisTransform{linear_success ? AxisScale::kLinear : AxisScale::kFifthRoot, 1.0});
+  success.y_min = 0.0;
+  success.y_max = 1.0;
+  LineChart reward = curve_chart(curves, "reward", "Reward (symlog scale)", "reward",
+                                 AxisTransform{AxisScale::kSymlog, 1.0});
+  if (apf) {
+    success.references.push_back({"APF controller", apf->at("success_rate").mean, ""});
+    reward.references.push_back({"APF controller", apf->at("reward").mean, ""});
+  }
+  Figure f;
+  f.title = linear_success ? "Convergence (linear success axis)" : "Convergence curves";
+  f.subtitle = "periodic evaluations during training; line: mean over seeds, band: lowest to highest seed" +
+               std::string(apf ? "; dashed: the APF controller (final evaluation)" : "");
+  f.panels = {success, reward};
+  return render_svg(f);
+}
+
+/// APF beside the best algorithm's first run on one seed (the paper's Fig. 4), when the run's
+/// trained actors can be loaded here; else why not.
+std::string trajectory_section(const fs::path& dir, const std::vector<RunResult>& runs, const std::string& best,
+                               std::uint64_t seed) {
+  const auto it = std::find_if(runs.begin(), runs.end(), [&](const RunResult& r) { return r.algo == best; });
+  if (it == runs.end()) return "<p>No trained run to draw.</p>\n";
+  const fs::path run = dir / "runs" / it->name;
+  if (!fs::exists(RunDir(run).latest_checkpoint()))
+    return "<p>Not drawn: <code>" + esc(run.string()) +
+           "</code> has no checkpoint here (a committed summary keeps no run directories).</p>\n";
+  try {
+    PolicySource trained;
+    trained.run_dir = run.string();
+    LoadedPolicy learner = load_policy(trained, ConfigFlags{});
+    // the APF controller of the run's own config, so both panels play the same scenario
+    const auto apf = make_policy("apf", learner.config);
+    FlockingEnv env(learner.config.env);
+    const EpisodeTrace left = record_episode(env, *apf, seed);
+    const EpisodeTrace right = record_episode(env, *learner.policy, seed);
+    RenderOptions ro;
+    ro.title = "Trajectories, seed " + std::to_string(seed);
+    const auto title = [](const char* tag, const std::string& who, const EpisodeTrace& t) {
+      return std::string(tag) + " " + who + ": " + outcome_name(t.outcome) + ", " + std::to_string(t.length()) +
+             " steps";
+    };
+    return "<figure>" + render_svg_side_by_side(left, right, ro, title("(a)", "APF controller", left),
+                                                title("(b)", it->name, right)) +
+           "<figcaption>One evaluation episode (seed " + std::to_string(seed) + ") played by the APF controller "
+           "and by <code>" + esc(it->name) + "</code>.</figcaption></figure>\n";
+  } catch (const std::exception& e) {
+    return "<p>Not drawn: " + esc(e.what()) + "</p>\n";
+  }
+}
+
+const char* kStyle = R"(body{font-family:Helvetica,Arial,sans-serif;margin:2em auto;max-width:1200px;color:#222;padding:0 1em}
+h1{font-size:1.6em}h2{font-size:1.25em;margin-top:1.8em;border-bottom:1px solid #ddd}
+table{border-collapse:collapse;margin:.6em 0;font-size:.92em}th,td{border:1px solid #ccc;padding:.25em .55em;text-align:right}
+th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}tr.apf td{background:#fafafa;font-style:italic}
+.se{color:#777;font-size:.9em}.best{font-weight:bold}code,pre{background:#f6f6f6;font-size:.9em}
+pre{padding:.6em;overflow-x:auto;white-space:pre-wrap}figure{margin:1em 0}figure svg{max-width:100%;height:auto}
+.summary{background:#eef6ee;border-left:4px solid #4a4;padding:.6em 1em}.note{color:#555})";
+
+struct Report {
+  std::string html;
+  std::string table;    ///< Table 1 as text, printed on stdout
+  std::string summary;  ///< the one sentence printed under it
+};
+
+/// Table 1 for a terminal: a row per method, mean (standard error) per metric.
+std::string text_table(const std::vector<AlgoResult>& algos, const std::optional<EvalMetrics>& apf,
+                       const std::vector<std::string>& names) {
+  std::string t = fmt::format("{:<18} {:>5}", "method", "seeds");
+  for (const auto& n : names) t += fmt::format(" {:>18}", n);
+  t += "\n";
+  const auto row = [&](const std::string& label, const std::string& seeds, const std::optional<EvalMetrics>& m) {
+    t += fmt::format("{:<18} {:>5}", label, seeds);
+    for (const auto& n : names) {
+      const int d = decimals(n);
+      t += m ? fmt::format(" {:>18}", fmt::format("{:.{}f} ({:.{}f})", m->at(n).mean, d, m->at(n).stderr_, d))
+             : fmt::format(" {:>18}", "-");
+    }
+    t += "\n";
+  };
+  for (const auto& a : algos) row(a.algo, std::to_string(a.runs.size()), a.pooled);
+  row("APF controller", "-", apf);
+  return t;
+}
+
+Report build_report(const fs::path& dir, const ReportOptions& opt) {
+  const fs::path manifest_file = dir / "sweep.json", results_file = dir / "results.json";
+  if (!fs::is_regular_file(manifest_file))
+    throw std::invalid_argument("report: '" + dir.string() + "' is not a sweep directory (no sweep.json)");
+  if (!fs::is_regular_file(results_file))
+    throw std::invalid_argument("report: '" + results_file.string() +
+                                "' is missing; aggregate the sweep first (spa-cli sweep --out " + dir.string() +
+                                " --aggregate-only)");
+  const SweepManifest m = manifest_from_json(read_json_file(manifest_file), manifest_file.string());
+  const Json results = read_json_file(results_file);
+  const std::vector<std::string> names = flocking_episode_spec().metric_names();
+
+  // --- read back -------------------------------------------------------------------------
+  std::vector<AlgoResult> algos;
+  std::optional<EvalMetrics> apf;
+  for (const auto& [algo, a] : results.at("algorithms").items()) {
+    AlgoResult r;
+    r.algo = algo;
+    if (a.contains("metrics") && a.at("metrics").is_object()) r.pooled = metrics_from_json(a.at("metrics"), names);
+    r.runs = a.value("runs", std::vector<std::string>{});
+    r.stderr_over = a.value("stderr_over", "");
+    if (algo == "apf") apf = r.pooled;
+    else algos.push_back(std::move(r));
+  }
+  // the sweep's own order, not the JSON object's
+  std::vector<AlgoResult> ordered;
+  for (const auto& name : m.algos)
+    for (auto& a : algos)
+      if (a.algo == name) ordered.push_back(a);
+  algos = ordered;
+
+  std::vector<RunResult> runs;
+  for (const auto& a : algos)
+    for (const auto& name : a.runs) {
+      const Json& j = results.at("runs").at(name);
+      RunResult r;
+      r.name = name;
+      r.algo = a.algo;
+      r.seed = j.value("seed", std::uint64_t{0});
+      r.metrics = metrics_from_json(j.at("metrics"), names);
+      r.curve = curve_from_json(name, a.algo, r.seed, j.value("curve", Json()));
+      r.env_steps = last_finite(r.curve, "env_steps");
+      r.updates = last_finite(r.curve, "updates");
+      r.episodes = r.curve.episodes.empty() ? kNaN : r.curve.episodes.back();
+      const fs::path run = dir / "runs" / name;
+      if (fs::is_regular_file(RunDir(run).results())) {
+        const Json t = read_json_file(RunDir(run).results());
+        r.env_steps = t.value("env_steps", r.env_steps);
+        r.updates = t.value("updates", r.updates);
+        r.episodes = t.value("episodes", r.episodes);
+      }
+      if (fs::is_regular_file(RunDir(run).command())) r.command = read_text(RunDir(run).command());
+      runs.push_back(std::move(r));
+    }
+
+  // --- the summary sentence ---------------------------------------------------------------
+  std::string best;
+  double best_success = -1.0;
+  for (const auto& a : algos)
+    if (a.pooled && a.pooled->at("success_rate").mean > best_success) {
+      best_success = a.pooled->at("success_rate").mean;
+      best = a.algo;
+    }
+  std::string summary;
+  if (!best.empty()) {
+    int above = 0, seeds = 0;
+    for (const auto& r : runs)
+      if (r.algo == best) {
+        ++seeds;
+        if (apf && r.metrics.at("success_rate").mean > apf->at("success_rate").mean) ++above;
+      }
+    const auto& b = algos[static_cast<std::size_t>(std::find_if(algos.begin(), algos.end(), [&](const AlgoResult& a) {
+                                                      return a.algo == best;
+                                                    }) - algos.begin())];
+    summary = fmt::format("{} reaches the target in {:.1f} % of {} evaluation episodes (mean over {} seed{}, "
+                          "± {:.1f})",
+                          best, 100.0 * best_success, m.eval_episodes, seeds, seeds == 1 ? "" : "s",
+                          100.0 * b.pooled->at("success_rate").stderr_);
+    if (apf)
+      summary += fmt::format(" against {:.1f} % for the APF controller it learns from; {} of its {} seed{} {} it",
+                             100.0 * apf->at("success_rate").mean, above, seeds, seeds == 1 ? "" : "s",
+                             above == seeds ? "beat" : "beat (the others do not)");
+    summary += ".";
+  } else {
+    summary = "No run of this sweep has a final evaluation yet.";
+  }
+
+  // --- the page ---------------------------------------------------------------------------
+  std::string h;
+  h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
+  h += "<title>spa-marl report: " + esc(dir.filename().string()) + "</title>\n";
+  h += "<style>" + std::string(kStyle) + "</style>\n</head>\n<body>\n";
+  h += "<h1>spa-marl sweep: " + esc(dir.filename().string()) + "</h1>\n";
+  h += "<p class=\"summary\" id=\"summary\">" + esc(summary) + "</p>\n";
+
+  // Table 1
+  h += "<h2 id=\"table1\">Results (the paper's Table 1 layout)</h2>\n";
+  h += fmt::format("<p class=\"note\">Each learner: mean &plusmn; standard error over its seeds of the per-seed "
+                   "means, each over {} evaluation episodes (seeds {}..). The APF controller is deterministic and "
+                   "evaluated once: its &plusmn; is over episodes. Bold: the best learner in the column.</p>\n",
+                   m.eval_episodes, eval_seed_base(m));
+  h += "<table id=\"table1-data\">\n<tr><th>method</th><th>seeds</th>";
+  for (const auto& n : names) h += "<th>" + esc(n) + "</th>";
+  h += "</tr>\n";
+  // the best learner per column: highest success and reward, lowest of the rest
+  std::map<std::string, std::string> best_in;
+  for (const auto& n : names) {
+    const bool high = n == "success_rate" || n == "reward";
+    double v = high ? -1e300 : 1e300;
+    for (const auto& a : algos)
+      if (a.pooled && (high ? a.pooled->at(n).mean > v : a.pooled->at(n).mean < v)) {
+        v = a.pooled->at(n).mean;
+        best_in[n] = a.algo;
+      }
+  }
+  for (const auto& a : algos) {
+    h += "<tr><td>" + esc(a.algo) + "</td><td>" + std::to_string(a.runs.size()) + "</td>";
+    for (const auto& n : names)
+      h += std::string("<td") + (best_in[n] == a.algo ? " class=\"best\"" : "") + ">" +
+           (a.pooled ? cell(*a.pooled, n) : "&ndash;") + "</td>";
+    h += "</tr>\n";
+  }
+  h += "<tr class=\"apf\"><td>APF controller</td><td>&ndash;</td>";
+  for (const auto& n : names) h += "<td>" + (apf ? cell(*apf, n) : std::string("&ndash;")) + "</td>";
+  h += "</tr>\n</table>\n";
+
+  // per seed
+  h += "<h2 id=\"seeds\">Every seed</h2>\n<table id=\"seeds-data\">\n<tr><th>run</th><th>seed</th>";
+  for (const auto& n : names) h += "<th>" + esc(n) + "</th>";
+  h += "</tr>\n";
+  for (const auto& r : runs) {
+    h += "<tr><td>" + esc(r.name) + "</td><td>" + std::to_string(r.seed) + "</td>";
+    for (const auto& n : names) h += "<td>" + cell(r.metrics, n) + "</td>";
+    h += "</tr>\n";
+  }
+  h += "</table>\n<p class=\"note\">Here &plusmn; is the standard error over that run's evaluation episodes.</p>\n";
+
+  // budgets and wall time
+  const auto train_wall = child_wall_times(dir, "train");
+  const auto eval_wall = child_wall_times(dir, "evaluate");
+  h += "<h2 id=\"budgets\">Budgets and wall time</h2>\n<table id=\"budgets-data\">\n"
+       "<tr><th>run</th><th>episodes</th><th>env steps</th><th>updates</th><th>training wall time</th>"
+       "<th>evaluation wall time</th></tr>\n";
+  for (const auto& r : runs) {
+    // a pack's training is one child for all its seeds: its time is listed on each
+    std::string train = "&ndash;";
+    for (const auto& pk : sweep_packs(m))
+      for (int i : pk.members)
+        if (sweep_members(m)[static_cast<std::size_t>(i)].name == r.name && train_wall.count(pk.label))
+          train = format_seconds(train_wall.at(pk.label)) + (pk.members.size() > 1 ? " (pack " + esc(pk.label) + ")" : "");
+    h += "<tr><td>" + esc(r.name) + "</td><td>" + format_count(r.episodes) + "</td><td>" + format_count(r.env_steps) +
+         "</td><td>" + format_count(r.updates) + "</td><td>" + train + "</td><td>" +
+         (eval_wall.count(r.name) ? format_seconds(eval_wall.at(r.name)) : "&ndash;") + "</td></tr>\n";
+  }
+  h += "</table>\n";
+  if (train_wall.empty())
+    h += "<p class=\"note\">No wall times: this directory has no logs/sweep.log.</p>\n";
+
+  // curves
+  h += "<h2 id=\"curves\">Convergence</h2>\n";
+  std::vector<RunCurve> curves_in;
+  for (const auto& r : runs)
+    if (!r.curve.episodes.empty()) curves_in.push_back(r.curve);
+  if (curves_in.empty()) {
+    h += "<p>No evaluation curves in results.json.</p>\n";
+  } else {
+    const auto curves = group_curves(curves_in, {"success_rate", "reward"}, Spread::kMinMax);
+    h += "<figure id=\"convergence\">" + convergence_svg(curves, apf, false) + "</figure>\n";
+    h += "<figure id=\"convergence-linear\">" + convergence_svg(curves, apf, true) + "</figure>\n";
+  }
+
+  // trajectories
+  h += "<h2 id=\"trajectories\">Trajectories</h2>\n";
+  h += best.empty() ? "<p>No trained run to draw.</p>\n" : trajectory_section(dir, runs, best, opt.trajectory_seed);
+
+  // configuration
+  h += "<h2 id=\"config\">Configuration against the defaults</h2>\n<p class=\"note\">What each algorithm's "
+       "runs change against the defaults of its preset (<code>spa-cli config --set learner.algo=ALGO</code>); "
+       "budget and seeds are above.</p>\n<table id=\"config-data\">\n<tr><th>algorithm</th><th>differences</th></tr>\n";
+  for (const auto& a : algos) {
+    std::string diffs;
+    try {
+      for (const auto& d : config_differences(m, a.algo)) diffs += "<code>" + esc(d) + "</code><br>";
+    } catch (const std::exception& e) {
+      diffs = "not resolvable here: " + esc(e.what());
+    }
+    h += "<tr><td>" + esc(a.algo) + "</td><td style=\"text-align:left\">" + (diffs.empty() ? "none" : diffs) +
+         "</td></tr>\n";
+  }
+  h += "</table>\n";
+
+  // commands
+  h += "<h2 id=\"commands\">How it was made</h2>\n<p>The sweep (its manifest, sweep.json, written " +
+       esc(read_json_file(manifest_file).value("written", std::string("at an unrecorded time"))) + " by <code>" +
+       esc(m.spa_cli) + "</code>):</p>\n<pre>" + esc(sweep_command(m, dir)) + "</pre>\n<p>This page:</p>\n<pre>" +
+       esc(opt.command_line) + "</pre>\n";
+  std::string run_commands;
+  for (const auto& r : runs)
+    if (!r.command.empty()) run_commands += esc(r.name) + ": " + esc(r.command) + "\n";
+  if (!run_commands.empty())
+    h += "<details><summary>Each run's training command</summary><pre>" + run_commands + "</pre></details>\n";
+  h += "</body>\n</html>\n";
+  return {h, text_table(algos, apf, names), summary};
+}
+
+void run_report(const ReportOptions& opt) {
+  const fs::path dir = fs::path(opt.sweep).lexically_normal();
+  const fs::path out(opt.out.empty() ? (dir / "report").string() : opt.out);
+  // everything is read and rendered before anything is written
+  const Report report = build_report(dir.filename().empty() ? dir.parent_path() : dir, opt);
+  prepare_output_dir(out, {"index.html"}, opt.force);
+  write_file_atomic(out / "index.html", report.html);
+  std::fputs((report.table + "\n" + report.summary + "\n").c_str(), stdout);
+  spdlog::info("wrote {}", (out / "index.html").string());
+}
+
+}  // namespace
+
+void setup_report(CLI::App& app, int argc, char** argv) {
+  auto opt = std::make_shared<ReportOptions>();
+  opt->command_line = "spa-cli" + join_quoted(std::vector<std::string>(argv + 1, argv + argc));
+  auto* cmd = app.add_subcommand("report", "one self-contained index.html of a sweep: tables, curves, "
+                                           "trajectories, configuration and commands");
+  cmd->add_option("sweep", opt->sweep, "the sweep directory (sweep.json, results.json)")->required()->check(path_flag());
+  cmd->add_option("--out", opt->out, "output directory for index.html (default: SWEEP/report)")->check(path_flag());
+  cmd->add_flag("--force", opt->force, "overwrite index.html in --out");
+  cmd->add_option("--trajectory-seed", opt->trajectory_seed, "the evaluation episode drawn in the trajectory figure")
+      ->capture_default_str();
+  cmd->callback([opt]() { run_report(*opt); });
+}
+
+}  // namespace spa::cli
