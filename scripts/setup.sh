@@ -7,8 +7,9 @@ packages=(
   libtorch-dev libeigen3-dev libcli11-dev libspdlog-dev nlohmann-json3-dev catch2
   # Debian's LibTorch calls the system BLAS; the reference BLAS is ~3x slower on our sizes
   libopenblas0-openmp
-  # the Python package spa_marl and its tests; python3-torch for TrainedPolicy.to_torch()
-  python3-dev pybind11-dev python3-numpy python3-pytest python3-torch
+  # the Python package spa_marl and its tests; python3-torch for TrainedPolicy.to_torch(),
+  # python3-cloudpickle for the test that copies envs the way multiprocessing wrappers do
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-torch python3-cloudpickle
   # rsvg-convert, to look at the SVG figures as PNG
   librsvg2-bin
 )

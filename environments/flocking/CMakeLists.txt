@@ -5,6 +5,7 @@ add_library(spa_env
   flocking_env.cpp
   flocking_vec_env.cpp
   episode_render.cpp
+  episode_raster.cpp
 )
 add_library(spa::env ALIAS spa_env)
 target_include_directories(spa_env PUBLIC ${PROJECT_SOURCE_DIR}/environments)

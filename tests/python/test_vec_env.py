@@ -1,5 +1,5 @@
 """FlockingVecEnv: B envs equal B FlockingEnvs stepped in a Python loop, with the documented
-auto-reset seed rule; bad input refused with nothing changed."""
+same-step auto-reset and seed rule; bad input refused with nothing changed."""
 
 import numpy as np
 import pytest
@@ -13,7 +13,8 @@ def test_equals_single_envs_with_auto_reset():
     b, seed = 4, 50
     vec = spa_marl.FlockingVecEnv(b, dtype=np.float64, num_obstacles=8)
     envs = [spa_marl.FlockingEnv(num_obstacles=8) for _ in range(b)]
-    obs = vec.reset(seed=seed)
+    obs, reset_infos = vec.reset(seed=seed)
+    np.testing.assert_array_equal(reset_infos["seed"], range(seed, seed + b))
     assert obs.shape == (b, 3, 15) and obs.dtype == np.float64
     seeds = list(range(seed, seed + b))
     for i, env in enumerate(envs):
@@ -36,12 +37,17 @@ def test_equals_single_envs_with_auto_reset():
             np.testing.assert_array_equal(infos["force"][i], [inf[a]["force"] for a in AGENTS])
             if not env.agents:
                 ended += 1
-                np.testing.assert_array_equal(infos["final_observation"][i], np.stack([o[a] for a in AGENTS]))
+                assert infos["_final_obs"][i] and infos["_final_info"][i]
+                np.testing.assert_array_equal(infos["final_obs"][i], np.stack([o[a] for a in AGENTS]))
+                assert spa_marl.OUTCOMES[infos["final_info"]["outcome"][i]] == inf["agent_0"]["outcome"]
+                assert infos["final_info"]["length"][i] == inf["agent_0"]["t"]
+                assert infos["final_info"]["seed"][i] == seeds[i]
                 seeds[i] = next_seed
                 next_seed += 1
                 o, _ = env.reset(seed=seeds[i])
             else:
-                assert not infos["final_observation"][i].any()
+                assert not infos["final_obs"][i].any()
+                assert not infos["_final_obs"][i] and not infos["_final_info"][i]
             np.testing.assert_array_equal(obs[i], np.stack([o[a] for a in AGENTS]))
     assert ended >= 4
 
@@ -53,7 +59,7 @@ def test_threads_and_float32_do_not_change_the_numbers():
     two = spa_marl.FlockingVecEnv(16, threads=2, dtype=np.float64)
     f32 = spa_marl.FlockingVecEnv(16, threads=2)
     assert two.threads == 2
-    a, b, c = one.reset(seed=9), two.reset(seed=9), f32.reset(seed=9)
+    (a, _), (b, _), (c, _) = one.reset(seed=9), two.reset(seed=9), f32.reset(seed=9)
     np.testing.assert_array_equal(a, b)
     assert c.dtype == np.float32
     np.testing.assert_array_equal(c, a.astype(np.float32))

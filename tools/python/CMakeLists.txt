@@ -12,7 +12,7 @@ if(TARGET spa::learn)
   target_compile_definitions(spa_marl_core PRIVATE SPA_HAVE_LEARN)
 endif()
 
-set(SPA_PYTHON_FILES __init__.py _config.py envs.py policies.py torch_actor.py)
+set(SPA_PYTHON_FILES __init__.py _config.py _render.py _spaces.py envs.py policies.py torch_actor.py)
 foreach(f IN LISTS SPA_PYTHON_FILES)
   configure_file(spa_marl/${f} ${SPA_PYTHON_DIR}/spa_marl/${f} COPYONLY)
 endforeach()

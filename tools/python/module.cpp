@@ -8,13 +8,16 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <cstring>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "core/evaluator.hpp"
 #include "experiment.hpp"
+#include "flocking/episode_raster.hpp"
 #include "flocking/flocking_env.hpp"
 #include "flocking/flocking_vec_env.hpp"
 #ifdef SPA_HAVE_LEARN
@@ -72,6 +75,108 @@ void check_finite(const double* x, py::ssize_t count, const std::string& what) {
                             ": expected a finite number");
 }
 
+// --- the global state, snapshots and frames of one env ---------------------------------------
+
+/// The global state (what state() returns): positions [n, 2] then velocities [n, 2], px and
+/// px/step, flattened into out[0 .. 4n).
+void write_global_state(const spa::FlockingState& s, double* out) {
+  const auto n = s.positions.rows();
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int k = 0; k < 2; ++k) {
+      out[2 * i + k] = s.positions(i, k);
+      out[2 * n + 2 * i + k] = s.velocities(i, k);
+    }
+}
+
+/// Bounds of write_global_state's vector. Alive agents' discs lie in the map, and the move that
+/// ends an episode is at most v_max dt long, so a centre lies within v_max dt of the map (the
+/// agent radius is more than any rounding); speeds are clipped to v_max, as the observation's
+/// velocity is to [-1, 1].
+std::pair<std::vector<double>, std::vector<double>> global_state_bounds(const spa::FlockingModel& m) {
+  const auto n = static_cast<std::size_t>(m.num_agents);
+  const double reach = m.max_speed * m.dt, speed = m.max_speed;
+  std::vector<double> low(4 * n), high(4 * n);
+  for (std::size_t k = 0; k < 2 * n; ++k) {
+    low[k] = -reach;
+    high[k] = m.map + reach;
+    low[2 * n + k] = -speed;
+    high[2 * n + k] = speed;
+  }
+  return {low, high};
+}
+
+py::array_t<std::uint8_t> frame_array(const spa::RgbImage& image) {
+  py::array_t<std::uint8_t> out({static_cast<py::ssize_t>(image.height),
+                                 static_cast<py::ssize_t>(image.width), py::ssize_t{3}});
+  std::memcpy(out.mutable_data(), image.pixels.data(), image.pixels.size());
+  return out;
+}
+
+template <class Rows>
+DoubleArray rows_array(const Rows& a) {
+  DoubleArray out({static_cast<py::ssize_t>(a.rows()), static_cast<py::ssize_t>(a.cols())});
+  for (Eigen::Index i = 0; i < a.rows(); ++i)
+    for (Eigen::Index k = 0; k < a.cols(); ++k) out.mutable_at(i, k) = a(i, k);
+  return out;
+}
+
+DoubleArray vector_array(const double* x, py::ssize_t size) {
+  DoubleArray out(size);
+  std::copy(x, x + size, out.mutable_data());
+  return out;
+}
+
+/// A FlockingState as a dict of plain values and float64 arrays (what pickling an env stores).
+py::dict state_dict(const spa::FlockingState& s) {
+  py::dict d;
+  d["seed"] = s.seed;
+  d["t"] = s.t;
+  d["outcome"] = static_cast<int>(s.outcome);
+  d["positions"] = rows_array(s.positions);
+  d["velocities"] = rows_array(s.velocities);
+  d["target"] = vector_array(s.target.data(), 2);
+  d["spawn_centre"] = vector_array(s.spawn_centre.data(), 2);
+  d["disc_centres"] = rows_array(s.disc_centres);
+  d["disc_radii"] = vector_array(s.disc_radii.data(), s.disc_radii.size());
+  d["square_centres"] = rows_array(s.square_centres);
+  d["square_half_sides"] = vector_array(s.square_half_sides.data(), s.square_half_sides.size());
+  d["prev_target_distance"] = vector_array(s.prev_target_distance.data(), s.prev_target_distance.size());
+  d["prev_flock_distance"] = vector_array(s.prev_flock_distance.data(), s.prev_flock_distance.size());
+  return d;
+}
+
+spa::FlockingState state_from_dict(const py::dict& d) {
+  auto rows = [&](const char* key, Eigen::ArrayX2d& out) {
+    const DoubleArray a = floating_array(d[key], std::string("state[") + key + "]", {-1, 2});
+    out.resize(a.shape(0), 2);
+    for (py::ssize_t i = 0; i < a.shape(0); ++i)
+      for (int k = 0; k < 2; ++k) out(i, k) = a.at(i, k);
+  };
+  auto vector = [&](const char* key, auto& out, py::ssize_t size) {
+    const DoubleArray a = floating_array(d[key], std::string("state[") + key + "]", {size});
+    out.resize(a.shape(0));
+    std::copy(a.data(), a.data() + a.shape(0), out.data());
+  };
+  spa::FlockingState s;
+  s.seed = d["seed"].cast<std::uint64_t>();
+  s.t = d["t"].cast<int>();
+  const int outcome = d["outcome"].cast<int>();
+  if (outcome < 0 || outcome >= static_cast<int>(spa::flocking_episode_spec().outcomes.size()))
+    throw py::value_error("state['outcome'] = " + std::to_string(outcome) + ": not an outcome code");
+  s.outcome = static_cast<spa::Outcome>(outcome);
+  rows("positions", s.positions);
+  rows("velocities", s.velocities);
+  vector("target", s.target, 2);
+  vector("spawn_centre", s.spawn_centre, 2);
+  rows("disc_centres", s.disc_centres);
+  vector("disc_radii", s.disc_radii, -1);
+  rows("square_centres", s.square_centres);
+  vector("square_half_sides", s.square_half_sides, -1);
+  vector("prev_target_distance", s.prev_target_distance, -1);
+  vector("prev_flock_distance", s.prev_flock_distance, -1);
+  return s;
+}
+
 // --- config ---------------------------------------------------------------------------------
 
 /// The experiment document, as spa-cli builds it: defaults (or a run's config), a preset, a
@@ -120,6 +225,7 @@ class ParallelEnv {
   py::tuple reset(std::uint64_t seed) {
     const AgentArray& obs = env_.reset(seed);
     running_ = true;
+    started_ = true;
     py::dict observations, infos;
     for (int i = 0; i < num_agents(); ++i) {
       observations[names_[i]] = row(obs, i);
@@ -183,17 +289,35 @@ class ParallelEnv {
 
   /// The global state: positions [n, 2] then velocities [n, 2], px and px/step, flattened.
   DoubleArray state() const {
-    const auto& s = env_.state();
-    const int n = num_agents();
-    DoubleArray out(std::vector<py::ssize_t>{4 * n});
-    double* p = out.mutable_data();
-    for (int i = 0; i < n; ++i) {
-      p[2 * i] = s.positions(i, 0);
-      p[2 * i + 1] = s.positions(i, 1);
-      p[2 * n + 2 * i] = s.velocities(i, 0);
-      p[2 * n + 2 * i + 1] = s.velocities(i, 1);
-    }
+    if (!started_) throw std::runtime_error("state() before reset(): call reset() first");
+    DoubleArray out(std::vector<py::ssize_t>{4 * num_agents()});
+    write_global_state(env_.state(), out.mutable_data());
     return out;
+  }
+
+  /// The current state as an RGB frame [H, W, 3] (episode_raster.hpp).
+  py::array_t<std::uint8_t> render_rgb() const {
+    if (!started_) throw std::runtime_error("render() before reset(): call reset() first");
+    return frame_array(spa::rasterize(env_.model(), env_.state()));
+  }
+
+  /// The episode in progress (None before the first reset), for pickling.
+  py::object snapshot() const {
+    if (!started_) return py::none();
+    py::dict d = state_dict(env_.state());
+    d["running"] = running_;
+    return std::move(d);
+  }
+  /// Continues from a snapshot() of an env with the same config; None: as never reset.
+  void restore(const py::object& snapshot) {
+    if (snapshot.is_none()) {
+      started_ = running_ = false;
+      return;
+    }
+    const auto d = snapshot.cast<py::dict>();
+    env_.set_state(state_from_dict(d));  // std::invalid_argument on shapes of another config
+    running_ = d["running"].cast<bool>();
+    started_ = true;
   }
 
  private:
@@ -245,6 +369,7 @@ class ParallelEnv {
   spa::FlockingEnv env_;
   AgentArray actions_;
   bool running_ = false;
+  bool started_ = false;  ///< reset() was called: there is a state to draw
   std::vector<py::str> names_, term_names_, outcome_names_;
   std::vector<py::str> info_keys_;  ///< the env's info columns ("flock_distance", "force")
   py::str key_outcome_, key_t_, key_terms_, key_seed_;
@@ -257,6 +382,21 @@ class VecEnv {
   VecEnv(const Config& config, int num_envs, int threads, bool float32)
       : vec_(config.c.env, num_envs, threads), float32_(float32) {}
 
+  /// Held by every call that reads or moves the envs: the GIL is released while they run, and
+  /// a second thread must not step the same envs meanwhile.
+  class Guard {
+   public:
+    Guard(std::mutex& mutex, const char* call) : lock_(mutex, std::try_to_lock) {
+      if (!lock_.owns_lock())
+        throw std::runtime_error(std::string("FlockingVecEnv.") + call +
+                                 "() while another thread is in a call of the same FlockingVecEnv: "
+                                 "use one FlockingVecEnv per thread, or a lock of your own");
+    }
+
+   private:
+    std::unique_lock<std::mutex> lock_;
+  };
+
   int num_envs() const { return vec_.num_envs(); }
   int num_agents() const { return vec_.num_agents(); }
   int obs_dim() const { return vec_.obs_dim(); }
@@ -265,16 +405,46 @@ class VecEnv {
   const spa::FlockingEnv& env() const { return vec_.env(0); }
 
   py::array reset(std::uint64_t seed) {
-    return float32_ ? reset_as<float>(seed) : reset_as<double>(seed);
+    const Guard guard(mutex_, "reset");
+    py::array obs = float32_ ? reset_as<float>(seed) : reset_as<double>(seed);
+    has_reset_ = true;
+    return obs;
   }
 
   /// (observations, rewards, terminated, truncated, infos): arrays [B, n, d], [B, n], [B], [B],
-  /// and a dict of arrays (final_observation, outcome, length, seed, reward_terms, force,
-  /// flock_distance).
+  /// and a dict of arrays (final_obs, _final_obs, final_info, _final_info, outcome, length,
+  /// seed, reward_terms, force, flock_distance).
   py::tuple step(const py::handle& actions) {
     const std::string what = "actions";
     const DoubleArray a = floating_array(actions, what, {num_envs(), num_agents(), 2});
+    const Guard guard(mutex_, "step");
     return float32_ ? step_as<float>(a) : step_as<double>(a);
+  }
+
+  /// Every env's global state [B, 4n] (ParallelEnv::state() of each).
+  DoubleArray states() {
+    const Guard guard(mutex_, "state");
+    check_reset("state");
+    const py::ssize_t b = num_envs(), n = num_agents();
+    DoubleArray out({b, 4 * n});
+    for (py::ssize_t i = 0; i < b; ++i)
+      write_global_state(vec_.env(static_cast<int>(i)).state(), out.mutable_data() + i * 4 * n);
+    return out;
+  }
+
+  /// Every env's current state as an RGB frame [H, W, 3].
+  py::list render_rgb() {
+    const Guard guard(mutex_, "render");
+    check_reset("render");
+    std::vector<spa::RgbImage> images(static_cast<std::size_t>(num_envs()));
+    {
+      py::gil_scoped_release release;
+      for (int i = 0; i < num_envs(); ++i)
+        images[static_cast<std::size_t>(i)] = spa::rasterize(vec_.env(i).model(), vec_.env(i).state());
+    }
+    py::list frames;
+    for (const auto& image : images) frames.append(frame_array(image));
+    return frames;
   }
 
  private:
@@ -315,8 +485,22 @@ class VecEnv {
       py::gil_scoped_release release;
       vec_.step(actions.data(), out);
     }
+    // Gymnasium 1.x's same-step autoreset keys: the ended episodes' last observations and
+    // their outcome, length and seed, each with a mask of the envs that ended
+    py::array_t<bool> ended(b);
+    for (py::ssize_t i = 0; i < b; ++i)
+      ended.mutable_data()[i] = terminated.data()[i] || truncated.data()[i];
+    py::dict final_info;
+    for (const auto& [key, value] : {std::pair<const char*, py::array>{"outcome", outcome},
+                                     {"length", length}, {"seed", seed}}) {
+      final_info[key] = value;
+      final_info[py::str(std::string("_") + key)] = ended;
+    }
     py::dict infos;
-    infos["final_observation"] = final_obs;
+    infos["final_obs"] = final_obs;
+    infos["_final_obs"] = ended;
+    infos["final_info"] = final_info;
+    infos["_final_info"] = ended;
     infos["outcome"] = outcome;
     infos["length"] = length;
     infos["seed"] = seed;
@@ -326,8 +510,15 @@ class VecEnv {
     return py::make_tuple(obs, rewards, terminated, truncated, infos);
   }
 
+  void check_reset(const char* call) const {
+    if (!has_reset_)
+      throw std::runtime_error(std::string(call) + "() before reset(): call reset() first");
+  }
+
   spa::FlockingVecEnv vec_;
   bool float32_;
+  bool has_reset_ = false;
+  std::mutex mutex_;
 };
 
 // --- policies -------------------------------------------------------------------------------
@@ -490,7 +681,9 @@ PYBIND11_MODULE(_core, m) {
              return Config::make(patch_json, preset, base);
            }),
            py::arg("patch_json"), py::arg("preset") = "", py::arg("base") = nullptr)
-      .def("json", &Config::json);
+      .def("json", &Config::json)
+      .def(py::pickle([](const Config& c) { return c.json(); },
+                      [](const std::string& json) { return Config::make(json, "", nullptr); }));
 
   py::class_<ParallelEnv> parallel(m, "ParallelEnv");
   py::class_<VecEnv> vec(m, "VecEnv");
@@ -504,7 +697,12 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("running", &ParallelEnv::running)
       .def("reset", &ParallelEnv::reset, py::arg("seed"))
       .def("step", &ParallelEnv::step, py::arg("actions"))
-      .def("state", &ParallelEnv::state);
+      .def("state", &ParallelEnv::state)
+      .def_property_readonly("state_low", [](const ParallelEnv& e) { return global_state_bounds(e.env().model()).first; })
+      .def_property_readonly("state_high", [](const ParallelEnv& e) { return global_state_bounds(e.env().model()).second; })
+      .def("render_rgb", &ParallelEnv::render_rgb)
+      .def("snapshot", &ParallelEnv::snapshot)
+      .def("restore", &ParallelEnv::restore, py::arg("snapshot"));
 
   vec.def(py::init<const Config&, int, int, bool>(), py::arg("config"), py::arg("num_envs"),
            py::arg("threads"), py::arg("float32"))
@@ -514,7 +712,9 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("threads", &VecEnv::threads)
       .def_property_readonly("next_seed", &VecEnv::next_seed)
       .def("reset", &VecEnv::reset, py::arg("seed"))
-      .def("step", &VecEnv::step, py::arg("actions"));
+      .def("step", &VecEnv::step, py::arg("actions"))
+      .def("states", &VecEnv::states)
+      .def("render_rgb", &VecEnv::render_rgb);
 
   py::class_<PolicyHandle>(m, "Policy")
       .def_property_readonly("name", &PolicyHandle::name)

@@ -8,10 +8,11 @@ spa-marl, from Python. The engine is C++ (spa_marl._core); see docs/python.md.
 
 from ._config import defaults, make_config
 from ._core import Config
-from .envs import OUTCOMES, REWARD_TERMS, Box, FlockingEnv, FlockingVecEnv
+from ._spaces import AutoresetMode, Box
+from .envs import OUTCOMES, REWARD_TERMS, FlockingEnv, FlockingVecEnv
 from .policies import ApfPolicy, BuiltinPolicy, TrainedPolicy, evaluate, load_policy
 
 __all__ = [
-    "ApfPolicy", "Box", "BuiltinPolicy", "Config", "FlockingEnv", "FlockingVecEnv", "OUTCOMES",
+    "ApfPolicy", "AutoresetMode", "Box", "BuiltinPolicy", "Config", "FlockingEnv", "FlockingVecEnv", "OUTCOMES",
     "REWARD_TERMS", "TrainedPolicy", "defaults", "evaluate", "load_policy", "make_config",
 ]

@@ -1,75 +1,74 @@
 """The flocking task from Python: one environment with PettingZoo's Parallel API, and B of them
-stepped in C++ from one action array."""
+stepped in C++ from one action array with Gymnasium's vector API. Where pettingzoo / gymnasium
+are importable the classes derive from pettingzoo.ParallelEnv and gymnasium.vector.VectorEnv
+and hand out gymnasium.spaces.Box; where they are not, they have the same members alone."""
+
+import warnings
 
 import numpy as np
 
 from . import _core
 from ._config import config_dict, make_config
+from ._render import HumanWindow, check_render_mode
+from ._spaces import AutoresetMode, ParallelEnvBase, VectorEnvBase, box
 
 OUTCOMES = tuple(_core.outcome_names())  # index = the codes of FlockingVecEnv's infos["outcome"]
 REWARD_TERMS = tuple(_core.reward_term_names())
+_SEEDS = 2**64  # seeds are the C++ uint64: they wrap around here
 
 
-class Box:
-    """A box space with `low`, `high`, `shape`, `dtype`, like gymnasium.spaces.Box (which
-    FlockingEnv hands out instead when gymnasium is importable)."""
-
-    def __init__(self, low, high, dtype=np.float64):
-        self.dtype = np.dtype(dtype)
-        self.low = np.asarray(low, dtype=self.dtype)
-        self.high = np.asarray(high, dtype=self.dtype)
-        self.shape = self.low.shape
-        self._rng = np.random.default_rng()
-
-    def seed(self, seed=None):
-        self._rng = np.random.default_rng(seed)
-
-    def sample(self):
-        return self._rng.uniform(self.low, self.high).astype(self.dtype)
-
-    def contains(self, x):
-        x = np.asarray(x)
-        return x.shape == self.shape and bool(np.all(x >= self.low) and np.all(x <= self.high))
-
-    def __repr__(self):
-        return f"Box({self.low.min()}, {self.high.max()}, {self.shape}, {self.dtype})"
+def _check_seed(seed):
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < _SEEDS:
+        raise ValueError(f"invalid seed = {seed!r}: expected an integer in [0, 2**64)")
+    return int(seed)
 
 
-def _box(low, high, dtype=np.float64):
-    try:
-        import gymnasium
-    except ImportError:
-        return Box(low, high, dtype)
-    return gymnasium.spaces.Box(np.asarray(low, dtype=dtype), np.asarray(high, dtype=dtype), dtype=dtype)
+def _warn_no_render_mode(env):
+    warnings.warn(f"{type(env).__name__}.render() without a render_mode returns None: construct it "
+                  "with render_mode='rgb_array' (or 'human')", stacklevel=3)
 
 
-class FlockingEnv:
+class FlockingEnv(ParallelEnvBase):
     """The flocking task of SPEC sections 1-5 with PettingZoo's Parallel API.
 
     `config`: the same document as spa-cli's --config (a dict of sections, a JSON path), `preset`
     as spa-cli's --preset, and keyword overrides of single fields (`num_obstacles=5`).
     `seed`: the first episode's seed when reset() is called without one; each later reset()
     without a seed takes the next one, so an unseeded run is still reproducible.
+    `render_mode`: None, "rgb_array" (render() returns the frame [H, W, 3] uint8) or "human"
+    (a window, drawn at every reset and step; needs a display and tkinter).
 
     Observations are float64 arrays [obs_dim] (SPEC 3); actions are arrays of 2 floats in
     [-1, 1] (clipped as spa-cli clips them). infos[agent] holds the step's outcome ("running",
     "success", "collision", "crossing", "timeout"), t, the applied force, d_f in units and the six
     unweighted reward terms (infos[agent]["reward_terms"]). Every agent ends when the episode
-    does: the flock succeeds, crashes or times out together.
+    does: the flock succeeds, crashes or times out together. Each agent has its own space
+    objects (seeded separately, as PettingZoo's seed test does). Copies (copy.deepcopy, pickle)
+    continue the episode in progress bit for bit.
     """
 
-    metadata = {"name": "spa_flocking_v0", "render_modes": [], "is_parallelizable": True}
+    metadata = {"name": "spa_flocking_v0", "render_modes": ["human", "rgb_array"], "render_fps": 10,
+                "is_parallelizable": True}
     render_mode = None
 
-    def __init__(self, config=None, preset=None, seed=0, **overrides):
+    def __init__(self, config=None, preset=None, seed=0, render_mode=None, **overrides):
+        self.render_mode = check_render_mode(render_mode, self.metadata["render_modes"])
         self.config = make_config(config, preset=preset, **overrides)
         n = config_dict(self.config)["env"]["num_agents"]
         self.possible_agents = [f"agent_{i}" for i in range(n)]
         self.agents = []
         self._env = _core.ParallelEnv(self.config, self.possible_agents)
-        self._next_seed = int(seed)
-        self._obs_space = _box(self._env.observation_low, self._env.observation_high)
-        self._act_space = _box(self._env.action_low, self._env.action_high)
+        self._next_seed = _check_seed(seed)
+        self.observation_spaces = {a: box(self._env.observation_low, self._env.observation_high)
+                                   for a in self.possible_agents}
+        self.action_spaces = {a: box(self._env.action_low, self._env.action_high) for a in self.possible_agents}
+        self.state_space = box(self._env.state_low, self._env.state_high)
+        self._closed = False
+        self._window = None
+
+    @property
+    def unwrapped(self):
+        return self
 
     @property
     def num_agents(self):
@@ -84,91 +83,274 @@ class FlockingEnv:
         return self._env.max_episode_steps
 
     def observation_space(self, agent):
+        """The agent's own space (the same object at every call)."""
         self._check_agent(agent)
-        return self._obs_space
+        return self.observation_spaces[agent]
 
     def action_space(self, agent):
+        """The agent's own space (the same object at every call)."""
         self._check_agent(agent)
-        return self._act_space
+        return self.action_spaces[agent]
 
     def reset(self, seed=None, options=None):
-        """(observations, infos). The episode is a function of the seed and the config alone."""
-        if seed is None:
-            seed = self._next_seed
-        if not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"invalid seed = {seed!r}: expected an integer >= 0")
-        self._next_seed = int(seed) + 1
-        observations, infos = self._env.reset(int(seed))
+        """(observations, infos). The episode is a function of the seed and the config alone;
+        `options` is accepted (PettingZoo's API passes it) and read by nothing."""
+        self._check_open("reset")
+        if options is not None and not isinstance(options, dict):
+            raise TypeError(f"options: expected None or a dict, got {type(options).__name__}")
+        seed = self._next_seed if seed is None else _check_seed(seed)
+        self._next_seed = (seed + 1) % _SEEDS
+        observations, infos = self._env.reset(seed)
         self.agents = list(self.possible_agents)
+        if self.render_mode == "human":
+            self.render()
         return observations, infos
 
     def step(self, actions):
         """(observations, rewards, terminations, truncations, infos), each keyed by agent.
         Wrong keys raise KeyError; a wrong shape, a non-floating dtype or a NaN/inf ValueError;
         stepping a finished episode RuntimeError. On any error nothing has changed."""
+        self._check_open("step")
         if not isinstance(actions, dict):
             raise TypeError(f"actions: expected a dict keyed by agent name, got {type(actions).__name__}")
         result = self._env.step(actions)
         if not self._env.running:
             self.agents = []
+        if self.render_mode == "human":
+            self.render()
         return result
 
     def state(self):
-        """Global state: agent positions [n, 2] then velocities [n, 2] (px, px/step), flattened."""
+        """Global state: agent positions [n, 2] then velocities [n, 2] (px, px/step), flattened;
+        in state_space. RuntimeError before reset()."""
+        self._check_open("state")
         return self._env.state()
 
     def render(self):
+        """rgb_array: the current state as a frame [H, W, 3] uint8 (arena, obstacles, target,
+        rays, agents); human: draws it in the window and returns None; no render_mode: None."""
+        self._check_open("render")
+        if self.render_mode is None:
+            _warn_no_render_mode(self)
+            return None
+        frame = self._env.render_rgb()
+        if self.render_mode == "rgb_array":
+            return frame
+        if self._window is None:
+            self._window = HumanWindow(str(self), self.metadata["render_fps"])
+        self._window.show(frame)
         return None
 
     def close(self):
-        pass
+        """Closes the window (human mode); reset, step, state and render raise afterwards."""
+        if self._window is not None:
+            self._window.close()
+            self._window = None
+        self._closed = True
+
+    def __str__(self):
+        return self.metadata["name"]
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        del state["_env"]
+        state["_window"] = None
+        state["_snapshot"] = self._env.snapshot()
+        return state
+
+    def __setstate__(self, state):
+        snapshot = state.pop("_snapshot")
+        if state["render_mode"] == "human":
+            check_render_mode("human", self.metadata["render_modes"])
+        self.__dict__.update(state)
+        self._env = _core.ParallelEnv(self.config, self.possible_agents)
+        self._env.restore(snapshot)
 
     def _check_agent(self, agent):
         if agent not in self.possible_agents:
             raise KeyError(f"unknown agent {agent!r}: expected one of {', '.join(self.possible_agents)}")
 
+    def _check_open(self, call):
+        if self._closed:
+            raise RuntimeError(f"{call}() after close(): this FlockingEnv is closed; make a new one")
 
-class FlockingVecEnv:
-    """`num_envs` flocking environments stepped in C++ from one action array.
 
-    step(actions [B, n, 2]) -> (observations [B, n, obs_dim], rewards [B, n], terminated [B],
-    truncated [B], infos), no Python loop over environments. An environment whose episode ends
-    is reset at once with the next seed (env i starts with seed + i, later episodes take seed + B,
-    seed + B + 1, ... in environment order), so the returned observation is the new episode's;
-    the last one of the finished episode is infos["final_observation"] (zero elsewhere). infos
-    also holds "outcome" (codes indexing spa_marl.OUTCOMES), "length", "seed", "reward_terms"
-    [B, n, 6], "force", "flock_distance". `threads`: worker threads (results do not depend on
-    it); `dtype`: float32 or float64 outputs.
+class FlockingVecEnv(VectorEnvBase):
+    """`num_envs` flocking environments stepped in C++ from one action array, with Gymnasium's
+    vector API and its same-step autoreset (metadata["autoreset_mode"] = AutoresetMode.SAME_STEP).
+
+    reset(seed) -> (observations [B, n, obs_dim], infos); step(actions [B, n, 2]) ->
+    (observations [B, n, obs_dim], rewards [B, n], terminated [B], truncated [B], infos), no
+    Python loop over environments. An environment whose episode ends is reset in the same step
+    with the next seed (env i starts with seed + i, later episodes take seed + B, seed + B + 1,
+    ... in environment order), so the returned observation is the new episode's; the last one
+    of the finished episode is infos["final_obs"] [B, n, obs_dim] (zero where
+    infos["_final_obs"] is False), and its outcome, length and seed are infos["final_info"]
+    (masked by infos["_final_info"]). infos also holds, for the step taken, "outcome" (codes
+    indexing spa_marl.OUTCOMES), "length", "seed", "reward_terms" [B, n, 6], "force",
+    "flock_distance" [B, n].
+
+    `threads`: worker threads (results do not depend on it); `dtype`: float32 or float64
+    outputs; `seed`: the first seed of an unseeded first reset() (a later unseeded reset()
+    continues the seed counter); `render_mode`: None or "rgb_array" (render() returns a tuple
+    of B frames [H, W, 3]); `team_reward`: rewards [B], the mean over the agents, which
+    Gymnasium's reward wrappers (RecordEpisodeStatistics, NormalizeReward) expect, instead of
+    [B, n]. One FlockingVecEnv is used by one thread at a time: a call while another thread's
+    is running raises RuntimeError.
     """
 
-    def __init__(self, num_envs, config=None, threads=1, dtype=np.float32, preset=None, **overrides):
-        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": ["rgb_array"],
+                "render_fps": FlockingEnv.metadata["render_fps"]}
+    spec = None
+    render_mode = None
+    closed = False
+    # get_attr names: what every sub-environment has alike, answered by a FlockingEnv of this config
+    _SHARED_ATTRS = ("possible_agents", "max_num_agents", "max_episode_steps", "metadata", "render_mode",
+                     "config", "observation_spaces", "action_spaces", "state_space")
+
+    def __init__(self, num_envs, config=None, threads=1, dtype=np.float32, preset=None, seed=0,
+                 render_mode=None, team_reward=False, **overrides):
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"invalid num_envs = {num_envs!r}: expected an integer >= 1")
-        if not isinstance(threads, (int, np.integer)) or threads < 1:
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
             raise ValueError(f"invalid threads = {threads!r}: expected an integer >= 1")
         dtype = np.dtype(dtype)
         if dtype not in (np.float32, np.float64):
             raise ValueError(f"invalid dtype = {dtype}: expected float32 or float64")
+        self.render_mode = check_render_mode(render_mode, self.metadata["render_modes"])
         self.config = make_config(config, preset=preset, **overrides)
         self._vec = _core.VecEnv(self.config, int(num_envs), int(threads), dtype == np.float32)
+        self._threads = int(threads)
+        self._next_seed = _check_seed(seed)
+        self._has_reset = False
+        self._np_random = self._np_random_seed = None
+        self._shared = None
         self.num_envs = int(num_envs)
         self.num_agents = self._vec.num_agents
         self.dtype = dtype
-        env = config_dict(self.config)["env"]
-        self.max_episode_steps = env["episode_steps"]
-        self.single_observation_space = _box(self._vec.observation_low, self._vec.observation_high, dtype)
-        self.single_action_space = _box(self._vec.action_low, self._vec.action_high, dtype)
+        self.team_reward = bool(team_reward)
+        self.max_episode_steps = config_dict(self.config)["env"]["episode_steps"]
+        n, b = self.num_agents, self.num_envs
+        obs_low, obs_high = np.asarray(self._vec.observation_low), np.asarray(self._vec.observation_high)
+        act_low, act_high = np.asarray(self._vec.action_low), np.asarray(self._vec.action_high)
+        self.single_observation_space = box(obs_low, obs_high, dtype, shape=(n, obs_low.size))
+        self.single_action_space = box(act_low, act_high, dtype, shape=(n, act_low.size))
+        self.observation_space = box(obs_low, obs_high, dtype, shape=(b, n, obs_low.size))
+        self.action_space = box(act_low, act_high, dtype, shape=(b, n, act_low.size))
 
     @property
     def threads(self):
-        return self._vec.threads
+        return self._threads
 
-    def reset(self, seed=0):
-        """Observations [B, n, obs_dim] of episodes seed, seed + 1, ..., seed + B - 1."""
-        if not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"invalid seed = {seed!r}: expected an integer >= 0")
-        return self._vec.reset(int(seed))
+    @property
+    def unwrapped(self):
+        return self
+
+    @property
+    def np_random(self):
+        """A generator for the caller's own use (Gymnasium's VectorEnv has one), seeded by
+        reset(seed); the simulator does not draw from it."""
+        if self._np_random is None:
+            self._np_random, self._np_random_seed = np.random.default_rng(), -1
+        return self._np_random
+
+    @np_random.setter
+    def np_random(self, value):
+        self._np_random, self._np_random_seed = value, -1
+
+    @property
+    def np_random_seed(self):
+        self.np_random  # noqa: B018 (creates it)
+        return self._np_random_seed
+
+    def reset(self, seed=None, options=None):
+        """(observations [B, n, obs_dim] of episodes seed, seed + 1, ..., seed + B - 1,
+        infos {"seed": [B]}). Without a seed: the constructor's seed at the first reset, then
+        the next seed of the counter, so no episode repeats. No options are read (all envs
+        reset together): an options dict with any key raises ValueError."""
+        self._check_open("reset")
+        if options:
+            raise ValueError(f"invalid options = {options!r}: FlockingVecEnv.reset reads no options "
+                             "(every env resets; ended episodes reset themselves in the same step)")
+        if seed is None:
+            seed = self._vec.next_seed if self._has_reset else self._next_seed
+        else:
+            seed = _check_seed(seed)
+            self._np_random, self._np_random_seed = np.random.default_rng(seed), seed
+        observations = self._vec.reset(seed)
+        self._has_reset = True
+        seeds = np.uint64(seed) + np.arange(self.num_envs, dtype=np.uint64)  # wraps as the C++ seeds do
+        return observations, {"seed": seeds}
 
     def step(self, actions):
         """(observations, rewards, terminated, truncated, infos); RuntimeError before reset()."""
-        return self._vec.step(actions)
+        self._check_open("step")
+        observations, rewards, terminated, truncated, infos = self._vec.step(actions)
+        if self.team_reward:
+            rewards = rewards.mean(axis=1)
+        return observations, rewards, terminated, truncated, infos
+
+    def render(self):
+        """rgb_array: a tuple of B frames [H, W, 3] uint8; no render_mode: None."""
+        self._check_open("render")
+        if self.render_mode is None:
+            _warn_no_render_mode(self)
+            return None
+        return tuple(self._vec.render_rgb())
+
+    def call(self, name, *args, **kwargs):
+        """A tuple with each sub-environment's `name`, called with the arguments when it is a
+        method: "state" and "render" per environment, the names of get_attr alike for all."""
+        self._check_open("call")
+        if name == "state":
+            return tuple(self._vec.states())
+        if name == "render":
+            return self.render()
+        value = self._shared_attr(name)
+        return tuple(value(*args, **kwargs) if callable(value) else value for _ in range(self.num_envs))
+
+    def get_attr(self, name):
+        """A tuple with each sub-environment's attribute `name` (one of _SHARED_ATTRS)."""
+        self._check_open("get_attr")
+        return (self._shared_attr(name),) * self.num_envs
+
+    def close(self, **kwargs):
+        """Frees the environments; every call but close raises afterwards."""
+        if self.closed:
+            return
+        self.close_extras(**kwargs)
+        self.closed = True
+
+    def close_extras(self, **kwargs):
+        self._vec = None
+        self._shared = None
+
+    def __repr__(self):
+        return f"FlockingVecEnv(num_envs={self.num_envs})"
+
+    def __getstate__(self):
+        """The config and constructor arguments: a copy starts without episodes (reset() first),
+        and an unseeded reset() of it continues the original's seed counter."""
+        state = self.__dict__.copy()
+        if self._vec is not None and self._has_reset:
+            state["_next_seed"] = self._vec.next_seed
+        state["_vec"] = state["_shared"] = None
+        state["_has_reset"] = False
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        if not self.closed:
+            self._vec = _core.VecEnv(self.config, self.num_envs, self._threads, self.dtype == np.float32)
+
+    def _shared_attr(self, name):
+        if name not in self._SHARED_ATTRS:
+            raise AttributeError(f"FlockingVecEnv sub-environments have no attribute {name!r} to get: "
+                                 f"expected 'state', 'render' or one of {', '.join(self._SHARED_ATTRS)}")
+        if self._shared is None:
+            self._shared = FlockingEnv(self.config, render_mode=self.render_mode)
+        return getattr(self._shared, name)
+
+    def _check_open(self, call):
+        if self.closed:
+            raise RuntimeError(f"{call}() after close(): this FlockingVecEnv is closed; make a new one")
