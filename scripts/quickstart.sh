@@ -10,12 +10,11 @@ SPA_BUILD_TARGETS=spa-cli "$root/scripts/build.sh"
 cli="${SPA_BUILD_DIR:-$root/build}/tools/spa-cli/spa-cli"
 cd "$root"
 episodes="${SPA_QUICKSTART_EPISODES:-20000}"
-jobs="$(nproc)"
-[ "$jobs" -gt 3 ] && jobs=3
 out="runs/quickstart-$(date +%Y%m%d-%H%M%S)"
 start=$(date +%s)
-# one process per seed, as many at once as there are cores (up to the three seeds)
-"$cli" sweep --algos spa-marl --seeds 0,1,2 --pack 1 --jobs "$jobs" --episodes "$episodes" --out "$out"
+# one single-threaded process per seed, all three at once: on two cores that ends sooner than two
+# then one (the same work, shared), and a pack in one process would use one core only
+"$cli" sweep --algos spa-marl --seeds 0,1,2 --pack 1 --jobs 3 --episodes "$episodes" --out "$out"
 "$cli" report "$out" --out "$out/report" > "$out/summary.txt"
 "$cli" plot "$out" --out "$out/figures" --trajectory-seed 3 --success-axis linear 2>/dev/null
 minutes=$(( ($(date +%s) - start + 30) / 60 ))

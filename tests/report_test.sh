@@ -40,6 +40,12 @@ check_page() {
 case "$case_name" in
   sweep)
     make_sweep
+    # a pack size other than the default (every seed in one) is part of the command shown
+    expect 0 "done" "$cli" sweep --algos maddpg --seeds 0,1 --pack 1 --out sw1 --episodes 3 --eval-episodes 5 \
+      --set train.eval_every=3 --set train.eval_episodes=2 --set learner.warmup_transitions=50 --threads-per-run 1
+    expect 0 "reaches the target" "$cli" report sw1 --out rep1
+    grep -q 'spa-cli sweep --algos maddpg --seeds 0,1 --episodes 3 --eval-episodes 5 --pack 1 --set' rep1/index.html ||
+      fail "the sweep command lacks --pack 1"
     expect 0 "reaches the target in .* against .* for the APF controller" "$cli" report sw --out rep
     page=rep/index.html
     check_page "$page"
@@ -51,7 +57,7 @@ case "$case_name" in
       fail "Table 1 lacks an algorithm row"
     grep -q 'learner.noise_sigma = 0.1 by default, 0.2 now' "$page" || fail "the config difference is not shown"
     grep -q 'learner.warmup_transitions' "$page" || fail "the config difference is not shown"
-    grep -q 'spa-cli sweep --algos maddpg,spa-marl --seeds 0,1 --episodes 6 --eval-episodes 20' "$page" ||
+    grep -q 'spa-cli sweep --algos maddpg,spa-marl --seeds 0,1 --episodes 6 --eval-episodes 20 --set' "$page" ||
       fail "the sweep command is not shown"
     grep -q 'spa-cli report sw --out rep' "$page" || fail "the report's own command is not shown"
     grep -q 'id="budgets-data"' "$page" && grep -qE '<td>6</td><td>[0-9]+</td>' "$page" || fail "no budget rows"

@@ -155,7 +155,8 @@ std::string sweep_command(const SweepManifest& m, const fs::path& dir) {
   args.insert(args.end(), {algos, "--seeds", seeds});
   if (m.episodes > 0) args.insert(args.end(), {"--episodes", std::to_string(m.episodes)});
   args.insert(args.end(), {"--eval-episodes", std::to_string(m.eval_episodes)});
-  if (m.pack > 1) args.insert(args.end(), {"--pack", std::to_string(m.pack)});
+  // the sweep's default packs every seed together; any other size is spelled out
+  if (m.pack != static_cast<int>(m.seeds.size())) args.insert(args.end(), {"--pack", std::to_string(m.pack)});
   if (!m.config.preset.empty()) args.insert(args.end(), {"--preset", m.config.preset});
   if (!m.config.config_file.empty()) args.insert(args.end(), {"--config", m.config.config_file});
   if (!m.config.env_config_file.empty()) args.insert(args.end(), {"--env-config", m.config.env_config_file});
