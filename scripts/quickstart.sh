@@ -16,7 +16,8 @@ start=$(date +%s)
 # then one (the same work, shared), and a pack in one process would use one core only
 "$cli" sweep --algos spa-marl --seeds 0,1,2 --pack 1 --jobs 3 --episodes "$episodes" --out "$out"
 "$cli" report "$out" --out "$out/report" > "$out/summary.txt"
-"$cli" plot "$out" --out "$out/figures" --trajectory-seed 3 --success-axis linear 2>/dev/null
+"$cli" plot "$out" --out "$out/figures" --trajectory-seed 3 --success-axis linear 2> "$out/plot.log" ||
+  { cat "$out/plot.log" >&2; exit 1; }
 minutes=$(( ($(date +%s) - start + 30) / 60 ))
 echo
 echo "== What you just saw ($minutes min) =="
