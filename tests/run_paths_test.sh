@@ -110,7 +110,10 @@ case "$case_name" in
     expect 0 "success_rate" "$cli" evaluate --run P/runs/again --episodes 3
     expect 0 "done" "$cli" train --algo spa-marl --episodes 5 --runs-dir P/runs --name again --force "${tiny[@]}"
     [ ! -e P/runs/again/eval ] || fail "the old run's evaluation survived --force"
-    # a run directory in use is not replaced
+    # an infeasible obstacle set is refused before the run directory exists
+    refused "invalid env.num_obstacles" "$cli" train --algo spa-marl --episodes 5 --runs-dir P/runs --name x \
+      --set env.num_obstacles=1000
+    [ ! -e P/runs/x ] || fail "a refused config created its run directory"
     sentinels_intact force
     ;;
   sweep)
@@ -160,8 +163,8 @@ case "$case_name" in
       "$cli" evaluate --policy apf --episodes 5 --set env.num_obstacles=1000 --out ev
     refused "invalid env.num_obstacles = 60 .*a probe reset could not place them" \
       "$cli" evaluate --policy apf --episodes 5 --set env.num_obstacles=60 --set env.obstacle_max_restarts=3 --out ev
-    refused "invalid env.num_obstacles" "$cli" train --algo spa-marl --episodes 5 --runs-dir P/runs --name x \
-      --set env.num_obstacles=1000
+    # config resolves what train would (torch-free builds have no train: the force case trains)
+    refused "invalid env.num_obstacles" "$cli" config --set env.num_obstacles=1000
     [ $(( $(date +%s) - start )) -lt 30 ] || fail "the refusals took $(( $(date +%s) - start )) s"
     [ ! -e ev ] && [ ! -e P/runs/x ] || fail "a refused config wrote output"
     # the paper's layout and a crowded but feasible one still evaluate
