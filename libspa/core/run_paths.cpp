@@ -110,14 +110,14 @@ bool is_evaluation_dir(const fs::path& dir) {
   return foreign.empty();
 }
 
-std::string listing(const std::vector<std::string>& entries, std::size_t most = 12) {
+}  // namespace
+
+std::string list_entries(const std::vector<std::string>& entries, std::size_t most) {
   std::string s;
   for (std::size_t k = 0; k < entries.size() && k < most; ++k) s += (k ? ", " : "") + printable(entries[k]);
   if (entries.size() > most) s += " and " + std::to_string(entries.size() - most) + " more";
   return s;
 }
-
-}  // namespace
 
 std::vector<std::string> foreign_run_entries(const fs::path& dir) {
   std::vector<std::string> out;
@@ -156,7 +156,7 @@ void require_replaceable_run(const fs::path& dir, std::string_view what) {
     throw std::invalid_argument(head + "exists and is not a directory; nothing was replaced");
   const std::vector<std::string> foreign = foreign_run_entries(dir);
   if (!foreign.empty())
-    throw std::invalid_argument(head + "is not a run directory spa-cli made: it holds " + listing(foreign) +
+    throw std::invalid_argument(head + "is not a run directory spa-cli made: it holds " + list_entries(foreign) +
                                 ", which no run writes; nothing was replaced (choose another name, or "
                                 "move those away yourself)");
   if (fs::exists(RunDir(dir).config())) {

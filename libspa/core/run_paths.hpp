@@ -20,6 +20,10 @@ inline constexpr std::size_t kMaxRunNameLength = 200;
 /// hostile name reads unambiguously in a message (a newline or a NUL would hide what follows).
 std::string printable(std::string_view value);
 
+/// "a, b, c and N more": at most `most` entries, each printable(), for a message listing what a
+/// directory holds.
+std::string list_entries(const std::vector<std::string>& entries, std::size_t most = 12);
+
 /// Throws unless `name` is one path component of letters, digits, '.', '_' and '-', neither "."
 /// nor "..", 1 to kMaxRunNameLength characters. `what` names the flag ("--name").
 void validate_run_name(std::string_view name, std::string_view what);

@@ -421,15 +421,17 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
   // budgets and wall time
   const auto train_wall = child_wall_times(dir, "train");
   const auto eval_wall = child_wall_times(dir, "evaluate");
+  const std::vector<SweepMember> members = sweep_members(m);
+  const std::vector<SweepPack> packs = sweep_packs(m);
   h += "<h2 id=\"budgets\">Budgets and wall time</h2>\n<table id=\"budgets-data\">\n"
        "<tr><th>run</th><th>episodes</th><th>env steps</th><th>updates</th><th>training wall time</th>"
        "<th>evaluation wall time</th></tr>\n";
   for (const auto& r : runs) {
     // a pack's training is one child for all its seeds: its time is listed on each
     std::string train = "&ndash;";
-    for (const auto& pk : sweep_packs(m))
+    for (const auto& pk : packs)
       for (int i : pk.members)
-        if (sweep_members(m)[static_cast<std::size_t>(i)].name == r.name && train_wall.count(pk.label))
+        if (members[static_cast<std::size_t>(i)].name == r.name && train_wall.count(pk.label))
           train = format_seconds(train_wall.at(pk.label)) + (pk.members.size() > 1 ? " (pack " + esc(pk.label) + ")" : "");
     h += "<tr><td>" + esc(r.name) + "</td><td>" + format_count(r.episodes) + "</td><td>" + format_count(r.env_steps) +
          "</td><td>" + format_count(r.updates) + "</td><td>" + train + "</td><td>" +

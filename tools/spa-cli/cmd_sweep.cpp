@@ -109,11 +109,9 @@ void check_manifest(const fs::path& dir, const SweepManifest& m, bool force) {
       std::vector<std::string> there;
       for (const auto& e : fs::directory_iterator(dir)) there.push_back(e.path().filename().string());
       std::sort(there.begin(), there.end());
-      std::string list;
-      for (std::size_t k = 0; k < there.size() && k < 12; ++k) list += (k ? ", " : "") + printable(there[k]);
-      if (there.size() > 12) list += " and " + std::to_string(there.size() - 12) + " more";
       throw std::invalid_argument("--force: --out '" + printable(dir.string()) +
-                                  "' is not a sweep directory (no sweep.json) and is not empty: it holds " + list +
+                                  "' is not a sweep directory (no sweep.json) and is not empty: it holds " +
+                                  list_entries(there) +
                                   "; nothing was replaced (choose another --out)");
     }
     return;
