@@ -6,11 +6,16 @@
 // after another, and the same three as a pack), and peak resident memory with full replay
 // buffers (one seed, then a pack of three). The Python PyTorch reference is timed in the same run
 // (benchmarks/python/reference_update.py through /usr/bin/python3) when it is installed.
+// Then the kernels on every instruction set this CPU runs (cpu_isa.hpp): the FMA peak of one
+// core, small_gemm at an update's own product shapes, and the update itself (in a child process
+// of this program with SPA_ISA forced), each in GFLOP/s and as a fraction of that peak.
 //
 //   learn_benchmark [--episodes 2000] [--updates 3000] [--skip-python] [--skip-training]
+//                   [--skip-isas] [--update-only: the update lines alone, for the ISA children]
 
 #include <torch/torch.h>
 
+#include <immintrin.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -24,8 +29,10 @@
 
 #include "apf/apf_policy.hpp"
 #include "flocking/flocking_env.hpp"
+#include "learn/cpu_isa.hpp"
 #include "learn/learner.hpp"
 #include "learn/reference_update.hpp"
+#include "learn/small_gemm.hpp"
 #include "learn/trainer.hpp"
 #include "timing.hpp"
 
@@ -62,6 +69,193 @@ void fill_random(spa::ReplayBuffer& b, std::int64_t count, spa::Rng& rng) {
   }
 }
 
+// --- the kernels on each instruction set ---------------------------------------------------
+
+// one small_gemm of an update, for one agent
+struct Product {
+  std::int64_t M, N, K;
+  int a_layout;  // 0: row-major A [M, K]; 1: the transpose of a row-major [K, M]; 2: ones
+  spa::GemmInit init;
+  double flops() const { return 2.0 * static_cast<double>(M * N * K); }
+};
+
+// the products of BatchedMlp::forward(x, tape) and backward(), as batched_mlp.cpp calls them
+void mlp_forward(std::vector<Product>& out, const std::vector<std::int64_t>& widths, std::int64_t rows) {
+  for (std::size_t k = 0; k + 1 < widths.size(); ++k)
+    out.push_back({rows, widths[k + 1], widths[k], 0, spa::GemmInit::kBias});
+}
+void mlp_backward(std::vector<Product>& out, const std::vector<std::int64_t>& widths,
+                  std::int64_t rows, bool param_grads, bool input_grad) {
+  for (std::size_t k = widths.size() - 1; k-- > 0;) {
+    const std::int64_t in = widths[k], o = widths[k + 1];
+    if (param_grads) {
+      out.push_back({in, o, rows, 1, spa::GemmInit::kZero});  // dW = h^T g
+      out.push_back({1, o, rows, 2, spa::GemmInit::kZero});   // db: the column sums of g
+    }
+    if (k == 0 && !input_grad) break;
+    out.push_back({rows, in, o, 0, spa::GemmInit::kZero});  // dx = g W^T
+  }
+}
+
+// every product of one Learner::update (maddpg or spa-marl and its ablations), per agent, in
+// learner.cpp's order: target actor over the n agents' next observations, target critic (two
+// halves under the SPA target), critic regression, actor, critic at pi (and mu), the backward
+// passes
+std::vector<Product> update_products(const spa::LearnerConfig& cfg) {
+  const std::int64_t B = cfg.batch_size, D = kN * (kObs + kAct);
+  std::vector<std::int64_t> actor = {kObs}, critic = {D};
+  for (int h : cfg.actor_hidden) actor.push_back(h);
+  for (int h : cfg.critic_hidden) critic.push_back(h);
+  actor.push_back(kAct);
+  critic.push_back(1);
+  const bool q_mu = cfg.actor_loss == spa::ActorLoss::kDac || cfg.log_q_mu;
+  std::vector<Product> p;
+  mlp_forward(p, actor, kN * B);
+  mlp_forward(p, critic, cfg.critic_target == spa::CriticTarget::kSpa ? 2 * B : B);
+  mlp_forward(p, critic, B);
+  mlp_backward(p, critic, B, true, false);
+  mlp_forward(p, actor, B);
+  mlp_forward(p, critic, q_mu ? 2 * B : B);
+  mlp_backward(p, critic, B, false, true);
+  mlp_backward(p, actor, B, true, false);
+  return p;
+}
+
+double total_flops(const std::vector<Product>& products) {
+  double f = 0.0;
+  for (const auto& p : products) f += p.flops();
+  return f * kN;
+}
+
+// median us of the update's products for kN agents through one build's small_gemm
+double products_us(const std::vector<Product>& products, spa::detail::SmallGemmFn gemm, int reps) {
+  spa::Rng rng(4);
+  std::vector<float> a(96 * 64 * 2), b(96 * 64 * 2), c(96 * 64 * 2), bias(128);
+  for (auto* v : {&a, &b, &c, &bias})
+    for (auto& x : *v) x = static_cast<float>(rng.uniform(-1, 1));
+  const float one = 1.0f;
+  return median_us(reps, [&] {
+    for (int agent = 0; agent < kN; ++agent)
+      for (const auto& p : products) {
+        const float* ap = p.a_layout == 2 ? &one : a.data();
+        const std::int64_t a_row = p.a_layout == 0 ? p.K : p.a_layout == 1 ? 1 : 0;
+        const std::int64_t a_col = p.a_layout == 0 ? 1 : p.a_layout == 1 ? p.M : 0;
+        gemm(p.M, p.N, p.K, ap, a_row, a_col, b.data(), p.N, c.data(), p.N, p.init, bias.data());
+      }
+  });
+}
+
+// The FMA peak of one core: 12 independent chains of the ISA's widest FMA (more than latency x
+// throughput on any x86 core: 4 x 2 on Zen 3, Zen 4, Ice Lake and later), best of 3 rounds of
+// ~0.1 s; the baseline x86-64 build has no FMA, so its peak is SSE2's multiply + add
+constexpr int kChains = 12;
+
+__attribute__((target("avx512f"))) float peak_loop_avx512(std::int64_t iters) {
+  __m512 acc[kChains];
+  for (int j = 0; j < kChains; ++j) acc[j] = _mm512_set1_ps(0.5f + 0.01f * j);
+  const __m512 m = _mm512_set1_ps(0.999999f), add = _mm512_set1_ps(1e-6f);
+  for (std::int64_t i = 0; i < iters; ++i)
+    for (int j = 0; j < kChains; ++j) acc[j] = _mm512_fmadd_ps(acc[j], m, add);
+  for (int j = 1; j < kChains; ++j) acc[0] = _mm512_add_ps(acc[0], acc[j]);
+  float out[16];
+  _mm512_storeu_ps(out, acc[0]);
+  return out[0];
+}
+
+__attribute__((target("avx2,fma"))) float peak_loop_avx2(std::int64_t iters) {
+  __m256 acc[kChains];
+  for (int j = 0; j < kChains; ++j) acc[j] = _mm256_set1_ps(0.5f + 0.01f * j);
+  const __m256 m = _mm256_set1_ps(0.999999f), add = _mm256_set1_ps(1e-6f);
+  for (std::int64_t i = 0; i < iters; ++i)
+    for (int j = 0; j < kChains; ++j) acc[j] = _mm256_fmadd_ps(acc[j], m, add);
+  for (int j = 1; j < kChains; ++j) acc[0] = _mm256_add_ps(acc[0], acc[j]);
+  return _mm_cvtss_f32(_mm256_castps256_ps128(acc[0]));
+}
+
+float peak_loop_baseline(std::int64_t iters) {
+  __m128 acc[kChains];
+  for (int j = 0; j < kChains; ++j) acc[j] = _mm_set1_ps(0.5f + 0.01f * j);
+  const __m128 m = _mm_set1_ps(0.999999f), add = _mm_set1_ps(1e-6f);
+  for (std::int64_t i = 0; i < iters; ++i)
+    for (int j = 0; j < kChains; ++j) acc[j] = _mm_add_ps(_mm_mul_ps(acc[j], m), add);
+  for (int j = 1; j < kChains; ++j) acc[0] = _mm_add_ps(acc[0], acc[j]);
+  return _mm_cvtss_f32(acc[0]);
+}
+
+double peak_gflops(int lanes, float (*loop)(std::int64_t)) {
+  const std::int64_t iters = 4'000'000;
+  double best = 0.0;
+  for (int round = 0; round < 3; ++round) {
+    const auto t0 = Clock::now();
+    const float sink = loop(iters);
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (sink == 12345.0f) std::printf(" ");  // the result is used
+    best = std::max(best, 2.0 * kChains * lanes * static_cast<double>(iters) / s * 1e-9);
+  }
+  return best;
+}
+
+// "update_us ALGO X" lines of a child run with SPA_ISA=isa
+std::map<std::string, double> child_update_us(spa::CpuIsa isa, int updates) {
+  std::map<std::string, double> out;
+  const std::string cmd = std::string("SPA_ISA=") + spa::cpu_isa_name(isa) + " " +
+                          std::filesystem::read_symlink("/proc/self/exe").string() +
+                          " --update-only --updates " + std::to_string(updates);
+  std::FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return out;
+  char line[256], algo[64];
+  double v = 0;
+  while (std::fgets(line, sizeof line, p))
+    if (std::sscanf(line, "update_us %63s %lf", algo, &v) == 2) out[algo] = v;
+  pclose(p);
+  return out;
+}
+
+void isa_table(int updates) {
+  struct Isa {
+    spa::CpuIsa isa;
+    int lanes;
+    float (*peak)(std::int64_t);
+    spa::detail::SmallGemmFn gemm;
+  };
+  const Isa isas[] = {
+      {spa::CpuIsa::kAvx512, 16, peak_loop_avx512, spa::detail::small_gemm_avx512},
+      {spa::CpuIsa::kAvx2, 8, peak_loop_avx2, spa::detail::small_gemm_avx2},
+      {spa::CpuIsa::kBaseline, 4, peak_loop_baseline, spa::detail::small_gemm_portable}};
+  spa::LearnerConfig spa_cfg, maddpg_cfg;
+  spa::apply_algo_preset("spa-marl", spa_cfg);
+  spa::apply_algo_preset("maddpg", maddpg_cfg);
+  const auto products = update_products(spa_cfg);
+  const double spa_flops = total_flops(products), maddpg_flops = total_flops(update_products(maddpg_cfg));
+  std::printf("\nkernels on each ISA this CPU runs; an update's small_gemm products: %zu per agent, "
+              "%.2f MFLOP (spa-marl), %.2f MFLOP (maddpg)\n",
+              products.size(), spa_flops * 1e-6, maddpg_flops * 1e-6);
+  std::printf("%-9s %12s %22s %30s %30s\n", "isa", "peak GFLOP/s", "small_gemm GFLOP/s",
+              "spa-marl update us GFLOP/s", "maddpg update us GFLOP/s");
+  double core_peak = 0.0;
+  std::vector<std::pair<const Isa*, double>> peaks;
+  for (const auto& i : isas) {
+    if (!spa::cpu_has(i.isa)) continue;
+    const double peak = peak_gflops(i.lanes, i.peak);
+    core_peak = std::max(core_peak, peak);
+    peaks.emplace_back(&i, peak);
+  }
+  for (const auto& [i, peak] : peaks) {
+    const double gemm_us = products_us(products, i->gemm, i->isa == spa::CpuIsa::kBaseline ? 200 : 2000);
+    const auto upd = child_update_us(i->isa, i->isa == spa::CpuIsa::kBaseline ? updates / 10 : updates);
+    auto gflops = [](double flops, double us) { return us > 0 ? flops / us * 1e-3 : 0.0; };
+    const double g = gflops(spa_flops, gemm_us);
+    const double su = upd.count("spa-marl") ? upd.at("spa-marl") : 0.0;
+    const double mu = upd.count("maddpg") ? upd.at("maddpg") : 0.0;
+    std::printf("%-9s %12.1f %13.1f (%5.1f %%) %11.1f %8.1f (%5.1f %%) %11.1f %8.1f (%5.1f %%)\n",
+                spa::cpu_isa_name(i->isa), peak, g, 100 * g / core_peak, su, gflops(spa_flops, su),
+                100 * gflops(spa_flops, su) / core_peak, mu, gflops(maddpg_flops, mu),
+                100 * gflops(maddpg_flops, mu) / core_peak);
+  }
+  std::printf("(%% of the core's FMA peak, %.1f GFLOP/s: 12 independent chains of its widest FMA, "
+              "measured above; an update's GFLOP/s counts its products only)\n", core_peak);
+}
+
 std::map<std::string, double> python_reference(const std::string& script, int updates) {
   std::map<std::string, double> out;
   const std::string cmd = "/usr/bin/python3 " + script + " " + std::to_string(updates) + " 2>&1";
@@ -82,17 +276,33 @@ std::map<std::string, double> python_reference(const std::string& script, int up
 
 int main(int argc, char** argv) {
   int episodes = 2000, updates = 3000;
-  bool skip_python = false, skip_training = false;
+  bool skip_python = false, skip_training = false, skip_isas = false, update_only = false;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--episodes" && k + 1 < argc) episodes = std::stoi(argv[++k]);
     else if (a == "--updates" && k + 1 < argc) updates = std::stoi(argv[++k]);
     else if (a == "--skip-python") skip_python = true;
     else if (a == "--skip-training") skip_training = true;
+    else if (a == "--skip-isas") skip_isas = true;
+    else if (a == "--update-only") update_only = true;
   }
   const double rss_at_start = peak_rss_mb();
   torch::set_num_threads(1);
-  std::printf("spa::learn benchmark (1 thread, 3 agents, obs 15, act 2, MLP 3x64, batch 32)\n\n");
+  if (update_only) {
+    spa::Rng rng(1);
+    spa::ReplayBuffer buffer(10000, kN, kObs, kAct);
+    fill_random(buffer, 10000, rng);
+    for (const char* algo : {"maddpg", "spa-marl"}) {
+      spa::LearnerConfig cfg;
+      spa::apply_algo_preset(algo, cfg);
+      spa::Rng init(2), sample(3);
+      spa::Learner learner(cfg, kN, kObs, kAct, init);
+      std::printf("update_us %s %.3f\n", algo, median_us(updates, [&] { learner.update(buffer, sample); }));
+    }
+    return 0;
+  }
+  std::printf("spa::learn benchmark (1 thread, 3 agents, obs 15, act 2, MLP 3x64, batch 32), "
+              "kernels %s\n\n", spa::cpu_isa_summary().c_str());
 
   // --- peak resident memory with a full buffer (first: ru_maxrss is a lifetime peak) ---
   {
@@ -285,5 +495,6 @@ int main(int argc, char** argv) {
     std::filesystem::remove_all(root);
   }
 
+  if (!skip_isas) isa_table(updates);
   return 0;
 }

@@ -11,6 +11,12 @@ endif()
 
 add_library(spa_options INTERFACE)
 target_compile_options(spa_options INTERFACE -Wall -Wextra -Wpedantic)
+# no multiply-add is fused unless the source writes one (std::fma, exact_fma, an intrinsic): GCC
+# fuses wherever it likes once a file targets FMA (the kernels' -mfma and -mavx512f, Adam's
+# target_clones, a -march=native build), and results would then depend on the instruction set a
+# file was built for (docs/performance.md, "Same bits on every CPU"). The baseline x86-64 build
+# has no FMA, so this changes nothing there
+target_compile_options(spa_options INTERFACE -ffp-contract=off)
 if(SPA_WARNINGS_AS_ERRORS)
   target_compile_options(spa_options INTERFACE -Werror)
 endif()

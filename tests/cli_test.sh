@@ -210,6 +210,42 @@ case "$case_name" in
     expect 2 "trajectory-seed" "$cli" plot runs/maddpg --out figs3 --trajectory-seed x
     [ ! -e figs3 ] || fail "output written on bad input"
     ;;
+  isa_refusal)
+    # SPA_ISA names a build of the kernels; anything else is a usage error before a file is written
+    small=(--algo spa-marl --episodes 3 --runs-dir runs --set learner.warmup_transitions=100)
+    expect 2 "invalid SPA_ISA = 'avx3': expected avx512, avx2 or baseline" \
+      env SPA_ISA=avx3 "$cli" train "${small[@]}" --name bad
+    [ ! -e runs/bad ] || fail "a run directory was created for a bad SPA_ISA"
+    # unset or empty: the best build the CPU has, named in the log
+    expect 0 "kernels [a-z0-9]+ \(the best this CPU runs\)" env SPA_ISA= "$cli" train "${small[@]}" --name best
+    ;;
+  isa_*)
+    # the same seed trains to the same bytes on every build of the kernels (SPA_ISA forces one):
+    # 200 episodes, past the first updates, two periodic evaluations and checkpoints. A build
+    # this CPU lacks is refused by name (exit 2, nothing written) and the case is skipped (77)
+    isa="${case_name#isa_}"
+    small=(--algo spa-marl --seed 0 --episodes 200 --runs-dir runs --set learner.warmup_transitions=100
+           --set train.eval_every=100 --set train.eval_episodes=5 --set train.save_every=100)
+    out="$(SPA_ISA="$isa" "$cli" train "${small[@]}" --name "$isa" 2>&1)"
+    rc=$?
+    if [ "$rc" -eq 2 ] && grep -q "SPA_ISA = '$isa': this CPU lacks" <<< "$out"; then
+      [ ! -e "runs/$isa" ] || fail "a refused SPA_ISA wrote a run directory"
+      echo "SKIP [$case_name]: $out"
+      exit 77
+    fi
+    [ "$rc" -eq 0 ] || fail "SPA_ISA=$isa train: exit $rc: $out"
+    grep -q "kernels $isa (SPA_ISA)" "runs/$isa/log.txt" || fail "log.txt does not name the $isa kernels"
+    expect 0 "kernels baseline \(SPA_ISA\)" env SPA_ISA=baseline "$cli" train "${small[@]}" --name baseline
+    [ "$(wc -l < runs/baseline/metrics/eval.csv)" -eq 3 ] || fail "eval.csv should hold 2 evaluations"
+    # updates ran (the updates column of the last episode's row is not 0)
+    awk -F, 'NR == 1 { for (k = 1; k <= NF; ++k) if ($k == "updates") u = k } END { exit !($u > 0) }' \
+      runs/baseline/metrics/train.csv || fail "no update ran"
+    ckpts="$(cd runs/baseline && ls checkpoints/*.ckpt)"
+    [ "$(wc -w <<< "$ckpts")" -ge 2 ] || fail "fewer than 2 checkpoints: $ckpts"
+    for f in metrics/train.csv metrics/eval.csv $ckpts; do
+      cmp "runs/baseline/$f" "runs/$isa/$f" || fail "SPA_ISA=$isa and SPA_ISA=baseline differ in $f"
+    done
+    ;;
   *) fail "unknown case" ;;
 esac
 echo "PASS [$case_name]"

@@ -9,6 +9,13 @@ foreach(case ${SPA_CLI_CASES})
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:spa-cli> ${case})
 endforeach()
 
+# the same bytes on every build of the kernels (SPA_ISA); a build the CPU lacks is skipped (77)
+foreach(case isa_avx2 isa_avx512 isa_refusal)
+  add_test(NAME cli_${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:spa-cli> ${case})
+  set_tests_properties(cli_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endforeach()
+
 # reliability of training: signals, SIGKILL + resume, hostile input (tests/reliability_test.sh)
 set(SPA_RELIABILITY_CASES
   sigint sigterm sigkill_resume sigkill_resume_pack concurrent_run existing_run_dir corrupted_checkpoint mismatched_checkpoint hostile_input

@@ -1,6 +1,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
+#include <vector>
 
 #include <torch/torch.h>
 
@@ -50,4 +52,39 @@ TEST_CASE("flat adam: gradient norms over long segments, several segments per ag
   g[47] = 3.0f;
   // agent 0: sqrt(21 + 20) ; agent 1: 3
   CHECK(spa::mean_grad_norm_per_agent(g.data(), segs, 2) == Approx((std::sqrt(41.0) + 3.0) / 2));
+}
+
+TEST_CASE("flat adam: the vectorised loops give the bits of the plain float expressions",
+          "[flat_adam]") {
+  // Adam's and the soft update's loops are cloned for AVX-512, AVX2 and the baseline, and the
+  // CPU picks one; none may fuse a multiply-add (-ffp-contract=off), so each equals the scalar
+  // statement here (compiled the same way) on every CPU
+  const int n = 1003;  // a vector tail too
+  std::vector<float> p(n), g(n), m(n, 0.0f), v(n, 0.0f);
+  for (int k = 0; k < n; ++k) {
+    p[k] = std::sin(0.1f * static_cast<float>(k));
+    g[k] = std::cos(0.37f * static_cast<float>(k)) * (1.0f + static_cast<float>(k % 7));
+  }
+  auto want = p;
+  spa::FlatAdam adam(n, {1e-3, 0.9, 0.999, 1e-8});
+  for (int t = 1; t <= 3; ++t) {
+    adam.step(p.data(), g.data());
+    const double bc1 = 1.0 - std::pow(0.9, t), bc2 = 1.0 - std::pow(0.999, t);
+    const float b1 = 0.9f, b2 = 0.999f, one_minus_b1 = static_cast<float>(1.0 - 0.9),
+                one_minus_b2 = static_cast<float>(1.0 - 0.999);
+    const float inv_sqrt_bc2 = static_cast<float>(1.0 / std::sqrt(bc2));
+    const float eps = 1e-8f, step = static_cast<float>(1e-3 / bc1);
+    for (int k = 0; k < n; ++k) {
+      m[k] = b1 * m[k] + one_minus_b1 * g[k];
+      v[k] = b2 * v[k] + one_minus_b2 * g[k] * g[k];
+      want[k] -= step * m[k] / (std::sqrt(v[k]) * inv_sqrt_bc2 + eps);
+    }
+  }
+  for (int k = 0; k < n; ++k) REQUIRE(std::memcmp(&p[k], &want[k], sizeof(float)) == 0);
+
+  auto target = g;
+  auto want_target = g;
+  spa::soft_update(target.data(), p.data(), n, 0.01);
+  for (int k = 0; k < n; ++k) want_target[k] += 0.01f * (p[k] - want_target[k]);
+  for (int k = 0; k < n; ++k) REQUIRE(std::memcmp(&target[k], &want_target[k], sizeof(float)) == 0);
 }

@@ -19,17 +19,23 @@ std::vector<float> random_floats(std::size_t n, spa::Rng& rng) {
   return v;
 }
 
-using GemmFn = void (*)(std::int64_t, std::int64_t, std::int64_t, const float*, std::int64_t,
-                        std::int64_t, const float*, std::int64_t, float*, std::int64_t, GemmInit,
-                        const float*);
-
-// the builds this CPU can run
-std::vector<std::pair<std::string, GemmFn>> builds() {
-  std::vector<std::pair<std::string, GemmFn>> out = {{"portable", spa::detail::small_gemm_portable}};
-  const spa::CpuIsa isa = spa::cpu_isa();
-  if (isa != spa::CpuIsa::kBaseline) out.emplace_back("avx2", spa::detail::small_gemm_avx2);
-  if (isa == spa::CpuIsa::kAvx512) out.emplace_back("avx512", spa::detail::small_gemm_avx512);
+// the builds of one kernel this CPU can run, whatever SPA_ISA chose for the dispatch
+template <class Fn>
+std::vector<std::pair<std::string, Fn>> runnable(Fn portable, Fn avx2, Fn avx512) {
+  std::vector<std::pair<std::string, Fn>> out = {{"portable", portable}};
+  if (spa::cpu_has(spa::CpuIsa::kAvx2)) out.emplace_back("avx2", avx2);
+  if (spa::cpu_has(spa::CpuIsa::kAvx512)) out.emplace_back("avx512", avx512);
   return out;
+}
+
+std::vector<std::pair<std::string, spa::detail::SmallGemmFn>> builds() {
+  return runnable<spa::detail::SmallGemmFn>(spa::detail::small_gemm_portable, spa::detail::small_gemm_avx2,
+                                            spa::detail::small_gemm_avx512);
+}
+
+std::vector<std::pair<std::string, spa::detail::TransposeFn>> transposes() {
+  return runnable<spa::detail::TransposeFn>(spa::detail::transpose_portable, spa::detail::transpose_avx2,
+                                            spa::detail::transpose_avx512);
 }
 
 }  // namespace
@@ -116,16 +122,91 @@ TEST_CASE("small_gemm: every build gives the same bits, close to a double-precis
   }
 }
 
-TEST_CASE("transpose_matrix: dst[j][i] = src[i][j] for every shape", "[small_gemm]") {
+TEST_CASE("small_gemm: every build equals the portable one bit for bit at the learners' shapes",
+          "[small_gemm]") {
+  // every M <= 40 and N <= 70 (all tile and mask edges of both vector kernels), K through 15..64
+  // (the layers' widths and batch) and the 1- and 2-wide products of the output layers' backward
+  // pass; both layouts of A, the constant A of the bias sums, all three initial values
+  spa::Rng rng(11);
+  const auto fns = builds();
+  INFO("builds compared: " << fns.size());
+  const auto a = random_floats(40 * 64, rng), b = random_floats(64 * 73, rng);
+  const auto bias = random_floats(70, rng), c0 = random_floats(40 * 71, rng);
+  const float one = 1.0f;
+  std::vector<float> want, got;
+  std::int64_t products = 0;
+  for (std::int64_t M = 1; M <= 40; ++M) {
+    for (std::int64_t N = 1; N <= 70; ++N) {
+      const std::int64_t ldb = N + 3, ldc = N + 1;
+      const std::int64_t K = (M * 7 + N * 3) % 3 == 0 ? 1 + (M + N) % 2 : 15 + (M * 13 + N * 5) % 50;
+      for (int layout = 0; layout < 3; ++layout) {
+        // 0: row-major A [M, K]; 1: the transpose of a row-major [K, M]; 2: ones (bias sums)
+        const float* ap = layout == 2 ? &one : a.data();
+        const std::int64_t a_row = layout == 0 ? K : layout == 1 ? 1 : 0;
+        const std::int64_t a_col = layout == 0 ? 1 : layout == 1 ? M : 0;
+        for (GemmInit init : {GemmInit::kZero, GemmInit::kBias, GemmInit::kAccumulate}) {
+          want.assign(c0.begin(), c0.begin() + M * ldc);
+          fns[0].second(M, N, K, ap, a_row, a_col, b.data(), ldb, want.data(), ldc, init, bias.data());
+          for (std::size_t f = 1; f < fns.size(); ++f) {
+            got.assign(c0.begin(), c0.begin() + M * ldc);
+            fns[f].second(M, N, K, ap, a_row, a_col, b.data(), ldb, got.data(), ldc, init, bias.data());
+            if (std::memcmp(got.data(), want.data(), got.size() * sizeof(float)) != 0) {
+              INFO(fns[f].first << " differs: M " << M << " N " << N << " K " << K << " layout "
+                                << layout << " init " << static_cast<int>(init));
+              FAIL();
+            }
+          }
+          ++products;
+        }
+      }
+    }
+  }
+  CHECK(products == 40 * 70 * 9);
+}
+
+TEST_CASE("small_gemm: every build equals the portable one over all of K = 15..64", "[small_gemm]") {
+  spa::Rng rng(12);
+  const auto fns = builds();
+  for (std::int64_t K = 15; K <= 64; ++K) {
+    for (std::int64_t M : {1, 2, 7, 32}) {
+      for (std::int64_t N : {1, 2, 15, 51, 64}) {
+        const auto a = random_floats(static_cast<std::size_t>(M * K), rng);
+        const auto b = random_floats(static_cast<std::size_t>(K * N), rng);
+        const auto bias = random_floats(static_cast<std::size_t>(N), rng);
+        for (bool transposed : {false, true}) {
+          const std::int64_t a_row = transposed ? 1 : K, a_col = transposed ? M : 1;
+          std::vector<float> want(static_cast<std::size_t>(M * N), 0.5f);
+          fns[0].second(M, N, K, a.data(), a_row, a_col, b.data(), N, want.data(), N, GemmInit::kBias,
+                        bias.data());
+          for (std::size_t f = 1; f < fns.size(); ++f) {
+            std::vector<float> got(want.size(), 0.5f);
+            fns[f].second(M, N, K, a.data(), a_row, a_col, b.data(), N, got.data(), N,
+                          GemmInit::kBias, bias.data());
+            INFO(fns[f].first << ": M " << M << " N " << N << " K " << K << " transposed " << transposed);
+            REQUIRE(std::memcmp(got.data(), want.data(), got.size() * sizeof(float)) == 0);
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("transpose_matrix: dst[j][i] = src[i][j] for every shape and build", "[small_gemm]") {
   spa::Rng rng(3);
-  for (std::int64_t rows : {1, 2, 15, 16, 17, 51, 64}) {
-    for (std::int64_t cols : {1, 2, 15, 16, 33, 64}) {
+  for (std::int64_t rows : {1, 2, 7, 8, 9, 15, 16, 17, 51, 64}) {
+    for (std::int64_t cols : {1, 2, 7, 8, 15, 16, 33, 64}) {
       const auto src = random_floats(static_cast<std::size_t>(rows * cols), rng);
-      std::vector<float> dst(src.size() + 1, -7.0f);
-      spa::transpose_matrix(rows, cols, src.data(), dst.data());
-      for (std::int64_t i = 0; i < rows; ++i)
-        for (std::int64_t j = 0; j < cols; ++j) REQUIRE(dst[j * rows + i] == src[i * cols + j]);
-      CHECK(dst.back() == -7.0f);  // nothing written past the end
+      for (const auto& [name, fn] : transposes()) {
+        std::vector<float> dst(src.size() + 1, -7.0f);
+        fn(rows, cols, src.data(), dst.data());
+        INFO(name << ": rows " << rows << " cols " << cols);
+        for (std::int64_t i = 0; i < rows; ++i)
+          for (std::int64_t j = 0; j < cols; ++j) REQUIRE(dst[j * rows + i] == src[i * cols + j]);
+        CHECK(dst.back() == -7.0f);  // nothing written past the end
+      }
+      std::vector<float> dispatched(src.size());
+      spa::transpose_matrix(rows, cols, src.data(), dispatched.data());
+      CHECK(dispatched[dispatched.size() - 1] == src[(rows - 1) * cols + cols - 1]);
     }
   }
 }

@@ -37,9 +37,11 @@ target_include_directories(spa_learn PUBLIC ${PROJECT_SOURCE_DIR}/libspa)
 target_link_libraries(spa_learn PUBLIC spa::core spa::learn_config ${TORCH_LIBRARIES} PRIVATE spa_options)
 # torch/torch.h costs ~20 s per translation unit; parse it once
 target_precompile_headers(spa_learn PRIVATE <torch/torch.h>)
-# the AVX-512 and AVX2 kernels are picked at run time (fast_math.cpp, small_gemm.cpp), so only
+# the AVX-512 and AVX2 kernels are picked at run time (cpu_isa.cpp; SPA_ISA forces one), so only
 # these files target those instruction sets; they include no torch, so they skip the precompiled
-# header. -fno-trapping-math lets GCC turn the tanh kernels' clamps into vector selects (NaN still
+# header. All builds give the same bits: their fmas are written out and spa_options turns off
+# the compiler's own contraction (-ffp-contract=off). -fno-trapping-math lets GCC turn the tanh
+# kernel's selects into vector blends, without which it does not vectorise (NaN still
 # propagates: tested)
 set(SPA_AVX2_FLAGS -mavx2 -mfma)
 set(SPA_AVX512_FLAGS -mavx512f -mavx512vl -mfma -mprefer-vector-width=512)
@@ -53,7 +55,8 @@ set_source_files_properties(small_gemm_avx2.cpp PROPERTIES
   COMPILE_OPTIONS "${SPA_AVX2_FLAGS};-O3" SKIP_PRECOMPILE_HEADERS ON)
 set_source_files_properties(small_gemm_avx512.cpp PROPERTIES
   COMPILE_OPTIONS "${SPA_AVX512_FLAGS};-O3" SKIP_PRECOMPILE_HEADERS ON)
-# Adam's loop vectorises only without errno on sqrt (its argument is never negative)
+# Adam's loop vectorises only without errno on sqrt (its argument is never negative); its
+# target_clones for AVX-512 and AVX2 give the default build's bits because nothing is contracted
 set_source_files_properties(flat_adam.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno"
   SKIP_PRECOMPILE_HEADERS ON)
 set_source_files_properties(cpu_isa.cpp trainer_state.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)

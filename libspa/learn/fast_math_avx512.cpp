@@ -1,9 +1,10 @@
-// The AVX-512 build of the kernels in fast_tanh_kernel.hpp (see fast_math.hpp); only called
-// after cpu_isa() said the CPU has AVX-512F.
+// The AVX-512 build of the kernels in fast_tanh_kernel.hpp (compiled with -mavx512f); only called
+// after cpu_isa() chose it.
 
+#include "learn/fast_math.hpp"
 #include "learn/fast_tanh_kernel.hpp"
 
-namespace spa {
+namespace spa::detail {
 
 void fast_tanh_avx512(const float* x, float* y, std::int64_t n) { tanh_kernel(x, y, n); }
 
@@ -11,4 +12,4 @@ void fast_tanh_backward_avx512(const float* grad, const float* y, float* out, st
   tanh_backward_kernel(grad, y, out, n);
 }
 
-}  // namespace spa
+}  // namespace spa::detail

@@ -2,6 +2,7 @@
 
 #include "learn/trainer.hpp"
 
+#include "learn/cpu_isa.hpp"
 #include "learn/training_run.hpp"
 
 namespace spa {
@@ -32,8 +33,10 @@ Trainer::Trainer(const LearnerConfig& learner, const TrainConfig& train, const M
     throw std::invalid_argument("the env declares " + std::to_string(n) + " agents, obs_dim " +
                                 std::to_string(obs_dim) + ", act_dim " + std::to_string(act_dim) +
                                 ": expected all >= 1");
-  // before any file is written: a spec that does not hold would fail at the first evaluation
+  // before any file is written: a spec that does not hold would fail at the first evaluation,
+  // a bad SPA_ISA at the first update
   env.episode_spec().validate();
+  cpu_isa();
   // the periodic component the learner wraps must be the one the env declares
   const auto& periodic = env.action_spec().periodic;
   if (!periodic.empty()) {

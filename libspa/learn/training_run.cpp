@@ -7,6 +7,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "learn/cpu_isa.hpp"
+
 namespace spa {
 
 namespace {
@@ -95,8 +97,9 @@ void TrainingRun::start() {
   episodes_at_start_ = state_.episode;
   iterations_at_start_ = state_.iteration;
   state_.phase = starting_phase(state_.phase);
-  log_->info("training {} ({} agents, obs {}, act {}) from episode {}", lc_.algo, n_, obs_dim_,
-             act_dim_, state_.episode);
+  // the kernels' build changes speed only (every build gives the same bits); SPA_ISA forces one
+  log_->info("training {} ({} agents, obs {}, act {}) from episode {}, kernels {}", lc_.algo, n_,
+             obs_dim_, act_dim_, state_.episode, cpu_isa_summary());
 }
 
 void TrainingRun::resume(const std::filesystem::path& path) {

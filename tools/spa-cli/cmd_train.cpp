@@ -20,6 +20,7 @@
 #include "core/run_paths.hpp"
 #include "flocking/flocking_env.hpp"
 #include "interrupt.hpp"
+#include "learn/cpu_isa.hpp"
 #include "learn/trainer.hpp"
 
 namespace spa::cli {
@@ -246,6 +247,8 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
 void run_train(const TrainOptions& opt) {
   // first: a Ctrl-C during set-up then stops the run at its first step, with a checkpoint
   const std::atomic<bool>* stop = install_interrupt_handlers();
+  // a bad SPA_ISA is a usage error before anything is written (TrainingRun logs the choice)
+  cpu_isa();
   const bool resuming = !opt.resume.empty();
   std::vector<Member> members = resuming ? resumed_members(opt) : fresh_members(opt);
   const bool pack = members.size() > 1 || fs::exists(RunDir(members.front().dir).pack());
