@@ -2,10 +2,12 @@
 
 #include <cmath>
 #include <cstring>
+#include <tuple>
 #include <vector>
 
 #include <torch/torch.h>
 
+#include "learn/cpu_isa.hpp"
 #include "learn/flat_adam.hpp"
 
 TEST_CASE("flat adam: matches torch::optim::Adam", "[flat_adam]") {
@@ -54,37 +56,62 @@ TEST_CASE("flat adam: gradient norms over long segments, several segments per ag
   CHECK(spa::mean_grad_norm_per_agent(g.data(), segs, 2) == Approx((std::sqrt(41.0) + 3.0) / 2));
 }
 
-TEST_CASE("flat adam: the vectorised loops give the bits of the plain float expressions",
-          "[flat_adam]") {
-  // Adam's and the soft update's loops are cloned for AVX-512, AVX2 and the baseline, and the
-  // CPU picks one; none may fuse a multiply-add (-ffp-contract=off), so each equals the scalar
-  // statement here (compiled the same way) on every CPU
+TEST_CASE("flat adam: every build gives the bits of the fused float statement", "[flat_adam]") {
+  // the multiply-adds GCC fused in the AVX-512 build that trained the runs of record (Zen 5),
+  // written with glibc's fmaf (exact): each build the CPU runs, and the one FlatAdam dispatches
+  // to, must give these bits, so those runs come back from their seeds on any CPU
   const int n = 1003;  // a vector tail too
-  std::vector<float> p(n), g(n), m(n, 0.0f), v(n, 0.0f);
+  std::vector<float> p0(n), g(n);
   for (int k = 0; k < n; ++k) {
-    p[k] = std::sin(0.1f * static_cast<float>(k));
+    p0[k] = std::sin(0.1f * static_cast<float>(k));
     g[k] = std::cos(0.37f * static_cast<float>(k)) * (1.0f + static_cast<float>(k % 7));
   }
-  auto want = p;
-  spa::FlatAdam adam(n, {1e-3, 0.9, 0.999, 1e-8});
+  const float b1 = 0.9f, b2 = 0.999f, one_minus_b1 = static_cast<float>(1.0 - 0.9),
+              one_minus_b2 = static_cast<float>(1.0 - 0.999), eps = 1e-8f;
+  auto want = p0;
+  std::vector<float> m(n, 0.0f), v(n, 0.0f);
   for (int t = 1; t <= 3; ++t) {
-    adam.step(p.data(), g.data());
     const double bc1 = 1.0 - std::pow(0.9, t), bc2 = 1.0 - std::pow(0.999, t);
-    const float b1 = 0.9f, b2 = 0.999f, one_minus_b1 = static_cast<float>(1.0 - 0.9),
-                one_minus_b2 = static_cast<float>(1.0 - 0.999);
     const float inv_sqrt_bc2 = static_cast<float>(1.0 / std::sqrt(bc2));
-    const float eps = 1e-8f, step = static_cast<float>(1e-3 / bc1);
+    const float step = static_cast<float>(1e-3 / bc1);
     for (int k = 0; k < n; ++k) {
-      m[k] = b1 * m[k] + one_minus_b1 * g[k];
-      v[k] = b2 * v[k] + one_minus_b2 * g[k] * g[k];
-      want[k] -= step * m[k] / (std::sqrt(v[k]) * inv_sqrt_bc2 + eps);
+      m[k] = std::fmaf(b1, m[k], one_minus_b1 * g[k]);
+      v[k] = std::fmaf(b2, v[k], one_minus_b2 * g[k] * g[k]);
+      want[k] -= step * m[k] / std::fmaf(std::sqrt(v[k]), inv_sqrt_bc2, eps);
     }
   }
-  for (int k = 0; k < n; ++k) REQUIRE(std::memcmp(&p[k], &want[k], sizeof(float)) == 0);
+  auto dispatched = p0;
+  spa::FlatAdam adam(n, {1e-3, 0.9, 0.999, 1e-8});
+  for (int t = 1; t <= 3; ++t) adam.step(dispatched.data(), g.data());
+  for (int k = 0; k < n; ++k) REQUIRE(std::memcmp(&dispatched[k], &want[k], sizeof(float)) == 0);
 
+  using Adam = void (*)(float*, const float*, float*, float*, std::int64_t, float, float, float,
+                        float, float, float, float);
+  using Soft = void (*)(float*, const float*, std::int64_t, float);
+  const std::vector<std::tuple<spa::CpuIsa, Adam, Soft>> builds = {
+      {spa::CpuIsa::kAvx512, spa::detail::adam_avx512, spa::detail::soft_update_avx512},
+      {spa::CpuIsa::kAvx2, spa::detail::adam_avx2, spa::detail::soft_update_avx2},
+      {spa::CpuIsa::kBaseline, spa::detail::adam_baseline, spa::detail::soft_update_baseline}};
+  std::vector<float> want_target = g;
+  for (int k = 0; k < n; ++k)
+    want_target[k] = std::fmaf(0.01f, want[k] - want_target[k], want_target[k]);
+  for (const auto& [isa, adam_build, soft_build] : builds) {
+    if (!spa::cpu_has(isa)) continue;
+    INFO("build " << spa::cpu_isa_name(isa));
+    auto p = p0;
+    std::vector<float> bm(n, 0.0f), bv(n, 0.0f);
+    for (int t = 1; t <= 3; ++t) {
+      const double bc1 = 1.0 - std::pow(0.9, t), bc2 = 1.0 - std::pow(0.999, t);
+      adam_build(p.data(), g.data(), bm.data(), bv.data(), n, b1, b2, one_minus_b1, one_minus_b2,
+                 static_cast<float>(1.0 / std::sqrt(bc2)), eps, static_cast<float>(1e-3 / bc1));
+    }
+    for (int k = 0; k < n; ++k) REQUIRE(std::memcmp(&p[k], &want[k], sizeof(float)) == 0);
+    auto target = g;
+    soft_build(target.data(), p.data(), n, 0.01f);
+    for (int k = 0; k < n; ++k)
+      REQUIRE(std::memcmp(&target[k], &want_target[k], sizeof(float)) == 0);
+  }
   auto target = g;
-  auto want_target = g;
-  spa::soft_update(target.data(), p.data(), n, 0.01);
-  for (int k = 0; k < n; ++k) want_target[k] += 0.01f * (p[k] - want_target[k]);
+  spa::soft_update(target.data(), want.data(), n, 0.01);
   for (int k = 0; k < n; ++k) REQUIRE(std::memcmp(&target[k], &want_target[k], sizeof(float)) == 0);
 }

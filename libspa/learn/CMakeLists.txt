@@ -14,6 +14,8 @@ add_library(spa_learn
   replay_buffer.cpp
   checkpoint_file.cpp
   flat_adam.cpp
+  flat_adam_avx2.cpp
+  flat_adam_avx512.cpp
   cpu_isa.cpp
   fast_math.cpp
   fast_math_avx2.cpp
@@ -55,10 +57,13 @@ set_source_files_properties(small_gemm_avx2.cpp PROPERTIES
   COMPILE_OPTIONS "${SPA_AVX2_FLAGS};-O3" SKIP_PRECOMPILE_HEADERS ON)
 set_source_files_properties(small_gemm_avx512.cpp PROPERTIES
   COMPILE_OPTIONS "${SPA_AVX512_FLAGS};-O3" SKIP_PRECOMPILE_HEADERS ON)
-# Adam's loop vectorises only without errno on sqrt (its argument is never negative); its
-# target_clones for AVX-512 and AVX2 give the default build's bits because nothing is contracted
-set_source_files_properties(flat_adam.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno"
+# Adam's loop vectorises only without errno on sqrt (its argument is never negative)
+set_source_files_properties(flat_adam.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno"
   SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(flat_adam_avx2.cpp PROPERTIES
+  COMPILE_OPTIONS "${SPA_AVX2_FLAGS};-O3;-fno-math-errno" SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(flat_adam_avx512.cpp PROPERTIES
+  COMPILE_OPTIONS "${SPA_AVX512_FLAGS};-O3;-fno-math-errno" SKIP_PRECOMPILE_HEADERS ON)
 set_source_files_properties(cpu_isa.cpp trainer_state.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 set_source_files_properties(small_gemm.cpp PROPERTIES
   COMPILE_OPTIONS "-O3" SKIP_PRECOMPILE_HEADERS ON)

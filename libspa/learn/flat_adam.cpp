@@ -1,6 +1,12 @@
+// The baseline x86-64 build of flat_adam_kernel.hpp's loops and the dispatch to the build
+// cpu_isa() chose.
+
 #include "learn/flat_adam.hpp"
 
 #include <cmath>
+
+#include "learn/cpu_isa.hpp"
+#include "learn/flat_adam_kernel.hpp"
 
 namespace spa {
 
@@ -8,23 +14,20 @@ FlatAdam::FlatAdam(std::int64_t size, AdamOptions options)
     : options_(options), m_(static_cast<std::size_t>(size), 0.0f),
       v_(static_cast<std::size_t>(size), 0.0f) {}
 
-namespace {
+namespace detail {
 
-// one pass over every parameter, vectorised (restrict: the four arrays never overlap; the file
-// is compiled with -fno-math-errno, without which the sqrt blocks vectorisation)
-__attribute__((target_clones("avx512f", "avx2", "default"))) void adam_loop(
-    float* __restrict params, const float* __restrict grads, float* __restrict m,
-    float* __restrict v, std::int64_t size, float b1, float b2, float one_minus_b1,
-    float one_minus_b2, float inv_sqrt_bc2, float eps, float step_size) {
-  for (std::int64_t k = 0; k < size; ++k) {
-    const float g = grads[k];
-    m[k] = b1 * m[k] + one_minus_b1 * g;
-    v[k] = b2 * v[k] + one_minus_b2 * g * g;
-    params[k] -= step_size * m[k] / (std::sqrt(v[k]) * inv_sqrt_bc2 + eps);
-  }
+void adam_baseline(float* params, const float* grads, float* m, float* v, std::int64_t size,
+                   float b1, float b2, float one_minus_b1, float one_minus_b2, float inv_sqrt_bc2,
+                   float eps, float step_size) {
+  adam_kernel(params, grads, m, v, size, b1, b2, one_minus_b1, one_minus_b2, inv_sqrt_bc2, eps,
+              step_size);
 }
 
-}  // namespace
+void soft_update_baseline(float* target, const float* online, std::int64_t size, float t) {
+  soft_update_kernel(target, online, size, t);
+}
+
+}  // namespace detail
 
 void FlatAdam::step(float* params, const float* grads) {
   ++steps_;
@@ -37,26 +40,25 @@ void FlatAdam::step(float* params, const float* grads) {
   const float inv_sqrt_bc2 = static_cast<float>(1.0 / std::sqrt(bias_correction2));
   const float eps = static_cast<float>(options_.eps);
   const float step_size = static_cast<float>(options_.lr / bias_correction1);
-  adam_loop(params, grads, m_.data(), v_.data(), size(), b1, b2, one_minus_b1, one_minus_b2,
-            inv_sqrt_bc2, eps, step_size);
+  auto* adam = cpu_isa() == CpuIsa::kAvx512 ? detail::adam_avx512
+               : cpu_isa() == CpuIsa::kAvx2   ? detail::adam_avx2
+                                              : detail::adam_baseline;
+  adam(params, grads, m_.data(), v_.data(), size(), b1, b2, one_minus_b1, one_minus_b2,
+       inv_sqrt_bc2, eps, step_size);
 }
-
-namespace {
-
-__attribute__((target_clones("avx512f", "avx2", "default"))) void soft_update_loop(
-    float* __restrict target, const float* __restrict online, std::int64_t size, float t) {
-  for (std::int64_t k = 0; k < size; ++k) target[k] += t * (online[k] - target[k]);
-}
-
-}  // namespace
 
 void soft_update(float* target, const float* online, std::int64_t size, double tau) {
-  soft_update_loop(target, online, size, static_cast<float>(tau));
+  auto* update = cpu_isa() == CpuIsa::kAvx512 ? detail::soft_update_avx512
+                 : cpu_isa() == CpuIsa::kAvx2   ? detail::soft_update_avx2
+                                                : detail::soft_update_baseline;
+  update(target, online, size, static_cast<float>(tau));
 }
 
 namespace {
 
-// sum of squares in eight independent partial sums (vectorised; one chain would wait on every add)
+// sum of squares in eight independent partial sums (vectorised; one chain would wait on every
+// add). Every ISA's clone gives the same bits with or without contraction: a float's square is
+// exact in a double, so a fused and an unfused multiply-add round alike
 __attribute__((target_clones("avx512f", "avx2", "default"))) double sum_of_squares(
     const float* g, std::int64_t n) {
   double part[8] = {};

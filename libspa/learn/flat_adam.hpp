@@ -56,4 +56,21 @@ double mean_grad_norm_per_agent(const float* grads, const std::vector<AgentSegme
 double clip_grad_norm_per_agent(float* grads, const std::vector<AgentSegment>& segments,
                                 int num_agents, double max_norm);
 
+/// The builds of the two loops (flat_adam_kernel.hpp), for the tests that compare them; call
+/// one only when the CPU has its instructions (cpu_has in cpu_isa.hpp).
+namespace detail {
+void adam_avx512(float* params, const float* grads, float* m, float* v, std::int64_t size,
+                float b1, float b2, float one_minus_b1, float one_minus_b2, float inv_sqrt_bc2,
+                float eps, float step_size);
+void soft_update_avx512(float* target, const float* online, std::int64_t size, float t);
+void adam_avx2(float* params, const float* grads, float* m, float* v, std::int64_t size,
+              float b1, float b2, float one_minus_b1, float one_minus_b2, float inv_sqrt_bc2,
+              float eps, float step_size);
+void soft_update_avx2(float* target, const float* online, std::int64_t size, float t);
+void adam_baseline(float* params, const float* grads, float* m, float* v, std::int64_t size,
+                  float b1, float b2, float one_minus_b1, float one_minus_b2, float inv_sqrt_bc2,
+                  float eps, float step_size);
+void soft_update_baseline(float* target, const float* online, std::int64_t size, float t);
+}  // namespace detail
+
 }  // namespace spa
