@@ -209,6 +209,43 @@ TEST_CASE("apf: zero force gives zero thrust and angle 0", "[apf]") {
   CHECK(z.u1 == 0.0);
 }
 
+TEST_CASE("apf: polar_abs gives (|F| / F_max, angle / pi), polar_vector (|F| / F_max, F / |F|)",
+          "[apf]") {
+  FlockingConfig env;
+  env.action_mode = spa::ActionMode::kPolarAbs;
+  const ApfPolicy policy = make_policy(ApfConfig(), env);
+  ObsBuilder b(env);
+  // target at (0.6, 0.8), 1 unit away: |F| = 1/3 of F_max = 0.5 -> u0 = 2/3, angle atan2(0.8, 0.6)
+  b.target(0.6, 0.8);
+  Action a = act(policy, b);
+  CHECK(a.u0 == Approx(2.0 / 3.0));
+  CHECK(a.u1 == Approx(std::atan2(0.8, 0.6) / kPi));
+  double z[3] = {9, 9, 9};
+  policy.force_to_action({0.0, 0.0}, z);
+  CHECK(z[0] == 0.0);  // zero force is the centre of the box, not the saturation u0 = -1
+  CHECK(z[1] == 0.0);
+
+  env.action_mode = spa::ActionMode::kPolarVector;
+  const ApfPolicy vec = make_policy(ApfConfig(), env);
+  ObsBuilder bv(env);
+  bv.target(0.6, 0.8);
+  AgentArray obs(1, env.observation_dim()), out;
+  for (int k = 0; k < env.observation_dim(); ++k) obs(0, k) = bv.data()[k];
+  AgentArray copy = obs;
+  ApfPolicy(vec).act(copy, out);
+  REQUIRE(out.cols() == 3);
+  CHECK(out(0, 0) == Approx(2.0 / 3.0));
+  CHECK(out(0, 1) == Approx(0.6));
+  CHECK(out(0, 2) == Approx(0.8));
+  // beyond F_max: clipped, full thrust along the force
+  vec.force_to_action({-3.0, 0.0}, z);
+  CHECK(z[0] == Approx(1.0));
+  CHECK(z[1] == Approx(-1.0));
+  CHECK(z[2] == Approx(0.0).margin(1e-12));
+  vec.force_to_action({0.0, 0.0}, z);
+  CHECK((z[0] == 0.0 && z[1] == 0.0 && z[2] == 0.0));
+}
+
 TEST_CASE("apf: with env.action_mode = cartesian the action is (F_x, F_y) / F_max", "[apf]") {
   FlockingConfig env;
   env.action_mode = spa::ActionMode::kCartesian;

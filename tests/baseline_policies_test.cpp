@@ -25,6 +25,12 @@ TEST_CASE("baselines: standing still is zero force in either action mode", "[bas
   still_c.act(obs, a);
   CHECK(a(0, 0) == 0.0);
   CHECK(a(0, 1) == 0.0);
+  FlockingConfig vec;
+  vec.action_mode = spa::ActionMode::kPolarVector;
+  spa::StandStillPolicy still_v(vec);
+  still_v.act(AgentArray::Random(3, vec.observation_dim()), a);
+  REQUIRE(a.cols() == 3);
+  CHECK(a.row(2).isZero());  // |u0| = 0: no force
   CHECK_THROWS_AS(still.act(AgentArray::Zero(3, 4), a), std::invalid_argument);
 }
 

@@ -122,6 +122,50 @@ TEST_CASE("out-of-box actions: u0 is clipped, u1 wraps periodically", "[env]") {
   CHECK(clipped.last_result().info(0, spa::kInfoForce) == Approx(0.5));
 }
 
+TEST_CASE("polar_abs and polar_vector actions: F = |u0| F_max, angle u1 pi or atan2(u2, u1)",
+          "[env]") {
+  FlockingConfig c = small_config();  // F_max = 0.5 units = 10 px/step^2
+  c.action_mode = spa::ActionMode::kPolarAbs;
+  FlockingEnv env(c);
+  CHECK(env.action_spec().dim() == 2);
+  CHECK(env.action_spec().periodic == std::vector<bool>{false, true});
+  const Vector2d target(380, 380);
+  const auto state = hand_state(env.model(), {{100, 100}, {200, 200}, {300, 100}},
+                                {kZero, kZero, kZero}, target);
+  env.set_state(state);
+  AgentArray a(3, 2);
+  a << -0.5, 0.5,  // |u0| = 0.5: 5 px/step^2 north (phi = pi/2); the sign of u0 does not matter
+      0.3, -1.5,   // 3 px/step^2 at -1.5 pi, wrapped to 0.5 pi: north
+      0.0, 0.7;    // zero force at the centre of the box, whatever the angle
+  env.step(a);
+  CHECK(env.state().velocities(0, 0) == Approx(0.0).margin(1e-12));
+  CHECK(env.state().velocities(0, 1) == Approx(5));
+  CHECK(env.state().velocities(1, 0) == Approx(0.0).margin(1e-12));
+  CHECK(env.state().velocities(1, 1) == Approx(3));
+  CHECK(env.state().velocities(2, 0) == 0.0);
+  CHECK(env.state().velocities(2, 1) == 0.0);
+  CHECK(env.last_result().info(0, spa::kInfoForce) == Approx(0.25));
+
+  c.action_mode = spa::ActionMode::kPolarVector;
+  FlockingEnv vec(c);
+  CHECK(vec.action_spec().dim() == 3);
+  CHECK(vec.action_spec().periodic == std::vector<bool>{false, false, false});
+  vec.set_state(hand_state(vec.model(), {{100, 100}, {200, 200}, {300, 100}},
+                           {kZero, kZero, kZero}, target));
+  AgentArray v(3, 3);
+  v << 1.0, 0.0, -0.2,  // full thrust south: the direction's length is irrelevant
+      -0.6, -0.3, 0.3,  // 6 px/step^2 towards the north-west (atan2(0.3, -0.3) = 3 pi / 4)
+      0.5, 0.0, 0.0;    // no direction: phi = 0, east
+  vec.step(v);
+  CHECK(vec.state().velocities(0, 0) == Approx(0.0).margin(1e-12));
+  CHECK(vec.state().velocities(0, 1) == Approx(-10));
+  CHECK(vec.state().velocities(1, 0) == Approx(-6 / std::sqrt(2.0)));
+  CHECK(vec.state().velocities(1, 1) == Approx(6 / std::sqrt(2.0)));
+  CHECK(vec.state().velocities(2, 0) == Approx(5));
+  CHECK(vec.state().velocities(2, 1) == 0.0);
+  CHECK_THROWS_WITH(vec.step(a), Catch::Contains("expected [3, 3]"));
+}
+
 TEST_CASE("cartesian actions: F = (u0, u1) F_max, scaled back onto the disc", "[env]") {
   FlockingConfig c = small_config();
   c.action_mode = spa::ActionMode::kCartesian;

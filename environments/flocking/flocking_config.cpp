@@ -21,7 +21,10 @@ const std::initializer_list<std::pair<const char*, ProximityPenalty>> kProximity
     {"every_step", ProximityPenalty::kEveryStep}, {"terminal_only", ProximityPenalty::kTerminalOnly}};
 
 const std::initializer_list<std::pair<const char*, ActionMode>> kActionModeNames = {
-    {"polar", ActionMode::kPolar}, {"cartesian", ActionMode::kCartesian}};
+    {"polar", ActionMode::kPolar},
+    {"cartesian", ActionMode::kCartesian},
+    {"polar_abs", ActionMode::kPolarAbs},
+    {"polar_vector", ActionMode::kPolarVector}};
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -130,8 +133,10 @@ void FlockingConfig::validate() const {
           "in [0, env.detect_range] (units)");
   require(non_negative(crossing_threshold), "env.crossing_threshold", crossing_threshold,
           "a finite number >= 0 (units)");
-  require(action_mode == ActionMode::kPolar || action_mode == ActionMode::kCartesian,
-          "env.action_mode", static_cast<int>(action_mode), "polar | cartesian");
+  require(action_mode == ActionMode::kPolar || action_mode == ActionMode::kCartesian ||
+              action_mode == ActionMode::kPolarAbs || action_mode == ActionMode::kPolarVector,
+          "env.action_mode", static_cast<int>(action_mode),
+          "polar | cartesian | polar_abs | polar_vector");
   require(proximity_unit == ProximityUnit::kPx || proximity_unit == ProximityUnit::kUnits,
           "env.proximity_unit", static_cast<int>(proximity_unit), "px | units");
   require(proximity_penalty == ProximityPenalty::kEveryStep ||

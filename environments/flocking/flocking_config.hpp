@@ -13,10 +13,14 @@ namespace spa {
 enum class FlockCentre { kOthers, kAll };
 enum class ProximityUnit { kPx, kUnits };
 enum class ProximityPenalty { kEveryStep, kTerminalOnly };
-/// How an action u in [-1, 1]^2 sets the force (SPEC 2 is polar).
+/// How an action u in [-1, 1]^d sets the force (SPEC 2 is polar; the other polar mappings keep
+/// the paper's magnitude and angle with zero force away from a tanh saturation,
+/// docs/spec-choices.md).
 enum class ActionMode {
-  kPolar,      ///< F = (u0 + 1)/2 F_max, phi = u1 pi (u1 periodic)
-  kCartesian,  ///< F = (u0, u1) F_max, scaled back onto the disc |F| <= F_max (no periodic part)
+  kPolar,        ///< d = 2: F = (u0 + 1)/2 F_max, phi = u1 pi (u1 periodic)
+  kCartesian,    ///< d = 2: F = (u0, u1) F_max, scaled back onto the disc |F| <= F_max
+  kPolarAbs,     ///< d = 2: F = |u0| F_max, phi = u1 pi (u1 periodic)
+  kPolarVector,  ///< d = 3: F = |u0| F_max, phi = atan2(u2, u1) (0 where u1 = u2 = 0)
 };
 
 struct FlockingConfig {
@@ -90,6 +94,12 @@ struct FlockingConfig {
 
   /// Observation dimension per agent: 2 + 2(n-1) + num_rays + 2.
   int observation_dim() const { return 2 + 2 * (num_agents - 1) + num_rays + 2; }
+  /// 3 for polar_vector's (magnitude, direction vector), else 2
+  int action_dim() const { return action_mode == ActionMode::kPolarVector ? 3 : 2; }
+  /// the periodic action component (the tanh angle of polar and polar_abs), or -1
+  int angle_component() const {
+    return action_mode == ActionMode::kPolar || action_mode == ActionMode::kPolarAbs ? 1 : -1;
+  }
 };
 
 /// JSON round trip; from_json rejects unknown keys and wrong types (section name "env").

@@ -73,6 +73,7 @@ FlockingModel FlockingModel::from_checked_config(const FlockingConfig& c) {
   m.arrival_distance = c.resolved_arrival_distance() * u;
   m.episode_steps = c.episode_steps;
   m.action_mode = c.action_mode;
+  m.action_dim = c.action_dim();
 
   m.weight[kTrans] = c.rho_trans / c.map_size;
   m.weight[kFlock] = c.rho_flock / c.map_size;
@@ -381,17 +382,18 @@ void observe(const FlockingModel& m, const FlockingState& s, AgentArray& obs) {
 namespace {
 
 void check_actions(const FlockingModel& m, const AgentArray& actions) {
-  if (actions.rows() != m.num_agents || actions.cols() != 2) {
+  if (actions.rows() != m.num_agents || actions.cols() != m.action_dim) {
     std::ostringstream msg;
     msg << "invalid actions of shape [" << actions.rows() << ", " << actions.cols()
-        << "]: expected [" << m.num_agents << ", 2]";
+        << "]: expected [" << m.num_agents << ", " << m.action_dim << "]";
     throw std::invalid_argument(msg.str());
   }
   for (int i = 0; i < m.num_agents; ++i) {
-    if (std::isfinite(actions(i, 0)) && std::isfinite(actions(i, 1))) continue;
+    if (actions.row(i).allFinite()) continue;
     std::ostringstream msg;
-    msg << "invalid action of agent " << i << " = (" << actions(i, 0) << ", " << actions(i, 1)
-        << "): expected finite numbers";
+    msg << "invalid action of agent " << i << " = (";
+    for (int k = 0; k < m.action_dim; ++k) msg << (k ? ", " : "") << actions(i, k);
+    msg << "): expected finite numbers";
     throw std::invalid_argument(msg.str());
   }
 }
@@ -423,9 +425,16 @@ void step_state(const FlockingModel& m, FlockingState& s, const AgentArray& acti
   for (int i = 0; i < n; ++i) {
     const double u0 = std::clamp(actions(i, 0), -1.0, 1.0);
     double force = 0.0, fx = 0.0, fy = 0.0;  // |F| and F, mass px/step^2
-    if (m.action_mode == ActionMode::kPolar) {
+    if (m.action_mode == ActionMode::kPolar || m.action_mode == ActionMode::kPolarAbs) {
       const double phi = wrap_unit_angle(actions(i, 1)) * kPi;
-      force = 0.5 * (u0 + 1.0) * m.max_force;
+      force = (m.action_mode == ActionMode::kPolar ? 0.5 * (u0 + 1.0) : std::abs(u0)) *
+              m.max_force;
+      fx = force * std::cos(phi);
+      fy = force * std::sin(phi);
+    } else if (m.action_mode == ActionMode::kPolarVector) {
+      // the direction's length carries nothing: only its angle (no wrap for a tanh to cross)
+      const double phi = std::atan2(actions(i, 2), actions(i, 1));
+      force = std::abs(u0) * m.max_force;
       fx = force * std::cos(phi);
       fy = force * std::sin(phi);
     } else {
@@ -506,9 +515,10 @@ FlockingEnv::FlockingEnv(const FlockingConfig& config)
   observation_spec_.low.assign(model_.obs_dim, -1.0);
   observation_spec_.high.assign(model_.obs_dim, 1.0);
   for (int k = 0; k < model_.num_rays; ++k) observation_spec_.low[model_.obs_rays + k] = 0.0;
-  action_spec_.low = {-1.0, -1.0};
-  action_spec_.high = {1.0, 1.0};
-  action_spec_.periodic = {false, config.action_mode == ActionMode::kPolar};
+  action_spec_.low.assign(model_.action_dim, -1.0);
+  action_spec_.high.assign(model_.action_dim, 1.0);
+  action_spec_.periodic.assign(model_.action_dim, false);
+  if (config.angle_component() >= 0) action_spec_.periodic[config.angle_component()] = true;
   size_result(model_, result_);
   result_.observations.setZero();
   result_.rewards.setZero();

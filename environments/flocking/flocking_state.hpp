@@ -39,6 +39,7 @@ struct FlockingModel {
   double max_speed = 0.0;       ///< px/step
   double dt = 1.0;
   ActionMode action_mode = ActionMode::kPolar;
+  int action_dim = 2;
 
   int num_rays = 0;
   std::vector<double> ray_cos;  ///< [num_rays], cos of each ray's angle from the heading

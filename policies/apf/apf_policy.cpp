@@ -55,10 +55,11 @@ void ApfPolicy::act(const AgentArray& observations, AgentArray& actions) {
     throw std::invalid_argument("ApfPolicy::act: observations have " +
                                 std::to_string(observations.cols()) + " columns: expected " +
                                 std::to_string(dim));
-  actions.resize(observations.rows(), 2);
+  const int act_dim = env_.action_dim();
+  actions.resize(observations.rows(), act_dim);
   // AgentArray is row-major: row i is contiguous
   for (Eigen::Index i = 0; i < observations.rows(); ++i)
-    act_one(observations.data() + i * dim, actions.data() + i * 2);
+    act_one(observations.data() + i * dim, actions.data() + i * act_dim);
 }
 
 void ApfPolicy::act_one(const double* obs, double* action) const {
@@ -143,9 +144,10 @@ Eigen::Vector2d ApfPolicy::collision_force(const double* obs) const {
 void ApfPolicy::force_to_action(const Eigen::Vector2d& force, double* action) const {
   const double norm = force.norm();
   if (!(norm > 0.0)) {
-    // no force: zero thrust, angle 0 by convention (cartesian: the origin)
-    action[0] = env_.action_mode == ActionMode::kCartesian ? 0.0 : -1.0;
+    // no force: zero thrust, angle 0 by convention (cartesian, polar_vector: the origin)
+    action[0] = env_.action_mode == ActionMode::kPolar ? -1.0 : 0.0;
     action[1] = 0.0;
+    if (env_.action_mode == ActionMode::kPolarVector) action[2] = 0.0;
     return;
   }
   const double magnitude = std::min(norm * apf_.force_scale, force_max_);
@@ -155,7 +157,14 @@ void ApfPolicy::force_to_action(const Eigen::Vector2d& force, double* action) co
     action[1] = magnitude / force_max_ * force.y() / norm;
     return;
   }
-  action[0] = 2.0 * magnitude / force_max_ - 1.0;
+  if (env_.action_mode == ActionMode::kPolarVector) {
+    action[0] = magnitude / force_max_;
+    action[1] = force.x() / norm;
+    action[2] = force.y() / norm;
+    return;
+  }
+  action[0] = env_.action_mode == ActionMode::kPolar ? 2.0 * magnitude / force_max_ - 1.0
+                                                     : magnitude / force_max_;
   // atan2 is in [-pi, pi]; the box is [-1, 1), so +pi (exactly west) becomes -1
   double u1 = std::atan2(force.y(), force.x()) / kPi;
   if (u1 >= 1.0) u1 -= 2.0;

@@ -29,16 +29,16 @@ struct ApfForces {
 /// act() of a policy that decodes one observation at a time: act_one(obs_row, action_row) on
 /// every row. Throws std::invalid_argument naming `who` when the column count is not obs_dim.
 template <class ActOne>
-void act_rows(const AgentArray& observations, AgentArray& actions, int obs_dim, const char* who,
-              const ActOne& act_one) {
+void act_rows(const AgentArray& observations, AgentArray& actions, int obs_dim, int act_dim,
+              const char* who, const ActOne& act_one) {
   if (observations.cols() != obs_dim)
     throw std::invalid_argument(std::string(who) + ": observations have " +
                                 std::to_string(observations.cols()) + " columns: expected " +
                                 std::to_string(obs_dim));
-  actions.resize(observations.rows(), 2);
+  actions.resize(observations.rows(), act_dim);
   // AgentArray is row-major: row i is contiguous
   for (Eigen::Index i = 0; i < observations.rows(); ++i)
-    act_one(observations.data() + i * obs_dim, actions.data() + i * 2);
+    act_one(observations.data() + i * obs_dim, actions.data() + i * act_dim);
 }
 
 class ApfPolicy final : public Policy {

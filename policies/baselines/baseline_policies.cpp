@@ -22,11 +22,11 @@ StandStillPolicy::StandStillPolicy(const FlockingConfig& env) : decoder_(ApfConf
 
 void StandStillPolicy::act(const AgentArray& observations, AgentArray& actions) {
   check_columns(observations, decoder_.env_config(), "StandStillPolicy::act");
-  double still[2];
-  decoder_.force_to_action(Eigen::Vector2d::Zero(), still);  // zero thrust in either action mode
-  actions.resize(observations.rows(), 2);
-  actions.col(0).setConstant(still[0]);
-  actions.col(1).setConstant(still[1]);
+  const int act_dim = decoder_.env_config().action_dim();
+  double still[3];
+  decoder_.force_to_action(Eigen::Vector2d::Zero(), still);  // zero thrust in every action mode
+  actions.resize(observations.rows(), act_dim);
+  for (int k = 0; k < act_dim; ++k) actions.col(k).setConstant(still[k]);
 }
 
 std::unique_ptr<Policy> StandStillPolicy::clone() const {
@@ -59,10 +59,11 @@ void CrashPolicy::act_one(const double* obs, double* action) const {
 
 void CrashPolicy::act(const AgentArray& observations, AgentArray& actions) {
   check_columns(observations, decoder_.env_config(), "CrashPolicy::act");
-  actions.resize(observations.rows(), 2);
+  const int act_dim = decoder_.env_config().action_dim();
+  actions.resize(observations.rows(), act_dim);
   // AgentArray is row-major: row i is contiguous
   for (Eigen::Index i = 0; i < observations.rows(); ++i)
-    act_one(observations.data() + i * observations.cols(), actions.data() + i * 2);
+    act_one(observations.data() + i * observations.cols(), actions.data() + i * act_dim);
 }
 
 std::unique_ptr<Policy> CrashPolicy::clone() const {

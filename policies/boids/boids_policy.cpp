@@ -87,7 +87,8 @@ void BoidsPolicy::act_one(const double* obs, double* action) const {
 }
 
 void BoidsPolicy::act(const AgentArray& observations, AgentArray& actions) {
-  act_rows(observations, actions, apf_.env_config().observation_dim(), "BoidsPolicy::act",
+  act_rows(observations, actions, apf_.env_config().observation_dim(),
+           apf_.env_config().action_dim(), "BoidsPolicy::act",
            [this](const double* obs, double* action) { act_one(obs, action); });
 }
 

@@ -145,7 +145,8 @@ void OlfatiSaberPolicy::act_one(const double* obs, double* action) const {
 }
 
 void OlfatiSaberPolicy::act(const AgentArray& observations, AgentArray& actions) {
-  act_rows(observations, actions, decoder_.env_config().observation_dim(), "OlfatiSaberPolicy::act",
+  act_rows(observations, actions, decoder_.env_config().observation_dim(),
+           decoder_.env_config().action_dim(), "OlfatiSaberPolicy::act",
            [this](const double* obs, double* action) { act_one(obs, action); });
 }
 
