@@ -1,6 +1,7 @@
 add_library(spa_env
   flocking_config.cpp
   flocking_spec.cpp
+  flocking_layout.cpp
   geometry.cpp
   flocking_env.cpp
   flocking_vec_env.cpp

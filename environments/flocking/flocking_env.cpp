@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/rng.hpp"
+#include "flocking/flocking_layout.hpp"
 #include "flocking/geometry.hpp"
 
 namespace spa {
@@ -18,9 +19,6 @@ constexpr double kPi = 3.14159265358979323846;
 Eigen::Vector2d row2(const Eigen::ArrayX2d& a, int i) { return {a(i, 0), a(i, 1)}; }
 
 double relu(double x) { return x > 0.0 ? x : 0.0; }
-
-// u1 is an angle over pi: wrap it periodically into [-1, 1)
-double wrap_unit_angle(double u) { return u - 2.0 * std::floor((u + 1.0) * 0.5); }
 
 }  // namespace
 
@@ -87,10 +85,11 @@ FlockingModel FlockingModel::from_checked_config(const FlockingConfig& c) {
   m.proximity_scale = c.proximity_unit == ProximityUnit::kPx ? 1.0 : 1.0 / u;
   m.proximity_penalty = c.proximity_penalty;
 
-  m.obs_dim = c.observation_dim();
-  m.obs_others = 2;
-  m.obs_rays = 2 + 2 * (c.num_agents - 1);
-  m.obs_velocity = m.obs_rays + c.num_rays;
+  const FlockingLayout layout(c);
+  m.obs_dim = layout.observation_dim();
+  m.obs_others = layout.others();
+  m.obs_rays = layout.rays();
+  m.obs_velocity = layout.velocity();
   return m;
 }
 
@@ -423,29 +422,8 @@ void step_state(const FlockingModel& m, FlockingState& s, const AgentArray& acti
   const double inv_mass = 1.0 / m.agent_mass;
   const double max_speed2 = m.max_speed * m.max_speed;
   for (int i = 0; i < n; ++i) {
-    const double u0 = std::clamp(actions(i, 0), -1.0, 1.0);
     double force = 0.0, fx = 0.0, fy = 0.0;  // |F| and F, mass px/step^2
-    if (m.action_mode == ActionMode::kPolar || m.action_mode == ActionMode::kPolarAbs) {
-      const double phi = wrap_unit_angle(actions(i, 1)) * kPi;
-      force = (m.action_mode == ActionMode::kPolar ? 0.5 * (u0 + 1.0) : std::abs(u0)) *
-              m.max_force;
-      fx = force * std::cos(phi);
-      fy = force * std::sin(phi);
-    } else if (m.action_mode == ActionMode::kPolarVector) {
-      // the direction's length carries nothing: only its angle (no wrap for a tanh to cross)
-      const double phi = std::atan2(actions(i, 2), actions(i, 1));
-      force = std::abs(u0) * m.max_force;
-      fx = force * std::cos(phi);
-      fy = force * std::sin(phi);
-    } else {
-      // the box's corners reach sqrt(2) F_max: scale back onto the disc
-      const double u1 = std::clamp(actions(i, 1), -1.0, 1.0);
-      const double norm = std::sqrt(u0 * u0 + u1 * u1);
-      const double scale = norm > 1.0 ? m.max_force / norm : m.max_force;
-      fx = u0 * scale;
-      fy = u1 * scale;
-      force = std::sqrt(fx * fx + fy * fy);
-    }
+    action_to_force(m.action_mode, &actions(i, 0), m.max_force, fx, fy, force);
     double vx = s.velocities(i, 0) + fx * inv_mass * m.dt;
     double vy = s.velocities(i, 1) + fy * inv_mass * m.dt;
     const double speed2 = vx * vx + vy * vy;
@@ -519,6 +497,9 @@ FlockingEnv::FlockingEnv(const FlockingConfig& config)
   action_spec_.high.assign(model_.action_dim, 1.0);
   action_spec_.periodic.assign(model_.action_dim, false);
   if (config.angle_component() >= 0) action_spec_.periodic[config.angle_component()] = true;
+  const FlockingLayout layout(config);
+  observation_spec_.slices = layout.observation_slices();
+  action_spec_.slices = layout.action_slices();
   size_result(model_, result_);
   result_.observations.setZero();
   result_.rewards.setZero();

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -13,13 +14,32 @@ namespace spa {
 /// Row-major so that a row is contiguous and a whole array can be copied into a tensor at once.
 using AgentArray = Eigen::Array<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+/// A named run of components of a box: [offset, offset + size).
+struct Slice {
+  std::string name;
+  int offset = 0;
+  int size = 0;
+};
+
 /// A box space for one agent: component k lies in [low[k], high[k]].
 struct BoxSpec {
   std::vector<double> low;
   std::vector<double> high;
   /// Components that wrap from high back to low (an angle over pi); empty: none do.
   std::vector<bool> periodic;
+  /// The fields of the box by name, in order (e.g. an observation's "target", "rays"); empty
+  /// where the env names none. Readers find a field by name, not by offset.
+  std::vector<Slice> slices;
   int dim() const { return static_cast<int>(low.size()); }
+  /// The slice called `name`; std::out_of_range naming it and the names there are otherwise.
+  const Slice& slice(const std::string& name) const {
+    for (const Slice& s : slices)
+      if (s.name == name) return s;
+    std::string names;
+    for (const Slice& s : slices) names += (names.empty() ? "" : ", ") + s.name;
+    throw std::out_of_range("no slice '" + name + "' in this box (it has: " +
+                            (names.empty() ? std::string("none") : names) + ")");
+  }
 };
 
 /// A column of StepResult::info and how one episode reduces it to a number.

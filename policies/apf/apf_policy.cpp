@@ -14,25 +14,22 @@ constexpr double kDegToRad = kPi / 180.0;
 }  // namespace
 
 ApfPolicy::ApfPolicy(const ApfConfig& apf, const FlockingConfig& env)
-    : apf_(apf.resolved(env.resolved_arrival_distance())), env_(env.resolved()) {
+    : apf_(apf.resolved(env.resolved_arrival_distance())), env_(env.resolved()), layout_(env_) {
   apf_.validate();
   env_.validate();
 
-  // observation layout (SPEC 3): target, others, readings, velocity
-  num_others_ = env_.num_agents - 1;
-  others_offset_ = 2;
-  rays_offset_ = others_offset_ + 2 * num_others_;
-  velocity_offset_ = rays_offset_ + env_.num_rays;
+  num_others_ = layout_.num_others();
+  others_offset_ = layout_.others();
+  rays_offset_ = layout_.rays();
 
   // normalised observation -> units: positions were divided by G * unit_px px = G units,
-  // readings by d_detect units, velocities by v_max units/step
+  // readings by d_detect units
   position_scale_ = env_.map_size;
   range_scale_ = env_.detect_range;
-  speed_scale_px_ = env_.max_speed * env_.unit_px;
   // `others` averages the n - 1 others; `all` also averages self, whose offset is 0
   centre_divisor_ =
       env_.flock_centre == FlockCentre::kAll ? env_.num_agents : std::max(num_others_, 1);
-  force_max_ = env_.agent_mass * env_.max_accel;
+  force_max_ = layout_.max_force();
 
   // ray k sits at (k - (num_rays - 1) / 2) * spacing from the heading, counter-clockwise
   rays_.reserve(env_.num_rays);
@@ -50,12 +47,12 @@ ApfPolicy::ApfPolicy(const ApfConfig& apf, const FlockingConfig& env)
 std::unique_ptr<Policy> ApfPolicy::clone() const { return std::make_unique<ApfPolicy>(*this); }
 
 void ApfPolicy::act(const AgentArray& observations, AgentArray& actions) {
-  const int dim = env_.observation_dim();
+  const int dim = layout_.observation_dim();
   if (observations.cols() != dim)
     throw std::invalid_argument("ApfPolicy::act: observations have " +
                                 std::to_string(observations.cols()) + " columns: expected " +
                                 std::to_string(dim));
-  const int act_dim = env_.action_dim();
+  const int act_dim = layout_.action_dim();
   actions.resize(observations.rows(), act_dim);
   // AgentArray is row-major: row i is contiguous
   for (Eigen::Index i = 0; i < observations.rows(); ++i)
@@ -66,20 +63,7 @@ void ApfPolicy::act_one(const double* obs, double* action) const {
   force_to_action(apf_force(obs), action);
 }
 
-Eigen::Vector2d ApfPolicy::heading(const double* obs) const {
-  // same rule as the env (SPEC 3), so the ray directions are those the env cast
-  const double vx = obs[velocity_offset_] * speed_scale_px_;
-  const double vy = obs[velocity_offset_ + 1] * speed_scale_px_;
-  const double speed = std::sqrt(vx * vx + vy * vy);  // bounded inputs: hypot is not needed
-  // speed > 0 too: heading_min_speed_px may be 0, and a zero velocity has no direction
-  if (speed >= env_.heading_min_speed_px && speed > 0.0) return {vx / speed, vy / speed};
-  const double tx = obs[0];
-  const double ty = obs[1];
-  const double d = std::sqrt(tx * tx + ty * ty);
-  // on the target with no velocity there is no direction at all: take +x (angle 0)
-  if (d > 0.0) return {tx / d, ty / d};
-  return {1.0, 0.0};
-}
+Eigen::Vector2d ApfPolicy::heading(const double* obs) const { return layout_.heading(obs); }
 
 ApfForces ApfPolicy::apf_forces(const double* obs) const {
   ApfForces f;
@@ -142,33 +126,7 @@ Eigen::Vector2d ApfPolicy::collision_force(const double* obs) const {
 }
 
 void ApfPolicy::force_to_action(const Eigen::Vector2d& force, double* action) const {
-  const double norm = force.norm();
-  if (!(norm > 0.0)) {
-    // no force: zero thrust, angle 0 by convention (cartesian, polar_vector: the origin)
-    action[0] = env_.action_mode == ActionMode::kPolar ? -1.0 : 0.0;
-    action[1] = 0.0;
-    if (env_.action_mode == ActionMode::kPolarVector) action[2] = 0.0;
-    return;
-  }
-  const double magnitude = std::min(norm * apf_.force_scale, force_max_);
-  if (env_.action_mode == ActionMode::kCartesian) {
-    // the same force as (F_x, F_y) / F_max
-    action[0] = magnitude / force_max_ * force.x() / norm;
-    action[1] = magnitude / force_max_ * force.y() / norm;
-    return;
-  }
-  if (env_.action_mode == ActionMode::kPolarVector) {
-    action[0] = magnitude / force_max_;
-    action[1] = force.x() / norm;
-    action[2] = force.y() / norm;
-    return;
-  }
-  action[0] = env_.action_mode == ActionMode::kPolar ? 2.0 * magnitude / force_max_ - 1.0
-                                                     : magnitude / force_max_;
-  // atan2 is in [-pi, pi]; the box is [-1, 1), so +pi (exactly west) becomes -1
-  double u1 = std::atan2(force.y(), force.x()) / kPi;
-  if (u1 >= 1.0) u1 -= 2.0;
-  action[1] = u1;
+  layout_.force_to_action(force, std::min(force.norm() * apf_.force_scale, force_max_), action);
 }
 
 }  // namespace spa

@@ -13,6 +13,7 @@
 #include "apf/apf_config.hpp"
 #include "core/policy.hpp"
 #include "flocking/flocking_config.hpp"
+#include "flocking/flocking_layout.hpp"
 
 namespace spa {
 
@@ -67,13 +68,14 @@ class ApfPolicy final : public Policy {
   /// The collision term alone, sum_k F_col,k (what apf_forces(obs).col holds).
   Eigen::Vector2d collision_force(const double* obs) const;
 
-  /// Unit heading recovered from the observation: the velocity's direction, or the target's
-  /// when |v| < heading_min_speed_px px/step, or +x when the agent also sits on the target.
+  /// Unit heading recovered from the observation (FlockingLayout::heading).
   Eigen::Vector2d heading(const double* obs) const;
 
-  /// A force in APF units -> (u0, u1): magnitude min(|F| * force_scale, F_max), angle atan2(F),
-  /// u0 = 2 * magnitude / F_max - 1, u1 = angle / pi wrapped into [-1, 1). F = 0 gives (-1, 0).
+  /// A force in APF units -> the action of env.action_mode applying min(|F| * force_scale,
+  /// F_max) along F (FlockingLayout::force_to_action; polar: u0 = 2 * magnitude / F_max - 1,
+  /// u1 = angle / pi wrapped into [-1, 1), F = 0 gives (-1, 0)).
   void force_to_action(const Eigen::Vector2d& force, double* action) const;
+  const FlockingLayout& layout() const { return layout_; }
 
   const ApfConfig& apf_config() const { return apf_; }
   const FlockingConfig& env_config() const { return env_; }
@@ -89,13 +91,12 @@ class ApfPolicy final : public Policy {
   ApfConfig apf_;
   FlockingConfig env_;
   std::vector<Ray> rays_;    // [num_rays], in observation order
+  FlockingLayout layout_;    // where the observation's fields sit; heading; force -> action
   int num_others_ = 0;       // n - 1
   int others_offset_ = 2;    // observation index of the first other agent's x
   int rays_offset_ = 0;      // observation index of the first reading
-  int velocity_offset_ = 0;  // observation index of v_x
   double position_scale_ = 0.0;  // observation -> units: map_size
   double range_scale_ = 0.0;     // reading -> units: detect_range
-  double speed_scale_px_ = 0.0;  // observation -> px/step: max_speed * unit_px
   double centre_divisor_ = 1.0;  // sum of the others' offsets / this = flock centre offset
   double force_max_ = 0.0;       // F_max = agent_mass * max_accel
 };

@@ -5,4 +5,4 @@ add_library(spa_baselines
 add_library(spa::baselines ALIAS spa_baselines)
 target_include_directories(spa_baselines PUBLIC ${PROJECT_SOURCE_DIR}/policies)
 # the APF controller decodes the observation (heading, rays) and maps forces into the box
-target_link_libraries(spa_baselines PUBLIC spa::apf PRIVATE spa_options)
+target_link_libraries(spa_baselines PUBLIC spa::core spa::env PRIVATE spa_options)

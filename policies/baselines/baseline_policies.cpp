@@ -1,5 +1,6 @@
 #include "baselines/baseline_policies.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -16,34 +17,42 @@ void check_columns(const AgentArray& observations, const FlockingConfig& env, co
                                 std::to_string(env.observation_dim()));
 }
 
+// the config, resolved and validated (std::invalid_argument naming the field)
+FlockingConfig checked(const FlockingConfig& env) {
+  FlockingConfig c = env.resolved();
+  c.validate();
+  return c;
+}
+
 }  // namespace
 
-StandStillPolicy::StandStillPolicy(const FlockingConfig& env) : decoder_(ApfConfig{}, env) {}
+StandStillPolicy::StandStillPolicy(const FlockingConfig& env) : env_(checked(env)), layout_(env_) {}
 
 void StandStillPolicy::act(const AgentArray& observations, AgentArray& actions) {
-  check_columns(observations, decoder_.env_config(), "StandStillPolicy::act");
-  const int act_dim = decoder_.env_config().action_dim();
+  check_columns(observations, env_, "StandStillPolicy::act");
+  const int act_dim = layout_.action_dim();
   double still[3];
-  decoder_.force_to_action(Eigen::Vector2d::Zero(), still);  // zero thrust in every action mode
+  layout_.force_to_action(Eigen::Vector2d::Zero(), 0.0, still);  // zero thrust in every mode
   actions.resize(observations.rows(), act_dim);
   for (int k = 0; k < act_dim; ++k) actions.col(k).setConstant(still[k]);
 }
 
 std::unique_ptr<Policy> StandStillPolicy::clone() const {
-  return std::make_unique<StandStillPolicy>(decoder_.env_config());
+  return std::make_unique<StandStillPolicy>(*this);
 }
 
 CrashPolicy::CrashPolicy(const FlockingConfig& env)
-    : decoder_(ApfConfig{}, env), rays_offset_(2 + 2 * (env.num_agents - 1)) {}
+    : env_(checked(env)), layout_(env_) {}
 
 void CrashPolicy::act_one(const double* obs, double* action) const {
-  const FlockingConfig& env = decoder_.env_config();
-  const Eigen::Vector2d h = decoder_.heading(obs);
+  const FlockingConfig& env = env_;
+  const Eigen::Vector2d h = layout_.heading(obs);
+  const int rays = layout_.rays();
   int nearest = -1;
   double reading = 1.0;  // a reading at the cap saw nothing
   for (int k = 0; k < env.num_rays; ++k)
-    if (obs[rays_offset_ + k] < reading) {
-      reading = obs[rays_offset_ + k];
+    if (obs[rays + k] < reading) {
+      reading = obs[rays + k];
       nearest = k;
     }
   Eigen::Vector2d dir = -h;
@@ -54,12 +63,12 @@ void CrashPolicy::act_one(const double* obs, double* action) const {
                           h.y() * std::cos(angle) + h.x() * std::sin(angle));
   }
   // any force beyond F_max is clipped to it: full thrust along dir
-  decoder_.force_to_action(1e6 * dir, action);
+  layout_.force_to_action(1e6 * dir, action);
 }
 
 void CrashPolicy::act(const AgentArray& observations, AgentArray& actions) {
-  check_columns(observations, decoder_.env_config(), "CrashPolicy::act");
-  const int act_dim = decoder_.env_config().action_dim();
+  check_columns(observations, env_, "CrashPolicy::act");
+  const int act_dim = layout_.action_dim();
   actions.resize(observations.rows(), act_dim);
   // AgentArray is row-major: row i is contiguous
   for (Eigen::Index i = 0; i < observations.rows(); ++i)
@@ -67,7 +76,7 @@ void CrashPolicy::act(const AgentArray& observations, AgentArray& actions) {
 }
 
 std::unique_ptr<Policy> CrashPolicy::clone() const {
-  return std::make_unique<CrashPolicy>(decoder_.env_config());
+  return std::make_unique<CrashPolicy>(*this);
 }
 
 }  // namespace spa

@@ -2,13 +2,14 @@
 // Two reference policies for reading the reward scale (the fidelity question of SPEC 5): what
 // standing still earns, and what crashing does. Neither is in the paper; they bound the returns
 // the learners and the APF controller are compared with. Pure functions of one agent's
-// observation, like the APF controller, whose observation decoding they share.
+// observation, read and written through the env's FlockingLayout.
 
 #include <memory>
 #include <string>
 
-#include "apf/apf_policy.hpp"
 #include "core/policy.hpp"
+#include "flocking/flocking_config.hpp"
+#include "flocking/flocking_layout.hpp"
 
 namespace spa {
 
@@ -21,7 +22,8 @@ class StandStillPolicy final : public Policy {
   std::unique_ptr<Policy> clone() const override;
 
  private:
-  ApfPolicy decoder_;
+  FlockingConfig env_;
+  FlockingLayout layout_;
 };
 
 /// Full thrust into the nearest obstacle or wall a rangefinder sees; when none is in range,
@@ -33,12 +35,12 @@ class CrashPolicy final : public Policy {
   void act(const AgentArray& observations, AgentArray& actions) override;
   std::unique_ptr<Policy> clone() const override;
 
-  /// One agent: obs [observation_dim] -> action [2] in the normalised box.
+  /// One agent: obs [observation_dim] -> action [action_dim] in the normalised box.
   void act_one(const double* obs, double* action) const;
 
  private:
-  ApfPolicy decoder_;
-  int rays_offset_;
+  FlockingConfig env_;
+  FlockingLayout layout_;
 };
 
 }  // namespace spa

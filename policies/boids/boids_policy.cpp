@@ -55,10 +55,11 @@ BoidsForces BoidsPolicy::forces(const double* obs) const {
   BoidsForces f;
 
   // separation and cohesion from the others' offsets
-  const int others = env.num_agents - 1;
+  const FlockingLayout& layout = apf_.layout();
+  const int others = layout.num_others(), others_at = layout.others();
   Eigen::Vector2d offset_sum = Eigen::Vector2d::Zero();
   for (int j = 0; j < others; ++j) {
-    const Eigen::Vector2d rel(obs[2 + 2 * j] * scale, obs[3 + 2 * j] * scale);
+    const Eigen::Vector2d rel(obs[others_at + 2 * j] * scale, obs[others_at + 2 * j + 1] * scale);
     offset_sum += rel;
     const double d = rel.norm();
     if (d > 0.0 && d < boids_.separation_distance)
@@ -68,10 +69,10 @@ BoidsForces BoidsPolicy::forces(const double* obs) const {
   if (others > 0) f.cohesion = boids_.w_cohesion * offset_sum / others;
 
   // alignment to the flock's common velocity v*, and seeking, both towards the target
-  const Eigen::Vector2d to_target(obs[0] * scale, obs[1] * scale);
+  const Eigen::Vector2d to_target(obs[layout.target()] * scale, obs[layout.target() + 1] * scale);
   const double d_tar = to_target.norm();
   const Eigen::Vector2d e_target = d_tar > 0.0 ? Eigen::Vector2d(to_target / d_tar) : Eigen::Vector2d::Zero();
-  const int v_at = 2 + 2 * others + env.num_rays;
+  const int v_at = layout.velocity();
   const Eigen::Vector2d v(obs[v_at] * env.max_speed, obs[v_at + 1] * env.max_speed);
   const Eigen::Vector2d v_star =
       boids_.cruise_speed * std::min(1.0, d_tar / *boids_.arrival_distance) * e_target;

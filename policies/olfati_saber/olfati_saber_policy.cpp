@@ -75,8 +75,9 @@ using olfati_saber::sigma_1;
 using olfati_saber::sigma_norm;
 
 OlfatiSaberPolicy::OlfatiSaberPolicy(const OlfatiSaberConfig& config, const FlockingConfig& env)
-    : c_(config), decoder_(ApfConfig{}, env) {
+    : c_(config), env_(env.resolved()), layout_(env_) {
   c_.validate();
+  env_.validate();
   r_alpha_ = sigma_norm(c_.range_ratio * c_.desired_distance, c_.epsilon);
   d_alpha_ = sigma_norm(c_.desired_distance, c_.epsilon);
   d_beta_ = sigma_norm(c_.obstacle_distance, c_.epsilon);
@@ -102,24 +103,25 @@ double OlfatiSaberPolicy::phi_beta(double z) const {
 }
 
 OlfatiSaberForces OlfatiSaberPolicy::forces(const double* obs) const {
-  const FlockingConfig& env = decoder_.env_config();
+  const FlockingConfig& env = env_;
   const double scale = env.map_size;  // observation -> units
   const double eps = c_.epsilon;
-  const int others = env.num_agents - 1;
-  const int rays_at = 2 + 2 * others, v_at = rays_at + env.num_rays;
+  const int others = layout_.num_others(), others_at = layout_.others();
+  const int rays_at = layout_.rays(), v_at = layout_.velocity();
   const Eigen::Vector2d p(obs[v_at] * env.max_speed, obs[v_at + 1] * env.max_speed);
   OlfatiSaberForces f;
 
   // alpha: the lattice among the agents (gradient term only, see the header)
   for (int j = 0; j < others; ++j) {
-    const Eigen::Vector2d q_ij(obs[2 + 2 * j] * scale, obs[3 + 2 * j] * scale);  // q_j - q_i
+    const Eigen::Vector2d q_ij(obs[others_at + 2 * j] * scale,
+                               obs[others_at + 2 * j + 1] * scale);  // q_j - q_i
     const double d = q_ij.norm();
     const Eigen::Vector2d n_ij = q_ij / std::sqrt(1.0 + eps * d * d);
     f.alpha += c_.c1_alpha * phi_alpha(sigma_norm(d, eps)) * n_ij;
   }
 
   // beta: one agent per ray that hits something within range
-  const Eigen::Vector2d h = decoder_.heading(obs);
+  const Eigen::Vector2d h = layout_.heading(obs);
   for (int k = 0; k < env.num_rays; ++k) {
     const double reading = obs[rays_at + k];
     if (reading >= 1.0) continue;  // at the cap: nothing seen
@@ -134,19 +136,19 @@ OlfatiSaberForces OlfatiSaberPolicy::forces(const double* obs) const {
   }
 
   // gamma: navigation to the target (q_r - q_i in the observation), p_r = 0
-  const Eigen::Vector2d q_r(obs[0] * scale, obs[1] * scale);
+  const Eigen::Vector2d q_r(obs[layout_.target()] * scale, obs[layout_.target() + 1] * scale);
   const double d_r = q_r.norm();
   f.gamma = c_.c1_gamma * q_r / std::sqrt(1.0 + d_r * d_r) - c_.c2_gamma * p;
   return f;
 }
 
 void OlfatiSaberPolicy::act_one(const double* obs, double* action) const {
-  decoder_.force_to_action(forces(obs).total(), action);
+  layout_.force_to_action(forces(obs).total(), action);
 }
 
 void OlfatiSaberPolicy::act(const AgentArray& observations, AgentArray& actions) {
-  act_rows(observations, actions, decoder_.env_config().observation_dim(),
-           decoder_.env_config().action_dim(), "OlfatiSaberPolicy::act",
+  act_rows(observations, actions, layout_.observation_dim(), layout_.action_dim(),
+           "OlfatiSaberPolicy::act",
            [this](const double* obs, double* action) { act_one(obs, action); });
 }
 

@@ -88,7 +88,8 @@ class OlfatiSaberPolicy final : public Policy {
 
  private:
   OlfatiSaberConfig c_;
-  ApfPolicy decoder_;  // heading, ray directions, force -> action
+  FlockingConfig env_;
+  FlockingLayout layout_;  // where the observation's fields sit; heading; force -> action
   double r_alpha_ = 0.0, d_alpha_ = 0.0, d_beta_ = 0.0, phi_c_ = 0.0;
   std::vector<double> ray_cos_, ray_sin_;  // [num_rays]: each ray's angle from the heading
 };
