@@ -24,10 +24,11 @@ add_subdirectory(policies/baselines)
 add_subdirectory(policies/boids)
 add_subdirectory(policies/olfati_saber)
 add_subdirectory(libspa/plot)
-# the learners (only with SPA_BUILD_LEARN; their torch-free config section always), spa-cli
-# (whose train/evaluate-a-run paths need the learners) and the experiment document it shares
-# with the Python package
+# the learners (only with SPA_BUILD_LEARN; their torch-free config section always), the
+# experiment document spa-cli shares with the Python package, and spa-cli (whose
+# train/evaluate-a-run paths need the learners)
 add_subdirectory(libspa/learn)
+add_subdirectory(libspa/experiment)
 add_subdirectory(tools/spa-cli)
 if(SPA_HAVE_PYTHON)
   add_subdirectory(tools/python)

@@ -24,6 +24,8 @@ spa_add_test(NAME priors_test SOURCES boids_policy_test.cpp olfati_saber_policy_
 # --- spa::baselines ---
 spa_add_test(NAME baselines_test SOURCES baseline_policies_test.cpp LIBS spa::baselines spa::env)
 include(${CMAKE_CURRENT_SOURCE_DIR}/plot_tests.cmake)
+# --- spa::experiment: the composed config and the policies by name ---
+spa_add_test(NAME experiment_test SOURCES experiment_test.cpp LIBS spa::experiment)
 
 # --- property-based fuzzing of config parsers and env steps ---
 spa_add_test(NAME fuzz_test SOURCES fuzz_test.cpp LIBS spa::env spa::apf)

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "core/evaluator.hpp"
-#include "experiment.hpp"
+#include "experiment/experiment.hpp"
 #include "flocking/episode_raster.hpp"
 #include "flocking/flocking_env.hpp"
 #include "flocking/flocking_vec_env.hpp"
@@ -27,7 +27,7 @@
 namespace py = pybind11;
 using spa::AgentArray;
 using spa::Json;
-using spa::cli::ExperimentConfig;
+using spa::ExperimentConfig;
 
 namespace {
 
@@ -188,12 +188,12 @@ struct Config {
                      const Config* base) {
     Config out;
     if (base) out.c = base->c;
-    if (!preset.empty()) spa::cli::apply_patch(spa::cli::preset_patch(preset), out.c);
-    spa::cli::apply_patch(Json::parse(patch_json), out.c);
-    spa::cli::validate(out.c);
+    if (!preset.empty()) spa::apply_patch(spa::preset_patch(preset), out.c);
+    spa::apply_patch(Json::parse(patch_json), out.c);
+    spa::validate(out.c);
     return out;
   }
-  std::string json() const { return spa::cli::to_json(c).dump(); }
+  std::string json() const { return spa::to_json(c).dump(); }
 };
 
 // --- one env, PettingZoo's Parallel API -----------------------------------------------------
@@ -580,7 +580,7 @@ class PolicyHandle {
 
 PolicyHandle builtin_policy(const std::string& name, const Config& config) {
   const auto& c = config.c;
-  return PolicyHandle(spa::cli::make_policy(name, c), c.env.num_agents, c.env.observation_dim());
+  return PolicyHandle(spa::make_policy(name, c), c.env.num_agents, c.env.observation_dim());
 }
 
 /// A Python callable behind spa::Policy, for evaluate(): obs [n, d] -> actions [n, 2].
@@ -670,8 +670,8 @@ PYBIND11_MODULE(_core, m) {
       false;
 #endif
 
-  m.def("defaults_json", [] { return spa::cli::to_json(ExperimentConfig{}).dump(); });
-  m.def("preset_names", [] { return spa::cli::preset_names(); });
+  m.def("defaults_json", [] { return spa::to_json(ExperimentConfig{}).dump(); });
+  m.def("preset_names", [] { return spa::preset_names(); });
   m.def("outcome_names", [] { return spa::flocking_episode_spec().outcomes; });
   m.def("reward_term_names", [] { return spa::flocking_episode_spec().reward_terms; });
   m.def("metric_names", [] { return spa::flocking_episode_spec().metric_names(); });

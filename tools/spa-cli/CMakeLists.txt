@@ -1,10 +1,3 @@
-# The experiment document (every component's config as one JSON), shared by spa-cli and the
-# Python module
-add_library(spa_experiment STATIC experiment.cpp)
-add_library(spa::experiment ALIAS spa_experiment)
-target_include_directories(spa_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(spa_experiment PUBLIC spa::core spa::env spa::apf spa::boids spa::olfati_saber
-                      spa::baselines spa::learn_config PRIVATE spa_options)
 # spa-cli builds with or without the learners: without them (SPA_BUILD_LEARN=OFF, the sanitizer
 # build) train, evaluate/render/export --run and a sweep's training say that this build has no
 # learner; evaluate --policy, render, config, plot and sweep --aggregate-only work as usual
@@ -19,7 +12,10 @@ add_executable(spa-cli
   cmd_sweep.cpp
   cmd_export.cpp
   cmd_report.cpp
-  sweep.cpp
+  sweep_plan.cpp
+  sweep_run.cpp
+  sweep_aggregate.cpp
+  sweep_slurm.cpp
 )
 target_include_directories(spa-cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(spa-cli PRIVATE spa::experiment spa::core spa::env spa::apf spa::baselines spa::plot

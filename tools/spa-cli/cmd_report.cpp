@@ -289,7 +289,7 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
     throw std::invalid_argument("report: '" + results_file.string() +
                                 "' is missing; aggregate the sweep first (spa-cli sweep --out " + dir.string() +
                                 " --aggregate-only)");
-  const SweepManifest m = manifest_from_json(read_json_file(manifest_file), manifest_file.string());
+  const SweepManifest m = read_manifest(manifest_file);
   const Json results = read_json_file(results_file);
   const std::vector<std::string> names = flocking_episode_spec().metric_names();
 

@@ -50,11 +50,9 @@ std::uint64_t parse_seed(const std::string& s) {
 SweepManifest manifest_from_options(const SweepOptions& opt) {
   SweepManifest m;
   if (opt.algos.empty()) throw std::invalid_argument("--algos is required: a comma-separated list of algorithms");
-  std::string known;
-  for (const auto& a : algo_names()) known += (known.empty() ? "" : ", ") + a;
   for (const auto& a : opt.algos) {
     if (std::find(algo_names().begin(), algo_names().end(), a) == algo_names().end())
-      throw std::invalid_argument("invalid --algos entry '" + a + "': expected one of " + known);
+      throw std::invalid_argument("invalid --algos entry '" + a + "': expected one of " + join(algo_names(), ", "));
     if (std::find(m.algos.begin(), m.algos.end(), a) != m.algos.end())
       throw std::invalid_argument("--algos names '" + a + "' twice");
     m.algos.push_back(a);
@@ -82,9 +80,7 @@ SweepManifest manifest_from_options(const SweepOptions& opt) {
   if (!m.config.config_file.empty()) m.config.config_file = fs::absolute(m.config.config_file).string();
   if (!m.config.env_config_file.empty())
     m.config.env_config_file = fs::absolute(m.config.env_config_file).string();
-  std::error_code ec;
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  m.spa_cli = ec ? "/proc/self/exe" : self.string();
+  m.spa_cli = self_path();
   return m;
 }
 
@@ -116,7 +112,7 @@ void check_manifest(const fs::path& dir, const SweepManifest& m, bool force) {
     }
     return;
   }
-  const SweepManifest stored = manifest_from_json(read_json_file(file), file.string());
+  const SweepManifest stored = read_manifest(file);
   const std::string diff = manifest_difference(stored, m);
   if (!diff.empty()) {
     if (!force)
@@ -136,7 +132,7 @@ void run_aggregate_only(const SweepOptions& opt) {
   const fs::path file = dir / "sweep.json";
   if (!fs::exists(file))
     throw std::invalid_argument("--aggregate-only: no sweep manifest '" + file.string() + "'");
-  const SweepManifest m = manifest_from_json(read_json_file(file), file.string());
+  const SweepManifest m = read_manifest(file);
   const auto missing = aggregate_sweep(m, dir);
   std::fputs(("wrote " + (dir / "aggregate.csv").string() + ", " + (dir / "results.json").string() + " and " +
               (dir / "marl_eval.json").string() + "\n")
@@ -158,7 +154,7 @@ void run_member(const SweepOptions& opt) {
   const fs::path dir(opt.out);
   const fs::path file = dir / "sweep.json";
   if (!fs::exists(file)) throw std::invalid_argument("--member: no sweep manifest '" + file.string() + "'");
-  const SweepManifest m = manifest_from_json(read_json_file(file), file.string());
+  const SweepManifest m = read_manifest(file);
   LocalSweepOptions local;
   local.threads_per_run = opt.threads_per_run;
   local.force = opt.force;
@@ -207,10 +203,8 @@ void run_sweep(const SweepOptions& opt) {
 void setup_sweep(CLI::App& app) {
   auto opt = std::make_shared<SweepOptions>();
   auto* cmd = app.add_subcommand("sweep", "train and evaluate every (algorithm, seed), pool the results over seeds");
-  std::string algos;
-  for (const auto& a : algo_names()) algos += (algos.empty() ? "" : ",") + a;
   std::vector<CLI::Option*> plan;
-  plan.push_back(cmd->add_option("--algos", opt->algos, "comma-separated algorithms, from: " + algos)
+  plan.push_back(cmd->add_option("--algos", opt->algos, "comma-separated algorithms, from: " + join(algo_names(), ","))
                      ->delimiter(','));
   plan.push_back(cmd->add_option("--seeds", opt->seeds, "comma-separated run seeds, e.g. 0,1,2")->delimiter(','));
   plan.push_back(cmd->add_option("--episodes", opt->episodes,

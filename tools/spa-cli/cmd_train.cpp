@@ -385,12 +385,10 @@ void setup_train(CLI::App& app, int argc, char** argv) {
   auto opt = std::make_shared<TrainOptions>();
   opt->command_line = quote_command(argc, argv);
   auto* cmd = app.add_subcommand("train", "train MADDPG, SPA-MARL, an ablation or BC into a run directory");
-  std::string algos;
-  for (const auto& a : algo_names()) algos += (algos.empty() ? "" : " | ") + a;
-  cmd->add_option("--algo", opt->algo, "algorithm preset: " + algos)->capture_default_str();
+  cmd->add_option("--algo", opt->algo, "algorithm preset: " + join(algo_names(), " | "))->capture_default_str();
   cmd->add_option("--prior", opt->prior,
-                  "the sub-optimal policy mu of SPA-MARL's targets and BC's data: apf | boids | "
-                  "olfati-saber (default: train.prior = apf)");
+                  "the sub-optimal policy mu of SPA-MARL's targets and BC's data: " + join(prior_names(), " | ") +
+                      " (default: train.prior = " + TrainConfig{}.prior + ")");
   opt->episodes_flag = cmd->add_option("--episodes", opt->episodes, "training episodes (default: train.episodes = 200000)");
   auto* seed = cmd->add_option("--seed", opt->seed, "run seed (default: train.seed = 0)");
   cmd->add_option("--seeds", opt->seeds,

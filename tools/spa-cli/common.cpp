@@ -34,6 +34,18 @@ std::string join_quoted(const std::vector<std::string>& words) {
   return s;
 }
 
+std::string join(const std::vector<std::string>& words, const std::string& separator) {
+  std::string s;
+  for (const auto& w : words) s += (s.empty() ? "" : separator) + w;
+  return s;
+}
+
+std::string self_path() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("/proc/self/exe") : p.string();
+}
+
 void add_config_flags(CLI::App& cmd, ConfigFlags& flags) {
   cmd.add_option("--preset", flags.preset,
                  "a named configuration applied over the defaults, before --config and --set: " +
@@ -93,10 +105,10 @@ LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags) {
     loaded.label = loaded.config.learner.algo + "-s" + std::to_string(loaded.config.train.seed);
     return loaded;
   }
-  static const std::vector<std::string> names = {"apf", "boids", "olfati-saber", "still", "crash"};
+  const auto& names = policy_names();
   if (std::find(names.begin(), names.end(), source.name) == names.end())
-    throw std::invalid_argument("invalid --policy = " + source.name +
-                                ": expected apf, boids, olfati-saber, still or crash (or --run DIR)");
+    throw std::invalid_argument("invalid --policy = " + source.name + ": expected " + policy_list() +
+                                " (or --run DIR)");
   loaded.config = load_experiment(flags);
   loaded.policy = make_policy(source.name, loaded.config);
   loaded.label = source.name;

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "core/policy.hpp"
-#include "experiment.hpp"
+#include "experiment/experiment.hpp"
 
 namespace spa::cli {
 
@@ -30,6 +30,11 @@ constexpr bool kHaveLearner = false;
 std::string shell_quote(const std::string& word);
 /// Each word shell_quote()d and preceded by a space: the arguments to append to a command.
 std::string join_quoted(const std::vector<std::string>& words);
+/// The words with `separator` between them: "a | b | c" for help texts, "a, b, c" for messages.
+std::string join(const std::vector<std::string>& words, const std::string& separator);
+
+/// The absolute path of this binary (/proc/self/exe resolved; that name itself if it cannot be).
+std::string self_path();
 
 /// Flags every config-reading subcommand takes.
 struct ConfigFlags {

@@ -3,6 +3,9 @@
 // evaluated by an `spa-cli evaluate` child, the APF controller evaluated once, and the results
 // pooled over seeds. The same plan either runs here (run_sweep_locally) or is written out as
 // Slurm batch scripts (write_slurm_scripts); aggregate_sweep reads whatever either produced.
+// One file per concern: sweep_plan.cpp (the manifest, members and packs, the planner),
+// sweep_run.cpp (the child processes), sweep_aggregate.cpp (aggregate.csv, results.json,
+// marl_eval.json), sweep_slurm.cpp (the batch scripts).
 //
 // Layout of a sweep directory DIR:
 //   sweep.json              the manifest: what the sweep is (arguments), checked on restart
@@ -39,6 +42,8 @@ struct SweepManifest {
 Json to_json(const SweepManifest& m);
 /// Throws std::invalid_argument naming the file when a field is missing or has the wrong type.
 SweepManifest manifest_from_json(const Json& j, const std::string& where);
+/// The manifest in `file` (DIR/sweep.json), as manifest_from_json names it.
+SweepManifest read_manifest(const std::filesystem::path& file);
 /// Empty when both describe the same sweep, else the first difference, e.g.
 /// "seeds = [0,1,2] there, [0,1] now". spa_cli is not compared.
 std::string manifest_difference(const SweepManifest& stored, const SweepManifest& now);

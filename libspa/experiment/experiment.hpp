@@ -1,21 +1,23 @@
 #pragma once
 // The whole configuration of one experiment, composed from every component's config struct,
-// as one JSON document with a section per component: env, apf, eval (and learner, train).
+// as one JSON document with a section per component: env, apf, boids, olfati_saber, eval,
+// learner, train. Shared by spa-cli and the Python package; torch-free.
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "apf/apf_config.hpp"
 #include "boids/boids_policy.hpp"
-#include "core/policy.hpp"
-#include "olfati_saber/olfati_saber_policy.hpp"
 #include "core/evaluator.hpp"
+#include "core/policy.hpp"
 #include "flocking/flocking_config.hpp"
 #include "learn/learn_config.hpp"
+#include "olfati_saber/olfati_saber_policy.hpp"
 
-namespace spa::cli {
+namespace spa {
 
 struct ExperimentConfig {
   FlockingConfig env;
@@ -55,9 +57,14 @@ void apply_patch(const Json& patch, ExperimentConfig& c);
 /// Validates every section (std::invalid_argument naming the field).
 void validate(const ExperimentConfig& c);
 
-/// A hand-written policy by name: apf, boids, olfati-saber (the priors) or still, crash (the
-/// reward's reference points), from its section of `c` and the env's; std::invalid_argument
-/// naming the choices for another name.
+/// The hand-written policies make_policy builds, in documentation order: the priors (every name
+/// of prior_names(), train.prior's choices) then still, crash (the reward's reference points).
+const std::vector<std::string>& policy_names();
+/// policy_names() as "a, b, ... or z", for messages.
+std::string policy_list();
+
+/// A hand-written policy by name (one of policy_names()), from its section of `c` and the env's;
+/// std::invalid_argument naming the choices for another name.
 std::unique_ptr<Policy> make_policy(const std::string& name, const ExperimentConfig& c);
 
 /// A copy with every "auto" field replaced by its value for this config's env.num_agents
@@ -67,4 +74,4 @@ ExperimentConfig resolved(ExperimentConfig c);
 /// Parses a document holding every section (config.json of a run); validates and resolves.
 ExperimentConfig experiment_from_json(const Json& doc);
 
-}  // namespace spa::cli
+}  // namespace spa

@@ -1,8 +1,8 @@
-#include "experiment.hpp"
+#include "experiment/experiment.hpp"
 
 #include "baselines/baseline_policies.hpp"
 
-namespace spa::cli {
+namespace spa {
 
 Json to_json(const ExperimentConfig& c) {
   Json j;
@@ -65,14 +65,56 @@ Json preset_patch(const std::string& name) {
   throw std::invalid_argument("invalid --preset = " + name + ": expected " + preset_list());
 }
 
+namespace {
+
+/// A hand-written policy of make_policy, built from the experiment's sections.
+struct NamedPolicy {
+  const char* name;
+  std::unique_ptr<Policy> (*make)(const ExperimentConfig& c);
+};
+
+// the priors in prior_names()' order, then the reward's reference points
+const NamedPolicy kPolicies[] = {
+    {"apf", [](const ExperimentConfig& c) -> std::unique_ptr<Policy> {
+       return std::make_unique<ApfPolicy>(c.apf, c.env);
+     }},
+    {"boids", [](const ExperimentConfig& c) -> std::unique_ptr<Policy> {
+       return std::make_unique<BoidsPolicy>(c.boids, c.apf, c.env);
+     }},
+    {"olfati-saber", [](const ExperimentConfig& c) -> std::unique_ptr<Policy> {
+       return std::make_unique<OlfatiSaberPolicy>(c.olfati_saber, c.env);
+     }},
+    {"still", [](const ExperimentConfig& c) -> std::unique_ptr<Policy> {
+       return std::make_unique<StandStillPolicy>(c.env);
+     }},
+    {"crash", [](const ExperimentConfig& c) -> std::unique_ptr<Policy> {
+       return std::make_unique<CrashPolicy>(c.env);
+     }},
+};
+
+}  // namespace
+
+const std::vector<std::string>& policy_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const auto& p : kPolicies) n.emplace_back(p.name);
+    return n;
+  }();
+  return names;
+}
+
+std::string policy_list() {
+  const auto& names = policy_names();
+  std::string list;
+  for (std::size_t k = 0; k < names.size(); ++k)
+    list += (k == 0 ? "" : k + 1 == names.size() ? " or " : ", ") + names[k];
+  return list;
+}
+
 std::unique_ptr<Policy> make_policy(const std::string& name, const ExperimentConfig& c) {
-  if (name == "apf") return std::make_unique<ApfPolicy>(c.apf, c.env);
-  if (name == "boids") return std::make_unique<BoidsPolicy>(c.boids, c.apf, c.env);
-  if (name == "olfati-saber") return std::make_unique<OlfatiSaberPolicy>(c.olfati_saber, c.env);
-  if (name == "still") return std::make_unique<StandStillPolicy>(c.env);
-  if (name == "crash") return std::make_unique<CrashPolicy>(c.env);
-  throw std::invalid_argument("invalid policy = " + name +
-                              ": expected apf, boids, olfati-saber, still or crash");
+  for (const auto& p : kPolicies)
+    if (name == p.name) return p.make(c);
+  throw std::invalid_argument("invalid policy = " + name + ": expected " + policy_list());
 }
 
 ExperimentConfig experiment_from_json(const Json& doc) {
@@ -111,4 +153,4 @@ ExperimentConfig load_experiment(const std::optional<std::filesystem::path>& con
   return resolved(std::move(c));
 }
 
-}  // namespace spa::cli
+}  // namespace spa
