@@ -229,10 +229,9 @@ TEST_CASE("apf: polar_abs gives (|F| / F_max, angle / pi), polar_vector (|F| / F
   const ApfPolicy vec = make_policy(ApfConfig(), env);
   ObsBuilder bv(env);
   bv.target(0.6, 0.8);
-  AgentArray obs(1, env.observation_dim()), out;
-  for (int k = 0; k < env.observation_dim(); ++k) obs(0, k) = bv.data()[k];
-  AgentArray copy = obs;
-  ApfPolicy(vec).act(copy, out);
+  const AgentArray obs = Eigen::Map<const AgentArray>(bv.data(), 1, env.observation_dim());
+  AgentArray out;
+  ApfPolicy(vec).act(obs, out);
   REQUIRE(out.cols() == 3);
   CHECK(out(0, 0) == Approx(2.0 / 3.0));
   CHECK(out(0, 1) == Approx(0.6));

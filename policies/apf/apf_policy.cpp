@@ -18,9 +18,6 @@ ApfPolicy::ApfPolicy(const ApfConfig& apf, const FlockingConfig& env)
   apf_.validate();
   env_.validate();
 
-  num_others_ = layout_.num_others();
-  others_offset_ = layout_.others();
-  rays_offset_ = layout_.rays();
 
   // normalised observation -> units: positions were divided by G * unit_px px = G units,
   // readings by d_detect units
@@ -28,8 +25,7 @@ ApfPolicy::ApfPolicy(const ApfConfig& apf, const FlockingConfig& env)
   range_scale_ = env_.detect_range;
   // `others` averages the n - 1 others; `all` also averages self, whose offset is 0
   centre_divisor_ =
-      env_.flock_centre == FlockCentre::kAll ? env_.num_agents : std::max(num_others_, 1);
-  force_max_ = layout_.max_force();
+      env_.flock_centre == FlockCentre::kAll ? env_.num_agents : std::max(layout_.num_others(), 1);
 
   // ray k sits at (k - (num_rays - 1) / 2) * spacing from the heading, counter-clockwise
   rays_.reserve(env_.num_rays);
@@ -77,9 +73,10 @@ ApfForces ApfPolicy::apf_forces(const double* obs) const {
   // flocking and crossing both read the other agents' offsets (units)
   Eigen::Vector2d offset_sum = Eigen::Vector2d::Zero();
   const double d_cross = apf_.crossing_safe_distance;
-  for (int j = 0; j < num_others_; ++j) {
-    const Eigen::Vector2d rel(obs[others_offset_ + 2 * j] * position_scale_,
-                              obs[others_offset_ + 2 * j + 1] * position_scale_);
+  const int others = layout_.others();
+  for (int j = 0; j < layout_.num_others(); ++j) {
+    const Eigen::Vector2d rel(obs[others + 2 * j] * position_scale_,
+                              obs[others + 2 * j + 1] * position_scale_);
     offset_sum += rel;
     const double d_j = rel.norm();
     if (d_j >= d_cross) continue;
@@ -92,7 +89,7 @@ ApfForces ApfPolicy::apf_forces(const double* obs) const {
   }
 
   // flocking: a constant pull of beta_flock * d_fs once outside d_fs of the flock centre
-  if (num_others_ > 0) {
+  if (layout_.num_others() > 0) {
     const Eigen::Vector2d to_centre = offset_sum / centre_divisor_;
     const double d_f = to_centre.norm();
     if (d_f > apf_.flock_safe_distance)
@@ -109,7 +106,7 @@ Eigen::Vector2d ApfPolicy::collision_force(const double* obs) const {
   const Eigen::Vector2d h = heading(obs);
   const double d_col = apf_.collision_safe_distance;
   for (int k = 0; k < env_.num_rays; ++k) {
-    const double reading = obs[rays_offset_ + k];
+    const double reading = obs[layout_.rays() + k];
     // a reading at the cap saw nothing (matters only if d_col >= d_detect)
     if (reading >= 1.0) continue;
     const double d_k = reading * range_scale_;
@@ -126,7 +123,8 @@ Eigen::Vector2d ApfPolicy::collision_force(const double* obs) const {
 }
 
 void ApfPolicy::force_to_action(const Eigen::Vector2d& force, double* action) const {
-  layout_.force_to_action(force, std::min(force.norm() * apf_.force_scale, force_max_), action);
+  layout_.force_to_action(force, std::min(force.norm() * apf_.force_scale, layout_.max_force()),
+                          action);
 }
 
 }  // namespace spa

@@ -92,13 +92,9 @@ class ApfPolicy final : public Policy {
   FlockingConfig env_;
   std::vector<Ray> rays_;    // [num_rays], in observation order
   FlockingLayout layout_;    // where the observation's fields sit; heading; force -> action
-  int num_others_ = 0;       // n - 1
-  int others_offset_ = 2;    // observation index of the first other agent's x
-  int rays_offset_ = 0;      // observation index of the first reading
   double position_scale_ = 0.0;  // observation -> units: map_size
   double range_scale_ = 0.0;     // reading -> units: detect_range
   double centre_divisor_ = 1.0;  // sum of the others' offsets / this = flock centre offset
-  double force_max_ = 0.0;       // F_max = agent_mass * max_accel
 };
 
 }  // namespace spa
