@@ -24,6 +24,7 @@ add_subdirectory(policies/baselines)
 add_subdirectory(policies/boids)
 add_subdirectory(policies/olfati_saber)
 add_subdirectory(libspa/plot)
+add_subdirectory(libspa/nn)
 # the learners (only with SPA_BUILD_LEARN; their torch-free config section always), the
 # experiment document spa-cli shares with the Python package, and spa-cli (whose
 # train/evaluate-a-run paths need the learners)

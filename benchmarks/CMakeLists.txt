@@ -10,7 +10,9 @@ target_link_libraries(eval_benchmark PRIVATE spa::core spa::env spa::apf spa_opt
 
 # --- spa::learn (issue 4): update cost, acting latency, training speed, memory ---
 if(SPA_BUILD_LEARN)
-  add_executable(learn_benchmark learn_benchmark.cpp)
+  # the per-agent LibTorch baseline is the tests' autograd statement of the update
+  add_executable(learn_benchmark learn_benchmark.cpp ${PROJECT_SOURCE_DIR}/tests/reference_update.cpp)
+  target_include_directories(learn_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(learn_benchmark PRIVATE spa::learn spa::env spa::apf spa_options)
   target_compile_definitions(learn_benchmark PRIVATE SPA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_precompile_headers(learn_benchmark REUSE_FROM spa_learn)

@@ -1,6 +1,6 @@
 // Performance of spa::learn: microseconds per update of all agents (MADDPG, SPA-MARL, MATD3,
 // SPA-MATD3, and for the first two the per-agent LibTorch baseline: the library's plain statement
-// of the update, libspa/learn/reference_update.cpp, with autograd and one module per agent),
+// of the update, tests/reference_update.cpp, with autograd and one module per agent),
 // the same per seed when K = 3 or 6 seeds are updated in turn in one process as a pack does, actor latency at batch 1, end-to-end
 // training speed on the real flocking env with the APF controller as mu (one run, three runs one
 // after another, and the same three as a pack), and peak resident memory with full replay
@@ -29,10 +29,10 @@
 
 #include "apf/apf_policy.hpp"
 #include "flocking/flocking_env.hpp"
-#include "learn/cpu_isa.hpp"
+#include "nn/cpu_isa.hpp"
 #include "learn/learner.hpp"
-#include "learn/reference_update.hpp"
-#include "learn/small_gemm.hpp"
+#include "reference_update.hpp"
+#include "nn/small_gemm.hpp"
 #include "learn/trainer.hpp"
 #include "timing.hpp"
 
@@ -79,7 +79,7 @@ struct Product {
   double flops() const { return 2.0 * static_cast<double>(M * N * K); }
 };
 
-// the products of BatchedMlp::forward(x, tape) and backward(), as batched_mlp.cpp calls them
+// the products of nn::Mlp::forward(x, tape) and backward(), as libspa/nn/layers.cpp calls them
 void mlp_forward(std::vector<Product>& out, const std::vector<std::int64_t>& widths, std::int64_t rows) {
   for (std::size_t k = 0; k + 1 < widths.size(); ++k)
     out.push_back({rows, widths[k + 1], widths[k], 0, spa::GemmInit::kBias});

@@ -15,6 +15,11 @@ spa_add_test(NAME env_test
     episode_render_test.cpp episode_raster_test.cpp
   LIBS spa::env)
 
+# --- spa::nn: the kernels and layers, torch-free (so the sanitizer build runs them too) ---
+spa_add_test(NAME nn_test
+  SOURCES cpu_isa_test.cpp small_gemm_test.cpp fast_math_test.cpp parameters_test.cpp layers_test.cpp
+  LIBS spa::nn)
+
 # --- spa::apf ---
 spa_add_test(NAME apf_test
   SOURCES apf_config_test.cpp apf_policy_test.cpp

@@ -2,6 +2,7 @@
 
 #include "learn/behaviour_cloning.hpp"
 #include "learn_test_support.hpp"
+#include "nn_torch.hpp"
 
 TEST_CASE("behaviour cloning: regression on mu's data reaches a low loss", "[behaviour_cloning]") {
   spa::test::PointFlockEnv env(3, 20);
@@ -50,8 +51,8 @@ TEST_CASE("behaviour cloning: the angle distance wraps", "[behaviour_cloning]") 
   spa::BehaviourCloning bc(cfg, 1, 1, 2, init);
   {
     torch::NoGradGuard ng;
-    bc.actor()->flat().zero_();
-    bc.actor()->bias(1)[0][0][1].fill_(std::atanh(0.95));
+    spa::test::values(bc.actor()).zero_();
+    spa::test::bias(bc.actor(), 1)[0][0][1].fill_(std::atanh(0.95));
   }
   spa::ReplayBuffer b(1, 1, 1, 2);
   spa::AgentArray o = spa::AgentArray::Zero(1, 1), mu(1, 2);

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "learn/cpu_isa.hpp"
+#include "nn/cpu_isa.hpp"
 
 namespace {
 

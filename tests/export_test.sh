@@ -85,7 +85,7 @@ with torch.no_grad():
         for t in range(min(5, len(steps))):
             worst = max(worst, (net(obs[t]).double() - want[t]).abs().max().item())
         count += want.numel()
-# spa-cli's tanh is a rational approximation with |error| < 1e-6 (libspa/learn/fast_math.hpp)
+# spa-cli's tanh is a rational approximation with |error| < 1e-6 (libspa/nn/fast_math.hpp)
 print(f"{count} action components, largest difference {worst:.3g}")
 assert worst <= 1e-6, worst
 EOF

@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "core/rng.hpp"
-#include "learn/cpu_isa.hpp"
-#include "learn/exact_fma.hpp"
-#include "learn/fast_math.hpp"
+#include "nn/cpu_isa.hpp"
+#include "nn/exact_fma.hpp"
+#include "nn/fast_math.hpp"
 
 TEST_CASE("fast_tanh is within 1e-6 of std::tanh and stays in [-1, 1]") {
   std::vector<float> x;

@@ -1,17 +1,17 @@
-# spa::learn tests: one file per source file of libspa/learn. A stand-in env and policy
-# (learn_test_support.hpp) keep them independent of spa::env and spa::apf, and fast.
+# spa::learn tests: one file per source file of libspa/learn, plus mlp_test (libspa/nn's networks
+# against torch) and reference_update.cpp (the autograd statement of the update that learner_test
+# compares with). A stand-in env and policy (learn_test_support.hpp) keep them independent of
+# spa::env and spa::apf, and fast.
 spa_add_test(NAME learn_test
   SOURCES
     learn_config_test.cpp
     replay_buffer_test.cpp
     checkpoint_file_test.cpp
     flat_adam_test.cpp
-    fast_math_test.cpp
-    cpu_isa_test.cpp
-    small_gemm_test.cpp
     action_box_test.cpp
-    batched_mlp_test.cpp
+    mlp_test.cpp
     learner_test.cpp
+    reference_update.cpp
     behaviour_cloning_test.cpp
     trained_policy_test.cpp
     trainer_state_test.cpp

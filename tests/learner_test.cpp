@@ -7,7 +7,8 @@
 
 #include "learn/action_box.hpp"
 #include "learn/learner.hpp"
-#include "learn/reference_update.hpp"
+#include "nn_torch.hpp"
+#include "reference_update.hpp"
 
 using spa::LearnerConfig;
 
@@ -23,18 +24,18 @@ constexpr double kBeta0 = 0.2, kBeta1 = 0.95;
 void make_hand_networks(spa::Learner& L) {
   torch::NoGradGuard no_grad;
   for (auto* net : {&L.critic(), &L.target_critic()}) {
-    (*net)->flat().zero_();
+    spa::test::values(*net).zero_();
     for (int i = 0; i < 2; ++i) {
       // critic input: [o_0, o_1, a_0 (u0, u1), a_1 (u0, u1)]
-      (*net)->weight(0)[i][2 + 2 * i][0].fill_(1.0);
-      (*net)->weight(1)[i][0][0].fill_(1.0);
+      spa::test::weight(*net, 0)[i][2 + 2 * i][0].fill_(1.0);
+      spa::test::weight(*net, 1)[i][0][0].fill_(1.0);
     }
   }
   for (auto* net : {&L.actor(), &L.target_actor()}) {
-    (*net)->flat().zero_();
+    spa::test::values(*net).zero_();
     for (int i = 0; i < 2; ++i) {
-      (*net)->bias(1)[i][0][0].fill_(kBeta0);
-      (*net)->bias(1)[i][0][1].fill_(kBeta1);
+      spa::test::bias(*net, 1)[i][0][0].fill_(kBeta0);
+      spa::test::bias(*net, 1)[i][0][1].fill_(kBeta1);
     }
   }
 }
@@ -163,8 +164,8 @@ TEST_CASE("learner: log_q_mu reports Q at mu's action and changes nothing learnt
   CHECK(on_stats.clone_fraction == 0.0);
   CHECK(on_stats.actor_loss == off_stats.actor_loss);
   CHECK(on_stats.critic_loss == off_stats.critic_loss);
-  CHECK(torch::equal(on.L.actor()->flat(), off.L.actor()->flat()));
-  CHECK(torch::equal(on.L.critic()->flat(), off.L.critic()->flat()));
+  CHECK(torch::equal(spa::test::values(on.L.actor()), spa::test::values(off.L.actor())));
+  CHECK(torch::equal(spa::test::values(on.L.critic()), spa::test::values(off.L.critic())));
 }
 
 TEST_CASE("learner: naive SPA clones every sample", "[learner]") {
@@ -189,10 +190,10 @@ namespace {
 void make_hand_twin(spa::Learner& L) {
   torch::NoGradGuard no_grad;
   for (auto* net : {&L.critic2(), &L.target_critic2()}) {
-    (*net)->flat().zero_();
+    spa::test::values(*net).zero_();
     for (int i = 0; i < 2; ++i) {
-      (*net)->weight(0)[i][2 + 2 * i][0].fill_(1.0);
-      (*net)->weight(1)[i][0][0].fill_(0.5);
+      spa::test::weight(*net, 0)[i][2 + 2 * i][0].fill_(1.0);
+      spa::test::weight(*net, 1)[i][0][0].fill_(0.5);
     }
   }
 }
@@ -288,10 +289,10 @@ TEST_CASE("learner: MATD3 steps the actor and the targets every policy_delay upd
   cfg.tau = 0.5;
   HandTwinUpdate h(cfg);
   auto snapshot = [&] {
-    return std::vector<torch::Tensor>{h.L.actor()->flat().clone(), h.L.target_actor()->flat().clone(),
-                                      h.L.critic()->flat().clone(), h.L.critic2()->flat().clone(),
-                                      h.L.target_critic()->flat().clone(),
-                                      h.L.target_critic2()->flat().clone()};
+    return std::vector<torch::Tensor>{spa::test::values(h.L.actor()).clone(), spa::test::values(h.L.target_actor()).clone(),
+                                      spa::test::values(h.L.critic()).clone(), spa::test::values(h.L.critic2()).clone(),
+                                      spa::test::values(h.L.target_critic()).clone(),
+                                      spa::test::values(h.L.target_critic2()).clone()};
   };
   std::vector<spa::UpdateStats> stats;
   std::vector<std::vector<torch::Tensor>> after;
@@ -334,8 +335,8 @@ TEST_CASE("learner: MATD3 saves and restores its second critic and delay counter
   spa::Learner b(cfg, 2, 1, 2, other);
   b.load(spa::CheckpointReader(path));
   std::filesystem::remove(path);
-  CHECK(torch::equal(a.L.critic2()->flat(), b.critic2()->flat()));
-  CHECK(torch::equal(a.L.target_critic2()->flat(), b.target_critic2()->flat()));
+  CHECK(torch::equal(spa::test::values(a.L.critic2()), spa::test::values(b.critic2())));
+  CHECK(torch::equal(spa::test::values(a.L.target_critic2()), spa::test::values(b.target_critic2())));
   // the next update of each is the same critic-only one (delay 2, one update done)
   const auto sa = a.update();
   const auto sb = b.update(*a.buffer, kHandIndices, &a.noise);
@@ -348,19 +349,9 @@ TEST_CASE("learner: MATD3 saves and restores its second critic and delay counter
 
 namespace {
 
-// agent a's parameters of a batched net in the order of its unbatched Sequential
-torch::Tensor agent_flat(const spa::BatchedMlp& net, const torch::Tensor& flat, int a) {
-  std::vector<torch::Tensor> parts;
-  for (std::int64_t k = 0; k < net->num_layers(); ++k) {
-    const auto& ws = net->segments()[2 * k];
-    const auto& bs = net->segments()[2 * k + 1];
-    parts.push_back(flat.narrow(0, ws.offset + a * ws.per_agent, ws.per_agent)
-                        .view({net->weight(k).size(1), net->weight(k).size(2)})
-                        .t()
-                        .flatten());
-    parts.push_back(flat.narrow(0, bs.offset + a * bs.per_agent, bs.per_agent));
-  }
-  return torch::cat(parts);
+// agent a's share of a flat array laid out like net's values, in its unbatched Sequential's order
+torch::Tensor agent_flat(spa::nn::Mlp& net, const torch::Tensor& flat, int a) {
+  return spa::test::agent_flat(net, flat.data_ptr<float>(), a);
 }
 
 torch::Tensor params_of(torch::nn::Sequential& seq) {
@@ -398,7 +389,7 @@ void check_against_reference(LearnerConfig cfg, bool saturate_targets = false) {
   spa::Learner L(cfg, n, O, A, init);
   if (saturate_targets) {
     torch::NoGradGuard no_grad;
-    L.target_actor()->flat().mul_(8.0);
+    spa::test::values(L.target_actor()).mul_(8.0);
   }
   spa::ReferenceOptions keep;
   keep.keep_gradients = true;
@@ -425,11 +416,11 @@ void check_against_reference(LearnerConfig cfg, bool saturate_targets = false) {
     if (twin) {
       for (int a = 0; a < n; ++a) {
         INFO("update " << step << ", agent " << a << ", second critic");
-        CHECK(torch::allclose(agent_flat(L.critic2(), L.critic2()->grad_flat(), a),
+        CHECK(torch::allclose(agent_flat(L.critic2(), spa::test::grads(L.critic2()), a),
                               agents[a].critic2_grad, 1e-4, 1e-6));
-        CHECK(torch::allclose(agent_flat(L.critic2(), L.critic2()->flat(), a),
+        CHECK(torch::allclose(agent_flat(L.critic2(), spa::test::values(L.critic2()), a),
                               params_of(agents[a].critic2), 1e-4, 1e-5));
-        CHECK(torch::allclose(agent_flat(L.target_critic2(), L.target_critic2()->flat(), a),
+        CHECK(torch::allclose(agent_flat(L.target_critic2(), spa::test::values(L.target_critic2()), a),
                               params_of(agents[a].target_critic2), 1e-4, 1e-5));
       }
     }
@@ -441,17 +432,17 @@ void check_against_reference(LearnerConfig cfg, bool saturate_targets = false) {
     }
     for (int a = 0; a < n; ++a) {
       INFO("update " << step << ", agent " << a);
-      CHECK(torch::allclose(agent_flat(L.critic(), L.critic()->grad_flat(), a), agents[a].critic_grad,
+      CHECK(torch::allclose(agent_flat(L.critic(), spa::test::grads(L.critic()), a), agents[a].critic_grad,
                             1e-4, 1e-6));
-      CHECK(torch::allclose(agent_flat(L.actor(), L.actor()->grad_flat(), a), agents[a].actor_grad,
+      CHECK(torch::allclose(agent_flat(L.actor(), spa::test::grads(L.actor()), a), agents[a].actor_grad,
                             1e-4, 1e-6));
-      CHECK(torch::allclose(agent_flat(L.critic(), L.critic()->flat(), a), params_of(agents[a].critic),
+      CHECK(torch::allclose(agent_flat(L.critic(), spa::test::values(L.critic()), a), params_of(agents[a].critic),
                             1e-4, 1e-5));
-      CHECK(torch::allclose(agent_flat(L.actor(), L.actor()->flat(), a), params_of(agents[a].actor_pre),
+      CHECK(torch::allclose(agent_flat(L.actor(), spa::test::values(L.actor()), a), params_of(agents[a].actor_pre),
                             1e-4, 1e-5));
-      CHECK(torch::allclose(agent_flat(L.target_critic(), L.target_critic()->flat(), a),
+      CHECK(torch::allclose(agent_flat(L.target_critic(), spa::test::values(L.target_critic()), a),
                             params_of(agents[a].target_critic), 1e-4, 1e-5));
-      CHECK(torch::allclose(agent_flat(L.target_actor(), L.target_actor()->flat(), a),
+      CHECK(torch::allclose(agent_flat(L.target_actor(), spa::test::values(L.target_actor()), a),
                             params_of(agents[a].target_actor_pre), 1e-4, 1e-5));
     }
   }
@@ -516,7 +507,7 @@ TEST_CASE("learner: alpha is detached (no gradient flows through it)", "[learner
   L.update(buffer, idx);
   detached.update(buffer, idx);
   attached.update(buffer, idx);
-  const auto ours = agent_flat(L.actor(), L.actor()->grad_flat(), 0);
+  const auto ours = agent_flat(L.actor(), spa::test::grads(L.actor()), 0);
   CHECK(torch::allclose(ours, detached.agents()[0].actor_grad, 1e-4, 1e-6));
   CHECK((ours - attached.agents()[0].actor_grad).abs().max().item<float>() > 1e-4);
 }

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "core/rng.hpp"
-#include "learn/cpu_isa.hpp"
-#include "learn/small_gemm.hpp"
+#include "nn/cpu_isa.hpp"
+#include "nn/small_gemm.hpp"
 
 using spa::GemmInit;
 

@@ -18,8 +18,8 @@ TEST_CASE("trained policy: acts like the actors, clones are independent", "[trai
   w.obs_dim = 15;
   w.act_dim = 2;
   w.hidden = cfg.actor_hidden;
-  const float* p = L.actor()->flat().data_ptr<float>();
-  w.params.assign(p, p + L.actor()->flat().numel());
+  const auto& p = L.actor().params();
+  w.params.assign(p.values(), p.values() + p.size());
   spa::ActorPolicy policy(w, "test");
   CHECK(policy.name() == "test");
   spa::AgentArray obs = spa::AgentArray::Random(3, 15), a, b, c;

@@ -13,19 +13,9 @@ endif()
 add_library(spa_learn
   replay_buffer.cpp
   checkpoint_file.cpp
-  flat_adam.cpp
-  flat_adam_avx2.cpp
-  flat_adam_avx512.cpp
-  cpu_isa.cpp
-  fast_math.cpp
-  fast_math_avx2.cpp
-  fast_math_avx512.cpp
-  small_gemm.cpp
-  small_gemm_avx2.cpp
-  small_gemm_avx512.cpp
-  batched_mlp.cpp
+  mini_batch.cpp
   learner.cpp
-  reference_update.cpp
+  learner_checkpoint.cpp
   behaviour_cloning.cpp
   trained_policy.cpp
   trainer_state.cpp
@@ -36,34 +26,9 @@ add_library(spa_learn
 )
 add_library(spa::learn ALIAS spa_learn)
 target_include_directories(spa_learn PUBLIC ${PROJECT_SOURCE_DIR}/libspa)
-target_link_libraries(spa_learn PUBLIC spa::core spa::learn_config ${TORCH_LIBRARIES} PRIVATE spa_options)
+target_link_libraries(spa_learn PUBLIC spa::core spa::nn spa::learn_config ${TORCH_LIBRARIES} PRIVATE spa_options)
 # torch/torch.h costs ~20 s per translation unit; parse it once
 target_precompile_headers(spa_learn PRIVATE <torch/torch.h>)
-# the AVX-512 and AVX2 kernels are picked at run time (cpu_isa.cpp; SPA_ISA forces one), so only
-# these files target those instruction sets; they include no torch, so they skip the precompiled
-# header. All builds give the same bits: their fmas are written out and spa_options turns off
-# the compiler's own contraction (-ffp-contract=off). -fno-trapping-math lets GCC turn the tanh
-# kernel's selects into vector blends, without which it does not vectorise (NaN still
-# propagates: tested)
-set(SPA_AVX2_FLAGS -mavx2 -mfma)
-set(SPA_AVX512_FLAGS -mavx512f -mavx512vl -mfma -mprefer-vector-width=512)
-set_source_files_properties(fast_math_avx2.cpp PROPERTIES
-  COMPILE_OPTIONS "${SPA_AVX2_FLAGS};-O3;-fno-trapping-math" SKIP_PRECOMPILE_HEADERS ON)
-set_source_files_properties(fast_math_avx512.cpp PROPERTIES
-  COMPILE_OPTIONS "${SPA_AVX512_FLAGS};-O3;-fno-trapping-math" SKIP_PRECOMPILE_HEADERS ON)
-set_source_files_properties(fast_math.cpp PROPERTIES
-  COMPILE_OPTIONS "-O3;-fno-trapping-math" SKIP_PRECOMPILE_HEADERS ON)
-set_source_files_properties(small_gemm_avx2.cpp PROPERTIES
-  COMPILE_OPTIONS "${SPA_AVX2_FLAGS};-O3" SKIP_PRECOMPILE_HEADERS ON)
-set_source_files_properties(small_gemm_avx512.cpp PROPERTIES
-  COMPILE_OPTIONS "${SPA_AVX512_FLAGS};-O3" SKIP_PRECOMPILE_HEADERS ON)
-# Adam's loop vectorises only without errno on sqrt (its argument is never negative)
-set_source_files_properties(flat_adam.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno"
-  SKIP_PRECOMPILE_HEADERS ON)
-set_source_files_properties(flat_adam_avx2.cpp PROPERTIES
-  COMPILE_OPTIONS "${SPA_AVX2_FLAGS};-O3;-fno-math-errno" SKIP_PRECOMPILE_HEADERS ON)
-set_source_files_properties(flat_adam_avx512.cpp PROPERTIES
-  COMPILE_OPTIONS "${SPA_AVX512_FLAGS};-O3;-fno-math-errno" SKIP_PRECOMPILE_HEADERS ON)
-set_source_files_properties(cpu_isa.cpp trainer_state.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
-set_source_files_properties(small_gemm.cpp PROPERTIES
-  COMPILE_OPTIONS "-O3" SKIP_PRECOMPILE_HEADERS ON)
+# the torch-free sources skip the precompiled header
+set_source_files_properties(mini_batch.cpp learner.cpp learner_checkpoint.cpp behaviour_cloning.cpp
+  replay_buffer.cpp checkpoint_file.cpp trainer_state.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)

@@ -76,8 +76,8 @@ class BcPipeline final : public TrainingRun {
     return it < tc_.bc_iterations;
   }
 
-  BatchedMlp& actor() const override { return cloner_->actor(); }
-  std::vector<BatchedMlp*> networks() const override { return {&cloner_->actor()}; }
+  nn::Mlp& actor() const override { return cloner_->actor(); }
+  std::vector<nn::Mlp*> networks() const override { return {&cloner_->actor()}; }
   void save_model(CheckpointWriter& out) const override { cloner_->save(out); }
   void load_model(const CheckpointReader& in) override { cloner_->load(in); }
   bool logs_q_mu() const override { return false; }

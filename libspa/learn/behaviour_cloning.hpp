@@ -7,11 +7,11 @@
 #include <cstdint>
 #include <vector>
 
-#include "learn/batched_mlp.hpp"
 #include "learn/checkpoint_file.hpp"
-#include "learn/flat_adam.hpp"
 #include "learn/learn_config.hpp"
 #include "learn/replay_buffer.hpp"
+#include "nn/flat_adam.hpp"
+#include "nn/mlp.hpp"
 
 namespace spa {
 
@@ -25,7 +25,7 @@ class BehaviourCloning {
   double update(const ReplayBuffer& buffer, Rng& sample_rng);
   double update(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices);
 
-  BatchedMlp& actor() { return actor_; }
+  nn::Mlp& actor() { return actor_; }
   FlatAdam& adam() { return adam_; }
 
   void save(CheckpointWriter& out) const;
@@ -34,12 +34,11 @@ class BehaviourCloning {
  private:
   LearnerConfig cfg_;
   std::int64_t n_, obs_dim_, act_dim_, batch_;
-  BatchedMlp actor_;
+  nn::Mlp actor_;
   FlatAdam adam_;
-  torch::Tensor actor_in_, grad_out_;
-  std::vector<float> mu_;
+  nn::Tensor3 actor_in_, grad_out_, mu_;
   std::vector<std::int64_t> indices_;
-  MlpTape tape_;
+  nn::MlpTape tape_;
 };
 
 }  // namespace spa

@@ -13,7 +13,8 @@ namespace {
 constexpr char kMagic[16] = {'S', 'P', 'A', 'M', 'A', 'R', 'L', '-',
                              'C', 'K', 'P', 'T', '\n', 0, 0, 0};
 // 2: the replay buffer keeps each o' once (buffer_layout, end_obs, next_row)
-constexpr std::uint32_t kVersion = 2;
+// 3: networks and optimiser moments as named tensors with their shapes (save_tensors)
+constexpr std::uint32_t kVersion = 3;
 constexpr std::size_t kHeaderBytes = 16 + 4 + 4 + 8 + 8;
 
 }  // namespace
@@ -105,8 +106,13 @@ CheckpointReader::CheckpointReader(std::filesystem::path path) : path_(std::move
   std::memcpy(&payload, header + 24, 8);
   std::memcpy(&expected_hash, header + 32, 8);
   if (version != kVersion)
-    throw std::invalid_argument(where + " has format version " + std::to_string(version) +
-                                ", expected " + std::to_string(kVersion));
+    throw std::invalid_argument(
+        where + " has format version " + std::to_string(version) + ", expected " +
+        std::to_string(kVersion) +
+        (version < kVersion ? " (it was written by an older spa-cli; since version 3 the networks "
+                              "are stored as named tensors: resume or evaluate it with the build "
+                              "that wrote it, or train again)"
+                            : " (it was written by a newer spa-cli)"));
   std::error_code ec;
   const auto file_bytes = std::filesystem::file_size(path_, ec);
   if (ec || file_bytes != kHeaderBytes + payload)
@@ -179,6 +185,69 @@ std::string CheckpointReader::get_text(std::string_view name) const {
   std::string out(size_of(name), '\0');
   get(name, out.data(), out.size());
   return out;
+}
+
+namespace {
+
+std::string shape_text(const std::int64_t* s) {
+  return "[" + std::to_string(s[0]) + ", " + std::to_string(s[1]) + ", " + std::to_string(s[2]) + "]";
+}
+
+}  // namespace
+
+void save_tensors(CheckpointWriter& out, const std::string& prefix, const nn::Parameters& params,
+                  const float* data) {
+  std::vector<unsigned char> record;
+  for (const auto& t : params.tensors()) {
+    const std::int64_t shape[3] = {params.groups(), t.rows, t.cols};
+    const std::size_t floats = static_cast<std::size_t>(params.groups() * t.per_group());
+    record.resize(sizeof(shape) + floats * sizeof(float));
+    std::memcpy(record.data(), shape, sizeof(shape));
+    std::memcpy(record.data() + sizeof(shape), data + t.offset, floats * sizeof(float));
+    out.put(prefix + "." + t.name, record.data(), record.size());
+  }
+}
+
+void load_tensors(const CheckpointReader& in, const std::string& prefix,
+                  const nn::Parameters& params, float* data) {
+  std::vector<unsigned char> record;
+  for (const auto& t : params.tensors()) {
+    const std::string name = prefix + "." + t.name;
+    const std::int64_t expected[3] = {params.groups(), t.rows, t.cols};
+    const std::size_t floats = static_cast<std::size_t>(params.groups() * t.per_group());
+    const std::size_t bytes = in.size_of(name);
+    std::int64_t shape[3] = {0, 0, 0};
+    if (bytes >= sizeof(shape)) {
+      record.resize(bytes);
+      in.get(name, record.data(), bytes);
+      std::memcpy(shape, record.data(), sizeof(shape));
+    }
+    if (bytes != sizeof(shape) + floats * sizeof(float) ||
+        std::memcmp(shape, expected, sizeof(shape)) != 0)
+      throw std::invalid_argument("checkpoint '" + in.path().string() + "': tensor '" + name +
+                                  "' has shape " + shape_text(shape) + ", this configuration's is " +
+                                  shape_text(expected));
+    std::memcpy(data + t.offset, record.data() + sizeof(shape), floats * sizeof(float));
+  }
+}
+
+void save_network(CheckpointWriter& out, const std::string& prefix, const nn::Parameters& params,
+                  const FlatAdam& adam) {
+  save_tensors(out, prefix, params, params.values());
+  save_tensors(out, prefix + "_adam.m", params, adam.first_moment().data());
+  save_tensors(out, prefix + "_adam.v", params, adam.second_moment().data());
+  const std::int64_t steps = adam.steps();
+  out.put(prefix + "_adam.steps", &steps, sizeof(steps));
+}
+
+void load_network(const CheckpointReader& in, const std::string& prefix, nn::Parameters& params,
+                  FlatAdam& adam) {
+  load_tensors(in, prefix, params, params.values());
+  load_tensors(in, prefix + "_adam.m", params, adam.first_moment().data());
+  load_tensors(in, prefix + "_adam.v", params, adam.second_moment().data());
+  std::int64_t steps = 0;
+  in.get(prefix + "_adam.steps", &steps, sizeof(steps));
+  adam.set_steps(steps);
 }
 
 }  // namespace spa

@@ -15,6 +15,9 @@
 #include <string>
 #include <string_view>
 
+#include "nn/flat_adam.hpp"
+#include "nn/parameters.hpp"
+
 namespace spa {
 
 class CheckpointWriter {
@@ -70,5 +73,21 @@ class CheckpointReader {
 /// The checkpoint's checksum: a 64-bit hash over the bytes, fed in pieces of any size.
 std::uint64_t checkpoint_hash(std::uint64_t state, const void* data, std::size_t bytes);
 constexpr std::uint64_t kCheckpointHashSeed = 0x5350414D41524C31ULL;
+
+/// Each of `params`' tensors as the record "<prefix>.<tensor name>" (e.g. learner.actor.layer0.weight):
+/// its shape [groups, rows, cols] as three int64, then its floats, taken from `data` (the values,
+/// or an array laid out like them: a gradient, an optimiser moment).
+void save_tensors(CheckpointWriter& out, const std::string& prefix, const nn::Parameters& params,
+                  const float* data);
+/// Reads what save_tensors wrote into `data`; std::invalid_argument naming the checkpoint, the
+/// tensor and both shapes when they differ, or the record when it is missing.
+void load_tensors(const CheckpointReader& in, const std::string& prefix,
+                  const nn::Parameters& params, float* data);
+/// A network's values under `prefix` and its Adam state under "<prefix>_adam" (.m, .v: tensors
+/// named like the network's; .steps).
+void save_network(CheckpointWriter& out, const std::string& prefix, const nn::Parameters& params,
+                  const FlatAdam& adam);
+void load_network(const CheckpointReader& in, const std::string& prefix, nn::Parameters& params,
+                  FlatAdam& adam);
 
 }  // namespace spa

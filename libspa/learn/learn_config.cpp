@@ -70,9 +70,13 @@ void validate_hidden(const std::vector<int>& hidden, const char* field) {
 }  // namespace
 
 const std::vector<std::string>& algo_names() {
-  static const std::vector<std::string> names = {
-      "maddpg", "spa-marl", "spa-marl-actor", "spa-marl-critic", "naive-spa",
-      "matd3",  "spa-matd3", "bc",           "custom"};
+  // the presets in their table's order, then custom (the flags as given)
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const auto& p : kPresets) out.emplace_back(p.name);
+    out.emplace_back("custom");
+    return out;
+  }();
   return names;
 }
 

@@ -8,10 +8,10 @@
 // actor step reads only its own critic, its own actor and the buffer (the other agents' actions
 // come from the buffer), so no agent's step sees another agent's new parameters.
 //
-// The backward passes are written out (BatchedMlp::backward): each loss below is followed by its
+// The networks' layers own their backward passes (libspa/nn): each loss below is followed by its
 // gradient with respect to the network output, which is all the chain rule needs from it.
-// tests/learner_test.cpp checks the result against reference_update.cpp (autograd on n separate
-// networks), the plain statement of this update.
+// tests/learner_test.cpp checks the result against tests/reference_update.cpp (autograd on n
+// separate torch networks), the plain statement of this update.
 //
 // MATD3 (learner.base = matd3) changes three things and nothing else: a second critic per agent,
 // trained on the same target, whose target network's minimum with the first's is the bootstrap
@@ -25,7 +25,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -35,19 +34,18 @@ namespace spa {
 
 namespace {
 
-std::vector<std::int64_t> widths(const std::vector<int>& v) { return {v.begin(), v.end()}; }
-
 const LearnerConfig& validated(const LearnerConfig& cfg) {
   cfg.validate();
   return cfg;
 }
 
-void save_floats(CheckpointWriter& out, const std::string& name, const float* p, std::int64_t n) {
-  out.put(name, p, static_cast<std::size_t>(n) * sizeof(float));
+nn::MlpShape mlp(std::int64_t n, std::int64_t in, const std::vector<int>& hidden,
+                 std::int64_t out, bool tanh_output) {
+  return {n, in, {hidden.begin(), hidden.end()}, out, tanh_output};
 }
 
-void load_floats(const CheckpointReader& in, const std::string& name, float* p, std::int64_t n) {
-  in.get(name, p, static_cast<std::size_t>(n) * sizeof(float));
+AdamOptions adam(const LearnerConfig& c, double lr) {
+  return {lr, c.adam_beta1, c.adam_beta2, c.adam_eps};
 }
 
 }  // namespace
@@ -55,47 +53,28 @@ void load_floats(const CheckpointReader& in, const std::string& name, float* p, 
 Learner::Learner(const LearnerConfig& cfg, int num_agents, int obs_dim, int act_dim,
                  Rng& init_rng)
     : cfg_(validated(cfg)), n_(num_agents), obs_dim_(obs_dim), act_dim_(act_dim),
-      batch_(cfg.batch_size),
-      actor_(BatchedMlpOptions(num_agents, obs_dim, widths(cfg.actor_hidden), act_dim)
-                 .tanh_output(true)),
-      critic_(BatchedMlpOptions(num_agents, num_agents * (obs_dim + act_dim),
-                                widths(cfg.critic_hidden), 1)),
-      target_actor_(nullptr), target_critic_(nullptr), critic2_(nullptr), target_critic2_(nullptr),
-      actor_adam_(actor_->flat().numel(),
-                  {cfg.actor_lr, cfg.adam_beta1, cfg.adam_beta2, cfg.adam_eps}),
-      critic_adam_(critic_->flat().numel(),
-                   {cfg.critic_lr, cfg.adam_beta1, cfg.adam_beta2, cfg.adam_eps}) {
-  actor_->reset_parameters(init_rng);
-  critic_->reset_parameters(init_rng);
-  // target networks start as copies of the online ones
-  target_actor_ = copy_of(actor_);
-  target_critic_ = copy_of(critic_);
-  if (twin_critics()) {
-    // drawn after the first critic, so maddpg's initial weights are those of before matd3
-    critic2_ = copy_of(critic_);
-    critic2_->reset_parameters(init_rng);
-    target_critic2_ = copy_of(critic2_);
-    critic2_adam_ = std::make_unique<FlatAdam>(
-        critic2_->flat().numel(),
-        AdamOptions{cfg.critic_lr, cfg.adam_beta1, cfg.adam_beta2, cfg.adam_eps});
+      batch_(cfg.batch_size), actor_(mlp(n_, obs_dim, cfg.actor_hidden, act_dim, true)),
+      target_actor_(actor_), actor_adam_(actor_.params().size(), adam(cfg, cfg.actor_lr)),
+      batch_in_(n_, obs_dim, act_dim, batch_, cfg.critic_target == CriticTarget::kSpa ? 2 : 1,
+                evaluates_q_mu() ? 2 : 1) {
+  const std::int64_t n = n_, B = batch_;
+  const nn::Mlp critic(mlp(n, batch_in_.critic_in.cols, cfg.critic_hidden, 1, false));
+  actor_.reset_parameters(init_rng);
+  // matd3's second critic is drawn after the first, so maddpg's initial weights are unchanged
+  critics_.reserve(2);
+  for (int k = 0; k < (twin_critics() ? 2 : 1); ++k) {
+    critics_.push_back({critic, critic, FlatAdam(critic.params().size(), adam(cfg, cfg.critic_lr)),
+                        {}, {}, {}});
+    critics_[k].net.reset_parameters(init_rng);
   }
-
-  const std::int64_t n = n_, B = batch_, O = obs_dim_, A = act_dim_, D = n * (O + A);
-  const std::int64_t next_rows = cfg_.critic_target == CriticTarget::kSpa ? 2 * B : B;
-  const std::int64_t actor_rows = evaluates_q_mu() ? 2 * B : B;
-  critic_in_ = torch::zeros({n, B, D});
-  actor_in_ = torch::zeros({n, B, O});
-  target_actor_in_ = torch::zeros({n, n * B, O});
-  next_critic_in_ = torch::zeros({n, next_rows, D});
-  actor_q_in_ = torch::zeros({n, actor_rows, D});
-  grad_q_ = torch::zeros({n, B, 1});
-  // d(-mean_b Q_pi)/dQ_pi, the same for every update
-  grad_q_pi_ = torch::full({n, B, 1}, -1.0 / static_cast<double>(B));
-  grad_actor_pre_ = torch::zeros({n, B, A});
-  act_in_ = torch::zeros({n, 1, O});
-  reward_.resize(n * B);
-  not_terminated_.resize(n * B);
-  mu_own_.resize(n * B * A);
+  // target networks start as copies of the online ones
+  target_actor_ = actor_;
+  for (auto& c : critics_) c.target = c.net;
+  act_in_.resize(n, 1, obs_dim);
+  grad_q_.resize(n, B, 1);
+  grad_q_pi_.resize(n, B, 1);  // d(-mean_b Q_pi)/dQ_pi, the same for every update
+  std::fill(grad_q_pi_.data.begin(), grad_q_pi_.data.end(), -1.0f / static_cast<float>(B));
+  grad_actor_pre_.resize(n, B, act_dim);
 }
 
 UpdateStats Learner::update(const ReplayBuffer& buffer, Rng& sample_rng) {
@@ -106,16 +85,14 @@ UpdateStats Learner::update(const ReplayBuffer& buffer, Rng& sample_rng) {
 
 UpdateStats Learner::update(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices,
                             Rng* noise_rng) {
-  TORCH_CHECK(static_cast<std::int64_t>(indices.size()) == n_ * batch_,
-              "Learner::update: expected ", n_ * batch_, " indices, got ", indices.size());
-  TORCH_CHECK(buffer.num_agents() == n_ && buffer.obs_dim() == obs_dim_ &&
-                  buffer.act_dim() == act_dim_,
-              "Learner::update: buffer shapes differ from the learner's");
-  // no autograd anywhere: the gradients are computed by hand
-  c10::InferenceMode inference;
+  if (static_cast<std::int64_t>(indices.size()) != n_ * batch_)
+    throw std::invalid_argument("Learner::update: expected " + std::to_string(n_ * batch_) +
+                                " indices, got " + std::to_string(indices.size()));
+  if (buffer.num_agents() != n_ || buffer.obs_dim() != obs_dim_ || buffer.act_dim() != act_dim_)
+    throw std::invalid_argument("Learner::update: buffer shapes differ from the learner's");
   UpdateStats stats;
-  gather_batch(buffer, indices);
-  update_critics(buffer, indices, noise_rng, stats);
+  batch_in_.gather(buffer, indices);
+  update_critics(noise_rng, stats);
   // matd3: the actor and every target network step on updates 0, d, 2d, ... only
   const bool actor_step = !twin_critics() || updates_ % cfg_.policy_delay == 0;
   ++updates_;
@@ -126,108 +103,65 @@ UpdateStats Learner::update(const ReplayBuffer& buffer, const std::vector<std::i
     stats.actor_updated = false;
     return stats;
   }
-  update_actors(buffer, indices, stats);
+  update_actors(stats);
   if (twin_critics()) last_actor_stats_ = stats;
 
   // --- target networks: theta' <- tau theta + (1 - tau) theta' ---
-  soft_update(target_actor_->flat().data_ptr<float>(), actor_->flat().data_ptr<float>(),
-              actor_->flat().numel(), cfg_.tau);
-  soft_update(target_critic_->flat().data_ptr<float>(), critic_->flat().data_ptr<float>(),
-              critic_->flat().numel(), cfg_.tau);
-  if (twin_critics())
-    soft_update(target_critic2_->flat().data_ptr<float>(), critic2_->flat().data_ptr<float>(),
-                critic2_->flat().numel(), cfg_.tau);
+  auto soft = [&](nn::Mlp& target, const nn::Mlp& online) {
+    soft_update(target.params().values(), online.params().values(), online.params().size(),
+                cfg_.tau);
+  };
+  soft(target_actor_, actor_);
+  for (auto& c : critics_) soft(c.target, c.net);
   return stats;
 }
 
-void Learner::smooth_target_actions(const torch::Tensor& next_actions, Rng& rng) {
+const float* Learner::smooth_target_actions(const nn::Tensor3& next_actions, Rng& rng) {
   // eps = clip(N(0, sigma^2), -c, c) on every component of every pi'_j(o'_j), then back into
   // the box (the angle wraps), in the target actor's output order
-  const std::int64_t count = next_actions.numel(), A = act_dim_;
-  const float* a = next_actions.data_ptr<float>();
+  const std::int64_t count = next_actions.size();
   next_actions_.resize(count);
   trace_.target_noise.resize(count);
   const double c = cfg_.target_noise_clip;
   for (std::int64_t k = 0; k < count; ++k) {
     const double eps = std::clamp(cfg_.target_noise_sigma * rng.normal(), -c, c);
     trace_.target_noise[k] = static_cast<float>(eps);
-    next_actions_[k] = static_cast<float>(
-        to_box(static_cast<double>(a[k]) + eps, k % A == cfg_.angle_component));
+    next_actions_[k] = static_cast<float>(to_box(static_cast<double>(next_actions.data[k]) + eps,
+                                                 k % act_dim_ == cfg_.angle_component));
   }
+  return next_actions_.data();
 }
 
-void Learner::gather_batch(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices) {
-  // critic_in_       [n, B, D]      (o, a) of agent i's samples, D = n (obs + act)
-  // actor_in_        [n, B, O]      o_i of agent i's samples
-  // target_actor_in_ [n, n B, O]    row j: o'_j of every agent's samples (agent i's at i B)
-  // next_critic_in_  [n, R, D]      o' of agent i's samples, in each half (R = B or 2 B)
-  const std::int64_t n = n_, B = batch_, O = obs_dim_, A = act_dim_;
-  const std::int64_t nO = n * O, nA = n * A, D = nO + nA;
-  const std::int64_t R = next_critic_in_.size(1);
-  float* critic_in = critic_in_.data_ptr<float>();
-  float* actor_in = actor_in_.data_ptr<float>();
-  float* target_actor_in = target_actor_in_.data_ptr<float>();
-  float* next_critic_in = next_critic_in_.data_ptr<float>();
-  for (std::int64_t i = 0; i < n; ++i) {
-    for (std::int64_t b = 0; b < B; ++b) {
-      const std::int64_t t = indices[i * B + b];
-      const std::int64_t row = i * B + b;
-      std::memcpy(critic_in + row * D, buffer.obs(t), nO * sizeof(float));
-      std::memcpy(critic_in + row * D + nO, buffer.actions(t), nA * sizeof(float));
-      std::memcpy(actor_in + row * O, buffer.obs(t) + i * O, O * sizeof(float));
-      for (std::int64_t j = 0; j < n; ++j)
-        std::memcpy(target_actor_in + (j * n * B + row) * O, buffer.next_obs(t) + j * O,
-                    O * sizeof(float));
-      for (std::int64_t half = 0; half * B < R; ++half)
-        std::memcpy(next_critic_in + (i * R + half * B + b) * D, buffer.next_obs(t),
-                    nO * sizeof(float));
-      reward_[row] = buffer.rewards(t)[i];
-      // terminated: no bootstrap; truncated (timeout): bootstrap as from any other state
-      not_terminated_[row] = buffer.terminated(t) ? 0.0f : 1.0f;
-      std::memcpy(mu_own_.data() + row * A, buffer.mu_action(t) + i * A, A * sizeof(float));
-    }
-  }
-}
-
-void Learner::update_critics(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices,
-                             Rng* noise_rng, UpdateStats& stats) {
+void Learner::update_critics(Rng* noise_rng, UpdateStats& stats) {
+  MiniBatch& mb = batch_in_;
   const std::int64_t n = n_, B = batch_, A = act_dim_;
-  const std::int64_t nO = n * obs_dim_, nA = n * A, D = nO + nA;
   const bool spa_target = cfg_.critic_target == CriticTarget::kSpa;
-  const std::int64_t halves = spa_target ? 2 : 1, R = halves * B;
+  nn::Tensor3& next_in = mb.next_critic_in;  // [n, R, D]: R = B, or 2 B for SPA's two candidates
+  const std::int64_t R = next_in.rows;
 
-  // --- critic target: a'_j = pi'_j(o'_j) for every agent j on agent i's samples ---
-  const auto& next_actions = target_actor_->forward(target_actor_in_, target_actor_tape_);
-  const float* next_a = next_actions.data_ptr<float>();
-  const bool smooth = twin_critics() && cfg_.target_noise_sigma > 0;
-  if (smooth) {
+  // --- critic target: a'_j = pi'_j(o'_j) [n_j, n_i B, A] for every agent j on i's samples ---
+  const nn::Tensor3& pi_next = target_actor_.forward(mb.target_actor_in, target_actor_tape_);
+  const float* next_a = pi_next.data.data();
+  if (twin_critics() && cfg_.target_noise_sigma > 0) {
     if (!noise_rng)
       throw std::invalid_argument("Learner::update: matd3's target smoothing needs a noise generator");
-    smooth_target_actions(next_actions, *noise_rng);
-    next_a = next_actions_.data();
+    next_a = smooth_target_actions(pi_next, *noise_rng);
   }
-  // next_actions [n_j, n_i B, A] -> the action columns of next_critic_in_ [n_i, halves, B, n_j, A]
-  float* next_critic_in = next_critic_in_.data_ptr<float>();
   for (std::int64_t i = 0; i < n; ++i)
     for (std::int64_t row = 0; row < R; ++row)
       for (std::int64_t j = 0; j < n; ++j)
-        std::memcpy(next_critic_in + (i * R + row) * D + nO + j * A,
-                    next_a + (j * n * B + i * B + row % B) * A, A * sizeof(float));
-  if (spa_target) {
-    // SPA-MARL: the second half replaces agent i's own action by mu(o'_i); a'_{j!=i} = pi'_j
+        nn::set_columns(next_in, i, row, mb.action_col(j), next_a + (j * n * B + i * B + row % B) * A, A);
+  // SPA-MARL: the second half replaces agent i's own action by mu(o'_i); a'_{j!=i} = pi'_j
+  if (spa_target)
     for (std::int64_t i = 0; i < n; ++i)
       for (std::int64_t b = 0; b < B; ++b)
-        std::memcpy(next_critic_in + (i * R + B + b) * D + nO + i * A,
-                    buffer.mu_next_action(indices[i * B + b]) + i * A, A * sizeof(float));
-  }
-  const auto& q_next = target_critic_->forward(next_critic_in_, target_critic_tape_);  // [n, R, 1]
-  const float* qn = q_next.data_ptr<float>();
-  // matd3: the smaller of the two target critics, row by row
-  const float* qn2 =
-      twin_critics()
-          ? target_critic2_->forward(next_critic_in_, target_critic2_tape_).data_ptr<float>()
-          : nullptr;
-  auto q_target = [&](std::int64_t row) { return qn2 ? std::min(qn[row], qn2[row]) : qn[row]; };
+        nn::set_columns(next_in, i, B + b, mb.action_col(i), mb.mu_next_own.row(i, b), A);
+  // Q'_i [n, R, 1]; matd3: the smaller of the two target critics, row by row
+  std::vector<const float*> q_next;
+  for (auto& c : critics_) q_next.push_back(c.target.forward(next_in, c.target_tape).data.data());
+  auto q_target = [&](std::int64_t row) {
+    return q_next.size() == 2 ? std::min(q_next[0][row], q_next[1][row]) : q_next[0][row];
+  };
 
   // y_i = r_i + gamma (1 - terminated) Q'_i;  SPA: Q'_i = max(Q'_i(pi'), Q'_i(mu_i, pi'_-i))
   trace_.target.resize(n * B);
@@ -236,71 +170,60 @@ void Learner::update_critics(const ReplayBuffer& buffer, const std::vector<std::
     for (std::int64_t b = 0; b < B; ++b) {
       float q = q_target(i * R + b);
       if (spa_target) q = std::max(q, q_target(i * R + B + b));
-      trace_.target[i * B + b] = reward_[i * B + b] + gamma * not_terminated_[i * B + b] * q;
+      trace_.target[i * B + b] = mb.reward[i * B + b] + gamma * mb.not_terminated[i * B + b] * q;
     }
   }
 
-  // --- critic loss: mean_b (Q_i(o, a) - y_i)^2;  dL/dQ = 2 (Q - y) / B ---
-  auto regress = [&](BatchedMlp& critic, MlpTape& tape, FlatAdam& adam, bool keep_trace) {
-    const auto& q = critic->forward(critic_in_, tape);  // [n, B, 1]
-    const float* qp = q.data_ptr<float>();
-    float* grad = grad_q_.data_ptr<float>();
-    if (keep_trace) trace_.q.assign(qp, qp + n * B);
+  // --- critic loss: mean_b (Q_i(o, a) - y_i)^2;  dL/dQ = 2 (Q - y) / B; matd3: each critic ---
+  double loss_sum = 0.0;
+  for (std::size_t k = 0; k < critics_.size(); ++k) {
+    Critic& c = critics_[k];
+    const float* q = c.net.forward(mb.critic_in, c.tape).data.data();  // [n, B, 1]
+    if (k == 0) trace_.q.assign(q, q + n * B);
     double loss = 0.0;
-    for (std::int64_t k = 0; k < n * B; ++k) {
-      const float diff = qp[k] - trace_.target[k];
+    for (std::int64_t e = 0; e < n * B; ++e) {
+      const float diff = q[e] - trace_.target[e];
       loss += static_cast<double>(diff) * diff;
-      grad[k] = 2.0f * diff / static_cast<float>(B);
+      grad_q_.data[e] = 2.0f * diff / static_cast<float>(B);
     }
-    critic->backward(tape, grad_q_, /*param_grads=*/true, /*input_grad=*/false);
+    c.net.backward(c.tape, grad_q_, /*param_grads=*/true, /*input_grad=*/false);
+    auto& p = c.net.params();
     if (cfg_.grad_clip_norm > 0)
-      clip_grad_norm_per_agent(critic->grad_flat().data_ptr<float>(), critic->segments(),
-                               static_cast<int>(n), cfg_.grad_clip_norm);
-    adam.step(critic->flat().data_ptr<float>(), critic->grad_flat().data_ptr<float>());
-    return loss / static_cast<double>(n * B);
-  };
-  stats.critic_loss = regress(critic_, critic_tape_, critic_adam_, true);
-  if (twin_critics())
-    stats.critic_loss =
-        0.5 * (stats.critic_loss + regress(critic2_, critic2_tape_, *critic2_adam_, false));
+      clip_grad_norm_per_agent(p.grads(), p.segments(), static_cast<int>(n), cfg_.grad_clip_norm);
+    c.adam.step(p.values(), p.grads());
+    loss_sum += loss / static_cast<double>(n * B);
+  }
+  stats.critic_loss = loss_sum / static_cast<double>(critics_.size());
 }
 
-void Learner::update_actors(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices,
-                            UpdateStats& stats) {
+void Learner::update_actors(UpdateStats& stats) {
+  MiniBatch& mb = batch_in_;
   const std::int64_t n = n_, B = batch_, A = act_dim_;
-  const std::int64_t nO = n * obs_dim_, nA = n * A, D = nO + nA;
   const bool dac = cfg_.actor_loss == ActorLoss::kDac;
   const bool clone = cfg_.actor_loss != ActorLoss::kMaddpg;
   // the Q_mu half: DAC's mask needs it; log_q_mu evaluates it for train.csv alone, and as the
   // backward below reads only half 0's rows it changes no gradient
   const bool mu_half = evaluates_q_mu();
-  const std::int64_t halves = mu_half ? 2 : 1;
 
   // --- actor: pi_i(o_i) [n, B, A] ---
-  const auto& pi = actor_->forward(actor_in_, actor_tape_);
+  const nn::Tensor3& pi = actor_.forward(mb.actor_in, actor_tape_);
 
-  // critic inputs [n, halves, B, D]: (o, a) from the buffer; half 0 puts pi_i(o_i) in agent i's
+  // critic inputs [n, halves B, D]: (o, a) from the buffer; half 0 puts pi_i(o_i) in agent i's
   // slot (Q_pi); the DAC half puts mu there (Q_mu), or mu(o_j) in every slot (mu_reference all)
-  float* q_in = actor_q_in_.data_ptr<float>();
-  const float* buffer_in = critic_in_.data_ptr<float>();
-  const float* u_pi = pi.data_ptr<float>();
+  nn::Tensor3& q_in = mb.actor_q_in;
   for (std::int64_t i = 0; i < n; ++i) {
-    for (std::int64_t half = 0; half < halves; ++half)
-      std::memcpy(q_in + (i * halves + half) * B * D, buffer_in + i * B * D, B * D * sizeof(float));
+    for (std::int64_t half = 0; half * B < q_in.rows; ++half) nn::set_rows(q_in, i, half * B, mb.critic_in);
     for (std::int64_t b = 0; b < B; ++b) {
-      // half 0: pi_i(o_i) in agent i's own action slot
-      std::memcpy(q_in + (i * halves * B + b) * D + nO + i * A, u_pi + (i * B + b) * A,
-                  A * sizeof(float));
+      nn::set_columns(q_in, i, b, mb.action_col(i), pi.row(i, b), A);
       if (!mu_half) continue;
-      float* actions = q_in + (i * halves * B + B + b) * D + nO;
       if (cfg_.mu_reference == MuReference::kOwn)
-        std::memcpy(actions + i * A, mu_own_.data() + (i * B + b) * A, A * sizeof(float));
+        nn::set_columns(q_in, i, B + b, mb.action_col(i), mb.mu_own.row(i, b), A);
       else
-        std::memcpy(actions, buffer.mu_action(indices[i * B + b]), nA * sizeof(float));
+        nn::set_columns(q_in, i, B + b, mb.action_col(0), mb.mu_all.row(i, b), n * A);
     }
   }
-  const auto& q = critic_->forward(actor_q_in_, critic_actor_tape_);  // [n, halves B, 1]
-  const float* qp = q.data_ptr<float>();
+  Critic& critic = critics_[0];  // matd3's actor reads the first critic, as TD3's does
+  const nn::Tensor3& q = critic.net.forward(q_in, critic.actor_tape);  // [n, halves B, 1]
 
   // alpha_i = mean_b |Q_pi|, a number (detached: no gradient flows through it);
   // the DAC mask clones only where the critic rates mu's action above the actor's
@@ -312,13 +235,13 @@ void Learner::update_actors(const ReplayBuffer& buffer, const std::vector<std::i
   for (std::int64_t i = 0; i < n; ++i) {
     double abs_sum = 0.0;
     for (std::int64_t b = 0; b < B; ++b) {
-      const float q_pi = qp[i * halves * B + b];
+      const float q_pi = q.at(i, b, 0);
       trace_.q_pi[i * B + b] = q_pi;
       abs_sum += std::fabs(q_pi);
       q_sum += q_pi;
       float m = clone ? 1.0f : 0.0f;
       if (mu_half) {
-        const float q_mu = qp[i * halves * B + B + b];
+        const float q_mu = q.at(i, B + b, 0);
         trace_.q_mu[i * B + b] = q_mu;
         q_mu_sum += q_mu;
         if (dac) m = q_mu > q_pi ? 1.0f : 0.0f;
@@ -331,45 +254,38 @@ void Learner::update_actors(const ReplayBuffer& buffer, const std::vector<std::i
 
   // --- actor loss: -mean_b Q_pi + alpha_i mean_b[ |pi_i - mu|^2 mask ] + c mean(pre^2) ---
   // dL/da_i of the first term, through the critic: backward of dL/dQ_pi = -1/B on half 0
-  const auto grad_critic_in =
-      critic_->backward(critic_actor_tape_, grad_q_pi_, /*param_grads=*/false,
-                        /*input_grad=*/true, /*rows=*/B);  // [n, B, D]
-  const float* g_in = grad_critic_in.data_ptr<float>();
-  const float* u = pi.data_ptr<float>();
-  const float* pre = actor_tape_.out_pre.data_ptr<float>();
-  float* g_pre = grad_actor_pre_.data_ptr<float>();
+  const nn::Tensor3& g_in = *critic.net.backward(critic.actor_tape, grad_q_pi_,
+                                                 /*param_grads=*/false, /*input_grad=*/true);
+  const nn::Tensor3& pre = actor_tape_.out_pre;
   const double inv_b = 1.0 / static_cast<double>(B);
   const double preact_scale = 2.0 * cfg_.preact_penalty / static_cast<double>(B * A);
   double clone_sum = 0.0, preact_sum = 0.0;
   for (std::int64_t i = 0; i < n; ++i) {
     for (std::int64_t b = 0; b < B; ++b) {
-      const std::int64_t row = i * B + b;
-      const float m = trace_.mask[row];
+      const double alpha_m = trace_.alpha[i] * trace_.mask[i * B + b];
       for (std::int64_t c = 0; c < A; ++c) {
-        const std::int64_t k = row * A + c;
-        double g = g_in[row * D + nO + i * A + c];
+        const double u = pi.at(i, b, c), z = pre.at(i, b, c);
+        double g = g_in.at(i, b, mb.action_col(i) + c);
         if (clone) {
           // the distance in the box; the angle's difference wraps modulo 2 (d/dpi of it is 1)
-          const double diff = box_difference(u[k], mu_own_[k], c == cfg_.angle_component);
-          clone_sum += trace_.alpha[i] * m * diff * diff * inv_b;
-          g += trace_.alpha[i] * m * 2.0 * diff * inv_b;
+          const double diff = box_difference(u, mb.mu_own.at(i, b, c), c == cfg_.angle_component);
+          clone_sum += alpha_m * diff * diff * inv_b;
+          g += alpha_m * 2.0 * diff * inv_b;
         }
-        preact_sum += static_cast<double>(pre[k]) * pre[k];
+        preact_sum += z * z;
         // through the output tanh, plus the optional pre-tanh penalty
-        g_pre[k] = static_cast<float>(g * (1.0 - static_cast<double>(u[k]) * u[k]) +
-                                      preact_scale * pre[k]);
+        grad_actor_pre_.at(i, b, c) = static_cast<float>(g * (1.0 - u * u) + preact_scale * z);
       }
     }
   }
-  actor_->backward(actor_tape_, grad_actor_pre_, /*param_grads=*/true, /*input_grad=*/false,
-                   /*rows=*/-1, /*grad_is_pre=*/true);
-  stats.actor_grad_norm =
-      cfg_.grad_clip_norm > 0
-          ? clip_grad_norm_per_agent(actor_->grad_flat().data_ptr<float>(), actor_->segments(),
-                                     static_cast<int>(n), cfg_.grad_clip_norm)
-          : mean_grad_norm_per_agent(actor_->grad_flat().data_ptr<float>(), actor_->segments(),
-                                     static_cast<int>(n));
-  actor_adam_.step(actor_->flat().data_ptr<float>(), actor_->grad_flat().data_ptr<float>());
+  actor_.backward(actor_tape_, grad_actor_pre_, /*param_grads=*/true, /*input_grad=*/false,
+                  /*grad_is_pre=*/true);
+  auto& p = actor_.params();
+  const int agents = static_cast<int>(n);
+  stats.actor_grad_norm = cfg_.grad_clip_norm > 0
+                              ? clip_grad_norm_per_agent(p.grads(), p.segments(), agents, cfg_.grad_clip_norm)
+                              : mean_grad_norm_per_agent(p.grads(), p.segments(), agents);
+  actor_adam_.step(p.values(), p.grads());
 
   const double per_agent = 1.0 / static_cast<double>(n);
   double alpha_mean = 0.0;
@@ -385,79 +301,14 @@ void Learner::update_actors(const ReplayBuffer& buffer, const std::vector<std::i
 
 void Learner::act(const AgentArray& observations, AgentArray& actions) {
   // observations [n, O] -> actions [n, A]
-  TORCH_CHECK(observations.rows() == n_ && observations.cols() == obs_dim_,
-              "Learner::act: expected observations [", n_, ", ", obs_dim_, "], got [",
-              observations.rows(), ", ", observations.cols(), "]");
-  c10::InferenceMode inference;
-  float* in = act_in_.data_ptr<float>();
-  for (std::int64_t k = 0; k < n_ * obs_dim_; ++k) in[k] = static_cast<float>(observations.data()[k]);
-  const auto& out = actor_->forward(act_in_, act_tape_);
-  const float* o = out.data_ptr<float>();
+  if (observations.rows() != n_ || observations.cols() != obs_dim_)
+    throw std::invalid_argument("Learner::act: expected observations [" + std::to_string(n_) + ", " +
+                                std::to_string(obs_dim_) + "], got [" + std::to_string(observations.rows()) +
+                                ", " + std::to_string(observations.cols()) + "]");
+  std::copy_n(observations.data(), n_ * obs_dim_, act_in_.data.begin());
+  const nn::Tensor3& out = actor_.forward(act_in_, act_tape_);
   actions.resize(n_, act_dim_);
-  for (std::int64_t k = 0; k < n_ * act_dim_; ++k) actions.data()[k] = o[k];
-}
-
-void Learner::save(CheckpointWriter& out) const {
-  auto put = [&](const std::string& name, const BatchedMlp& net) {
-    save_floats(out, name, net->flat().data_ptr<float>(), net->flat().numel());
-  };
-  put("learner.actor", actor_);
-  put("learner.critic", critic_);
-  put("learner.target_actor", target_actor_);
-  put("learner.target_critic", target_critic_);
-  auto put_adam = [&](const std::string& name, const FlatAdam& adam) {
-    auto& a = const_cast<FlatAdam&>(adam);
-    save_floats(out, name + ".m", a.first_moment().data(), a.size());
-    save_floats(out, name + ".v", a.second_moment().data(), a.size());
-    const std::int64_t steps = a.steps();
-    out.put(name + ".steps", &steps, sizeof(steps));
-  };
-  put_adam("learner.actor_adam", actor_adam_);
-  put_adam("learner.critic_adam", critic_adam_);
-  if (twin_critics()) {
-    put("learner.critic2", critic2_);
-    put("learner.target_critic2", target_critic2_);
-    put_adam("learner.critic2_adam", *critic2_adam_);
-    out.put("learner.updates", &updates_, sizeof(updates_));
-    const UpdateStats& l = last_actor_stats_;
-    const double last[] = {l.actor_loss, l.alpha, l.clone_fraction, l.q_mean, l.q_mu_mean,
-                           l.actor_grad_norm};
-    out.put("learner.last_actor_stats", last, sizeof(last));
-  }
-}
-
-void Learner::load(const CheckpointReader& in) {
-  auto get = [&](const std::string& name, BatchedMlp& net) {
-    load_floats(in, name, net->flat().data_ptr<float>(), net->flat().numel());
-  };
-  get("learner.actor", actor_);
-  get("learner.critic", critic_);
-  get("learner.target_actor", target_actor_);
-  get("learner.target_critic", target_critic_);
-  auto get_adam = [&](const std::string& name, FlatAdam& adam) {
-    load_floats(in, name + ".m", adam.first_moment().data(), adam.size());
-    load_floats(in, name + ".v", adam.second_moment().data(), adam.size());
-    std::int64_t steps = 0;
-    in.get(name + ".steps", &steps, sizeof(steps));
-    adam.set_steps(steps);
-  };
-  get_adam("learner.actor_adam", actor_adam_);
-  get_adam("learner.critic_adam", critic_adam_);
-  if (twin_critics()) {
-    get("learner.critic2", critic2_);
-    get("learner.target_critic2", target_critic2_);
-    get_adam("learner.critic2_adam", *critic2_adam_);
-    in.get("learner.updates", &updates_, sizeof(updates_));
-    double last[6];
-    in.get("learner.last_actor_stats", last, sizeof(last));
-    UpdateStats& l = last_actor_stats_;
-    l.actor_loss = last[0];
-    l.alpha = last[1];
-    l.clone_fraction = last[2];
-    l.q_mean = last[3];
-    l.q_mu_mean = last[4];
-    l.actor_grad_norm = last[5];
-  }
+  std::copy_n(out.data.begin(), n_ * act_dim_, actions.data());
 }
 
 }  // namespace spa

@@ -1,29 +1,30 @@
 #pragma once
 // The learner of SPEC section 7: MADDPG, with SPA-MARL's two changes (the critic target and the
 // dynamic action cloning actor loss) behind the flags of LearnerConfig; or MATD3 (learner.base)
-// under the same two changes. Internal to spa::learn (it includes torch); the trainer is the
-// public face.
+// under the same two changes. Torch-free; the trainer is its public face.
 //
-// This is the fast version of reference_update.cpp, which states the same update plainly (per
-// agent its own torch::nn modules and Adam, autograd, a loop over the agents) and is the file to
-// read against the paper. What this one does differently, for speed alone: each network group
-// of all agents is one BatchedMlp (one flat buffer, one small_gemm per agent and layer on raw
-// floats, no torch operator in an update); the backward passes are written out by hand; all
-// critics step before all actors (the same computation: learner.cpp says why); the SPA target's
-// two candidates and DAC's Q_pi and Q_mu are each one critic pass over 2 B rows; Adam, the soft
-// update and the clipping run over flat arrays (FlatAdam); the mini-batch is copied into tensors
-// allocated once. tests/learner_test.cpp checks that the two give the same gradients and weights
-// over four updates of every preset.
+// The networks are libspa/nn's: each network group of all agents is one nn::Mlp (an agent per
+// group), whose layers own their backward passes; no torch operator and no autograd run in an
+// update. All critics step before all actors (the same computation: learner.cpp says why); the
+// SPA target's two candidates and DAC's Q_pi and Q_mu are each one critic pass over 2 B rows;
+// Adam, the soft update and the clipping run over each network's flat parameters (FlatAdam).
+// tests/reference_update.cpp states the same update plainly (per agent its own torch::nn
+// modules and Adam, autograd, a loop over the agents), and tests/learner_test.cpp checks that
+// the two give the same gradients and weights over four updates of every preset.
 
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <tuple>
 #include <vector>
 
-#include "learn/batched_mlp.hpp"
+#include "core/types.hpp"
 #include "learn/checkpoint_file.hpp"
-#include "learn/flat_adam.hpp"
 #include "learn/learn_config.hpp"
+#include "learn/mini_batch.hpp"
 #include "learn/replay_buffer.hpp"
+#include "nn/flat_adam.hpp"
+#include "nn/mlp.hpp"
 
 namespace spa {
 
@@ -72,51 +73,52 @@ class Learner {
   /// Deterministic actions: observations [n, obs_dim] -> actions [n, act_dim] in [-1, 1].
   void act(const AgentArray& observations, AgentArray& actions);
 
-  BatchedMlp& actor() { return actor_; }
-  BatchedMlp& critic() { return critic_; }
-  BatchedMlp& target_actor() { return target_actor_; }
-  BatchedMlp& target_critic() { return target_critic_; }
-  /// matd3's second critic and its target (empty holders under maddpg).
-  BatchedMlp& critic2() { return critic2_; }
-  BatchedMlp& target_critic2() { return target_critic2_; }
+  nn::Mlp& actor() { return actor_; }
+  nn::Mlp& target_actor() { return target_actor_; }
+  /// Critic k (0; matd3 also 1) and its target network.
+  nn::Mlp& critic(int k = 0) { return critics_.at(k).net; }
+  nn::Mlp& target_critic(int k = 0) { return critics_.at(k).target; }
+  nn::Mlp& critic2() { return critic(1); }
+  nn::Mlp& target_critic2() { return target_critic(1); }
   bool twin_critics() const { return cfg_.base == BaseLearner::kMatd3; }
   FlatAdam& actor_adam() { return actor_adam_; }
-  FlatAdam& critic_adam() { return critic_adam_; }
+  FlatAdam& critic_adam(int k = 0) { return critics_.at(k).adam; }
   const UpdateTrace& trace() const { return trace_; }
   const LearnerConfig& config() const { return cfg_; }
   /// Whether an update evaluates Q_mu (UpdateStats::q_mu_mean, UpdateTrace::q_mu): the dac
   /// actor loss needs it, learner.log_q_mu asks for it.
   bool evaluates_q_mu() const { return cfg_.actor_loss == ActorLoss::kDac || cfg_.log_q_mu; }
 
-  /// Networks, target networks and optimiser states under the "learner." records.
+  /// Networks, target networks and optimiser states as named tensors under "learner.".
   void save(CheckpointWriter& out) const;
-  /// Restores what save() wrote; std::invalid_argument when shapes differ.
+  /// Restores what save() wrote; std::invalid_argument naming the tensor when a shape differs.
   void load(const CheckpointReader& in);
 
  private:
-  void gather_batch(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices);
-  void update_critics(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices,
-                      Rng* noise_rng, UpdateStats& stats);
-  void smooth_target_actions(const torch::Tensor& next_actions, Rng& rng);
-  void update_actors(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices,
-                     UpdateStats& stats);
+  struct Critic {
+    nn::Mlp net, target;
+    FlatAdam adam;
+    nn::MlpTape tape, target_tape, actor_tape;  // the critic step's, the target's, Q_pi's
+  };
+  void update_critics(Rng* noise_rng, UpdateStats& stats);
+  const float* smooth_target_actions(const nn::Tensor3& next_actions, Rng& rng);
+  void update_actors(UpdateStats& stats);
+  /// Each network under its checkpoint name, with its optimiser (null for target networks).
+  std::vector<std::tuple<std::string, nn::Mlp*, FlatAdam*>> named_networks();
 
   LearnerConfig cfg_;
   std::int64_t n_, obs_dim_, act_dim_, batch_;
-  BatchedMlp actor_, critic_, target_actor_, target_critic_;
-  BatchedMlp critic2_, target_critic2_;  // matd3
-  FlatAdam actor_adam_, critic_adam_;
-  std::unique_ptr<FlatAdam> critic2_adam_;  // matd3
-  std::int64_t updates_ = 0;                // matd3: updates so far (the actor steps on every d-th)
-  UpdateStats last_actor_stats_;            // matd3: what an update without an actor step repeats
+  nn::Mlp actor_, target_actor_;
+  FlatAdam actor_adam_;
+  std::vector<Critic> critics_;  // one; matd3 two
+  std::int64_t updates_ = 0;     // matd3: updates so far (the actor steps on every d-th)
+  UpdateStats last_actor_stats_; // matd3: what an update without an actor step repeats
 
-  // mini-batch tensors, filled through raw pointers (shapes in gather_batch)
-  torch::Tensor critic_in_, actor_in_, target_actor_in_, next_critic_in_, actor_q_in_;
-  torch::Tensor grad_q_, grad_q_pi_, grad_actor_pre_, act_in_;
-  std::vector<float> reward_, not_terminated_, mu_own_, next_actions_;
+  MiniBatch batch_in_;  // the mini-batch in the passes' layouts, allocated once
+  nn::Tensor3 act_in_, grad_q_, grad_q_pi_, grad_actor_pre_;
+  std::vector<float> next_actions_;
   std::vector<std::int64_t> indices_;
-  MlpTape target_actor_tape_, target_critic_tape_, critic_tape_, actor_tape_, critic_actor_tape_,
-      act_tape_, target_critic2_tape_, critic2_tape_;
+  nn::MlpTape target_actor_tape_, actor_tape_, act_tape_;
   UpdateTrace trace_;
 };
 

@@ -88,9 +88,9 @@ class RlLoop final : public TrainingRun {
     if (learner_->evaluates_q_mu()) t.q_mu += u.q_mu_mean;
   }
 
-  BatchedMlp& actor() const override { return learner_->actor(); }
-  std::vector<BatchedMlp*> networks() const override {
-    std::vector<BatchedMlp*> nets = {&learner_->actor(), &learner_->critic(),
+  nn::Mlp& actor() const override { return learner_->actor(); }
+  std::vector<nn::Mlp*> networks() const override {
+    std::vector<nn::Mlp*> nets = {&learner_->actor(), &learner_->critic(),
                                      &learner_->target_actor(), &learner_->target_critic()};
     if (learner_->twin_critics()) {
       nets.push_back(&learner_->critic2());

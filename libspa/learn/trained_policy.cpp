@@ -5,35 +5,34 @@
 #include <stdexcept>
 
 #include "core/config_io.hpp"
-#include "learn/batched_mlp.hpp"
+#include "core/run_dir.hpp"
 #include "learn/checkpoint_file.hpp"
-#include "learn/trainer.hpp"
+#include "nn/mlp.hpp"
 
 namespace spa {
 
 struct ActorPolicy::Impl {
-  BatchedMlp actor{nullptr};
-  torch::Tensor input;  // [n, 1, obs_dim]
-  MlpTape tape;
+  explicit Impl(nn::MlpShape shape) : actor(std::move(shape)) {}
+  nn::Mlp actor;
+  nn::Tensor3 input;  // [n, 1, obs_dim]
+  nn::MlpTape tape;
 };
 
 ActorPolicy::ActorPolicy(ActorWeights weights, std::string name)
-    : weights_(std::move(weights)), name_(std::move(name)), impl_(std::make_unique<Impl>()) {
+    : weights_(std::move(weights)), name_(std::move(name)), impl_(nullptr) {
   const auto& w = weights_;
   if (w.num_agents < 1 || w.obs_dim < 1 || w.act_dim < 1)
     throw std::invalid_argument("ActorPolicy: agents " + std::to_string(w.num_agents) +
                                 ", obs_dim " + std::to_string(w.obs_dim) + ", act_dim " +
                                 std::to_string(w.act_dim) + ": expected all >= 1");
-  impl_->actor = BatchedMlp(
-      BatchedMlpOptions(w.num_agents, w.obs_dim, {w.hidden.begin(), w.hidden.end()}, w.act_dim)
-          .tanh_output(true));
-  auto& flat = impl_->actor->flat();
-  if (flat.numel() != static_cast<std::int64_t>(w.params.size()))
+  impl_ = std::make_unique<Impl>(
+      nn::MlpShape{w.num_agents, w.obs_dim, {w.hidden.begin(), w.hidden.end()}, w.act_dim, true});
+  auto& p = impl_->actor.params();
+  if (p.size() != static_cast<std::int64_t>(w.params.size()))
     throw std::invalid_argument("ActorPolicy: " + std::to_string(w.params.size()) +
-                                " parameters given, the shapes need " +
-                                std::to_string(flat.numel()));
-  std::copy(w.params.begin(), w.params.end(), flat.data_ptr<float>());
-  impl_->input = torch::zeros({w.num_agents, 1, w.obs_dim});
+                                " parameters given, the shapes need " + std::to_string(p.size()));
+  std::copy(w.params.begin(), w.params.end(), p.values());
+  impl_->input.resize(w.num_agents, 1, w.obs_dim);
 }
 
 ActorPolicy::~ActorPolicy() = default;
@@ -46,12 +45,10 @@ void ActorPolicy::act(const AgentArray& observations, AgentArray& actions) {
                                 std::to_string(observations.cols()) + "], expected [" +
                                 std::to_string(w.num_agents) + ", " + std::to_string(w.obs_dim) +
                                 "]");
-  c10::InferenceMode inference;
-  float* in = impl_->input.data_ptr<float>();
+  float* in = impl_->input.data.data();
   for (Eigen::Index k = 0; k < observations.size(); ++k)
     in[k] = static_cast<float>(observations.data()[k]);
-  const auto& out = impl_->actor->forward(impl_->input, impl_->tape);
-  const float* o = out.data_ptr<float>();
+  const float* o = impl_->actor.forward(impl_->input, impl_->tape).data.data();
   actions.resize(w.num_agents, w.act_dim);
   for (Eigen::Index k = 0; k < actions.size(); ++k) actions.data()[k] = o[k];
 }
@@ -63,7 +60,7 @@ std::unique_ptr<Policy> ActorPolicy::clone() const {
 std::unique_ptr<ActorPolicy> load_trained_policy(const std::filesystem::path& checkpoint_or_run_dir,
                                                  const MultiAgentEnv* env) {
   const auto path = std::filesystem::is_directory(checkpoint_or_run_dir)
-                        ? latest_checkpoint(checkpoint_or_run_dir)
+                        ? RunDir(checkpoint_or_run_dir).latest_checkpoint()
                         : checkpoint_or_run_dir;
   CheckpointReader in(path);
   Json shape;
@@ -105,7 +102,7 @@ void export_actor_torch(const ActorWeights& w, const std::filesystem::path& out)
                                 std::to_string(w.obs_dim) + ", act_dim " + std::to_string(w.act_dim) +
                                 ": expected all sizes >= 1 and " + std::to_string(total) + " parameters");
 
-  // BatchedMlp's flat layout, layer by layer: weights [n, in, out] (used as x @ W), then biases
+  // nn::Mlp's flat layout, layer by layer: weights [n, in, out] (used as x @ W), then biases
   // [n, out]; nn.Linear keeps W^T [out, in]. Each tensor is cloned into its own storage, since
   // the pickle writes whole storages.
   float* p = const_cast<float*>(w.params.data());

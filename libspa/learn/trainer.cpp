@@ -2,14 +2,10 @@
 
 #include "learn/trainer.hpp"
 
-#include "learn/cpu_isa.hpp"
 #include "learn/training_run.hpp"
+#include "nn/cpu_isa.hpp"
 
 namespace spa {
-
-std::uint64_t training_episode_seed(std::uint64_t run_seed, std::int64_t episode) {
-  return (std::uint64_t{1} << 62) | (run_seed << 32) | static_cast<std::uint64_t>(episode);
-}
 
 std::filesystem::path latest_checkpoint(const std::filesystem::path& run_dir) {
   return RunDir(run_dir).latest_checkpoint();

@@ -2,14 +2,19 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
 
-#include "learn/cpu_isa.hpp"
+#include "nn/cpu_isa.hpp"
 
 namespace spa {
+
+std::uint64_t training_episode_seed(std::uint64_t run_seed, std::int64_t episode) {
+  return (std::uint64_t{1} << 62) | (run_seed << 32) | static_cast<std::uint64_t>(episode);
+}
 
 namespace {
 
@@ -222,14 +227,13 @@ void TrainingRun::end_episode(const StepResult& r) {
 // --- evaluation and outputs ------------------------------------------------------------------
 
 ActorWeights TrainingRun::actor_weights() const {
-  BatchedMlp& net = actor();
+  const nn::Parameters& p = actor().params();
   ActorWeights w;
   w.num_agents = n_;
   w.obs_dim = obs_dim_;
   w.act_dim = act_dim_;
   w.hidden = lc_.actor_hidden;
-  const float* p = net->flat().data_ptr<float>();
-  w.params.assign(p, p + net->flat().numel());
+  w.params.assign(p.values(), p.values() + p.size());
   return w;
 }
 
@@ -270,9 +274,11 @@ void TrainingRun::numerical_fault(const std::string& what) {
 }
 
 void TrainingRun::check_parameters() {
-  for (BatchedMlp* net : networks())
-    if (!torch::isfinite((*net)->flat()).all().item<bool>())
+  for (nn::Mlp* net : networks()) {
+    const nn::Parameters& p = net->params();
+    if (!std::all_of(p.values(), p.values() + p.size(), [](float x) { return std::isfinite(x); }))
       numerical_fault("a non-finite network parameter");
+  }
 }
 
 std::filesystem::path TrainingRun::save_checkpoint(const std::string& file, bool resumable) {

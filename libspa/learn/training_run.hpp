@@ -19,11 +19,17 @@
 #include <vector>
 
 #include "core/run_dir.hpp"
-#include "learn/batched_mlp.hpp"
 #include "learn/checkpoint_file.hpp"
 #include "learn/replay_buffer.hpp"
-#include "learn/trainer.hpp"
+#include "learn/learn_config.hpp"
+#include "learn/trained_policy.hpp"
 #include "learn/trainer_state.hpp"
+#include "learn/training_types.hpp"
+#include "nn/mlp.hpp"
+
+namespace spdlog {
+class logger;
+}  // namespace spdlog
 
 namespace spa {
 
@@ -52,9 +58,9 @@ class TrainingRun {
 
  protected:
   // --- the algorithm's part ---
-  virtual BatchedMlp& actor() const = 0;
+  virtual nn::Mlp& actor() const = 0;
   /// Every network whose parameters must stay finite.
-  virtual std::vector<BatchedMlp*> networks() const = 0;
+  virtual std::vector<nn::Mlp*> networks() const = 0;
   virtual void save_model(CheckpointWriter& out) const = 0;
   virtual void load_model(const CheckpointReader& in) = 0;
   /// Whether train.csv's q_mu column holds a value.

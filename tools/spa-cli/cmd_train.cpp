@@ -20,7 +20,7 @@
 #include "core/run_paths.hpp"
 #include "flocking/flocking_env.hpp"
 #include "interrupt.hpp"
-#include "learn/cpu_isa.hpp"
+#include "nn/cpu_isa.hpp"
 #include "learn/trainer.hpp"
 
 namespace spa::cli {

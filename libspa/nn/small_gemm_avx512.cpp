@@ -6,7 +6,7 @@
 
 #include <immintrin.h>
 
-#include "learn/small_gemm.hpp"
+#include "nn/small_gemm.hpp"
 
 namespace spa {
 

@@ -1,8 +1,8 @@
 // The AVX2 + FMA build of the kernels in fast_tanh_kernel.hpp (compiled with -mavx2 -mfma); only called
 // after cpu_isa() chose it.
 
-#include "learn/fast_math.hpp"
-#include "learn/fast_tanh_kernel.hpp"
+#include "nn/fast_math.hpp"
+#include "nn/fast_tanh_kernel.hpp"
 
 namespace spa::detail {
 

@@ -1,8 +1,8 @@
 // The AVX2 + FMA build of the loops in flat_adam_kernel.hpp (compiled with -mavx2 -mfma); only called
 // after cpu_isa() chose it.
 
-#include "learn/flat_adam.hpp"
-#include "learn/flat_adam_kernel.hpp"
+#include "nn/flat_adam.hpp"
+#include "nn/flat_adam_kernel.hpp"
 
 namespace spa::detail {
 

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "learn/exact_fma.hpp"
+#include "nn/exact_fma.hpp"
 
 namespace spa {
 namespace {

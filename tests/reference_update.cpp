@@ -3,16 +3,18 @@
 // update to read against the paper: Algorithm 1 with MADDPG's critic loss, target and actor loss
 // (the paper's equ-critic-on, equ-y-on, equ-actor-on), SPA-MARL's target y^SPA (equ-y-spa) and
 // actor loss L^SPA = L_actor + alpha_i L_dac (equ-actor-spawhole, with L_dac of equ-actor-spa;
-// naive: every sample cloned), and MATD3 (docs/learners.md, "Another base learner"). learner.cpp computes the same thing fast; tests/learner_test.cpp checks the
-// two against each other for every flag read here, and learn_benchmark times this file as its
-// per-agent baseline.
+// naive: every sample cloned), and MATD3 (docs/learners.md, "Another base learner").
+// libspa/learn/learner.cpp computes the same thing over libspa/nn's layers;
+// tests/learner_test.cpp checks the two against each other for every flag read here, and
+// learn_benchmark times this file as its per-agent baseline.
 
-#include "learn/reference_update.hpp"
+#include "reference_update.hpp"
 
 #include <algorithm>
 #include <stdexcept>
 
 #include "learn/learner.hpp"
+#include "nn_torch.hpp"
 
 namespace spa {
 
@@ -22,12 +24,12 @@ torch::optim::AdamOptions adam_options(const LearnerConfig& cfg, double lr) {
   return torch::optim::AdamOptions(lr).betas({cfg.adam_beta1, cfg.adam_beta2}).eps(cfg.adam_eps);
 }
 
-torch::nn::Sequential without_output_tanh(const BatchedMlp& net, int agent) {
-  auto options = net->options();
-  options.tanh_output(false);
-  BatchedMlp plain(options);
-  plain->flat().copy_(net->flat());
-  return unbatched_agent(plain, agent);
+torch::nn::Sequential without_output_tanh(nn::Mlp& net, int agent) {
+  return test::unbatched_agent(net, agent, /*output_tanh=*/false);
+}
+
+torch::nn::Sequential unbatched_agent(nn::Mlp& net, int agent) {
+  return test::unbatched_agent(net, agent);
 }
 
 // one field of the mini-batch's transitions: [B, width], width covering all agents
@@ -74,9 +76,9 @@ void soft_update(torch::nn::Sequential& target, torch::nn::Sequential& online, d
 
 ReferenceLearner::ReferenceLearner(Learner& fast, ReferenceOptions options)
     : cfg_(fast.config()), options_(options),
-      n_(static_cast<int>(fast.actor()->options().num_agents())),
-      obs_dim_(static_cast<int>(fast.actor()->options().in_features())),
-      act_dim_(static_cast<int>(fast.actor()->options().out_features())), agents_(n_) {
+      n_(static_cast<int>(fast.actor().shape().groups)),
+      obs_dim_(static_cast<int>(fast.actor().shape().in)),
+      act_dim_(static_cast<int>(fast.actor().shape().out)), agents_(n_) {
   for (int i = 0; i < n_; ++i) {
     auto& ag = agents_[i];
     ag.actor_pre = without_output_tanh(fast.actor(), i);

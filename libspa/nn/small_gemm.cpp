@@ -1,10 +1,10 @@
 // The portable build of small_gemm.hpp (baseline x86-64, and the reference the other builds are
 // tested against) and the dispatch to the build cpu_isa() chose.
 
-#include "learn/small_gemm.hpp"
+#include "nn/small_gemm.hpp"
 
-#include "learn/cpu_isa.hpp"
-#include "learn/exact_fma.hpp"
+#include "nn/cpu_isa.hpp"
+#include "nn/exact_fma.hpp"
 
 namespace spa {
 

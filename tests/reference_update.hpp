@@ -1,8 +1,8 @@
 #pragma once
 // The learner's update (SPEC 7) written the plain way: per agent its own torch::nn modules and
 // torch::optim::Adam, autograd, one loop over the agents. It is the statement to check against
-// the paper; learner.hpp's Learner is its fast version, and tests/learner_test.cpp shows that
-// the two agree. Internal to spa::learn (it includes torch), for tests and benchmarks.
+// the paper; learner.hpp's Learner is the one that runs, and tests/learner_test.cpp shows that
+// the two agree. A test source (it includes torch), also built into learn_benchmark.
 
 #include <torch/torch.h>
 

@@ -1,4 +1,4 @@
-#include "learn/cpu_isa.hpp"
+#include "nn/cpu_isa.hpp"
 
 #include <cstdlib>
 #include <stdexcept>

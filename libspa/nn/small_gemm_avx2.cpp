@@ -12,7 +12,7 @@
 
 #include <cstring>
 
-#include "learn/small_gemm.hpp"
+#include "nn/small_gemm.hpp"
 
 namespace spa {
 

@@ -1,0 +1,45 @@
+# spa::nn: the network runtime (SPEC 7's networks, their layers and optimiser), torch-free, so
+# that every build has it (the sanitizer build, the Python package without LibTorch). The
+# learners (spa::learn) are written over it.
+add_library(spa_nn STATIC
+  cpu_isa.cpp
+  small_gemm.cpp
+  small_gemm_avx2.cpp
+  small_gemm_avx512.cpp
+  fast_math.cpp
+  fast_math_avx2.cpp
+  fast_math_avx512.cpp
+  flat_adam.cpp
+  flat_adam_avx2.cpp
+  flat_adam_avx512.cpp
+  parameters.cpp
+  layers.cpp
+  mlp.cpp
+)
+add_library(spa::nn ALIAS spa_nn)
+target_include_directories(spa_nn PUBLIC ${PROJECT_SOURCE_DIR}/libspa)
+target_link_libraries(spa_nn PUBLIC spa::core PRIVATE spa_options)
+# the AVX-512 and AVX2 kernels are picked at run time (cpu_isa.cpp; SPA_ISA forces one), so only
+# these files target those instruction sets. All builds give the same bits: their fmas are written out and spa_options turns off
+# the compiler's own contraction (-ffp-contract=off). -fno-trapping-math lets GCC turn the tanh
+# kernel's selects into vector blends, without which it does not vectorise (NaN still
+# propagates: tested)
+set(SPA_AVX2_FLAGS -mavx2 -mfma)
+set(SPA_AVX512_FLAGS -mavx512f -mavx512vl -mfma -mprefer-vector-width=512)
+set_source_files_properties(fast_math_avx2.cpp PROPERTIES
+  COMPILE_OPTIONS "${SPA_AVX2_FLAGS};-O3;-fno-trapping-math")
+set_source_files_properties(fast_math_avx512.cpp PROPERTIES
+  COMPILE_OPTIONS "${SPA_AVX512_FLAGS};-O3;-fno-trapping-math")
+set_source_files_properties(fast_math.cpp PROPERTIES
+  COMPILE_OPTIONS "-O3;-fno-trapping-math")
+set_source_files_properties(small_gemm_avx2.cpp PROPERTIES
+  COMPILE_OPTIONS "${SPA_AVX2_FLAGS};-O3")
+set_source_files_properties(small_gemm_avx512.cpp PROPERTIES
+  COMPILE_OPTIONS "${SPA_AVX512_FLAGS};-O3")
+# Adam's loop vectorises only without errno on sqrt (its argument is never negative)
+set_source_files_properties(flat_adam.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
+set_source_files_properties(flat_adam_avx2.cpp PROPERTIES
+  COMPILE_OPTIONS "${SPA_AVX2_FLAGS};-O3;-fno-math-errno")
+set_source_files_properties(flat_adam_avx512.cpp PROPERTIES
+  COMPILE_OPTIONS "${SPA_AVX512_FLAGS};-O3;-fno-math-errno")
+set_source_files_properties(small_gemm.cpp PROPERTIES COMPILE_OPTIONS "-O3")

@@ -1,0 +1,73 @@
+#pragma once
+// The tests' bridge between libspa/nn and LibTorch: torch views of a network's named tensors (they
+// share the memory, so writing through them sets the network), Tensor3 <-> torch copies, and a
+// group of an nn::Mlp as a torch::nn::Sequential, the reference the layers are checked against.
+
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <string>
+
+#include "nn/mlp.hpp"
+
+namespace spa::test {
+
+inline torch::Tensor values(nn::Mlp& net) {
+  return torch::from_blob(net.params().values(), {net.params().size()});
+}
+inline torch::Tensor grads(nn::Mlp& net) {
+  return torch::from_blob(net.params().grads(), {net.params().size()});
+}
+/// Tensor `name` of `data` (the values, or an array laid out like them) as [groups, rows, cols].
+inline torch::Tensor tensor_view(const nn::Parameters& p, const std::string& name, const float* data) {
+  const auto& t = p.tensor(name);
+  return torch::from_blob(const_cast<float*>(data) + t.offset, {p.groups(), t.rows, t.cols});
+}
+/// Layer k's weight [groups, in, out] and bias [groups, 1, out], views of the values.
+inline torch::Tensor weight(nn::Mlp& net, int k) {
+  return tensor_view(net.params(), "layer" + std::to_string(k) + ".weight", net.params().values());
+}
+inline torch::Tensor bias(nn::Mlp& net, int k) {
+  return tensor_view(net.params(), "layer" + std::to_string(k) + ".bias", net.params().values());
+}
+
+inline nn::Tensor3 to_tensor3(const torch::Tensor& x) {
+  auto c = x.contiguous().to(torch::kFloat32);
+  nn::Tensor3 out(c.size(0), c.size(1), c.size(2));
+  std::copy_n(c.data_ptr<float>(), out.size(), out.data.data());
+  return out;
+}
+inline torch::Tensor to_torch(const nn::Tensor3& x) {
+  return torch::from_blob(const_cast<float*>(x.data.data()), {x.groups, x.rows, x.cols}).clone();
+}
+
+/// Group `g` of `net` as Linear and Tanh layers (the output Tanh only when `output_tanh` and the
+/// network has one), with copies of its parameters.
+inline torch::nn::Sequential unbatched_agent(nn::Mlp& net, std::int64_t g, bool output_tanh = true) {
+  torch::NoGradGuard no_grad;
+  torch::nn::Sequential seq;
+  for (int k = 0; k < net.num_layers(); ++k) {
+    const auto w = weight(net, k)[g];
+    torch::nn::Linear linear(w.size(0), w.size(1));
+    linear->weight.copy_(w.t());
+    linear->bias.copy_(bias(net, k)[g].view({-1}));
+    seq->push_back(linear);
+    if (k + 1 < net.num_layers() || (output_tanh && net.shape().tanh_output))
+      seq->push_back(torch::nn::Tanh());
+  }
+  return seq;
+}
+
+/// Group g's share of `data` (laid out like net's values) in the order of unbatched_agent's
+/// parameters(): per layer W^T flattened, then b.
+inline torch::Tensor agent_flat(nn::Mlp& net, const float* data, std::int64_t g) {
+  std::vector<torch::Tensor> parts;
+  for (int k = 0; k < net.num_layers(); ++k) {
+    const std::string layer = "layer" + std::to_string(k);
+    parts.push_back(tensor_view(net.params(), layer + ".weight", data)[g].t().flatten());
+    parts.push_back(tensor_view(net.params(), layer + ".bias", data)[g].flatten());
+  }
+  return torch::cat(parts);
+}
+
+}  // namespace spa::test
