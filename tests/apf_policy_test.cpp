@@ -559,3 +559,44 @@ TEST_CASE("apf: the constructor validates both configs", "[apf][policy]") {
   bad_env.max_accel = 0.0;  // F_max = 0: the box mapping would divide by it
   CHECK_THROWS_AS(ApfPolicy(ApfConfig(), bad_env), std::invalid_argument);
 }
+
+TEST_CASE("apf: under env.neighbours the flock is the neighbours present; padding changes nothing",
+          "[apf][neighbours]") {
+  // two others: A 0.5 units away (inside d_cross), B far enough to pull the flock centre
+  const ApfPolicy plain = make_policy();
+  ObsBuilder b;
+  b.other(0, 0.5, 0.3).other(1, 3.0, -2.0);
+  FlockingConfig env = polar_env();
+  env.neighbours = 4;  // the same two, nearest first, then two padding entries
+  const ApfPolicy local = make_policy(ApfConfig(), env);
+  std::vector<double> obs(env.observation_dim(), 0.0);
+  obs[0] = b.obs[0];
+  obs[1] = b.obs[1];
+  obs[2] = b.obs[2];
+  obs[3] = b.obs[3];
+  obs[6] = 1.0;
+  obs[7] = b.obs[4];
+  obs[8] = b.obs[5];
+  obs[11] = 1.0;
+  // padding entries 2 and 3 (columns 12-21) stay zero
+  for (int k = 0; k < env.num_rays; ++k) obs[22 + k] = 1.0;
+  const ApfForces f = plain.apf_forces(b.data()), g = local.apf_forces(obs.data());
+  REQUIRE(f.flock.norm() > 0.0);
+  REQUIRE(f.cross.norm() > 0.0);
+  // the same two agents in the same order: the same forces, to the bit
+  CHECK(g.flock == f.flock);
+  CHECK(g.cross == f.cross);
+  CHECK(g.nav == f.nav);
+  // a padding entry's values are never read
+  obs[12] = 0.01;
+  obs[13] = 0.01;
+  CHECK(local.apf_forces(obs.data()).flock == f.flock);
+  // flock_centre = all divides by the neighbours present plus self: 3, not 5
+  ApfConfig all_cfg;
+  FlockingConfig env_all = env;
+  env_all.flock_centre = FlockCentre::kAll;
+  FlockingConfig plain_all = polar_env();
+  plain_all.flock_centre = FlockCentre::kAll;
+  CHECK(make_policy(all_cfg, env_all).apf_forces(obs.data()).flock ==
+        make_policy(all_cfg, plain_all).apf_forces(b.data()).flock);
+}

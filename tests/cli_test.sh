@@ -100,6 +100,26 @@ case "$case_name" in
     [ ! -e o ] || fail "output directory was created"
     expect 2 'env.spawn_radius = "wide"' "$cli" evaluate --policy apf --set env.spawn_radius=wide --out o
     ;;
+  neighbours_budget)
+    # env.neighbours: a size-free observation, any n; train.env_steps / --env-steps: a budget in
+    # env steps that ends on an episode's end
+    expect 0 '"neighbours": 0' "$cli" config --print-defaults
+    expect 0 "success_rate" "$cli" evaluate --policy apf --episodes 20 --set env.num_agents=6 \
+      --set env.neighbours=4 --out e6
+    expect 0 "done" "$cli" train --algo spa-marl --episodes 50 --env-steps 120 --name es --runs-dir runs \
+      --set env.neighbours=2 --set learner.warmup_transitions=60 --set train.eval_every=0
+    steps="$(grep -o '"env_steps": [0-9]*' runs/es/results.json | head -n 1 | grep -o '[0-9]*$')"
+    rows="$(($(wc -l < runs/es/metrics/train.csv) - 1))"
+    [ "$steps" -ge 120 ] && [ "$rows" -lt 50 ] || fail "--env-steps 120 ended at $rows episodes, $steps steps"
+    grep -q '"env_steps": 120' runs/es/config.json || fail "config.json lacks train.env_steps"
+    # the budget may grow on a resume, as --episodes may
+    expect 0 "done" "$cli" train --resume runs/es --env-steps 200
+    steps="$(grep -o '"env_steps": [0-9]*' runs/es/results.json | head -n 1 | grep -o '[0-9]*$')"
+    [ "$steps" -ge 200 ] || fail "the resumed run stopped at $steps steps"
+    expect 2 "env-steps" "$cli" train --algo maddpg --env-steps 0 --name bad --runs-dir runs
+    expect 2 "env.neighbours" "$cli" train --algo maddpg --set env.neighbours=-2 --name bad --runs-dir runs
+    [ ! -e runs/bad ] || fail "a refused run wrote its directory"
+    ;;
   matd3_resume)
     # MATD3's twin critics, delay counter and smoothing noise survive a resume exactly
     small=(--set learner.warmup_transitions=100 --set train.eval_every=5 --set train.eval_episodes=3

@@ -69,7 +69,7 @@ TEST_CASE("to_json writes enums as strings and from_json reads them back", "[con
 
   // the defaults round-trip too, and every key of the struct is written
   CHECK(Json(Json(FlockingConfig{}).get<FlockingConfig>()) == Json(FlockingConfig{}));
-  CHECK(Json(FlockingConfig{}).size() == 38);
+  CHECK(Json(FlockingConfig{}).size() == 39);
 }
 
 TEST_CASE("a JSON file only overrides the keys it names", "[config]") {
@@ -268,4 +268,22 @@ TEST_CASE("an obstacle set that cannot be placed is refused up front, naming the
   CHECK_NOTHROW(c.validate());
   c.num_obstacles = 10;
   CHECK_NOTHROW(c.validate());
+}
+
+TEST_CASE("env.neighbours: 0 keeps SPEC 3's observation, k sizes it by k alone", "[config]") {
+  FlockingConfig c;
+  CHECK(c.neighbours == 0);
+  CHECK(c.observation_dim() == 15);
+  c.neighbours = 6;
+  CHECK(c.observation_dim() == 2 + 30 + 7 + 2);
+  c.num_agents = 12;
+  CHECK(c.observation_dim() == 2 + 30 + 7 + 2);
+  c.neighbours = -1;
+  CHECK_THROWS_WITH(c.validate(), Catch::Contains("env.neighbours") && Catch::Contains("-1"));
+  c.neighbours = 1025;
+  CHECK_THROWS_WITH(c.validate(), Catch::Contains("env.neighbours"));
+  spa::Json j;
+  c.neighbours = 4;
+  spa::to_json(j, c);
+  CHECK(j.at("neighbours") == 4);
 }

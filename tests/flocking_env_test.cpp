@@ -753,3 +753,63 @@ TEST_CASE("flocking env: reward terms are in SPEC section 5's order", "[flocking
   CHECK(names[spa::kStep] == "step");
   CHECK(names[spa::kStab] == "stab");
 }
+
+TEST_CASE("neighbours: the k nearest, nearest first, with relative velocity and a presence flag",
+          "[env][obs][neighbours]") {
+  FlockingConfig c = small_config();
+  c.num_agents = 4;
+  c.neighbours = 2;
+  FlockingEnv env(c);
+  const auto& m = env.model();
+  // target 2, others 2 x 5, rays 7, velocity 2: the size no longer depends on n
+  REQUIRE(m.obs_dim == 21);
+  REQUIRE(env.observation_spec().slice("others").size == 10);
+  REQUIRE(env.observation_spec().slice("rays").offset == 12);
+  // from agent 0 at (100, 200): agent 2 is 36 px away, agents 1 and 3 both 101.8 px (a tie:
+  // the lower index first), so agent 0 sees 2 then 1; v_max = 10 px/step
+  FlockingState s = hand_state(m, {{100, 200}, {172, 272}, {100, 236}, {28, 128}},
+                               {{5, 0}, {0, 10}, {-5, 0}, kZero}, {460, 560});
+  const AgentArray& obs = env.set_state(s);
+  REQUIRE(obs.cols() == 21);
+  // entry 0: agent 2, offset (0, 36) / 720, relative velocity (-10, 0) / (2 * 10), present
+  CHECK(obs(0, 2) == Approx(0.0).margin(1e-15));
+  CHECK(obs(0, 3) == Approx(0.05));
+  CHECK(obs(0, 4) == Approx(-0.5));
+  CHECK(obs(0, 5) == Approx(0.0).margin(1e-15));
+  CHECK(obs(0, 6) == 1.0);
+  // entry 1: agent 1, offset (72, 72) / 720, relative velocity (-5, 10) / 20
+  CHECK(obs(0, 7) == Approx(0.1));
+  CHECK(obs(0, 8) == Approx(0.1));
+  CHECK(obs(0, 9) == Approx(-0.25));
+  CHECK(obs(0, 10) == Approx(0.5));
+  CHECK(obs(0, 11) == 1.0);
+  // agent 3 at (28, 128) sees agent 0 (101.8 px) before agent 2 (129.8 px)
+  CHECK(obs(3, 2) == Approx(0.1));
+  CHECK(obs(3, 3) == Approx(0.1));
+  CHECK(obs(3, 7) == Approx(0.1));
+  CHECK(obs(3, 8) == Approx(0.15));
+  // velocity stays last
+  CHECK(obs(0, 19) == Approx(0.5));
+}
+
+TEST_CASE("neighbours: fewer others than k are padded with zeros, presence 0", "[env][obs][neighbours]") {
+  FlockingConfig c = small_config();
+  c.neighbours = 4;  // 3 agents: two others, two padding entries
+  FlockingEnv env(c);
+  FlockingState s = hand_state(env.model(), {{100, 200}, {172, 272}, {28, 128}},
+                               {{5, 0}, kZero, kZero}, {460, 560});
+  const AgentArray& obs = env.set_state(s);
+  REQUIRE(obs.cols() == 2 + 20 + 7 + 2);
+  CHECK(obs(0, 6) == 1.0);
+  CHECK(obs(0, 11) == 1.0);
+  for (int col = 12; col < 22; ++col) CHECK(obs(0, col) == 0.0);
+  // the agents' indices do not matter: swapping two others (at distinct distances) leaves agent
+  // 0's entries as they are
+  FlockingState t = hand_state(env.model(), {{100, 200}, {28, 118}, {172, 272}},
+                               {{5, 0}, kZero, kZero}, {460, 560});
+  const AgentArray obs_t = env.set_state(t);
+  FlockingState u = hand_state(env.model(), {{100, 200}, {172, 272}, {28, 118}},
+                               {{5, 0}, kZero, kZero}, {460, 560});
+  const AgentArray obs_u = env.set_state(u);
+  for (int col = 2; col < 22; ++col) CHECK(obs_t(0, col) == obs_u(0, col));
+}

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include "flocking/flocking_env.hpp"
 #include "flocking/flocking_layout.hpp"
@@ -103,4 +104,23 @@ TEST_CASE("layout: the heading an observation implies (SPEC 3)", "[layout]") {
   obs[0] = obs[1] = obs[13] = 0.0;  // on the target, standing: +x
   h = layout.heading(obs);
   CHECK((h.x() == 1.0 && h.y() == 0.0));
+}
+
+TEST_CASE("layout: env.neighbours' entries, their stride and the padding", "[layout][neighbours]") {
+  FlockingConfig c;
+  c.neighbours = 3;
+  const FlockingLayout layout(c);
+  CHECK(layout.num_others() == 3);
+  CHECK(layout.other_stride() == 5);
+  CHECK(layout.rays() == 2 + 15);
+  CHECK(layout.observation_dim() == c.observation_dim());
+  std::vector<double> obs(layout.observation_dim(), 0.0);
+  obs[2 + 5 + 4] = 1.0;  // entry 1 present, entries 0 and 2 padding
+  obs[2 + 5] = 0.25;
+  CHECK_FALSE(layout.other_present(obs.data(), 0));
+  CHECK(layout.other_present(obs.data(), 1));
+  CHECK(layout.other(obs.data(), 1)[0] == 0.25);
+  const FlockingLayout plain{FlockingConfig{}};
+  CHECK(plain.other_stride() == 2);
+  CHECK(plain.other_present(obs.data(), 1));
 }

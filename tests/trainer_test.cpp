@@ -675,3 +675,41 @@ TEST_CASE("trainer: a non-finite loss stops the run and keeps the last good chec
   for (float w : policy->weights().params) REQUIRE(std::isfinite(w));
   CHECK(results.at("episodes").get<int>() > 0);
 }
+
+TEST_CASE("trainer: train.env_steps ends training with the episode that reaches it", "[trainer]") {
+  spa::test::PointFlockEnv env;
+  spa::test::SteerToTarget mu;
+  // the straight run's episodes and their cumulative env steps, from train.csv's lengths
+  const auto straight = fresh_dir("env_steps_straight");
+  spa::Trainer(tiny_learner("spa-marl"), tiny_train(16), env, mu, straight).run();
+  std::istringstream csv(spa::test::slurp(straight / "metrics" / "train.csv"));
+  std::string line;
+  std::getline(csv, line);  // header: episode,seed,outcome,length,...
+  std::vector<std::int64_t> steps;
+  while (std::getline(csv, line)) {
+    std::istringstream row(line);
+    std::string field;
+    for (int k = 0; k < 4; ++k) std::getline(row, field, ',');
+    steps.push_back((steps.empty() ? 0 : steps.back()) + std::stoll(field));
+  }
+  REQUIRE(steps.size() == 16);
+  // a budget one step past the end of episode 5: training ends with episode 6
+  auto tc = tiny_train(16);
+  tc.env_steps = steps[4] + 1;
+  const auto dir = fresh_dir("env_steps_budget");
+  const auto r = spa::Trainer(tiny_learner("spa-marl"), tc, env, mu, dir).run();
+  CHECK(r.status == spa::TrainStatus::kCompleted);
+  CHECK(r.episodes == 6);
+  CHECK(r.env_steps == steps[5]);
+  CHECK(lines(dir / "metrics" / "train.csv") == 1 + 6);
+  // the same run as the straight one up to there: the budget changes no episode
+  const std::string head = spa::test::slurp(dir / "metrics" / "train.csv");
+  CHECK(spa::test::slurp(straight / "metrics" / "train.csv").compare(0, head.size(), head) == 0);
+  // a budget exactly at an episode's end stops there; train.episodes still caps it
+  tc.env_steps = steps[2];
+  CHECK(spa::Trainer(tiny_learner("spa-marl"), tc, env, mu, fresh_dir("env_steps_exact")).run().episodes == 3);
+  tc.env_steps = steps[15] * 10;
+  CHECK(spa::Trainer(tiny_learner("spa-marl"), tc, env, mu, fresh_dir("env_steps_cap")).run().episodes == 16);
+  tc.env_steps = -1;
+  CHECK_THROWS_WITH(tc.validate(), Catch::Contains("train.env_steps"));
+}

@@ -37,6 +37,8 @@ void FlockingConfig::validate() const {
   // geometry
   require(num_agents >= 1, "env.num_agents", num_agents, ">= 1");
   require(num_obstacles >= 0, "env.num_obstacles", num_obstacles, ">= 0");
+  require(neighbours >= 0 && neighbours <= 1024, "env.neighbours", neighbours,
+          "0 (every other agent, in index order) or a count of nearest neighbours in [1, 1024]");
   require(positive(unit_px), "env.unit_px", unit_px, "a finite number > 0");
   require(positive(map_size), "env.map_size", map_size, "a finite number > 0 (units)");
   require(positive(agent_radius), "env.agent_radius", agent_radius, "a finite number > 0 (units)");
@@ -195,6 +197,7 @@ void to_json(Json& j, const FlockingConfig& c) {
   j = Json{
       {"num_agents", c.num_agents},
       {"num_obstacles", c.num_obstacles},
+      {"neighbours", c.neighbours},
       {"unit_px", c.unit_px},
       {"map_size", c.map_size},
       {"agent_radius", c.agent_radius},
@@ -238,6 +241,7 @@ void from_json(const Json& j, FlockingConfig& c) {
   ConfigReader r(j, "env");
   r.field("num_agents", c.num_agents)
       .field("num_obstacles", c.num_obstacles)
+      .field("neighbours", c.neighbours)
       .field("unit_px", c.unit_px)
       .field("map_size", c.map_size)
       .field("agent_radius", c.agent_radius)

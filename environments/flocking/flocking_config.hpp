@@ -27,6 +27,11 @@ struct FlockingConfig {
   // geometry (SPEC 1)
   int num_agents = 3;                  ///< n
   int num_obstacles = 10;              ///< m; the first ceil(m/2) are discs, the rest squares
+  /// k: each agent observes its k nearest others, nearest first, each as (relative position over
+  /// G, relative velocity over 2 v_max, 1), padded with zeros when fewer than k exist: an
+  /// observation whose size does not depend on n (docs/env.md, "Neighbours"). 0, the default:
+  /// every other agent's relative position, in index order (SPEC 3)
+  int neighbours = 0;
   double unit_px = 20.0;               ///< pixels per unit
   double map_size = 36.0;              ///< G, side of the square map, units
   double agent_radius = 0.2;           ///< D_agent, units
@@ -93,7 +98,9 @@ struct FlockingConfig {
   FlockingConfig resolved() const;
 
   /// Observation dimension per agent: 2 + 2(n-1) + num_rays + 2.
-  int observation_dim() const { return 2 + 2 * (num_agents - 1) + num_rays + 2; }
+  int observation_dim() const {
+    return 2 + (neighbours > 0 ? 5 * neighbours : 2 * (num_agents - 1)) + num_rays + 2;
+  }
   /// 3 for polar_vector's (magnitude, direction vector), else 2
   int action_dim() const { return action_mode == ActionMode::kPolarVector ? 3 : 2; }
   /// the periodic action component (the tanh angle of polar and polar_abs), or -1

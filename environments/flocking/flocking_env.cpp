@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/rng.hpp"
 #include "flocking/flocking_layout.hpp"
@@ -88,6 +90,7 @@ FlockingModel FlockingModel::from_checked_config(const FlockingConfig& c) {
   const FlockingLayout layout(c);
   m.obs_dim = layout.observation_dim();
   m.obs_others = layout.others();
+  m.neighbours = c.neighbours;
   m.obs_rays = layout.rays();
   m.obs_velocity = layout.velocity();
   return m;
@@ -303,6 +306,34 @@ void check_state_shapes(const FlockingModel& m, const FlockingState& s) {
 
 // --- observation ----------------------------------------------------------------------------
 
+namespace {
+
+// env.neighbours = k: the k nearest others, nearest first (ties: lower index first), each
+// (offset over G, relative velocity over 2 v_max, 1); zeros after the last when n - 1 < k
+void observe_neighbours(const FlockingModel& m, const FlockingState& s, int i, double* out) {
+  const int n = m.num_agents, k = m.neighbours;
+  const double inv_map = 1.0 / m.map, inv_speed = 0.5 / m.max_speed;
+  const Eigen::Vector2d p = row2(s.positions, i);
+  std::vector<std::pair<double, int>> by_distance;
+  by_distance.reserve(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j)
+    if (j != i) by_distance.emplace_back((row2(s.positions, j) - p).squaredNorm(), j);
+  const int seen = std::min(k, n - 1);
+  std::partial_sort(by_distance.begin(), by_distance.begin() + seen, by_distance.end());
+  std::fill(out, out + 5 * k, 0.0);
+  for (int e = 0; e < seen; ++e) {
+    const int j = by_distance[static_cast<std::size_t>(e)].second;
+    double* f = out + 5 * e;
+    f[0] = (s.positions(j, 0) - p.x()) * inv_map;
+    f[1] = (s.positions(j, 1) - p.y()) * inv_map;
+    f[2] = (s.velocities(j, 0) - s.velocities(i, 0)) * inv_speed;
+    f[3] = (s.velocities(j, 1) - s.velocities(i, 1)) * inv_speed;
+    f[4] = 1.0;
+  }
+}
+
+}  // namespace
+
 double observe_agent(const FlockingModel& m, const FlockingState& s, int i, double* row) {
   const int n = m.num_agents;
   const double inv_map = 1.0 / m.map;
@@ -311,10 +342,14 @@ double observe_agent(const FlockingModel& m, const FlockingState& s, int i, doub
   // relative positions, world frame
   row[0] = (s.target.x() - p.x()) * inv_map;
   row[1] = (s.target.y() - p.y()) * inv_map;
-  for (int j = 0, col = m.obs_others; j < n; ++j) {
-    if (j == i) continue;
-    row[col++] = (s.positions(j, 0) - p.x()) * inv_map;
-    row[col++] = (s.positions(j, 1) - p.y()) * inv_map;
+  if (m.neighbours == 0) {
+    for (int j = 0, col = m.obs_others; j < n; ++j) {
+      if (j == i) continue;
+      row[col++] = (s.positions(j, 0) - p.x()) * inv_map;
+      row[col++] = (s.positions(j, 1) - p.y()) * inv_map;
+    }
+  } else {
+    observe_neighbours(m, s, i, row + m.obs_others);
   }
 
   // rangefinders: hit distances from the centre, first held in the ray slots of the row; shapes

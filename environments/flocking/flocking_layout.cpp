@@ -37,9 +37,10 @@ void action_to_force(ActionMode mode, const double* u, double max_force, double&
 }
 
 FlockingLayout::FlockingLayout(const FlockingConfig& env)
-    : num_others_(env.num_agents - 1),
+    : num_others_(env.neighbours > 0 ? env.neighbours : env.num_agents - 1),
+      other_stride_(env.neighbours > 0 ? 5 : 2),
       num_rays_(env.num_rays),
-      rays_(2 + 2 * (env.num_agents - 1)),
+      rays_(2 + other_stride_ * num_others_),
       velocity_(rays_ + env.num_rays),
       action_dim_(env.action_dim()),
       action_mode_(env.action_mode),
@@ -49,7 +50,7 @@ FlockingLayout::FlockingLayout(const FlockingConfig& env)
 
 std::vector<Slice> FlockingLayout::observation_slices() const {
   return {{"target", target(), 2},
-          {"others", others(), 2 * num_others_},
+          {"others", others(), other_stride_ * num_others_},
           {"rays", rays_, num_rays_},
           {"velocity", velocity_, 2}};
 }

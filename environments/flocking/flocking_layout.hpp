@@ -27,11 +27,22 @@ class FlockingLayout {
  public:
   explicit FlockingLayout(const FlockingConfig& env);
 
-  // observation columns (SPEC 3), each normalised: target - self over G (2), the n - 1 others'
-  // offsets over G (2 each), the rangefinder readings over d_detect, the velocity over v_max (2)
+  // observation columns (SPEC 3), each normalised: target - self over G (2), the others, the
+  // rangefinder readings over d_detect, the velocity over v_max (2). The others: the n - 1 others'
+  // offsets over G in index order (2 each), or under env.neighbours = k the k nearest, nearest
+  // first, each (offset over G, relative velocity over 2 v_max, present 1 / padding 0)
   int target() const { return 0; }
   int others() const { return 2; }
+  /// entries in the others' slice: n - 1, or k
   int num_others() const { return num_others_; }
+  /// columns per entry: 2, or 5 under env.neighbours
+  int other_stride() const { return other_stride_; }
+  /// entry j's offset (2 columns; then its relative velocity when other_stride() is 5)
+  const double* other(const double* obs, int j) const { return obs + 2 + j * other_stride_; }
+  /// whether entry j is an agent (false only for the padding of env.neighbours)
+  bool other_present(const double* obs, int j) const {
+    return other_stride_ == 2 || obs[2 + j * other_stride_ + 4] > 0.5;
+  }
   int rays() const { return rays_; }
   int num_rays() const { return num_rays_; }
   int velocity() const { return velocity_; }
@@ -62,7 +73,7 @@ class FlockingLayout {
   }
 
  private:
-  int num_others_ = 0, num_rays_ = 0, rays_ = 0, velocity_ = 0, action_dim_ = 2;
+  int num_others_ = 0, other_stride_ = 2, num_rays_ = 0, rays_ = 0, velocity_ = 0, action_dim_ = 2;
   ActionMode action_mode_ = ActionMode::kCartesian;
   double max_force_ = 0.0;       // units/step^2
   double speed_scale_px_ = 0.0;  // observation -> px/step: max_speed * unit_px

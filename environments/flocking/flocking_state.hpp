@@ -61,6 +61,7 @@ struct FlockingModel {
 
   int obs_dim = 0;
   int obs_others = 0;           ///< column of the first other-agent entry
+  int neighbours = 0;           ///< env.neighbours (0: every other agent in index order)
   int obs_rays = 0;             ///< column of the first rangefinder
   int obs_velocity = 0;         ///< column of the velocity
 

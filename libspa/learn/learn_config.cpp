@@ -160,6 +160,7 @@ void LearnerConfig::validate() const {
 void TrainConfig::validate() const {
   require(episodes >= 1 && episodes < (std::int64_t{1} << 32), "train.episodes", episodes,
           "an integer in [1, 2^32)");
+  require(env_steps >= 0, "train.env_steps", env_steps, "an integer >= 0 (0 = no budget in env steps)");
   require(seed < (std::uint64_t{1} << 30), "train.seed", seed,
           "an integer in [0, 2^30) (training episode seeds are 2^62 | seed << 32 | episode)");
   require(eval_every >= 0, "train.eval_every", eval_every, "an integer >= 0 (0 = never)");
@@ -265,6 +266,7 @@ void from_json(const Json& j, LearnerConfig& c) {
 
 void to_json(Json& j, const TrainConfig& c) {
   j = Json{{"episodes", c.episodes},
+           {"env_steps", c.env_steps},
            {"seed", c.seed},
            {"eval_every", c.eval_every},
            {"eval_episodes", c.eval_episodes},
@@ -282,6 +284,7 @@ void to_json(Json& j, const TrainConfig& c) {
 void from_json(const Json& j, TrainConfig& c) {
   ConfigReader r(j, "train");
   r.field("episodes", c.episodes)
+      .field("env_steps", c.env_steps)
       .field("seed", c.seed)
       .field("eval_every", c.eval_every)
       .field("eval_episodes", c.eval_episodes)

@@ -101,6 +101,10 @@ struct LearnerConfig {
 
 struct TrainConfig {
   std::int64_t episodes = 200000;  ///< E, training episodes (RL algos; BC uses bc_episodes)
+  /// A budget in env steps besides E (RL algos): training ends with the episode during which
+  /// the env-step count reaches it, or after E episodes, whichever comes first. 0: none. At
+  /// larger n episodes are shorter, so equal budgets in steps compare equal transitions.
+  std::int64_t env_steps = 0;
   std::uint64_t seed = 0;          ///< run seed, < 2^30: networks, noise, sampling, episode seeds
   int eval_every = 1000;           ///< training episodes between two evaluations (0 = never)
   int eval_episodes = 100;         ///< episodes of each periodic evaluation

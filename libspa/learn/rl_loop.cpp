@@ -27,9 +27,9 @@ class RlLoop final : public TrainingRun {
     learner_ = std::make_unique<Learner>(lc, n_, obs_dim_, act_dim_, init_rng);
   }
 
-  /// One env step of Algorithm 1; false once train.episodes are done.
+  /// One env step of Algorithm 1; false once the budget is spent.
   bool advance(const ProgressCallback& report) override {
-    if (state_.episode >= tc_.episodes) return false;
+    if (budget_spent()) return false;
     sigma_ = noise_sigma(state_.episode);
     if (!state_.in_episode) begin_episode();
     learner_->act(obs_, policy_action_);
@@ -44,10 +44,17 @@ class RlLoop final : public TrainingRun {
     if (tc_.save_every > 0 && state_.episode % tc_.save_every == 0)
       save_snapshot("episode", state_.episode);
     if (report) report(progress());
-    return state_.episode < tc_.episodes;
+    return !budget_spent();
   }
 
  private:
+  /// train.episodes done, or train.env_steps reached (checked between episodes only, so that
+  /// every run ends on an episode's end).
+  bool budget_spent() const {
+    return state_.episode >= tc_.episodes ||
+           (tc_.env_steps > 0 && state_.env_steps >= tc_.env_steps && !state_.in_episode);
+  }
+
   /// sigma_e = max(sigma_min, sigma_0 * decay^e) of episode e.
   double noise_sigma(std::int64_t e) const {
     return std::max(lc_.noise_sigma_min,

@@ -65,8 +65,8 @@ Json TrainingRun::fingerprint() const {
   Json train;
   to_json(train, tc_);
   // budget and bookkeeping may change between a run and its resumption
-  for (const char* key : {"episodes", "bc_iterations", "threads", "save_every", "bc_save_every",
-                          "progress_window"})
+  for (const char* key : {"episodes", "env_steps", "bc_iterations", "threads", "save_every",
+                          "bc_save_every", "progress_window"})
     train.erase(key);
   Json learner_json;
   to_json(learner_json, lc_);

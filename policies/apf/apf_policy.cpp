@@ -70,13 +70,16 @@ ApfForces ApfPolicy::apf_forces(const double* obs) const {
   if (d_tar > 0.0)
     f.nav = (*apf_.beta_nav * std::min(d_tar, *apf_.arrival_distance) / d_tar) * to_target;
 
-  // flocking and crossing both read the other agents' offsets (units)
+  // flocking and crossing both read the other agents' offsets (units); under env.neighbours
+  // the flock is the agent's neighbours, the padding skipped
   Eigen::Vector2d offset_sum = Eigen::Vector2d::Zero();
   const double d_cross = apf_.crossing_safe_distance;
-  const int others = layout_.others();
+  int present = 0;
   for (int j = 0; j < layout_.num_others(); ++j) {
-    const Eigen::Vector2d rel(obs[others + 2 * j] * position_scale_,
-                              obs[others + 2 * j + 1] * position_scale_);
+    if (!layout_.other_present(obs, j)) continue;
+    ++present;
+    const double* o = layout_.other(obs, j);
+    const Eigen::Vector2d rel(o[0] * position_scale_, o[1] * position_scale_);
     offset_sum += rel;
     const double d_j = rel.norm();
     if (d_j >= d_cross) continue;
@@ -89,8 +92,13 @@ ApfForces ApfPolicy::apf_forces(const double* obs) const {
   }
 
   // flocking: a constant pull of beta_flock * d_fs once outside d_fs of the flock centre
-  if (layout_.num_others() > 0) {
-    const Eigen::Vector2d to_centre = offset_sum / centre_divisor_;
+  if (present > 0) {
+    // the n - 1 others (or n with self under flock_centre = all); under env.neighbours those
+    // present
+    const double divisor = layout_.other_stride() == 2
+                               ? centre_divisor_
+                               : (env_.flock_centre == FlockCentre::kAll ? present + 1 : present);
+    const Eigen::Vector2d to_centre = offset_sum / divisor;
     const double d_f = to_centre.norm();
     if (d_f > apf_.flock_safe_distance)
       f.flock = (apf_.beta_flock * apf_.flock_safe_distance / d_f) * to_centre;

@@ -56,10 +56,13 @@ BoidsForces BoidsPolicy::forces(const double* obs) const {
 
   // separation and cohesion from the others' offsets
   const FlockingLayout& layout = apf_.layout();
-  const int others = layout.num_others(), others_at = layout.others();
+  int others = 0;  // present (under env.neighbours the padding is skipped)
   Eigen::Vector2d offset_sum = Eigen::Vector2d::Zero();
-  for (int j = 0; j < others; ++j) {
-    const Eigen::Vector2d rel(obs[others_at + 2 * j] * scale, obs[others_at + 2 * j + 1] * scale);
+  for (int j = 0; j < layout.num_others(); ++j) {
+    if (!layout.other_present(obs, j)) continue;
+    ++others;
+    const double* o = layout.other(obs, j);
+    const Eigen::Vector2d rel(o[0] * scale, o[1] * scale);
     offset_sum += rel;
     const double d = rel.norm();
     if (d > 0.0 && d < boids_.separation_distance)

@@ -106,15 +106,16 @@ OlfatiSaberForces OlfatiSaberPolicy::forces(const double* obs) const {
   const FlockingConfig& env = env_;
   const double scale = env.map_size;  // observation -> units
   const double eps = c_.epsilon;
-  const int others = layout_.num_others(), others_at = layout_.others();
+  const int others = layout_.num_others();
   const int rays_at = layout_.rays(), v_at = layout_.velocity();
   const Eigen::Vector2d p(obs[v_at] * env.max_speed, obs[v_at + 1] * env.max_speed);
   OlfatiSaberForces f;
 
   // alpha: the lattice among the agents (gradient term only, see the header)
   for (int j = 0; j < others; ++j) {
-    const Eigen::Vector2d q_ij(obs[others_at + 2 * j] * scale,
-                               obs[others_at + 2 * j + 1] * scale);  // q_j - q_i
+    if (!layout_.other_present(obs, j)) continue;  // env.neighbours' padding
+    const double* o = layout_.other(obs, j);
+    const Eigen::Vector2d q_ij(o[0] * scale, o[1] * scale);  // q_j - q_i
     const double d = q_ij.norm();
     const Eigen::Vector2d n_ij = q_ij / std::sqrt(1.0 + eps * d * d);
     f.alpha += c_.c1_alpha * phi_alpha(sigma_norm(d, eps)) * n_ij;

@@ -33,10 +33,12 @@ struct TrainOptions {
   std::string algo = "spa-marl";
   std::string prior;          ///< empty: train.prior of the config (apf)
   std::int64_t episodes = 0;  ///< unless given: train.episodes of the config
+  std::int64_t env_steps = 0;  ///< unless given: train.env_steps of the config
   std::string seed;           ///< empty: train.seed of the config
   std::vector<std::string> seeds;  ///< --seeds: a pack, trained in lock-step
   int threads = 0;            ///< unless given: train.threads of the config
   CLI::Option* episodes_flag = nullptr;
+  CLI::Option* env_steps_flag = nullptr;
   CLI::Option* threads_flag = nullptr;
   CLI::Option* name_flag = nullptr;
   ConfigFlags config;
@@ -175,6 +177,10 @@ std::vector<Member> fresh_members(const TrainOptions& opt) {
       require(opt.episodes > 0, "--episodes", opt.episodes, ">= 1");
       flags.overrides.push_back("train.episodes=" + std::to_string(opt.episodes));
     }
+    if (opt.env_steps_flag->count() > 0) {
+      require(opt.env_steps > 0, "--env-steps", opt.env_steps, ">= 1");
+      flags.overrides.push_back("train.env_steps=" + std::to_string(opt.env_steps));
+    }
     if (!seed.empty()) flags.overrides.push_back("train.seed=" + seed);
     if (!opt.prior.empty()) flags.overrides.push_back("train.prior=" + opt.prior);
     if (opt.threads_flag->count() > 0) {
@@ -213,7 +219,7 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
       !opt.seed.empty() ||
       !opt.seeds.empty())
     throw std::invalid_argument("--resume continues a run with its own config.json; "
-                                "only --episodes and --threads may change");
+                                "only --episodes, --env-steps and --threads may change");
   std::vector<fs::path> dirs = {dir};
   if (fs::exists(RunDir(dir).pack())) {
     // a pack is resumed whole, from any of its members
@@ -237,6 +243,7 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
     m.dir = d;
     m.cfg = experiment_from_json(read_json_file(RunDir(d).config()));
     if (opt.episodes_flag->count() > 0) m.cfg.train.episodes = opt.episodes;
+    if (opt.env_steps_flag->count() > 0) m.cfg.train.env_steps = opt.env_steps;
     if (opt.threads_flag->count() > 0) m.cfg.train.threads = opt.threads;
     m.cfg.train.validate();
     members.push_back(std::move(m));
@@ -389,7 +396,13 @@ void setup_train(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--prior", opt->prior,
                   "the sub-optimal policy mu of SPA-MARL's targets and BC's data: " + join(prior_names(), " | ") +
                       " (default: train.prior = " + TrainConfig{}.prior + ")");
-  opt->episodes_flag = cmd->add_option("--episodes", opt->episodes, "training episodes (default: train.episodes = 200000)");
+  opt->episodes_flag = cmd->add_option("--episodes", opt->episodes,
+                                       "training episodes (default: train.episodes = " +
+                                           std::to_string(TrainConfig{}.episodes) + ")");
+  opt->env_steps_flag = cmd->add_option(
+      "--env-steps", opt->env_steps,
+      "a budget in env steps besides --episodes: training ends with the episode that reaches it "
+      "(default: train.env_steps = 0, none)");
   auto* seed = cmd->add_option("--seed", opt->seed, "run seed (default: train.seed = 0)");
   cmd->add_option("--seeds", opt->seeds,
                   "comma-separated seeds trained side by side in one process (a pack): one run "
