@@ -32,10 +32,10 @@ case "$case_name" in
     expect 0 '"num_obstacles": 4' "$cli" config --config d.json --set env.num_obstacles=4
     # the defaults' two deviations from SPEC, and the preset that restores SPEC as written
     grep -q '"proximity_unit": "units"' d.json && grep -q '"action_mode": "cartesian"' d.json &&
-      grep -q '"angle_component": -1' d.json || fail "the defaults are not units + cartesian actions"
+      grep -q '"angle_component": "auto"' d.json || fail "the defaults are not units + cartesian actions"
     "$cli" config --preset literal > lit.json || fail "--preset literal failed"
     grep -q '"proximity_unit": "px"' lit.json && grep -q '"proximity_penalty": "every_step"' lit.json &&
-      grep -q '"action_mode": "polar"' lit.json && grep -q '"angle_component": 1' lit.json ||
+      grep -q '"action_mode": "polar"' lit.json && grep -q '"angle_component": "auto"' lit.json ||
       fail "--preset literal is not SPEC 2 and 5 as written"
     # the preset comes first: --set still overrides it
     expect 0 '"proximity_unit": "units"' "$cli" config --preset literal --set env.proximity_unit=units

@@ -25,7 +25,7 @@ TEST_CASE("learn config: defaults are the paper's and valid", "[learn_config]") 
   CHECK(lc.ou_theta == 0.15);
   CHECK(lc.grad_clip_norm == 0.0);
   CHECK(lc.preact_penalty == 0.0);
-  CHECK(lc.angle_component == -1);  // the default cartesian actions have no periodic component
+  CHECK_FALSE(lc.angle_component.has_value());  // auto: the env's declared periodic component
   CHECK(tc.episodes == 200000);
   CHECK(tc.eval_episodes == 100);
   CHECK(tc.bc_episodes == 8000);
@@ -118,4 +118,25 @@ TEST_CASE("learn config: JSON round trip, presets and unknown keys", "[learn_con
   from_json(j, tb);
   CHECK(tb.episodes == 77);
   CHECK_THROWS_WITH(from_json(spa::Json{{"epsiodes", 1}}, tb), Catch::Contains("train.epsiodes"));
+}
+
+TEST_CASE("learn config: angle_component is auto, or a number the env must declare", "[learn_config]") {
+  spa::LearnerConfig c;
+  spa::Json j;
+  to_json(j, c);
+  CHECK(j.at("angle_component") == "auto");
+  spa::LearnerConfig back;
+  back.angle_component = 1;
+  from_json(j, back);
+  CHECK_FALSE(back.angle_component.has_value());
+  // a document of a build before auto, with its number, still reads
+  from_json(spa::Json{{"angle_component", -1}}, back);
+  REQUIRE(back.angle_component.has_value());
+  CHECK(*back.angle_component == -1);
+  from_json(spa::Json{{"angle_component", 1}}, back);
+  CHECK(*back.angle_component == 1);
+  CHECK_THROWS_WITH(from_json(spa::Json{{"angle_component", "angle"}}, back),
+                    Catch::Contains("learner.angle_component") && Catch::Contains("\"auto\""));
+  back.angle_component = -2;
+  CHECK_THROWS_WITH(back.validate(), Catch::Contains("learner.angle_component"));
 }

@@ -167,7 +167,7 @@ bool ReferenceLearner::update(const ReplayBuffer& buffer, const std::vector<std:
       std::vector<torch::Tensor> next_actions;  // a'_j = pi'_j(o'_j), + eps under matd3
       for (int j = 0; j < n; ++j) {
         auto a2 = torch::tanh(agents_[j].target_actor_pre->forward(agent_columns(o2, j, O)));
-        if (eps.defined()) a2 = into_box(a2 + eps[j][i], cfg_.angle_component);
+        if (eps.defined()) a2 = into_box(a2 + eps[j][i], cfg_.angle_component.value_or(-1));
         next_actions.push_back(a2);
       }
       auto q_next = target_q(next_actions);
@@ -213,7 +213,8 @@ bool ReferenceLearner::update(const ReplayBuffer& buffer, const std::vector<std:
             ag.critic->forward(torch::cat({o, torch::cat(mu_actions, 1)}, 1)).squeeze(1);
         mask = (q_mu > q_pi.detach()).to(torch::kFloat32);
       }
-      loss = loss + alpha * (clone_distance(pi, mu_own, cfg_.angle_component) * mask).mean();
+      const int periodic = cfg_.angle_component.value_or(-1);
+      loss = loss + alpha * (clone_distance(pi, mu_own, periodic) * mask).mean();
     }
     // OpenAI MADDPG's stabiliser (off by default): keeps the output tanh from saturating
     if (cfg_.preact_penalty > 0) loss = loss + cfg_.preact_penalty * pre.pow(2).mean();

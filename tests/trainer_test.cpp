@@ -593,8 +593,11 @@ TEST_CASE("trainer: the learner's periodic component must be the env's", "[train
   auto lc = tiny_learner("spa-marl");  // angle_component 1
   CHECK_THROWS_WITH(spa::Trainer(lc, tiny_train(2), NoPeriodic(), spa::test::SteerToTarget(), dir),
                     Catch::Contains("learner.angle_component = 1") &&
-                        Catch::Contains("set learner.angle_component=-1"));
+                        Catch::Contains("set learner.angle_component=auto (or -1)"));
   lc.angle_component = -1;
+  CHECK_NOTHROW(spa::Trainer(lc, tiny_train(2), NoPeriodic(), spa::test::SteerToTarget(), dir));
+  // auto, the default: the env's declared component, with no setting to keep in step
+  lc.angle_component.reset();
   CHECK_NOTHROW(spa::Trainer(lc, tiny_train(2), NoPeriodic(), spa::test::SteerToTarget(), dir));
 }
 

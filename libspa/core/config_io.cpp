@@ -29,6 +29,21 @@ ConfigReader& ConfigReader::auto_field(const char* key, std::optional<double>& o
   return *this;
 }
 
+ConfigReader& ConfigReader::auto_field(const char* key, std::optional<int>& out) {
+  seen_.insert(key);
+  auto it = j_.find(key);
+  if (it == j_.end()) return *this;
+  if (it->is_string() && it->get<std::string>() == "auto") {
+    out.reset();
+  } else if (it->is_number_integer()) {
+    out = it->get<int>();
+  } else {
+    throw std::invalid_argument("invalid " + path(key) + " = " + it->dump() +
+                                ": expected an integer or \"auto\"");
+  }
+  return *this;
+}
+
 const Json* ConfigReader::section(const char* key) {
   seen_.insert(key);
   auto it = j_.find(key);
@@ -133,9 +148,10 @@ void apply_override(Json& root, std::string_view assignment) {
                           (node->is_boolean() && value.is_boolean()) ||
                           (node->is_string() && value.is_string()) ||
                           (node->is_array() && value.is_array()) ||
-                          // a length with an n-dependent default (ConfigReader::auto_field)
+                          // a length with an n-dependent default, or an index another part
+                          // declares (ConfigReader::auto_field)
                           (*node == "auto" && value.is_number()) ||
-                          (node->is_number_float() && value == "auto");
+                          (node->is_number() && value == "auto");
   if (!compatible)
     throw std::invalid_argument("invalid --set " + key + " = " + text + ": expected " +
                                 json_kind(*node));

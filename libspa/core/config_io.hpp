@@ -67,6 +67,8 @@ class ConfigReader {
 
   /// A length that defaults to a rule of other fields: a number, or the string "auto" (nullopt).
   ConfigReader& auto_field(const char* key, std::optional<double>& out);
+  /// An index that defaults to what another part declares: an integer, or "auto" (nullopt).
+  ConfigReader& auto_field(const char* key, std::optional<int>& out);
 
   /// An enum stored as one of the given names.
   template <class E>
@@ -149,6 +151,7 @@ class ConfigReader {
 
 /// What auto_field() reads back: the number, or "auto" for nullopt.
 inline Json auto_json(const std::optional<double>& v) { return v ? Json(*v) : Json("auto"); }
+inline Json auto_json(const std::optional<int>& v) { return v ? Json(*v) : Json("auto"); }
 
 /// Name of an enum value from the same table enum_field() reads.
 template <class E>

@@ -60,8 +60,7 @@ std::string preset_list() {
 
 Json preset_patch(const std::string& name) {
   if (name == "literal")
-    return Json{{"env", {{"action_mode", "polar"}, {"proximity_unit", "px"}, {"proximity_penalty", "every_step"}}},
-                {"learner", {{"angle_component", 1}}}};
+    return Json{{"env", {{"action_mode", "polar"}, {"proximity_unit", "px"}, {"proximity_penalty", "every_step"}}}};
   throw std::invalid_argument("invalid --preset = " + name + ": expected " + preset_list());
 }
 

@@ -143,8 +143,9 @@ void LearnerConfig::validate() const {
           "a number in (0, 1]");
   require(noise_sigma_min >= 0 && noise_sigma_min <= noise_sigma, "learner.noise_sigma_min",
           noise_sigma_min, "a number in [0, learner.noise_sigma]");
-  require(angle_component >= -1, "learner.angle_component", angle_component,
-          "an action index, or -1 for none");
+  if (angle_component)
+    require(*angle_component >= -1, "learner.angle_component", *angle_component,
+            "an action index, -1 for none, or \"auto\" (the env's declared one)");
   require(base == BaseLearner::kMaddpg || base == BaseLearner::kMatd3, "learner.base",
           static_cast<int>(base), "maddpg | matd3");
   require(std::isfinite(target_noise_sigma) && target_noise_sigma >= 0, "learner.target_noise_sigma",
@@ -213,7 +214,7 @@ void to_json(Json& j, const LearnerConfig& c) {
            {"noise_decay", c.noise_decay},
            {"noise_sigma_min", c.noise_sigma_min},
            {"ou_theta", c.ou_theta},
-           {"angle_component", c.angle_component},
+           {"angle_component", auto_json(c.angle_component)},
            {"target_noise_sigma", c.target_noise_sigma},
            {"target_noise_clip", c.target_noise_clip},
            {"policy_delay", c.policy_delay},
@@ -254,7 +255,7 @@ void from_json(const Json& j, LearnerConfig& c) {
       .field("noise_decay", c.noise_decay)
       .field("noise_sigma_min", c.noise_sigma_min)
       .field("ou_theta", c.ou_theta)
-      .field("angle_component", c.angle_component)
+      .auto_field("angle_component", c.angle_component)
       .field("target_noise_sigma", c.target_noise_sigma)
       .field("target_noise_clip", c.target_noise_clip)
       .field("policy_delay", c.policy_delay)

@@ -3,6 +3,7 @@
 // defaults are the paper's hyper-parameters; no torch here, so the CLI can include this cheaply.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -78,9 +79,11 @@ struct LearnerConfig {
 
   /// Index of the periodic action component (the angle u1 = phi / pi of env.action_mode =
   /// polar, SPEC 2): its exploration noise wraps and its difference in the cloning distance is
-  /// wrapped modulo 2 into [-1, 1). -1 (the default, for the cartesian actions): none. The
-  /// trainer checks it against the env's declared action spec.
-  int angle_component = -1;
+  /// wrapped modulo 2 into [-1, 1); -1: none. "auto" (nullopt, the default): the one the env's
+  /// action spec declares (BoxSpec::periodic; env.action_mode sets it), which the trainer puts
+  /// here; a number given must equal it. A Learner built directly takes it as given (nullopt:
+  /// none).
+  std::optional<int> angle_component;
 
   // matd3 only (TD3's defaults, in the normalised action units)
   double target_noise_sigma = 0.2;  ///< std of the noise added to pi'(o') in the critic target

@@ -33,26 +33,29 @@ Trainer::Trainer(const LearnerConfig& learner, const TrainConfig& train, const M
   // a bad SPA_ISA at the first update
   env.episode_spec().validate();
   cpu_isa();
-  // the periodic component the learner wraps must be the one the env declares
+  // the periodic component the learner wraps: the one the env declares (learner.angle_component
+  // = auto, the default), or a number given, which must equal it
   const auto& periodic = env.action_spec().periodic;
-  if (!periodic.empty()) {
-    int declared = -1;
-    for (int k = 0; k < static_cast<int>(periodic.size()); ++k)
-      if (periodic[k]) declared = k;
-    if (declared != learner.angle_component)
-      throw std::invalid_argument(
-          "invalid learner.angle_component = " + std::to_string(learner.angle_component) +
-          ": the env's periodic action component is " + std::to_string(declared) +
-          " (-1: none; env.action_mode sets it); set learner.angle_component=" +
-          std::to_string(declared));
+  int declared = -1;
+  for (int k = 0; k < static_cast<int>(periodic.size()); ++k)
+    if (periodic[k]) declared = k;
+  LearnerConfig resolved = learner;
+  if (!learner.angle_component) {
+    resolved.angle_component = declared;
+  } else if (!periodic.empty() && *learner.angle_component != declared) {
+    throw std::invalid_argument(
+        "invalid learner.angle_component = " + std::to_string(*learner.angle_component) +
+        ": the env's periodic action component is " + std::to_string(declared) +
+        " (-1: none; env.action_mode sets it); set learner.angle_component=auto (or " +
+        std::to_string(declared) + ")");
   }
-  if (learner.angle_component >= act_dim)
+  if (*resolved.angle_component >= act_dim)
     throw std::invalid_argument("invalid learner.angle_component = " +
-                                std::to_string(learner.angle_component) +
+                                std::to_string(*resolved.angle_component) +
                                 ": expected -1 or an action index < " + std::to_string(act_dim));
-  impl_->run = is_behaviour_cloning(learner)
-                   ? make_bc_pipeline(learner, train, env, mu, std::move(run_dir))
-                   : make_rl_loop(learner, train, env, mu, std::move(run_dir));
+  impl_->run = is_behaviour_cloning(resolved)
+                   ? make_bc_pipeline(resolved, train, env, mu, std::move(run_dir))
+                   : make_rl_loop(resolved, train, env, mu, std::move(run_dir));
 }
 
 Trainer::~Trainer() = default;
