@@ -7,6 +7,7 @@
 
 #include "core/rng.hpp"
 #include "flocking/flocking_env.hpp"
+#include "flocking/flocking_layout.hpp"
 
 namespace spa {
 
@@ -184,6 +185,8 @@ void FlockingConfig::validate_obstacle_layout() const {
     }
   }
 }
+
+int FlockingConfig::observation_dim() const { return FlockingLayout(*this).observation_dim(); }
 
 FlockingConfig FlockingConfig::resolved() const {
   FlockingConfig c = *this;

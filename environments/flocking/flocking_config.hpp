@@ -97,10 +97,9 @@ struct FlockingConfig {
   /// A copy with every "auto" replaced by its value.
   FlockingConfig resolved() const;
 
-  /// Observation dimension per agent: 2 + 2(n-1) + num_rays + 2.
-  int observation_dim() const {
-    return 2 + (neighbours > 0 ? 5 * neighbours : 2 * (num_agents - 1)) + num_rays + 2;
-  }
+  /// Observation dimension per agent (FlockingLayout's): 2 + 2(n-1) + num_rays + 2, or
+  /// 2 + 5k + num_rays + 2 under env.neighbours = k.
+  int observation_dim() const;
   /// 3 for polar_vector's (magnitude, direction vector), else 2
   int action_dim() const { return action_mode == ActionMode::kPolarVector ? 3 : 2; }
   /// the periodic action component (the tanh angle of polar and polar_abs), or -1

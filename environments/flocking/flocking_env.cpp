@@ -314,8 +314,9 @@ void observe_neighbours(const FlockingModel& m, const FlockingState& s, int i, d
   const int n = m.num_agents, k = m.neighbours;
   const double inv_map = 1.0 / m.map, inv_speed = 0.5 / m.max_speed;
   const Eigen::Vector2d p = row2(s.positions, i);
-  std::vector<std::pair<double, int>> by_distance;
-  by_distance.reserve(static_cast<std::size_t>(n));
+  // scratch kept per thread (the vec env steps envs on a pool): no allocation per agent and step
+  thread_local std::vector<std::pair<double, int>> by_distance;
+  by_distance.clear();
   for (int j = 0; j < n; ++j)
     if (j != i) by_distance.emplace_back((row2(s.positions, j) - p).squaredNorm(), j);
   const int seen = std::min(k, n - 1);

@@ -56,7 +56,8 @@ Learner::Learner(const LearnerConfig& cfg, int num_agents, int obs_dim, int act_
       batch_(cfg.batch_size), actor_(mlp(n_, obs_dim, cfg.actor_hidden, act_dim, true)),
       target_actor_(actor_), actor_adam_(actor_.params().size(), adam(cfg, cfg.actor_lr)),
       batch_in_(n_, obs_dim, act_dim, batch_, cfg.critic_target == CriticTarget::kSpa ? 2 : 1,
-                evaluates_q_mu() ? 2 : 1) {
+                evaluates_q_mu() ? 2 : 1,
+                evaluates_q_mu() && cfg.mu_reference == MuReference::kAll) {
   const std::int64_t n = n_, B = batch_;
   const nn::Mlp critic(mlp(n, batch_in_.critic_in.cols, cfg.critic_hidden, 1, false));
   actor_.reset_parameters(init_rng);

@@ -14,9 +14,10 @@ namespace spa {
 
 struct MiniBatch {
   /// n agents, observations O, actions A, B samples per agent; next_halves 1 or 2 (SPA's two
-  /// target candidates), actor_halves 1 or 2 (Q_pi, and Q_mu when it is evaluated).
+  /// target candidates: then mu_next_own is gathered), actor_halves 1 or 2 (Q_pi, and Q_mu when
+  /// it is evaluated); mu_of_every_agent: gather mu_all (Q_mu with mu in every agent's slot).
   MiniBatch(std::int64_t n, std::int64_t O, std::int64_t A, std::int64_t B,
-            std::int64_t next_halves, std::int64_t actor_halves);
+            std::int64_t next_halves, std::int64_t actor_halves, bool mu_of_every_agent);
 
   /// Fills every field from the buffer; indices [n * B], agent i's sample b at i * B + b.
   void gather(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices);
@@ -31,8 +32,8 @@ struct MiniBatch {
   nn::Tensor3 next_critic_in;   ///< [n, halves B, D]   o' in each half; actions: the learner's
   nn::Tensor3 actor_q_in;       ///< [n, halves B, D]   the actor pass's critic input (learner)
   nn::Tensor3 mu_own;           ///< [n, B, A]          mu(o_i)
-  nn::Tensor3 mu_all;           ///< [n, B, n A]        mu(o_j) for every j
-  nn::Tensor3 mu_next_own;      ///< [n, B, A]          mu(o'_i)
+  nn::Tensor3 mu_all;           ///< [n, B, n A]        mu(o_j) for every j (else empty)
+  nn::Tensor3 mu_next_own;      ///< [n, B, A]          mu(o'_i) (SPA's target; else empty)
   std::vector<float> reward;          ///< [n B]  r_i
   std::vector<float> not_terminated;  ///< [n B]  0 where terminated (a timeout bootstraps)
 };

@@ -27,9 +27,6 @@ Mlp::Mlp(MlpShape shape) : shape_(std::move(shape)), params_(shape_.groups) {
   layers_ = build(shape_, params_);
 }
 
-Mlp::Mlp(const Mlp& other) = default;
-Mlp& Mlp::operator=(const Mlp& other) = default;
-
 void Mlp::reset_parameters(Rng& rng) {
   for (std::int64_t g = 0; g < shape_.groups; ++g)
     for (const Dense& layer : layers_) layer.init_group(params_, g, rng);

@@ -36,8 +36,6 @@ struct MlpTape {
 class Mlp {
  public:
   explicit Mlp(MlpShape shape);
-  Mlp(const Mlp& other);
-  Mlp& operator=(const Mlp& other);
 
   /// LibTorch's default Linear initialisation, group by group and layer by layer, from rng.
   void reset_parameters(Rng& rng);

@@ -23,9 +23,6 @@ ApfPolicy::ApfPolicy(const ApfConfig& apf, const FlockingConfig& env)
   // readings by d_detect units
   position_scale_ = env_.map_size;
   range_scale_ = env_.detect_range;
-  // `others` averages the n - 1 others; `all` also averages self, whose offset is 0
-  centre_divisor_ =
-      env_.flock_centre == FlockCentre::kAll ? env_.num_agents : std::max(layout_.num_others(), 1);
 
   // ray k sits at (k - (num_rays - 1) / 2) * spacing from the heading, counter-clockwise
   rays_.reserve(env_.num_rays);
@@ -93,11 +90,9 @@ ApfForces ApfPolicy::apf_forces(const double* obs) const {
 
   // flocking: a constant pull of beta_flock * d_fs once outside d_fs of the flock centre
   if (present > 0) {
-    // the n - 1 others (or n with self under flock_centre = all); under env.neighbours those
-    // present
-    const double divisor = layout_.other_stride() == 2
-                               ? centre_divisor_
-                               : (env_.flock_centre == FlockCentre::kAll ? present + 1 : present);
+    // `others` averages the others present (all n - 1 unless env.neighbours pads); `all` also
+    // averages self, whose offset is 0
+    const double divisor = env_.flock_centre == FlockCentre::kAll ? present + 1 : present;
     const Eigen::Vector2d to_centre = offset_sum / divisor;
     const double d_f = to_centre.norm();
     if (d_f > apf_.flock_safe_distance)

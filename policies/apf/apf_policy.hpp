@@ -94,7 +94,6 @@ class ApfPolicy final : public Policy {
   FlockingLayout layout_;    // where the observation's fields sit; heading; force -> action
   double position_scale_ = 0.0;  // observation -> units: map_size
   double range_scale_ = 0.0;     // reading -> units: detect_range
-  double centre_divisor_ = 1.0;  // sum of the others' offsets / this = flock centre offset
 };
 
 }  // namespace spa
