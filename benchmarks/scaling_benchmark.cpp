@@ -2,8 +2,10 @@
 // on one thread, the flocking env's step and reset (all n agents, random actions), the APF
 // controller's action for all n agents, and one update of all n agents for MADDPG, SPA-MARL,
 // MATD3 and SPA-MATD3 (default networks, batch 32; the critic's input n (obs + act) grows with
-// n, and so does the number of critics). Each figure is a median; the last lines fit
-// cost = c n^k by least squares on log cost against log n and print k.
+// n, and so does the number of critics), and of the set network (learner.network = set over
+// env.neighbours = 4: one shared actor and critic whose inputs do not grow with n). Each figure
+// is a median; the last lines fit cost = c n^k by least squares on log cost against log n and
+// print k.
 //
 //   scaling_benchmark [--updates 400] [--steps 200000]
 
@@ -57,6 +59,28 @@ void fill_random(spa::ReplayBuffer& b, int n, int obs, int act, std::int64_t cou
   }
 }
 
+// transitions of the env itself under random actions, with the neighbour ids the set critic reads
+void fill_played(spa::ReplayBuffer& b, spa::FlockingEnv& env, std::int64_t count, spa::Rng& rng) {
+  const int n = env.num_agents(), act = env.action_spec().dim();
+  spa::AgentArray a(n, act), mu(n, act);
+  std::vector<int> ids, next_ids;
+  spa::AgentArray o = env.reset(0);
+  env.observed_neighbours(ids);
+  std::uint64_t seed = 1;
+  for (std::int64_t t = 0; t < count; ++t) {
+    for (Eigen::Index k = 0; k < a.size(); ++k) a.data()[k] = rng.uniform(-1, 1);
+    const spa::StepResult& r = env.step(a);
+    env.observed_neighbours(next_ids);
+    b.add(o, a, r.rewards, r.observations, a, a, r.terminated, r.truncated, &ids, &next_ids);
+    o = r.observations;
+    ids = next_ids;
+    if (r.terminated || r.truncated) {
+      o = env.reset(seed++);
+      env.observed_neighbours(ids);
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -75,6 +99,7 @@ int main(int argc, char** argv) {
   std::printf("cost against the number of agents n, one thread; median figures\n\n");
   std::printf("%3s %5s %10s %10s %10s", "n", "obs", "step us", "reset us", "apf us");
   for (const auto& a : algos) std::printf(" %12s", (a + " us").c_str());
+  std::printf(" %14s %14s", "maddpg set us", "spa-marl set");
   std::printf("\n");
   for (const int n : ns) {
     spa::FlockingConfig ec;
@@ -128,18 +153,41 @@ int main(int argc, char** argv) {
       cost[algo].push_back(us);
       std::printf(" %12.1f", us);
     }
+    // the set network: each agent's 4 nearest others, one shared actor and critic
+    spa::FlockingConfig sc = ec;
+    sc.neighbours = 4;
+    spa::FlockingEnv set_env(sc);
+    const int set_obs = set_env.observation_spec().dim();
+    spa::ReplayBuffer set_buffer(5000, n, set_obs, act, 4);
+    spa::Rng play(13);
+    fill_played(set_buffer, set_env, 5000, play);
+    for (const char* algo : {"maddpg", "spa-marl"}) {
+      spa::LearnerConfig cfg;
+      spa::apply_algo_preset(algo, cfg);
+      cfg.network = spa::NetworkKind::kSet;
+      spa::Rng init(2), sample(3);
+      spa::Learner learner(cfg, n, set_obs, act, init, set_env.observation_spec().set_slice());
+      const double us = median_us(updates, [&] { learner.update(set_buffer, sample); });
+      cost[std::string(algo) + " set"].push_back(us);
+      std::printf(" %14.1f", us);
+    }
     std::printf("\n");
     std::fflush(stdout);
   }
 
   const std::vector<double> x(ns.begin(), ns.end());
   std::printf("\nfitted exponent k of cost = c n^k over n = 3..12:\n");
-  for (const char* col : {"step", "reset", "apf", "maddpg", "spa-marl", "matd3", "spa-matd3"})
+  for (const char* col : {"step", "reset", "apf", "maddpg", "spa-marl", "matd3", "spa-matd3",
+                          "maddpg set", "spa-marl set"})
     std::printf("  %-10s k = %.2f   (n = 12 / n = 3: %.1fx)\n", col, fitted_exponent(x, cost[col]),
                 cost[col].back() / cost[col].front());
   std::printf("\nper agent at n = 12 vs n = 3, updates: maddpg %.1fx, matd3 %.1fx "
               "(each critic's input grows with n)\n",
               cost["maddpg"].back() / 12 / (cost["maddpg"].front() / 3),
               cost["matd3"].back() / 12 / (cost["matd3"].front() / 3));
+  std::printf("per agent at n = 12 vs n = 3, the set network: maddpg %.2fx, spa-marl %.2fx "
+              "(target 1.5x or less)\n",
+              cost["maddpg set"].back() / 12 / (cost["maddpg set"].front() / 3),
+              cost["spa-marl set"].back() / 12 / (cost["spa-marl set"].front() / 3));
   return 0;
 }

@@ -60,3 +60,32 @@ TEST_CASE("behaviour cloning: the angle distance wraps", "[behaviour_cloning]") 
   b.add(o, mu, Eigen::ArrayXd::Zero(1), o, mu, mu, false, false);
   CHECK(bc.update(b, std::vector<std::int64_t>{0}) == Approx(0.01).epsilon(1e-4));
 }
+
+TEST_CASE("behaviour cloning: under the set network one actor fits every agent's data, averaged",
+          "[behaviour_cloning][set]") {
+  // three agents with the same rows give the one shared actor the gradient of one agent: it
+  // steps as a one-agent BC from the same weights does
+  spa::LearnerConfig cfg;
+  spa::apply_algo_preset("bc", cfg);
+  cfg.actor_hidden = {8};
+  cfg.batch_size = 4;
+  cfg.angle_component = -1;
+  spa::ReplayBuffer three(8, 3, 2, 2), one(8, 1, 2, 2);
+  spa::Rng data(5);
+  for (int t = 0; t < 8; ++t) {
+    spa::AgentArray o(1, 2), a(1, 2);
+    for (Eigen::Index e = 0; e < 2; ++e) o.data()[e] = data.uniform(-1, 1), a.data()[e] = data.uniform(-1, 1);
+    const spa::AgentArray o3 = o.replicate(3, 1), a3 = a.replicate(3, 1);
+    three.add(o3, a3, Eigen::ArrayXd::Zero(3), o3, a3, a3, false, false);
+    one.add(o, a, Eigen::ArrayXd::Zero(1), o, a, a, false, false);
+  }
+  spa::LearnerConfig shared = cfg;
+  shared.network = spa::NetworkKind::kSet;
+  spa::Rng init_a(1), init_b(1);
+  spa::BehaviourCloning set_bc(shared, 3, 2, 2, init_a), single(cfg, 1, 2, 2, init_b);
+  REQUIRE(set_bc.actor().params().groups() == 1);
+  REQUIRE(torch::equal(spa::test::values(set_bc.actor()), spa::test::values(single.actor())));
+  const std::vector<std::int64_t> idx3 = {0, 3, 5, 7, 0, 3, 5, 7, 0, 3, 5, 7}, idx1 = {0, 3, 5, 7};
+  for (int step = 0; step < 3; ++step) CHECK(set_bc.update(three, idx3) == Approx(single.update(one, idx1)));
+  CHECK(torch::allclose(spa::test::values(set_bc.actor()), spa::test::values(single.actor()), 1e-5, 1e-6));
+}

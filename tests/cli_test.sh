@@ -120,6 +120,34 @@ case "$case_name" in
     expect 2 "env.neighbours" "$cli" train --algo maddpg --set env.neighbours=-2 --name bad --runs-dir runs
     [ ! -e runs/bad ] || fail "a refused run wrote its directory"
     ;;
+  set_network)
+    # learner.network = set: one shared actor and a set critic over the k nearest; a run at one
+    # n evaluates and starts runs at another; a resume is exact; mismatches refused, nothing written
+    small=(--set env.neighbours=2 --set learner.network=set --set learner.warmup_transitions=60
+           --set train.eval_every=10 --set train.eval_episodes=3 --set train.save_every=10)
+    expect 0 "done" "$cli" train --algo spa-marl --episodes 20 --name whole --runs-dir runs \
+      --set env.num_agents=4 "${small[@]}"
+    grep -q '"network": "set"' runs/whole/config.json || fail "config.json lacks learner.network"
+    expect 0 "done" "$cli" train --algo spa-marl --episodes 12 --name split --runs-dir runs \
+      --set env.num_agents=4 "${small[@]}"
+    expect 0 "done" "$cli" train --resume runs/split --episodes 20
+    cmp runs/whole/metrics/train.csv runs/split/metrics/train.csv || fail "train.csv differs after resume"
+    # one actor for any n: evaluated at n = 6, the n-rules (d_arr = n) follow
+    expect 0 "success_rate" "$cli" evaluate --run runs/whole --episodes 5 --set env.num_agents=6 --out e6
+    grep -q '"arrival_distance": 6.0' e6/metrics.json || fail "d_arr did not follow n = 6"
+    # and the networks start a run at n = 6
+    expect 0 "networks from" "$cli" train --algo spa-marl --episodes 5 --name six --runs-dir runs \
+      --set env.num_agents=6 --init-from runs/whole "${small[@]}"
+    # other shapes are refused with both named, before anything is written
+    expect 2 "learner.actor.layer0.weight" "$cli" train --algo spa-marl --episodes 5 --name bad \
+      --runs-dir runs --set env.num_agents=6 --set env.neighbours=3 --set learner.network=set \
+      --init-from runs/whole
+    expect 2 "do not depend on env.num_agents" "$cli" train --algo maddpg --episodes 5 --name bad \
+      --runs-dir runs --set env.num_agents=6 --init-from runs/whole
+    expect 2 "no checkpoint" "$cli" train --algo spa-marl --name bad --runs-dir runs --init-from runs/none
+    expect 2 "env.neighbours" "$cli" train --algo spa-marl --name bad --runs-dir runs --set learner.network=set
+    [ ! -e runs/bad ] || fail "a refused run wrote its directory"
+    ;;
   matd3_resume)
     # MATD3's twin critics, delay counter and smoothing noise survive a resume exactly
     small=(--set learner.warmup_transitions=100 --set train.eval_every=5 --set train.eval_episodes=3

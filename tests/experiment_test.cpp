@@ -25,3 +25,33 @@ TEST_CASE("experiment: make_policy builds every name it lists, and names them fo
   CHECK_THROWS_WITH(spa::make_policy("bogus", c),
                     "invalid policy = bogus: expected apf, boids, olfati-saber, still or crash");
 }
+
+TEST_CASE("experiment: a run's n-rules follow another env.num_agents, its own choices stay",
+          "[experiment]") {
+  // a run at n = 6: spawn radius n/2, d_arr n, th_f n/2, APF d_arr and beta_nav = 1/d_arr, all
+  // recorded resolved; its spawn radius given by hand
+  spa::ExperimentConfig run = spa::load_experiment(std::nullopt, {"env.num_agents=6", "env.spawn_radius=4"});
+  REQUIRE(*run.env.arrival_distance == 6.0);
+  REQUIRE(*run.apf.beta_nav == Approx(1.0 / 6.0));
+  const spa::ExperimentConfig back = spa::with_n_rules_restored(run);
+  CHECK_FALSE(back.env.arrival_distance.has_value());
+  CHECK_FALSE(back.env.flock_threshold.has_value());
+  CHECK_FALSE(back.apf.arrival_distance.has_value());
+  CHECK_FALSE(back.apf.beta_nav.has_value());
+  CHECK_FALSE(back.boids.arrival_distance.has_value());
+  CHECK(*back.env.spawn_radius == 4.0);  // not the rule's 3: kept
+  // evaluated at n = 12 the rules give 12's values; at n = 6 the run's own, exactly
+  const auto at12 = spa::load_experiment(std::nullopt, {"env.num_agents=12"}, {}, back);
+  CHECK(*at12.env.arrival_distance == 12.0);
+  CHECK(*at12.env.flock_threshold == 6.0);
+  CHECK(*at12.apf.beta_nav == Approx(1.0 / 12.0));
+  CHECK(*at12.env.spawn_radius == 4.0);
+  const auto at6 = spa::load_experiment(std::nullopt, {}, {}, back);
+  CHECK(*at6.env.arrival_distance == *run.env.arrival_distance);
+  CHECK(*at6.apf.beta_nav == *run.apf.beta_nav);
+  // a d_arr chosen by hand keeps the APF's and boids' values too
+  run = spa::load_experiment(std::nullopt, {"env.num_agents=6", "env.arrival_distance=5"});
+  const auto kept = spa::with_n_rules_restored(run);
+  CHECK(*kept.env.arrival_distance == 5.0);
+  CHECK(kept.apf.arrival_distance.has_value());
+}

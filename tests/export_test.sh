@@ -58,7 +58,8 @@ class FlockActor(torch.nn.Module):   # agents' actors, each: Linear, Tanh, ..., 
 
 d = torch.load(sys.argv[1])
 assert type(d) is dict, type(d)
-assert sorted(d) == ["act_dim", "format", "hidden", "num_agents", "obs_dim", "state_dict"], sorted(d)
+assert sorted(d) == ["act_dim", "format", "hidden", "num_agents", "obs_dim", "shared", "state_dict"], sorted(d)
+assert d["shared"] is False, d["shared"]
 assert d["format"] == "spa-marl-actor/1", d["format"]
 cfg = json.load(open(sys.argv[2]))
 env = cfg["env"]

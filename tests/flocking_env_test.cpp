@@ -813,3 +813,54 @@ TEST_CASE("neighbours: fewer others than k are padded with zeros, presence 0", "
   const AgentArray obs_u = env.set_state(u);
   for (int col = 2; col < 22; ++col) CHECK(obs_t(0, col) == obs_u(0, col));
 }
+
+TEST_CASE("neighbours: the env says who is in each record, and declares the set", "[env][obs][neighbours]") {
+  FlockingConfig c = small_config();
+  c.num_agents = 4;
+  c.neighbours = 2;
+  FlockingEnv env(c);
+  const auto set = env.observation_spec().set_slice();
+  CHECK(set.name == "others");
+  CHECK(set.members == 2);
+  CHECK(set.member_size() == 5);
+  // the state of the test above: agent 0 sees 2 then 1 (a tie broken by index), agent 3 sees 0, 2
+  FlockingState s = hand_state(env.model(), {{100, 200}, {172, 272}, {100, 236}, {28, 128}},
+                               {{5, 0}, {0, 10}, {-5, 0}, kZero}, {460, 560});
+  env.set_state(s);
+  std::vector<int> ids;
+  env.observed_neighbours(ids);
+  REQUIRE(ids.size() == 8);
+  CHECK(ids[0] == 2);
+  CHECK(ids[1] == 1);
+  CHECK(ids[6] == 0);
+  CHECK(ids[7] == 2);
+  // every record's offset is that agent's: ids and observation agree after a reset and steps
+  env.reset(5);
+  AgentArray still = AgentArray::Zero(4, 2);
+  for (int step = 0; step < 3; ++step) {
+    const AgentArray& obs = step == 0 ? env.last_result().observations : env.step(still).observations;
+    env.observed_neighbours(ids);
+    const auto& st = env.state();
+    for (int i = 0; i < 4; ++i)
+      for (int e = 0; e < 2; ++e) {
+        const int j = ids[i * 2 + e];
+        REQUIRE(j >= 0);
+        CHECK(obs(i, 2 + 5 * e) == Approx((st.positions(j, 0) - st.positions(i, 0)) / env.model().map));
+      }
+  }
+  // padding is -1; without env.neighbours there is no set and no ids
+  c.num_agents = 3;
+  c.neighbours = 4;
+  FlockingEnv padded(c);
+  padded.reset(1);
+  padded.observed_neighbours(ids);
+  REQUIRE(ids.size() == 12);
+  CHECK(ids[2] == -1);
+  CHECK(ids[3] == -1);
+  c.neighbours = 0;
+  FlockingEnv plain(c);
+  plain.reset(1);
+  plain.observed_neighbours(ids);
+  CHECK(ids.empty());
+  CHECK(plain.observation_spec().set_slice().members == 0);
+}

@@ -127,7 +127,7 @@ TEST_CASE("layers: concatenation and its backward", "[layers]") {
 }
 
 TEST_CASE("layers: an mlp's gradients match finite differences", "[layers][mlp]") {
-  spa::nn::Mlp net(spa::nn::MlpShape{2, 3, {4}, 2, true});
+  spa::nn::Mlp net(spa::nn::MlpShape{2, 3, {4}, 2, true, {}});
   spa::Rng rng(7);
   net.reset_parameters(rng);
   Tensor3 x(2, 5, 3);

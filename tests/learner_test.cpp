@@ -345,6 +345,10 @@ TEST_CASE("learner: MATD3 saves and restores its second critic and delay counter
   CHECK(sa.actor_loss == sb.actor_loss);
 }
 
+// every preset the RL learner runs (bc has its own test file)
+const char* const kRlPresets[] = {"maddpg", "spa-marl", "spa-marl-actor", "spa-marl-critic",
+                                  "naive-spa", "matd3", "spa-matd3"};
+
 // --- the batched update against reference_update.cpp: n separate networks with autograd -------
 
 namespace {
@@ -452,8 +456,7 @@ void check_against_reference(LearnerConfig cfg, bool saturate_targets = false) {
 
 TEST_CASE("learner: the batched update equals n separate networks updated one by one",
           "[learner]") {
-  for (const char* algo : {"maddpg", "spa-marl", "spa-marl-actor", "spa-marl-critic", "naive-spa",
-                           "matd3", "spa-matd3"}) {
+  for (const char* algo : kRlPresets) {
     INFO(algo);
     LearnerConfig cfg;
     spa::apply_algo_preset(algo, cfg);
@@ -524,4 +527,150 @@ TEST_CASE("learner: acting is deterministic and inside the box", "[learner]") {
   CHECK((a == b).all());
   CHECK((a.abs() <= 1.0).all());
   CHECK_THROWS(L.act(spa::AgentArray::Zero(2, 15), a));
+}
+
+// --- learner.network = set against reference_update.cpp's shared torch modules ----------------
+
+namespace {
+
+// n agents whose observation is [target (2), k records of (x, y, presence), velocity (2)];
+// record s holds the agent ids[i k + s] (random others, the last record of some rows padding:
+// zeros, presence 0, id -1), for o and for o' alike
+constexpr int kSetAgents = 4, kSetRecords = 2, kRecord = 3, kSetObs = 2 + kSetRecords * kRecord + 2;
+
+const spa::Slice kSetSlice{"others", 2, kSetRecords * kRecord, kSetRecords};
+
+spa::ReplayBuffer random_set_buffer(int size, std::uint64_t seed) {
+  const int n = kSetAgents, O = kSetObs, A = 2, k = kSetRecords;
+  spa::ReplayBuffer b(size, n, O, A, k);
+  spa::Rng rng(seed);
+  auto observe = [&](spa::AgentArray& obs, std::vector<int>& ids) {
+    ids.assign(n * k, -1);
+    for (Eigen::Index e = 0; e < obs.size(); ++e) obs.data()[e] = rng.uniform(-1, 1);
+    for (int i = 0; i < n; ++i) {
+      std::vector<int> others;
+      for (int j = 0; j < n; ++j)
+        if (j != i) others.push_back(j);
+      for (int s = 0; s < k; ++s) {
+        const int pick = static_cast<int>(rng.below(others.size()));
+        double* rec = obs.row(i).data() + 2 + s * kRecord;
+        if (s == k - 1 && rng.uniform() < 0.3) {  // padding
+          std::fill(rec, rec + kRecord, 0.0);
+          continue;
+        }
+        ids[i * k + s] = others[pick];
+        others.erase(others.begin() + pick);
+        rec[kRecord - 1] = 1.0;
+      }
+    }
+  };
+  for (int t = 0; t < size; ++t) {
+    spa::AgentArray obs(n, O), obs2(n, O), act(n, A), mu(n, A), mu2(n, A);
+    std::vector<int> ids, ids2;
+    observe(obs, ids);
+    observe(obs2, ids2);
+    Eigen::ArrayXd r(n);
+    for (auto* m : {&act, &mu, &mu2}) for (Eigen::Index e = 0; e < m->size(); ++e) m->data()[e] = rng.uniform(-1, 1);
+    for (int i = 0; i < n; ++i) r[i] = rng.uniform(-2, 2);
+    b.add(obs, act, r, obs2, mu, mu2, rng.uniform() < 0.3, rng.uniform() < 0.3, &ids, &ids2);
+  }
+  return b;
+}
+
+void check_set_against_reference(LearnerConfig cfg) {
+  const int n = kSetAgents, O = kSetObs, A = 2;
+  cfg.network = spa::NetworkKind::kSet;
+  cfg.set_encoder = {8, 6};
+  cfg.actor_hidden = {16, 16};
+  cfg.critic_hidden = {16};
+  cfg.batch_size = 8;
+  cfg.warmup_transitions = 8;
+  cfg.buffer_capacity = 64;
+  cfg.tau = 0.05;
+  cfg.angle_component = 1;
+  spa::Rng init(21);
+  spa::Learner L(cfg, n, O, A, init, kSetSlice);
+  REQUIRE(L.shared_networks());
+  REQUIRE(L.actor().params().groups() == 1);
+  spa::ReferenceOptions keep;
+  keep.keep_gradients = true;
+  spa::ReferenceSetLearner R(L, keep);
+  auto buffer = random_set_buffer(64, 5);
+  spa::Rng sample(9), noise(13), reference_noise(13);
+  std::vector<std::int64_t> idx;
+  const bool twin = L.twin_critics();
+  auto flat = [](spa::nn::Mlp& net, bool grads) {
+    return spa::test::all_flat(net, grads ? net.params().grads() : net.params().values(), 0);
+  };
+  auto params_of = [](std::vector<torch::nn::Sequential*> parts) {
+    std::vector<torch::Tensor> g;
+    for (auto* seq : parts)
+      for (auto& p : (*seq)->parameters()) g.push_back(p.detach().flatten());
+    return torch::cat(g);
+  };
+  auto& s = R.nets();
+  for (int step = 0; step < 4; ++step) {
+    INFO("update " << step);
+    buffer.sample_indices(sample, cfg.batch_size, idx);
+    const auto stats = L.update(buffer, idx, &noise);
+    const bool actor_step = R.update(buffer, idx, &reference_noise);
+    CHECK(stats.actor_updated == actor_step);
+    CHECK(torch::allclose(flat(L.critic(), true), s.critic_grad, 1e-4, 1e-6));
+    CHECK(torch::allclose(flat(L.critic(), false), params_of({&s.encoder, &s.head}), 1e-4, 1e-5));
+    if (twin) {
+      CHECK(torch::allclose(flat(L.critic2(), true), s.critic2_grad, 1e-4, 1e-6));
+      CHECK(torch::allclose(flat(L.target_critic2(), false),
+                            params_of({&s.target_encoder2, &s.target_head2}), 1e-4, 1e-5));
+    }
+    if (!actor_step) continue;
+    CHECK(torch::allclose(flat(L.actor(), true), s.actor_grad, 1e-4, 1e-6));
+    CHECK(torch::allclose(flat(L.actor(), false), params_of({&s.actor_pre}), 1e-4, 1e-5));
+    CHECK(torch::allclose(flat(L.target_actor(), false), params_of({&s.target_actor_pre}), 1e-4, 1e-5));
+    CHECK(torch::allclose(flat(L.target_critic(), false),
+                          params_of({&s.target_encoder, &s.target_head}), 1e-4, 1e-5));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("learner: the set network's update equals shared torch modules with autograd",
+          "[learner][set]") {
+  for (const char* algo : kRlPresets) {
+    INFO(algo);
+    LearnerConfig cfg;
+    spa::apply_algo_preset(algo, cfg);
+    check_set_against_reference(cfg);
+  }
+  SECTION("mu_reference all, pre-tanh penalty and gradient clipping") {
+    LearnerConfig cfg;
+    cfg.mu_reference = spa::MuReference::kAll;
+    cfg.preact_penalty = 0.01;
+    cfg.grad_clip_norm = 0.05;
+    check_set_against_reference(cfg);
+  }
+}
+
+TEST_CASE("learner: the set network's size does not depend on n", "[learner][set]") {
+  LearnerConfig cfg;
+  cfg.network = spa::NetworkKind::kSet;
+  spa::Rng a(1), b(1);
+  spa::Learner three(cfg, 3, kSetObs, 2, a, kSetSlice), twelve(cfg, 12, kSetObs, 2, b, kSetSlice);
+  CHECK(three.actor().params().size() == twelve.actor().params().size());
+  CHECK(three.critic().params().size() == twelve.critic().params().size());
+  // the same draws: the same weights whatever n
+  CHECK(torch::equal(spa::test::values(three.critic()), spa::test::values(twelve.critic())));
+  // and one actor acts for every agent: equal observations, equal actions
+  spa::AgentArray obs(12, kSetObs), out;
+  for (int i = 0; i < 12; ++i) obs.row(i) = spa::AgentArray::Constant(1, kSetObs, 0.1 * (i % 3));
+  twelve.act(obs, out);
+  CHECK((out.row(0) == out.row(3)).all());
+  CHECK((out.row(1) == out.row(10)).all());
+}
+
+TEST_CASE("learner: the set network needs a neighbour set", "[learner][set]") {
+  LearnerConfig cfg;
+  cfg.network = spa::NetworkKind::kSet;
+  spa::Rng rng(1);
+  CHECK_THROWS_WITH(spa::Learner(cfg, 3, 15, 2, rng),
+                    Catch::Contains("learner.network = set") && Catch::Contains("env.neighbours"));
 }

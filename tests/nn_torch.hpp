@@ -70,4 +70,36 @@ inline torch::Tensor agent_flat(nn::Mlp& net, const float* data, std::int64_t g)
   return torch::cat(parts);
 }
 
+/// Group g of the layers `prefix`layer0 .. layer<count - 1> of `net` as Linear and Tanh layers,
+/// a Tanh after each but the last, and after the last when `tanh_last` (a set input's encoder
+/// is "encoder.", the MLP proper "").
+inline torch::nn::Sequential unbatched_stack(nn::Mlp& net, std::int64_t g, const std::string& prefix,
+                                             int count, bool tanh_last) {
+  torch::NoGradGuard no_grad;
+  torch::nn::Sequential seq;
+  for (int k = 0; k < count; ++k) {
+    const std::string layer = prefix + "layer" + std::to_string(k);
+    const auto w = tensor_view(net.params(), layer + ".weight", net.params().values())[g];
+    torch::nn::Linear linear(w.size(0), w.size(1));
+    linear->weight.copy_(w.t());
+    linear->bias.copy_(tensor_view(net.params(), layer + ".bias", net.params().values())[g].view({-1}));
+    seq->push_back(linear);
+    if (k + 1 < count || tanh_last) seq->push_back(torch::nn::Tanh());
+  }
+  return seq;
+}
+
+/// Group g's share of `data` (laid out like net's values) for every tensor in registration
+/// order (a set input's encoder first): each weight transposed and flattened, each bias
+/// flattened, as the torch modules' parameters() list them.
+inline torch::Tensor all_flat(nn::Mlp& net, const float* data, std::int64_t g) {
+  std::vector<torch::Tensor> parts;
+  for (const auto& t : net.params().tensors()) {
+    const auto v = tensor_view(net.params(), t.name, data)[g];
+    const bool weight = t.name.size() > 7 && t.name.compare(t.name.size() - 7, 7, ".weight") == 0;
+    parts.push_back(weight ? v.t().flatten() : v.flatten());
+  }
+  return torch::cat(parts);
+}
+
 }  // namespace spa::test

@@ -232,4 +232,240 @@ bool ReferenceLearner::update(const ReplayBuffer& buffer, const std::vector<std:
   return true;
 }
 
+// --- learner.network = set -------------------------------------------------------------------
+// One actor and one critic for every agent. The critic of agent i reads (o_i, a_i) and, for each
+// neighbour record s of o_i, the record and the action of the agent in it (the buffer's
+// neighbour ids), through an encoder mean-pooled over the records present. Each loss is the mean
+// over the agents of agent i's loss of SPEC 7; one autograd backward and one Adam step per
+// network.
+
+namespace {
+
+// the records of o_i [B, k, S]: its neighbour slice, S values each (the presence flag last)
+torch::Tensor records_of(const torch::Tensor& o_i, int offset, int k, int S) {
+  return o_i.slice(1, offset, offset + k * S).reshape({o_i.size(0), k, S});
+}
+
+// the neighbour ids [B, k] of agent i in the mini-batch's rows
+torch::Tensor ids_of(const ReplayBuffer& buffer, const std::vector<std::int64_t>& rows, int i,
+                     const std::int8_t* (ReplayBuffer::*field)(std::int64_t) const) {
+  const int k = buffer.neighbours();
+  auto out = torch::empty({static_cast<std::int64_t>(rows.size()), k}, torch::kInt64);
+  auto* p = out.data_ptr<std::int64_t>();
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    for (int s = 0; s < k; ++s) p[r * k + s] = ((buffer.*field)(rows[r]))[i * k + s];
+  return out;
+}
+
+// the actions [B, k, A] of the agents in the records: all [B, n, A] gathered by ids, zero where
+// a record is padding (id -1)
+torch::Tensor actions_by_ids(const torch::Tensor& all, const torch::Tensor& ids) {
+  const auto present = (ids >= 0).to(torch::kFloat32).unsqueeze(2);
+  const auto index = ids.clamp_min(0).unsqueeze(2).expand({-1, -1, all.size(2)});
+  return all.gather(1, index) * present;
+}
+
+// Q = head(o_i, a_i, mean over the present records of encoder(record, its agent's action))
+torch::Tensor set_q(torch::nn::Sequential& encoder, torch::nn::Sequential& head,
+                    const torch::Tensor& o_i, const torch::Tensor& a_i,
+                    const torch::Tensor& records, const torch::Tensor& record_actions) {
+  const auto B = records.size(0), k = records.size(1);
+  const auto present = records.select(2, records.size(2) - 1);  // [B, k]
+  const auto phi = encoder->forward(torch::cat({records, record_actions}, 2).reshape({B * k, -1}))
+                       .reshape({B, k, -1});
+  const auto pooled = (phi * present.unsqueeze(2)).sum(1) / present.sum(1, true).clamp_min(1);
+  return head->forward(torch::cat({o_i, a_i, pooled}, 1)).squeeze(1);
+}
+
+std::vector<torch::Tensor> parameters_of(torch::nn::Sequential& a, torch::nn::Sequential& b) {
+  auto p = a->parameters();
+  for (auto& q : b->parameters()) p.push_back(q);
+  return p;
+}
+
+}  // namespace
+
+ReferenceSetLearner::ReferenceSetLearner(Learner& fast, ReferenceOptions options)
+    : cfg_(fast.config()), options_(options), n_(static_cast<int>(fast.mini_batch().n)),
+      obs_dim_(static_cast<int>(fast.actor().shape().in)),
+      act_dim_(static_cast<int>(fast.actor().shape().out)),
+      k_(static_cast<int>(fast.mini_batch().k)), S_(static_cast<int>(fast.mini_batch().S)),
+      offset_(static_cast<int>(fast.mini_batch().set_offset)) {
+  if (!fast.shared_networks())
+    throw std::invalid_argument("ReferenceSetLearner: the learner's network is not the set network");
+  auto& s = nets_;
+  s.actor_pre = without_output_tanh(fast.actor(), 0);
+  s.target_actor_pre = without_output_tanh(fast.target_actor(), 0);
+  auto split = [](nn::Mlp& net, torch::nn::Sequential& encoder, torch::nn::Sequential& head) {
+    encoder = test::unbatched_stack(net, 0, "encoder.", static_cast<int>(net.shape().set.encoder.size()), true);
+    head = test::unbatched_stack(net, 0, "", static_cast<int>(net.num_layers()), false);
+  };
+  split(fast.critic(), s.encoder, s.head);
+  split(fast.target_critic(), s.target_encoder, s.target_head);
+  s.actor_adam = std::make_unique<torch::optim::Adam>(s.actor_pre->parameters(),
+                                                      adam_options(cfg_, cfg_.actor_lr));
+  s.critic_adam = std::make_unique<torch::optim::Adam>(parameters_of(s.encoder, s.head),
+                                                       adam_options(cfg_, cfg_.critic_lr));
+  if (cfg_.base == BaseLearner::kMatd3) {
+    split(fast.critic2(), s.encoder2, s.head2);
+    split(fast.target_critic2(), s.target_encoder2, s.target_head2);
+    s.critic2_adam = std::make_unique<torch::optim::Adam>(parameters_of(s.encoder2, s.head2),
+                                                          adam_options(cfg_, cfg_.critic_lr));
+  }
+}
+
+bool ReferenceSetLearner::update(const ReplayBuffer& buffer,
+                                 const std::vector<std::int64_t>& indices, Rng* noise_rng) {
+  const int n = n_, O = obs_dim_, A = act_dim_, k = k_, S = S_;
+  const std::int64_t B = cfg_.batch_size;
+  TORCH_CHECK(static_cast<std::int64_t>(indices.size()) == n * B,
+              "ReferenceSetLearner::update: expected ", n * B, " indices, got ", indices.size());
+  TORCH_CHECK(buffer.neighbours() == k, "ReferenceSetLearner::update: the buffer keeps ",
+              buffer.neighbours(), " neighbour ids, the critic reads ", k);
+  auto& s = nets_;
+  const bool twin = cfg_.base == BaseLearner::kMatd3;
+  const bool actor_step = !twin || updates_ % cfg_.policy_delay == 0;
+  ++updates_;
+  const int periodic = cfg_.angle_component.value_or(-1);
+
+  // matd3's smoothing noise, [n_i, B, 1 + k, A]: on agent i's own target action (slot 0) and on
+  // each record's agent's (slot 1 + s), drawn in that order as learner.cpp draws it
+  torch::Tensor eps;
+  if (twin && cfg_.target_noise_sigma > 0) {
+    if (!noise_rng)
+      throw std::invalid_argument(
+          "ReferenceSetLearner::update: matd3's target smoothing needs a noise generator");
+    eps = torch::empty({n, B, 1 + k, A});
+    const double c = cfg_.target_noise_clip;
+    float* e = eps.data_ptr<float>();
+    for (std::int64_t q = 0; q < eps.numel(); ++q)
+      e[q] = static_cast<float>(std::clamp(cfg_.target_noise_sigma * noise_rng->normal(), -c, c));
+  }
+  auto step = [&](torch::optim::Adam& adam, std::vector<torch::Tensor> params,
+                  const torch::Tensor& loss, torch::Tensor& kept_grad) {
+    adam.zero_grad();
+    loss.backward();
+    if (cfg_.grad_clip_norm > 0) torch::nn::utils::clip_grad_norm_(params, cfg_.grad_clip_norm);
+    if (options_.keep_gradients) {
+      std::vector<torch::Tensor> g;
+      for (auto& p : params) g.push_back(p.grad().flatten());
+      kept_grad = torch::cat(g);
+    }
+    adam.step();
+  };
+
+  // agent i's mini-batch: its own rows, its observation and records, its neighbours' ids
+  struct Batch {
+    torch::Tensor o2, o_i, o2_i, records, records2, ids, ids2, a, mu, mu2, r, not_terminated;
+  };
+  std::vector<Batch> batches(n);
+  for (int i = 0; i < n; ++i) {
+    Batch& m = batches[i];
+    const std::vector<std::int64_t> rows(indices.begin() + i * B, indices.begin() + (i + 1) * B);
+    const auto o = gather(buffer, rows, &ReplayBuffer::obs, n * O);
+    m.o2 = gather(buffer, rows, &ReplayBuffer::next_obs, n * O);
+    m.o_i = o.slice(1, i * O, (i + 1) * O);
+    m.o2_i = m.o2.slice(1, i * O, (i + 1) * O);
+    m.records = records_of(m.o_i, offset_, k, S);
+    m.records2 = records_of(m.o2_i, offset_, k, S);
+    m.ids = ids_of(buffer, rows, i, &ReplayBuffer::neighbour_ids);
+    m.ids2 = ids_of(buffer, rows, i, &ReplayBuffer::next_neighbour_ids);
+    m.a = gather(buffer, rows, &ReplayBuffer::actions, n * A).reshape({B, n, A});
+    m.mu = gather(buffer, rows, &ReplayBuffer::mu_action, n * A).reshape({B, n, A});
+    m.mu2 = gather(buffer, rows, &ReplayBuffer::mu_next_action, n * A).reshape({B, n, A});
+    m.r = torch::empty({B});
+    m.not_terminated = torch::empty({B});
+    for (std::int64_t b = 0; b < B; ++b) {
+      m.r.data_ptr<float>()[b] = buffer.rewards(rows[b])[i];
+      m.not_terminated.data_ptr<float>()[b] = buffer.terminated(rows[b]) ? 0.0f : 1.0f;
+    }
+  }
+
+  // --- critic targets y_i, constants of the critic loss ---
+  std::vector<torch::Tensor> y(n);
+  {
+    torch::NoGradGuard no_grad;
+    for (int i = 0; i < n; ++i) {
+      const Batch& m = batches[i];
+      // pi'(o'_j) of every agent j of these rows, then agent i's own and its records' agents'
+      std::vector<torch::Tensor> next;
+      for (int j = 0; j < n; ++j)
+        next.push_back(torch::tanh(s.target_actor_pre->forward(m.o2.slice(1, j * O, (j + 1) * O))));
+      const auto all_next = torch::stack(next, 1);  // [B, n, A]
+      auto own = all_next.select(1, i);
+      auto rec = actions_by_ids(all_next, m.ids2);
+      if (eps.defined()) {
+        own = into_box(own + eps[i].select(1, 0), periodic);
+        const auto present = (m.ids2 >= 0).to(torch::kFloat32).unsqueeze(2);
+        rec = into_box((rec + eps[i].slice(1, 1, 1 + k)).reshape({B * k, A}), periodic)
+                  .reshape({B, k, A}) * present;
+      }
+      auto target_q = [&](const torch::Tensor& own_action) {
+        auto q = set_q(s.target_encoder, s.target_head, m.o2_i, own_action, m.records2, rec);
+        return twin ? torch::min(q, set_q(s.target_encoder2, s.target_head2, m.o2_i, own_action,
+                                          m.records2, rec))
+                    : q;
+      };
+      auto q_next = target_q(own);
+      // SPA: max with mu(o'_i) in agent i's own slot (not smoothed), the records' as before
+      if (cfg_.critic_target == CriticTarget::kSpa) q_next = torch::max(q_next, target_q(m.mu2.select(1, i)));
+      y[i] = m.r + cfg_.gamma * m.not_terminated * q_next;
+    }
+  }
+
+  // --- critic loss: the mean over agents of mean_b (Q_i(o, a) - y_i)^2 ---
+  auto critic_loss = [&](torch::nn::Sequential& encoder, torch::nn::Sequential& head) {
+    torch::Tensor loss = torch::zeros({});
+    for (int i = 0; i < n; ++i) {
+      const Batch& m = batches[i];
+      const auto q = set_q(encoder, head, m.o_i, m.a.select(1, i), m.records, actions_by_ids(m.a, m.ids));
+      loss = loss + (q - y[i]).pow(2).mean();
+    }
+    return loss / n;
+  };
+  step(*s.critic_adam, parameters_of(s.encoder, s.head), critic_loss(s.encoder, s.head), s.critic_grad);
+  if (twin)
+    step(*s.critic2_adam, parameters_of(s.encoder2, s.head2), critic_loss(s.encoder2, s.head2),
+         s.critic2_grad);
+  if (!actor_step) return false;
+
+  // --- actor loss: the mean over agents of L_i (SPEC 7), through the first critic ---
+  torch::Tensor loss = torch::zeros({});
+  for (int i = 0; i < n; ++i) {
+    const Batch& m = batches[i];
+    const auto pre = s.actor_pre->forward(m.o_i);
+    const auto pi = torch::tanh(pre);
+    const auto others = actions_by_ids(m.a, m.ids);
+    const auto q_pi = set_q(s.encoder, s.head, m.o_i, pi, m.records, others);
+    auto loss_i = -q_pi.mean();
+    if (cfg_.actor_loss != ActorLoss::kMaddpg) {
+      auto alpha = q_pi.abs().mean();
+      if (options_.detach_alpha) alpha = alpha.detach();
+      const auto mu_own = m.mu.select(1, i);
+      auto mask = torch::ones({B});
+      if (cfg_.actor_loss == ActorLoss::kDac) {
+        torch::NoGradGuard no_grad;
+        const auto mu_records = cfg_.mu_reference == MuReference::kOwn ? others : actions_by_ids(m.mu, m.ids);
+        const auto q_mu = set_q(s.encoder, s.head, m.o_i, mu_own, m.records, mu_records);
+        mask = (q_mu > q_pi.detach()).to(torch::kFloat32);
+      }
+      loss_i = loss_i + alpha * (clone_distance(pi, mu_own, periodic) * mask).mean();
+    }
+    if (cfg_.preact_penalty > 0) loss_i = loss_i + cfg_.preact_penalty * pre.pow(2).mean();
+    loss = loss + loss_i;
+  }
+  step(*s.actor_adam, s.actor_pre->parameters(), loss / n, s.actor_grad);
+
+  // --- target networks ---
+  torch::NoGradGuard no_grad;
+  soft_update(s.target_actor_pre, s.actor_pre, cfg_.tau);
+  soft_update(s.target_encoder, s.encoder, cfg_.tau);
+  soft_update(s.target_head, s.head, cfg_.tau);
+  if (twin) {
+    soft_update(s.target_encoder2, s.encoder2, cfg_.tau);
+    soft_update(s.target_head2, s.head2, cfg_.tau);
+  }
+  return true;
+}
+
 }  // namespace spa

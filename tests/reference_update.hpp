@@ -62,4 +62,35 @@ class ReferenceLearner {
   std::vector<ReferenceAgent> agents_;
 };
 
+/// learner.network = set's networks, shared by all agents: the actor without its output tanh
+/// (pi = tanh(actor_pre(o_i))), and each critic as its per-record encoder and its MLP.
+struct ReferenceSetNets {
+  torch::nn::Sequential actor_pre, target_actor_pre;
+  torch::nn::Sequential encoder, head, target_encoder, target_head;
+  torch::nn::Sequential encoder2, head2, target_encoder2, target_head2;  ///< matd3 only
+  std::unique_ptr<torch::optim::Adam> actor_adam, critic_adam, critic2_adam;
+  /// Each network's gradient of its last step, after clipping, flattened in parameters()
+  /// order (a critic: its encoder's, then its MLP's); under ReferenceOptions::keep_gradients.
+  torch::Tensor actor_grad, critic_grad, critic2_grad;
+};
+
+/// The update of a Learner with learner.network = set, written the plain way: torch modules
+/// shared by every agent, each critic input built from the buffer's rows and neighbour ids,
+/// each loss the mean over the agents of SPEC 7's per-agent loss, autograd, one Adam step per
+/// network. Same contract as ReferenceLearner.
+class ReferenceSetLearner {
+ public:
+  explicit ReferenceSetLearner(Learner& fast, ReferenceOptions options = {});
+  bool update(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices,
+              Rng* noise_rng = nullptr);
+  ReferenceSetNets& nets() { return nets_; }
+
+ private:
+  LearnerConfig cfg_;
+  ReferenceOptions options_;
+  int n_, obs_dim_, act_dim_, k_, S_, offset_;
+  std::int64_t updates_ = 0;
+  ReferenceSetNets nets_;
+};
+
 }  // namespace spa

@@ -167,3 +167,38 @@ TEST_CASE("replay buffer: fields and layout restore an identical buffer", "[repl
   CHECK_THROWS_AS(b.restore_layout({1, 2, 3}), std::invalid_argument);
   CHECK_THROWS_AS(b.restore_layout({10, 3, 0, 0, -1}), std::invalid_argument);  // next != size
 }
+
+TEST_CASE("replay buffer: neighbour ids are kept for o and o', checked, and restored", "[replay_buffer]") {
+  spa::ReplayBuffer b(4, 3, 3, 2, 2);
+  CHECK(b.neighbours() == 2);
+  spa::AgentArray obs = spa::AgentArray::Constant(3, 3, 0.5), act = spa::AgentArray::Zero(3, 2);
+  Eigen::ArrayXd rew = Eigen::ArrayXd::Zero(3);
+  const std::vector<int> ids = {1, 2, 0, 2, 1, -1}, next = {2, 1, 2, 0, 0, 1};
+  // without ids, with too few, or with one out of range: refused, nothing stored
+  CHECK_THROWS_WITH(b.add(obs, act, rew, obs, act, act, false, false),
+                    Catch::Contains("neighbour ids"));
+  const std::vector<int> short_ids = {1, 2};
+  CHECK_THROWS_AS(b.add(obs, act, rew, obs, act, act, false, false, &short_ids, &next),
+                  std::invalid_argument);
+  const std::vector<int> bad = {1, 2, 0, 3, 1, -1};
+  CHECK_THROWS_WITH(b.add(obs, act, rew, obs, act, act, false, false, &ids, &bad),
+                    Catch::Contains("neighbour id 3"));
+  CHECK(b.size() == 0);
+  b.add(obs, act, rew, obs, act, act, false, true, &ids, &next);
+  for (int e = 0; e < 6; ++e) {
+    CHECK(b.neighbour_ids(0)[e] == ids[e]);
+    CHECK(b.next_neighbour_ids(0)[e] == next[e]);
+  }
+  // the ids travel with the checkpoint fields
+  spa::ReplayBuffer c(4, 3, 3, 2, 2);
+  c.restore_layout(b.layout());
+  auto fb = b.fields(), fc = c.fields();
+  REQUIRE(fb.size() == fc.size());
+  CHECK(std::string(fb[fb.size() - 1].name) == "buffer.next_neighbour_ids");
+  for (std::size_t k = 0; k < fb.size(); ++k) std::memcpy(fc[k].data, fb[k].data, fb[k].bytes);
+  CHECK(c.next_neighbour_ids(0)[4] == 0);
+  CHECK(c.neighbour_ids(0)[5] == -1);
+  // a buffer without neighbours has no such fields; ids fit a byte: at most 127 agents
+  CHECK(spa::ReplayBuffer(4, 3, 3, 2).fields().size() == fb.size() - 2);
+  CHECK_THROWS_AS(spa::ReplayBuffer(4, 128, 3, 2, 3), std::invalid_argument);
+}

@@ -308,20 +308,29 @@ void check_state_shapes(const FlockingModel& m, const FlockingState& s) {
 
 namespace {
 
-// env.neighbours = k: the k nearest others, nearest first (ties: lower index first), each
-// (offset over G, relative velocity over 2 v_max, 1); zeros after the last when n - 1 < k
+// env.neighbours = k: the k nearest others of agent i, nearest first (ties: lower index first),
+// as (squared distance, index) in by_distance[0 .. returned count)
+int nearest_others(const FlockingModel& m, const FlockingState& s, int i,
+                   std::vector<std::pair<double, int>>& by_distance) {
+  const int n = m.num_agents;
+  const Eigen::Vector2d p = row2(s.positions, i);
+  by_distance.clear();
+  for (int j = 0; j < n; ++j)
+    if (j != i) by_distance.emplace_back((row2(s.positions, j) - p).squaredNorm(), j);
+  const int seen = std::min(m.neighbours, n - 1);
+  std::partial_sort(by_distance.begin(), by_distance.begin() + seen, by_distance.end());
+  return seen;
+}
+
+// each neighbour as (offset over G, relative velocity over 2 v_max, 1); zeros after the last
+// when n - 1 < k
 void observe_neighbours(const FlockingModel& m, const FlockingState& s, int i, double* out) {
-  const int n = m.num_agents, k = m.neighbours;
   const double inv_map = 1.0 / m.map, inv_speed = 0.5 / m.max_speed;
   const Eigen::Vector2d p = row2(s.positions, i);
   // scratch kept per thread (the vec env steps envs on a pool): no allocation per agent and step
   thread_local std::vector<std::pair<double, int>> by_distance;
-  by_distance.clear();
-  for (int j = 0; j < n; ++j)
-    if (j != i) by_distance.emplace_back((row2(s.positions, j) - p).squaredNorm(), j);
-  const int seen = std::min(k, n - 1);
-  std::partial_sort(by_distance.begin(), by_distance.begin() + seen, by_distance.end());
-  std::fill(out, out + 5 * k, 0.0);
+  const int seen = nearest_others(m, s, i, by_distance);
+  std::fill(out, out + 5 * m.neighbours, 0.0);
   for (int e = 0; e < seen; ++e) {
     const int j = by_distance[static_cast<std::size_t>(e)].second;
     double* f = out + 5 * e;
@@ -405,6 +414,18 @@ double observe_agent(const FlockingModel& m, const FlockingState& s, int i, doub
   row[m.obs_velocity] = s.velocities(i, 0) * inv_speed;
   row[m.obs_velocity + 1] = s.velocities(i, 1) * inv_speed;
   return min_reading;
+}
+
+void observed_neighbours(const FlockingModel& m, const FlockingState& s, std::vector<int>& ids) {
+  ids.clear();
+  if (m.neighbours == 0) return;
+  const int k = m.neighbours;
+  ids.assign(static_cast<std::size_t>(m.num_agents) * k, -1);
+  std::vector<std::pair<double, int>> by_distance;
+  for (int i = 0; i < m.num_agents; ++i) {
+    const int seen = nearest_others(m, s, i, by_distance);
+    for (int e = 0; e < seen; ++e) ids[static_cast<std::size_t>(i * k + e)] = by_distance[e].second;
+  }
 }
 
 void observe(const FlockingModel& m, const FlockingState& s, AgentArray& obs) {

@@ -35,6 +35,11 @@ void step_state(const FlockingModel& model, FlockingState& state, const AgentArr
 /// Observations [n, obs_dim] of the current state (SPEC 3); `observations` is resized if needed.
 void observe(const FlockingModel& model, const FlockingState& state, AgentArray& observations);
 
+/// Under env.neighbours = k: who is in each of the k neighbour records of every agent's
+/// observation of `state` (ids [n * k], -1 for padding; the observation's order); else empty.
+void observed_neighbours(const FlockingModel& model, const FlockingState& state,
+                         std::vector<int>& ids);
+
 /// Writes agent i's observation into row[0 .. obs_dim) and returns its smallest rangefinder
 /// reading in px (the surface distance, capped at the detect range, 0 inside an obstacle).
 double observe_agent(const FlockingModel& model, const FlockingState& state, int i, double* row);
@@ -78,6 +83,9 @@ class FlockingEnv final : public MultiAgentEnv {
   const AgentArray& reset(std::uint64_t seed) override;
   const StepResult& step(const AgentArray& actions) override;
   std::unique_ptr<MultiAgentEnv> clone() const override;
+  void observed_neighbours(std::vector<int>& ids) const override {
+    spa::observed_neighbours(model_, state_, ids);
+  }
 
   const FlockingConfig& config() const { return config_; }
   const FlockingModel& model() const { return model_; }

@@ -50,7 +50,8 @@ FlockingLayout::FlockingLayout(const FlockingConfig& env)
 
 std::vector<Slice> FlockingLayout::observation_slices() const {
   return {{"target", target(), 2},
-          {"others", others(), other_stride_ * num_others_},
+          // under env.neighbours a set of k records, each ending in its presence flag
+          {"others", others(), other_stride_ * num_others_, other_stride_ == 5 ? num_others_ : 0},
           {"rays", rays_, num_rays_},
           {"velocity", velocity_, 2}};
 }

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "core/types.hpp"
 
@@ -30,6 +31,13 @@ class MultiAgentEnv {
   /// non-finite actions or a wrong shape throw std::invalid_argument; stepping a finished
   /// episode throws std::logic_error. The result is valid until the next call.
   virtual const StepResult& step(const AgentArray& actions) = 0;
+
+  /// Who fills each record of the observation's set of neighbours (the observation spec's slice
+  /// with members = k > 0), for the observations the last reset() or step() returned: ids
+  /// [n_agents * k], agent i's records at i * k, each an agent index or -1 for padding. Leaves
+  /// ids empty when the observation has no such set. A learner whose critic reads the
+  /// neighbours' actions needs it; a policy never does (it sees the observation only).
+  virtual void observed_neighbours(std::vector<int>& ids) const { ids.clear(); }
 
   /// An independent copy with the same configuration (for evaluation threads).
   virtual std::unique_ptr<MultiAgentEnv> clone() const = 0;

@@ -19,6 +19,11 @@ struct Slice {
   std::string name;
   int offset = 0;
   int size = 0;
+  /// > 0: the slice is a set of `members` records of size / members values each (e.g. an
+  /// agent's neighbours), the last value of a record its presence flag (1 a member, 0 padding),
+  /// so that a reader may pool over the records in any order and skip the padding.
+  int members = 0;
+  int member_size() const { return members > 0 ? size / members : size; }
 };
 
 /// A box space for one agent: component k lies in [low[k], high[k]].
@@ -31,6 +36,12 @@ struct BoxSpec {
   /// where the env names none. Readers find a field by name, not by offset.
   std::vector<Slice> slices;
   int dim() const { return static_cast<int>(low.size()); }
+  /// The slice that is a set of records (Slice::members > 0), or an empty Slice when none is.
+  Slice set_slice() const {
+    for (const Slice& s : slices)
+      if (s.members > 0) return s;
+    return {};
+  }
   /// The slice called `name`; std::out_of_range naming it and the names there are otherwise.
   const Slice& slice(const std::string& name) const {
     for (const Slice& s : slices)

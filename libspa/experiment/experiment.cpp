@@ -37,6 +37,11 @@ void validate(const ExperimentConfig& c) {
   c.eval.validate();
   c.learner.validate();
   c.train.validate();
+  // across sections: the set network pools over the observation's neighbour records
+  if (c.learner.network == NetworkKind::kSet && c.env.neighbours == 0)
+    throw std::invalid_argument(
+        "invalid learner.network = set with env.neighbours = 0: the set network reads each "
+        "agent's k nearest neighbours; set env.neighbours = k (e.g. env.neighbours=6)");
 }
 
 ExperimentConfig resolved(ExperimentConfig c) {
@@ -45,6 +50,31 @@ ExperimentConfig resolved(ExperimentConfig c) {
   c.apf = c.apf.resolved(d_arr);
   c.boids = c.boids.resolved(d_arr);
   return c;
+}
+
+ExperimentConfig with_n_rules_restored(ExperimentConfig run) {
+  // the auto rules at the run's own n, from a copy with every such field set to auto
+  ExperimentConfig rules = run;
+  rules.env.spawn_radius.reset();
+  rules.env.arrival_distance.reset();
+  rules.env.flock_threshold.reset();
+  rules.apf.arrival_distance.reset();
+  rules.apf.beta_nav.reset();
+  rules.boids.arrival_distance.reset();
+  rules = resolved(rules);
+  auto restore = [](std::optional<double>& field, const std::optional<double>& rule) {
+    if (field && rule && *field == *rule) field.reset();
+  };
+  restore(run.env.spawn_radius, rules.env.spawn_radius);
+  restore(run.env.arrival_distance, rules.env.arrival_distance);
+  restore(run.env.flock_threshold, rules.env.flock_threshold);
+  // the APF and boids rules read the env's d_arr: restored only when it follows n too
+  if (!run.env.arrival_distance) {
+    restore(run.apf.arrival_distance, rules.apf.arrival_distance);
+    restore(run.boids.arrival_distance, rules.boids.arrival_distance);
+  }
+  if (!run.apf.arrival_distance) restore(run.apf.beta_nav, rules.apf.beta_nav);
+  return run;
 }
 
 const std::vector<std::string>& preset_names() {

@@ -71,6 +71,13 @@ std::unique_ptr<Policy> make_policy(const std::string& name, const ExperimentCon
 /// (spawn radius, d_arr, th_f; the APF's and boids' d_arr and beta_nav follow the env's d_arr).
 ExperimentConfig resolved(ExperimentConfig c);
 
+/// A run's recorded config (every "auto" field resolved at its n) with the fields that follow
+/// n (env.spawn_radius, env.arrival_distance, env.flock_threshold, apf.arrival_distance,
+/// apf.beta_nav, boids.arrival_distance) back to "auto" wherever the recorded value is the one
+/// the auto rule gives at the recorded n: evaluating a run at another env.num_agents then
+/// scales them as a fresh config would, and at the same n resolves them to the same values.
+ExperimentConfig with_n_rules_restored(ExperimentConfig run);
+
 /// Parses a document holding every section (config.json of a run); validates and resolves.
 ExperimentConfig experiment_from_json(const Json& doc);
 

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <memory>
+#include <stdexcept>
 
 #include "learn/behaviour_cloning.hpp"
 #include "learn/training_run.hpp"
@@ -80,6 +81,10 @@ class BcPipeline final : public TrainingRun {
   std::vector<nn::Mlp*> networks() const override { return {&cloner_->actor()}; }
   void save_model(CheckpointWriter& out) const override { cloner_->save(out); }
   void load_model(const CheckpointReader& in) override { cloner_->load(in); }
+  void load_weights(const CheckpointReader&) override {
+    throw std::invalid_argument("--init-from starts the RL algorithms' networks; bc fits its "
+                                "actors to mu's data from scratch");
+  }
   bool logs_q_mu() const override { return false; }
   TrainPhase starting_phase(TrainPhase left_in) const override {
     // a finished BC run given more iterations fits on

@@ -10,8 +10,9 @@ namespace spa {
 BehaviourCloning::BehaviourCloning(const LearnerConfig& cfg, int num_agents, int obs_dim,
                                    int act_dim, Rng& init_rng)
     : cfg_(cfg), n_(num_agents), obs_dim_(obs_dim), act_dim_(act_dim), batch_(cfg.batch_size),
-      actor_(nn::MlpShape{num_agents, obs_dim,
-                          {cfg.actor_hidden.begin(), cfg.actor_hidden.end()}, act_dim, true}),
+      // learner.network = set: one actor for every agent, as the RL learner's
+      actor_(nn::MlpShape{cfg.network == NetworkKind::kSet ? 1 : num_agents, obs_dim,
+                          {cfg.actor_hidden.begin(), cfg.actor_hidden.end()}, act_dim, true, {}}),
       adam_(actor_.params().size(), {cfg.actor_lr, cfg.adam_beta1, cfg.adam_beta2, cfg.adam_eps}) {
   cfg_.validate();
   actor_.reset_parameters(init_rng);
@@ -51,8 +52,13 @@ double BehaviourCloning::update(const ReplayBuffer& buffer,
   }
   actor_.backward(tape_, grad_out_, /*param_grads=*/true, /*input_grad=*/false);
   auto& p = actor_.params();
+  if (p.groups() == 1 && n_ > 1) {
+    // a shared actor: the mean over the agents of their gradients (loss = mean_i L_i)
+    const float inv = 1.0f / static_cast<float>(n_);
+    for (std::int64_t e = 0; e < p.size(); ++e) p.grads()[e] *= inv;
+  }
   if (cfg_.grad_clip_norm > 0)
-    clip_grad_norm_per_agent(p.grads(), p.segments(), static_cast<int>(n_), cfg_.grad_clip_norm);
+    clip_grad_norm_per_agent(p.grads(), p.segments(), static_cast<int>(p.groups()), cfg_.grad_clip_norm);
   adam_.step(p.values(), p.grads());
   return loss / static_cast<double>(n_ * B);
 }

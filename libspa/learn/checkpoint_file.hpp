@@ -20,6 +20,10 @@
 
 namespace spa {
 
+/// A checkpoint's flag: it holds the replay buffer and every network and optimiser (a run's
+/// latest.ckpt, which --resume and --init-from read), not the actors alone.
+inline constexpr std::uint32_t kResumable = 1;
+
 class CheckpointWriter {
  public:
   /// Opens a temporary file beside `path`. Throws std::runtime_error on I/O failure.

@@ -19,6 +19,9 @@ const std::initializer_list<std::pair<const char*, ActorLoss>> kActorLossNames =
 const std::initializer_list<std::pair<const char*, MuReference>> kMuReferenceNames = {
     {"own", MuReference::kOwn}, {"all", MuReference::kAll}};
 
+const std::initializer_list<std::pair<const char*, NetworkKind>> kNetworkKindNames = {
+    {"mlp", NetworkKind::kMlp}, {"set", NetworkKind::kSet}};
+
 const std::initializer_list<std::pair<const char*, NoiseType>> kNoiseTypeNames = {
     {"gaussian", NoiseType::kGaussian}, {"ou", NoiseType::kOu}};
 
@@ -101,6 +104,7 @@ const char* base_learner_name(BaseLearner v) { return enum_name(v, kBaseLearnerN
 const char* critic_target_name(CriticTarget v) { return enum_name(v, kCriticTargetNames); }
 const char* actor_loss_name(ActorLoss v) { return enum_name(v, kActorLossNames); }
 const char* mu_reference_name(MuReference v) { return enum_name(v, kMuReferenceNames); }
+const char* network_kind_name(NetworkKind v) { return enum_name(v, kNetworkKindNames); }
 const char* noise_type_name(NoiseType v) { return enum_name(v, kNoiseTypeNames); }
 
 void LearnerConfig::validate() const {
@@ -119,6 +123,7 @@ void LearnerConfig::validate() const {
   }
   validate_hidden(actor_hidden, "learner.actor_hidden");
   validate_hidden(critic_hidden, "learner.critic_hidden");
+  validate_hidden(set_encoder, "learner.set_encoder");
   require(actor_lr > 0 && actor_lr < 1, "learner.actor_lr", actor_lr, "a number in (0, 1)");
   require(critic_lr > 0 && critic_lr < 1, "learner.critic_lr", critic_lr, "a number in (0, 1)");
   require(adam_beta1 >= 0 && adam_beta1 < 1, "learner.adam_beta1", adam_beta1, "a number in [0, 1)");
@@ -198,6 +203,8 @@ void to_json(Json& j, const LearnerConfig& c) {
            {"mu_reference", mu_reference_name(c.mu_reference)},
            {"actor_hidden", c.actor_hidden},
            {"critic_hidden", c.critic_hidden},
+           {"network", network_kind_name(c.network)},
+           {"set_encoder", c.set_encoder},
            {"actor_lr", c.actor_lr},
            {"critic_lr", c.critic_lr},
            {"adam_beta1", c.adam_beta1},
@@ -239,6 +246,8 @@ void from_json(const Json& j, LearnerConfig& c) {
       .enum_field("mu_reference", c.mu_reference, kMuReferenceNames)
       .field("actor_hidden", c.actor_hidden)
       .field("critic_hidden", c.critic_hidden)
+      .enum_field("network", c.network, kNetworkKindNames)
+      .field("set_encoder", c.set_encoder)
       .field("actor_lr", c.actor_lr)
       .field("critic_lr", c.critic_lr)
       .field("adam_beta1", c.adam_beta1)

@@ -37,6 +37,15 @@ enum class MuReference {
   kAll,  ///< every agent's action replaced by mu(o_j) (the paper's literal a_j = mu(o_j))
 };
 
+/// The shape of the actors and critics.
+enum class NetworkKind {
+  kMlp,  ///< per agent its own actor and critic MLP; the critic reads every agent's (o, a) (SPEC 7)
+  kSet,  ///< one actor and one critic shared by all agents; the critic reads the agent's own
+         ///< (o_i, a_i) and, through a permutation-invariant encoder (a per-neighbour MLP, mean
+         ///< pooled over the neighbours present), each neighbour's record in o_i with that
+         ///< neighbour's action: a network whose size does not depend on n (needs env.neighbours)
+};
+
 /// The exploration noise added to the actor's action in training.
 enum class NoiseType {
   kGaussian,  ///< N(0, sigma^2), independent every step (SPEC 7)
@@ -56,6 +65,10 @@ struct LearnerConfig {
 
   std::vector<int> actor_hidden = {64, 64, 64};   ///< hidden layer widths of each actor (tanh)
   std::vector<int> critic_hidden = {64, 64, 64};  ///< hidden layer widths of each critic (tanh)
+  NetworkKind network = NetworkKind::kMlp;        ///< `mlp` or `set` (see NetworkKind)
+  /// set: widths of the critic's per-neighbour encoder (tanh after every layer); the last is
+  /// the width of the pooled neighbour summary the critic's MLP reads beside (o_i, a_i)
+  std::vector<int> set_encoder = {64};
 
   double actor_lr = 1e-3;    ///< Adam learning rate of the actors, per update
   double critic_lr = 1e-3;   ///< Adam learning rate of the critics, per update
@@ -159,5 +172,6 @@ const char* critic_target_name(CriticTarget v);
 const char* actor_loss_name(ActorLoss v);
 const char* mu_reference_name(MuReference v);
 const char* noise_type_name(NoiseType v);
+const char* network_kind_name(NetworkKind v);
 
 }  // namespace spa

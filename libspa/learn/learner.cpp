@@ -13,6 +13,12 @@
 // tests/learner_test.cpp checks the result against tests/reference_update.cpp (autograd on n
 // separate torch networks), the plain statement of this update.
 //
+// learner.network = set changes the networks and nothing in the update: one actor and one
+// critic for all agents (networks of one group: each agent's rows pass through the same
+// weights, and the gradient is the mean of the agents'), and a critic row that holds agent i's
+// own (o_i, a_i) and, per neighbour record of o_i, that record with the neighbour's action
+// (mini_batch.hpp). The losses, targets and masks below are per agent as before.
+//
 // MATD3 (learner.base = matd3) changes three things and nothing else: a second critic per agent,
 // trained on the same target, whose target network's minimum with the first's is the bootstrap
 // value; noise on the target actors' actions in that target; and actor and target-network steps
@@ -41,7 +47,33 @@ const LearnerConfig& validated(const LearnerConfig& cfg) {
 
 nn::MlpShape mlp(std::int64_t n, std::int64_t in, const std::vector<int>& hidden,
                  std::int64_t out, bool tanh_output) {
-  return {n, in, {hidden.begin(), hidden.end()}, out, tanh_output};
+  return {n, in, {hidden.begin(), hidden.end()}, out, tanh_output, {}};
+}
+
+bool shared(const LearnerConfig& c) { return c.network == NetworkKind::kSet; }
+
+// the critic over a row of the mini-batch's layout; set: its records pooled by an encoder
+nn::MlpShape critic_shape(const LearnerConfig& c, std::int64_t n, const MiniBatch& mb) {
+  nn::MlpShape s = mlp(shared(c) ? 1 : n, mb.critic_dim(), c.critic_hidden, 1, false);
+  if (mb.set_layout())
+    s.set = {mb.k, mb.S + mb.A, mb.S - 1, {c.set_encoder.begin(), c.set_encoder.end()}};
+  return s;
+}
+
+Slice checked_set(const LearnerConfig& c, const Slice& neighbour_set) {
+  if (shared(c) && neighbour_set.members < 1)
+    throw std::invalid_argument(
+        "learner.network = set needs observations with a set of neighbour records (an "
+        "observation slice with members > 0): set env.neighbours = k");
+  return shared(c) ? neighbour_set : Slice{};
+}
+
+// a shared network's gradient is the mean over the agents of theirs: loss = mean_i L_i
+void average_over_agents(nn::Parameters& p, std::int64_t n) {
+  if (p.groups() != 1 || n == 1) return;
+  const float inv = 1.0f / static_cast<float>(n);
+  float* g = p.grads();
+  for (std::int64_t e = 0; e < p.size(); ++e) g[e] *= inv;
 }
 
 AdamOptions adam(const LearnerConfig& c, double lr) {
@@ -51,15 +83,17 @@ AdamOptions adam(const LearnerConfig& c, double lr) {
 }  // namespace
 
 Learner::Learner(const LearnerConfig& cfg, int num_agents, int obs_dim, int act_dim,
-                 Rng& init_rng)
+                 Rng& init_rng, const Slice& neighbour_set)
     : cfg_(validated(cfg)), n_(num_agents), obs_dim_(obs_dim), act_dim_(act_dim),
-      batch_(cfg.batch_size), actor_(mlp(n_, obs_dim, cfg.actor_hidden, act_dim, true)),
+      batch_(cfg.batch_size),
+      actor_(mlp(shared(cfg) ? 1 : n_, obs_dim, cfg.actor_hidden, act_dim, true)),
       target_actor_(actor_), actor_adam_(actor_.params().size(), adam(cfg, cfg.actor_lr)),
       batch_in_(n_, obs_dim, act_dim, batch_, cfg.critic_target == CriticTarget::kSpa ? 2 : 1,
                 evaluates_q_mu() ? 2 : 1,
-                evaluates_q_mu() && cfg.mu_reference == MuReference::kAll) {
+                evaluates_q_mu() && cfg.mu_reference == MuReference::kAll,
+                checked_set(cfg, neighbour_set)) {
   const std::int64_t n = n_, B = batch_;
-  const nn::Mlp critic(mlp(n, batch_in_.critic_in.cols, cfg.critic_hidden, 1, false));
+  const nn::Mlp critic(critic_shape(cfg, n, batch_in_));
   actor_.reset_parameters(init_rng);
   // matd3's second critic is drawn after the first, so maddpg's initial weights are unchanged
   critics_.reserve(2);
@@ -89,7 +123,8 @@ UpdateStats Learner::update(const ReplayBuffer& buffer, const std::vector<std::i
   if (static_cast<std::int64_t>(indices.size()) != n_ * batch_)
     throw std::invalid_argument("Learner::update: expected " + std::to_string(n_ * batch_) +
                                 " indices, got " + std::to_string(indices.size()));
-  if (buffer.num_agents() != n_ || buffer.obs_dim() != obs_dim_ || buffer.act_dim() != act_dim_)
+  if (buffer.num_agents() != n_ || buffer.obs_dim() != obs_dim_ || buffer.act_dim() != act_dim_ ||
+      (batch_in_.set_layout() && buffer.neighbours() != batch_in_.k))
     throw std::invalid_argument("Learner::update: buffer shapes differ from the learner's");
   UpdateStats stats;
   batch_in_.gather(buffer, indices);
@@ -140,7 +175,7 @@ void Learner::update_critics(Rng* noise_rng, UpdateStats& stats) {
   nn::Tensor3& next_in = mb.next_critic_in;  // [n, R, D]: R = B, or 2 B for SPA's two candidates
   const std::int64_t R = next_in.rows;
 
-  // --- critic target: a'_j = pi'_j(o'_j) [n_j, n_i B, A] for every agent j on i's samples ---
+  // --- critic target: a'_j = pi'_j(o'_j) for every agent j agent i's rows hold ---
   const nn::Tensor3& pi_next = target_actor_.forward(mb.target_actor_in, target_actor_tape_);
   const float* next_a = pi_next.data.data();
   if (twin_critics() && cfg_.target_noise_sigma > 0) {
@@ -148,15 +183,12 @@ void Learner::update_critics(Rng* noise_rng, UpdateStats& stats) {
       throw std::invalid_argument("Learner::update: matd3's target smoothing needs a noise generator");
     next_a = smooth_target_actions(pi_next, *noise_rng);
   }
-  for (std::int64_t i = 0; i < n; ++i)
-    for (std::int64_t row = 0; row < R; ++row)
-      for (std::int64_t j = 0; j < n; ++j)
-        nn::set_columns(next_in, i, row, mb.action_col(j), next_a + (j * n * B + i * B + row % B) * A, A);
+  mb.put_next_actions(next_a, next_in);
   // SPA-MARL: the second half replaces agent i's own action by mu(o'_i); a'_{j!=i} = pi'_j
   if (spa_target)
     for (std::int64_t i = 0; i < n; ++i)
       for (std::int64_t b = 0; b < B; ++b)
-        nn::set_columns(next_in, i, B + b, mb.action_col(i), mb.mu_next_own.row(i, b), A);
+        nn::set_columns(next_in, i, B + b, mb.own_action_col(i), mb.mu_next_own.row(i, b), A);
   // Q'_i [n, R, 1]; matd3: the smaller of the two target critics, row by row
   std::vector<const float*> q_next;
   for (auto& c : critics_) q_next.push_back(c.target.forward(next_in, c.target_tape).data.data());
@@ -189,8 +221,9 @@ void Learner::update_critics(Rng* noise_rng, UpdateStats& stats) {
     }
     c.net.backward(c.tape, grad_q_, /*param_grads=*/true, /*input_grad=*/false);
     auto& p = c.net.params();
+    average_over_agents(p, n);
     if (cfg_.grad_clip_norm > 0)
-      clip_grad_norm_per_agent(p.grads(), p.segments(), static_cast<int>(n), cfg_.grad_clip_norm);
+      clip_grad_norm_per_agent(p.grads(), p.segments(), static_cast<int>(p.groups()), cfg_.grad_clip_norm);
     c.adam.step(p.values(), p.grads());
     loss_sum += loss / static_cast<double>(n * B);
   }
@@ -215,12 +248,12 @@ void Learner::update_actors(UpdateStats& stats) {
   for (std::int64_t i = 0; i < n; ++i) {
     for (std::int64_t half = 0; half * B < q_in.rows; ++half) nn::set_rows(q_in, i, half * B, mb.critic_in);
     for (std::int64_t b = 0; b < B; ++b) {
-      nn::set_columns(q_in, i, b, mb.action_col(i), pi.row(i, b), A);
+      nn::set_columns(q_in, i, b, mb.own_action_col(i), pi.row(i, b), A);
       if (!mu_half) continue;
       if (cfg_.mu_reference == MuReference::kOwn)
-        nn::set_columns(q_in, i, B + b, mb.action_col(i), mb.mu_own.row(i, b), A);
+        nn::set_columns(q_in, i, B + b, mb.own_action_col(i), mb.mu_own.row(i, b), A);
       else
-        nn::set_columns(q_in, i, B + b, mb.action_col(0), mb.mu_all.row(i, b), n * A);
+        mb.put_mu_of_every_agent(q_in, i, B + b, b);
     }
   }
   Critic& critic = critics_[0];  // matd3's actor reads the first critic, as TD3's does
@@ -266,7 +299,7 @@ void Learner::update_actors(UpdateStats& stats) {
       const double alpha_m = trace_.alpha[i] * trace_.mask[i * B + b];
       for (std::int64_t c = 0; c < A; ++c) {
         const double u = pi.at(i, b, c), z = pre.at(i, b, c);
-        double g = g_in.at(i, b, mb.action_col(i) + c);
+        double g = g_in.at(i, b, mb.own_action_col(i) + c);
         if (clone) {
           // the distance in the box; the angle's difference wraps modulo 2 (d/dpi of it is 1)
           const double diff = box_difference(u, mb.mu_own.at(i, b, c), c == cfg_.angle_component);
@@ -282,7 +315,8 @@ void Learner::update_actors(UpdateStats& stats) {
   actor_.backward(actor_tape_, grad_actor_pre_, /*param_grads=*/true, /*input_grad=*/false,
                   /*grad_is_pre=*/true);
   auto& p = actor_.params();
-  const int agents = static_cast<int>(n);
+  average_over_agents(p, n);
+  const int agents = static_cast<int>(p.groups());
   stats.actor_grad_norm = cfg_.grad_clip_norm > 0
                               ? clip_grad_norm_per_agent(p.grads(), p.segments(), agents, cfg_.grad_clip_norm)
                               : mean_grad_norm_per_agent(p.grads(), p.segments(), agents);

@@ -4,7 +4,8 @@
 // under the same two changes. Torch-free; the trainer is its public face.
 //
 // The networks are libspa/nn's: each network group of all agents is one nn::Mlp (an agent per
-// group), whose layers own their backward passes; no torch operator and no autograd run in an
+// group; learner.network = set: one group, shared by all, the critic with a set encoder over
+// the neighbours), whose layers own their backward passes; no torch operator and no autograd run in an
 // update. All critics step before all actors (the same computation: learner.cpp says why); the
 // SPA target's two candidates and DAC's Q_pi and Q_mu are each one critic pass over 2 B rows;
 // Adam, the soft update and the clipping run over each network's flat parameters (FlatAdam).
@@ -59,8 +60,11 @@ struct UpdateTrace {
 class Learner {
  public:
   /// Networks sized from the env's spaces; initial weights drawn from init_rng. The config
-  /// must be valid (validate() is called).
-  Learner(const LearnerConfig& cfg, int num_agents, int obs_dim, int act_dim, Rng& init_rng);
+  /// must be valid (validate() is called). learner.network = set needs neighbour_set, the
+  /// observation's slice of neighbour records (BoxSpec::set_slice), and a buffer keeping their
+  /// ids (ReplayBuffer's neighbours = its members).
+  Learner(const LearnerConfig& cfg, int num_agents, int obs_dim, int act_dim, Rng& init_rng,
+          const Slice& neighbour_set = {});
 
   /// One update of every agent, each from its own mini-batch drawn with sample_rng (matd3: then
   /// the target-smoothing noise, from the same generator).
@@ -72,6 +76,9 @@ class Learner {
 
   /// Deterministic actions: observations [n, obs_dim] -> actions [n, act_dim] in [-1, 1].
   void act(const AgentArray& observations, AgentArray& actions);
+  /// learner.network = set: one actor and one critic for every agent (networks of one group).
+  bool shared_networks() const { return cfg_.network == NetworkKind::kSet; }
+  const MiniBatch& mini_batch() const { return batch_in_; }
 
   nn::Mlp& actor() { return actor_; }
   nn::Mlp& target_actor() { return target_actor_; }
@@ -93,6 +100,10 @@ class Learner {
   void save(CheckpointWriter& out) const;
   /// Restores what save() wrote; std::invalid_argument naming the tensor when a shape differs.
   void load(const CheckpointReader& in);
+  /// Only the networks and target networks of what save() wrote (train --init-from: another
+  /// run's weights; the optimisers and matd3's delay start afresh). std::invalid_argument
+  /// naming the tensor and both shapes when one differs; the learner is then unchanged.
+  void load_weights(const CheckpointReader& in);
 
  private:
   struct Critic {

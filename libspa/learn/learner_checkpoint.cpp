@@ -1,6 +1,7 @@
 // The learner's checkpoint records: every network as named tensors (checkpoint_file.hpp), its
 // optimiser's moments named like it, and matd3's delay state.
 
+#include <algorithm>
 #include <tuple>
 
 #include "learn/learner.hpp"
@@ -40,6 +41,18 @@ void Learner::load(const CheckpointReader& in) {
   UpdateStats& l = last_actor_stats_;
   std::tie(l.actor_loss, l.alpha, l.clone_fraction, l.q_mean, l.q_mu_mean, l.actor_grad_norm) =
       std::tie(last[0], last[1], last[2], last[3], last[4], last[5]);
+}
+
+void Learner::load_weights(const CheckpointReader& in) {
+  // every network first checked, then read: a mismatch leaves this learner as it was
+  std::vector<std::vector<float>> values;
+  for (auto& [name, net, adam] : named_networks()) {
+    values.emplace_back(net->params().values(), net->params().values() + net->params().size());
+    load_tensors(in, name, net->params(), values.back().data());
+  }
+  std::size_t k = 0;
+  for (auto& [name, net, adam] : named_networks())
+    std::copy(values[k].begin(), values[k].end(), net->params().values()), ++k;
 }
 
 }  // namespace spa

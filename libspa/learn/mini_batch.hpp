@@ -1,12 +1,18 @@
 #pragma once
 // One update's mini-batches in the layouts of the learner's network passes. Each agent samples
 // its own mini-batch (Algorithm 1), so every tensor is agent-major: [n, rows, features], agent
-// i's samples in group i. A critic's input row is (o_0 .. o_{n-1}, a_0 .. a_{n-1}); the learner
-// writes actions into it by agent slot (action_col), never by offset arithmetic of its own.
+// i's samples in group i. The learner writes actions into a critic row by agent (put_action,
+// own_action_col), never by offset arithmetic of its own, so that it is written once for both
+// critic layouts:
+//   mlp (SPEC 7):  (o_0 .. o_{n-1}, a_0 .. a_{n-1}), D = n (O + A);
+//   set:           (o_i, a_i, then per neighbour record s of o_i: the record (S values, its
+//                  presence flag last) and a_{j(s)}, the action of the agent in it; zeros for
+//                  padding), D = O + A + k (S + A). j(s) comes from the buffer's neighbour ids.
 
 #include <cstdint>
 #include <vector>
 
+#include "core/types.hpp"
 #include "learn/replay_buffer.hpp"
 #include "nn/tensor.hpp"
 
@@ -16,19 +22,38 @@ struct MiniBatch {
   /// n agents, observations O, actions A, B samples per agent; next_halves 1 or 2 (SPA's two
   /// target candidates: then mu_next_own is gathered), actor_halves 1 or 2 (Q_pi, and Q_mu when
   /// it is evaluated); mu_of_every_agent: gather mu_all (Q_mu with mu in every agent's slot).
+  /// neighbour_set: the observation's slice of neighbour records (members = k > 0) for the set
+  /// layout; members = 0 for the mlp layout.
   MiniBatch(std::int64_t n, std::int64_t O, std::int64_t A, std::int64_t B,
-            std::int64_t next_halves, std::int64_t actor_halves, bool mu_of_every_agent);
+            std::int64_t next_halves, std::int64_t actor_halves, bool mu_of_every_agent,
+            Slice neighbour_set = {});
 
   /// Fills every field from the buffer; indices [n * B], agent i's sample b at i * B + b.
   void gather(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices);
 
-  std::int64_t obs_col(std::int64_t j) const { return j * O; }       ///< o_j in a critic row
-  std::int64_t action_col(std::int64_t j) const { return n * O + j * A; }  ///< a_j there
+  bool set_layout() const { return k > 0; }
+  std::int64_t critic_dim() const { return critic_in.cols; }
+  /// Where agent i's own action sits in its critic rows.
+  std::int64_t own_action_col(std::int64_t i) const { return set_layout() ? O : n * O + i * A; }
+  /// Writes agent j's action `a` [A] into row `row` of agent i's critic input `dst` (a tensor
+  /// laid out like critic_in; its row b = row mod B is sample b of o). Set layout: into the own
+  /// slot for j = i, into each record holding j otherwise (none: nothing written).
+  void put_action(nn::Tensor3& dst, std::int64_t i, std::int64_t row, std::int64_t j,
+                  const float* a) const;
+  /// Every agent's action in every row of next_critic_in from the target actor's output on
+  /// target_actor_in (the same layout: a[group, row, A]).
+  void put_next_actions(const float* a, nn::Tensor3& next_in) const;
+  /// mu(o_j) of every agent j that agent i's row `row` (sample b) holds (mu_reference = all).
+  void put_mu_of_every_agent(nn::Tensor3& dst, std::int64_t i, std::int64_t row, std::int64_t b) const;
 
   std::int64_t n, O, A, B;
-  nn::Tensor3 critic_in;        ///< [n, B, D]          (o, a) from the buffer, D = n (O + A)
+  std::int64_t k = 0, S = 0, set_offset = 0;  ///< set layout: records, their width, their offset in o
+  nn::Tensor3 critic_in;        ///< [n, B, D]          (o, a) from the buffer
   nn::Tensor3 actor_in;         ///< [n, B, O]          o_i
-  nn::Tensor3 target_actor_in;  ///< [n_j, n B, O]      group j: o'_j of every agent's samples
+  /// mlp: [n_j, n B, O], group j: o'_j of every agent's samples (row i B + b);
+  /// set: [n, B (k + 1), O], agent i's sample b at rows b (k + 1) + (0: o'_i, 1 + s: the agent
+  /// in record s of o'_i; zeros for padding)
+  nn::Tensor3 target_actor_in;
   nn::Tensor3 next_critic_in;   ///< [n, halves B, D]   o' in each half; actions: the learner's
   nn::Tensor3 actor_q_in;       ///< [n, halves B, D]   the actor pass's critic input (learner)
   nn::Tensor3 mu_own;           ///< [n, B, A]          mu(o_i)
@@ -36,6 +61,14 @@ struct MiniBatch {
   nn::Tensor3 mu_next_own;      ///< [n, B, A]          mu(o'_i) (SPA's target; else empty)
   std::vector<float> reward;          ///< [n B]  r_i
   std::vector<float> not_terminated;  ///< [n B]  0 where terminated (a timeout bootstraps)
+  std::vector<std::int8_t> ids, next_ids;  ///< set layout: [n B k] neighbour ids of o_i, o'_i
+
+ private:
+  std::int64_t record_col(std::int64_t s) const { return O + A + s * (S + A); }
+  // the layout's part of agent i's sample b (transition t): observations and actions
+  void gather_mlp_row(const ReplayBuffer& buffer, std::int64_t i, std::int64_t b, std::int64_t t);
+  void gather_set_row(const ReplayBuffer& buffer, std::int64_t i, std::int64_t b, std::int64_t t);
+  std::vector<float> zeros_;  // padding's observation and action
 };
 
 }  // namespace spa

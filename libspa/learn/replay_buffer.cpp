@@ -26,13 +26,19 @@ void store_rows(const AgentArray& src, float* dst) {
 
 }  // namespace
 
-ReplayBuffer::ReplayBuffer(std::int64_t capacity, int num_agents, int obs_dim, int act_dim)
-    : capacity_(capacity), n_(num_agents), obs_dim_(obs_dim), act_dim_(act_dim) {
+ReplayBuffer::ReplayBuffer(std::int64_t capacity, int num_agents, int obs_dim, int act_dim,
+                           int neighbours)
+    : capacity_(capacity), n_(num_agents), obs_dim_(obs_dim), act_dim_(act_dim), k_(neighbours) {
   if (capacity < 1 || num_agents < 1 || obs_dim < 1 || act_dim < 1)
     throw std::invalid_argument("ReplayBuffer: capacity " + std::to_string(capacity) +
                                 ", agents " + std::to_string(num_agents) + ", obs_dim " +
                                 std::to_string(obs_dim) + ", act_dim " + std::to_string(act_dim) +
                                 ": expected all >= 1");
+  // ids are kept in a byte: agent indices up to 127
+  if (neighbours < 0 || (neighbours > 0 && num_agents > 127))
+    throw std::invalid_argument("ReplayBuffer: neighbours " + std::to_string(neighbours) +
+                                " for " + std::to_string(num_agents) +
+                                " agents: expected >= 0, and at most 127 agents with neighbours");
   // new T[] without () leaves the pages untouched until written
   if (capacity > (std::int64_t{1} << 29))
     throw std::invalid_argument("ReplayBuffer: capacity " + std::to_string(capacity) +
@@ -47,6 +53,10 @@ ReplayBuffer::ReplayBuffer(std::int64_t capacity, int num_agents, int obs_dim, i
   rew_.reset(new float[capacity * n_]);
   term_.reset(new std::uint8_t[capacity]);
   trunc_.reset(new std::uint8_t[capacity]);
+  if (k_ > 0) {
+    ids_.reset(new std::int8_t[capacity * n_ * k_]);
+    next_ids_.reset(new std::int8_t[capacity * n_ * k_]);
+  }
 }
 
 void ReplayBuffer::relayout_end_rows(std::int64_t slots) {
@@ -70,7 +80,8 @@ std::int64_t ReplayBuffer::push_end_row(const float* row) {
 void ReplayBuffer::add(const AgentArray& obs, const AgentArray& actions,
                        const Eigen::ArrayXd& rewards, const AgentArray& next_obs,
                        const AgentArray& mu_action, const AgentArray& mu_next_action,
-                       bool terminated, bool truncated) {
+                       bool terminated, bool truncated, const std::vector<int>* ids,
+                       const std::vector<int>* next_ids) {
   const std::int64_t t = next_;
   const std::size_t row_floats = static_cast<std::size_t>(n_) * obs_dim_;
   // every shape is checked before anything changes
@@ -83,6 +94,18 @@ void ReplayBuffer::add(const AgentArray& obs, const AgentArray& actions,
     throw std::invalid_argument("ReplayBuffer::add: rewards has " +
                                 std::to_string(rewards.size()) + " entries, expected " +
                                 std::to_string(n_));
+  const auto id_count = static_cast<std::size_t>(n_) * k_;
+  for (const std::vector<int>* v : {ids, next_ids}) {
+    if (k_ == 0) break;
+    if (!v || v->size() != id_count)
+      throw std::invalid_argument("ReplayBuffer::add: expected " + std::to_string(id_count) +
+                                  " neighbour ids for o and for o', got " +
+                                  (v ? std::to_string(v->size()) : std::string("none")));
+    for (int id : *v)
+      if (id < -1 || id >= n_)
+        throw std::invalid_argument("ReplayBuffer::add: neighbour id " + std::to_string(id) +
+                                    ", expected -1 or an agent index below " + std::to_string(n_));
+  }
   scratch_obs_.resize(row_floats);
   scratch_next_.resize(row_floats);
   store_rows(obs, scratch_obs_.data());
@@ -114,6 +137,10 @@ void ReplayBuffer::add(const AgentArray& obs, const AgentArray& actions,
   store_rows(mu_action, mu_.get() + t * n_ * act_dim_);
   store_rows(mu_next_action, mu_next_.get() + t * n_ * act_dim_);
   for (int i = 0; i < n_; ++i) rew_[t * n_ + i] = static_cast<float>(rewards[i]);
+  for (std::size_t e = 0; e < id_count; ++e) {
+    ids_[t * n_ * k_ + e] = static_cast<std::int8_t>((*ids)[e]);
+    next_ids_[t * n_ * k_ + e] = static_cast<std::int8_t>((*next_ids)[e]);
+  }
   term_[t] = terminated ? 1 : 0;
   trunc_[t] = truncated ? 1 : 0;
   next_ = (next_ + 1) % capacity_;
@@ -132,7 +159,7 @@ std::vector<ReplayBuffer::Field> ReplayBuffer::fields() {
   const std::size_t act_row = sizeof(float) * n_ * act_dim_;
   // the end queue oldest first from slot 0, so that its entries are one block
   if (end_base_ != end_begin_) relayout_end_rows(end_slots_);
-  return {{"buffer.obs", obs_.get(), s * obs_row},
+  std::vector<Field> out = {{"buffer.obs", obs_.get(), s * obs_row},
           {"buffer.end_obs", end_obs_.data(), static_cast<std::size_t>(end_rows()) * obs_row},
           {"buffer.next_row", next_row_.get(), s * sizeof(std::int64_t)},
           {"buffer.pending_obs", pending_.data(), obs_row},
@@ -142,6 +169,12 @@ std::vector<ReplayBuffer::Field> ReplayBuffer::fields() {
           {"buffer.rewards", rew_.get(), s * sizeof(float) * n_},
           {"buffer.terminated", term_.get(), s},
           {"buffer.truncated", trunc_.get(), s}};
+  if (k_ > 0) {
+    const std::size_t id_row = static_cast<std::size_t>(n_) * k_;
+    out.push_back({"buffer.neighbour_ids", ids_.get(), s * id_row});
+    out.push_back({"buffer.next_neighbour_ids", next_ids_.get(), s * id_row});
+  }
+  return out;
 }
 
 std::vector<std::int64_t> ReplayBuffer::layout() const {
@@ -177,7 +210,8 @@ void ReplayBuffer::restore_layout(const std::vector<std::int64_t>& layout) {
 
 std::size_t ReplayBuffer::bytes_at_capacity() const {
   const auto c = static_cast<std::size_t>(capacity_);
-  return c * sizeof(float) * (n_ * obs_dim_ + 3 * n_ * act_dim_ + n_) + c * sizeof(std::int64_t) + 2 * c;
+  return c * sizeof(float) * (n_ * obs_dim_ + 3 * n_ * act_dim_ + n_) + c * sizeof(std::int64_t) +
+         2 * c + 2 * c * static_cast<std::size_t>(n_ * k_);
 }
 
 }  // namespace spa

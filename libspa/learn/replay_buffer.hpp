@@ -13,6 +13,10 @@
 // sub-optimal policy is a pure, deterministic function of one observation, so evaluating it once
 // when the transition is stored gives the same values the update would compute, at a fraction of
 // the cost (the update would otherwise run mu on 2 x n x batch observations every 4 steps).
+//
+// A buffer made with neighbours = k > 0 also keeps, for o and for o', who is in each of the k
+// neighbour records of every agent's observation (MultiAgentEnv::observed_neighbours): the set
+// critic reads those agents' actions. One byte each, -1 for padding.
 
 #include <cstdint>
 #include <memory>
@@ -27,13 +31,17 @@ class ReplayBuffer {
  public:
   /// capacity in transitions; shapes per agent. Storage is reserved, not touched: resident
   /// memory grows as the buffer fills. Throws std::invalid_argument on non-positive sizes.
-  ReplayBuffer(std::int64_t capacity, int num_agents, int obs_dim, int act_dim);
+  /// neighbours: records per agent of the observations' neighbour set to keep ids of (0: none).
+  ReplayBuffer(std::int64_t capacity, int num_agents, int obs_dim, int act_dim,
+               int neighbours = 0);
 
   /// Stores one transition; the oldest is overwritten once the buffer is full.
-  /// obs, next_obs [n, obs_dim]; actions, mu_action, mu_next_action [n, act_dim]; rewards [n].
+  /// obs, next_obs [n, obs_dim]; actions, mu_action, mu_next_action [n, act_dim]; rewards [n];
+  /// with neighbours = k: ids, next_ids [n * k] of obs and next_obs (indices < n, or -1).
   void add(const AgentArray& obs, const AgentArray& actions, const Eigen::ArrayXd& rewards,
            const AgentArray& next_obs, const AgentArray& mu_action,
-           const AgentArray& mu_next_action, bool terminated, bool truncated);
+           const AgentArray& mu_next_action, bool terminated, bool truncated,
+           const std::vector<int>* ids = nullptr, const std::vector<int>* next_ids = nullptr);
 
   /// Independent uniform indices for every agent (Algorithm 1: each agent samples its own
   /// mini-batch): out[i * batch + b] is agent i's b-th transition. Needs size() >= 1.
@@ -44,6 +52,7 @@ class ReplayBuffer {
   int num_agents() const { return n_; }
   int obs_dim() const { return obs_dim_; }
   int act_dim() const { return act_dim_; }
+  int neighbours() const { return k_; }
 
   // rows of transition t: all agents in a row, agent i at offset i * dim
   const float* obs(std::int64_t t) const { return obs_.get() + t * n_ * obs_dim_; }
@@ -57,6 +66,9 @@ class ReplayBuffer {
   const float* mu_action(std::int64_t t) const { return mu_.get() + t * n_ * act_dim_; }
   const float* mu_next_action(std::int64_t t) const { return mu_next_.get() + t * n_ * act_dim_; }
   const float* rewards(std::int64_t t) const { return rew_.get() + t * n_; }
+  /// [n * k] neighbour ids of o_t and of o'_t (neighbours() > 0 only)
+  const std::int8_t* neighbour_ids(std::int64_t t) const { return ids_.get() + t * n_ * k_; }
+  const std::int8_t* next_neighbour_ids(std::int64_t t) const { return next_ids_.get() + t * n_ * k_; }
   bool terminated(std::int64_t t) const { return term_[t] != 0; }
   bool truncated(std::int64_t t) const { return trunc_[t] != 0; }
 
@@ -83,7 +95,7 @@ class ReplayBuffer {
 
  private:
   std::int64_t capacity_;
-  int n_, obs_dim_, act_dim_;
+  int n_, obs_dim_, act_dim_, k_;
   // next_row_[t]: where o'_t is: the sequence number of its entry in the end queue, or
   static constexpr std::int64_t kContinues = -1;  ///< obs of row t + 1 (the episode went on)
   static constexpr std::int64_t kPending = -2;    ///< pending_: row t is the newest, unresolved
@@ -107,6 +119,7 @@ class ReplayBuffer {
   std::vector<float> pending_;
   std::vector<float> scratch_obs_, scratch_next_;  ///< add()'s conversions, reused
   std::unique_ptr<std::uint8_t[]> term_, trunc_;
+  std::unique_ptr<std::int8_t[]> ids_, next_ids_;  ///< [capacity, n * k] (neighbours > 0 only)
 };
 
 }  // namespace spa

@@ -24,7 +24,8 @@ class RlLoop final : public TrainingRun {
          std::filesystem::path run_dir)
       : TrainingRun(lc, tc, env, mu, std::move(run_dir)) {
     Rng init_rng(mix64(tc.seed) ^ 0x1001);
-    learner_ = std::make_unique<Learner>(lc, n_, obs_dim_, act_dim_, init_rng);
+    learner_ = std::make_unique<Learner>(lc, n_, obs_dim_, act_dim_, init_rng,
+                                         env.observation_spec().set_slice());
   }
 
   /// One env step of Algorithm 1; false once the budget is spent.
@@ -107,6 +108,7 @@ class RlLoop final : public TrainingRun {
   }
   void save_model(CheckpointWriter& out) const override { learner_->save(out); }
   void load_model(const CheckpointReader& in) override { learner_->load(in); }
+  void load_weights(const CheckpointReader& in) override { learner_->load_weights(in); }
   bool logs_q_mu() const override { return learner_->evaluates_q_mu(); }
   TrainPhase starting_phase(TrainPhase) const override { return TrainPhase::kTrain; }
   std::int64_t episodes_total() const override { return tc_.episodes; }

@@ -21,12 +21,12 @@ struct ActorPolicy::Impl {
 ActorPolicy::ActorPolicy(ActorWeights weights, std::string name)
     : weights_(std::move(weights)), name_(std::move(name)), impl_(nullptr) {
   const auto& w = weights_;
-  if (w.num_agents < 1 || w.obs_dim < 1 || w.act_dim < 1)
+  if (w.num_agents < 1 || w.obs_dim < 1 || w.act_dim < 1 || (w.shared && w.num_agents != 1))
     throw std::invalid_argument("ActorPolicy: agents " + std::to_string(w.num_agents) +
                                 ", obs_dim " + std::to_string(w.obs_dim) + ", act_dim " +
-                                std::to_string(w.act_dim) + ": expected all >= 1");
+                                std::to_string(w.act_dim) + ": expected all >= 1 (agents 1 when shared)");
   impl_ = std::make_unique<Impl>(
-      nn::MlpShape{w.num_agents, w.obs_dim, {w.hidden.begin(), w.hidden.end()}, w.act_dim, true});
+      nn::MlpShape{w.num_agents, w.obs_dim, {w.hidden.begin(), w.hidden.end()}, w.act_dim, true, {}});
   auto& p = impl_->actor.params();
   if (p.size() != static_cast<std::int64_t>(w.params.size()))
     throw std::invalid_argument("ActorPolicy: " + std::to_string(w.params.size()) +
@@ -39,17 +39,19 @@ ActorPolicy::~ActorPolicy() = default;
 
 void ActorPolicy::act(const AgentArray& observations, AgentArray& actions) {
   const auto& w = weights_;
-  if (observations.rows() != w.num_agents || observations.cols() != w.obs_dim)
+  const Eigen::Index n = w.shared ? observations.rows() : w.num_agents;
+  if (observations.rows() != n || observations.cols() != w.obs_dim || n < 1)
     throw std::invalid_argument("ActorPolicy::act: observations have shape [" +
                                 std::to_string(observations.rows()) + ", " +
                                 std::to_string(observations.cols()) + "], expected [" +
-                                std::to_string(w.num_agents) + ", " + std::to_string(w.obs_dim) +
-                                "]");
+                                (w.shared ? std::string("agents") : std::to_string(w.num_agents)) +
+                                ", " + std::to_string(w.obs_dim) + "]");
+  impl_->input.resize(n, 1, w.obs_dim);
   float* in = impl_->input.data.data();
   for (Eigen::Index k = 0; k < observations.size(); ++k)
     in[k] = static_cast<float>(observations.data()[k]);
   const float* o = impl_->actor.forward(impl_->input, impl_->tape).data.data();
-  actions.resize(w.num_agents, w.act_dim);
+  actions.resize(n, w.act_dim);
   for (Eigen::Index k = 0; k < actions.size(); ++k) actions.data()[k] = o[k];
 }
 
@@ -75,9 +77,12 @@ std::unique_ptr<ActorPolicy> load_trained_policy(const std::filesystem::path& ch
   w.obs_dim = shape.at("obs_dim").get<int>();
   w.act_dim = shape.at("act_dim").get<int>();
   w.hidden = shape.at("hidden").get<std::vector<int>>();
+  w.shared = shape.value("shared", false);
   w.params.resize(in.size_of("policy.actor") / sizeof(float));
   in.get("policy.actor", w.params.data(), w.params.size() * sizeof(float));
-  if (env && (env->num_agents() != w.num_agents || env->observation_spec().dim() != w.obs_dim ||
+  // a shared actor acts for any number of agents: only the spaces must match
+  if (env && ((!w.shared && env->num_agents() != w.num_agents) ||
+              env->observation_spec().dim() != w.obs_dim ||
               env->action_spec().dim() != w.act_dim))
     throw std::invalid_argument(
         "checkpoint '" + path.string() + "' holds actors for " + std::to_string(w.num_agents) +
@@ -134,6 +139,7 @@ void export_actor_torch(const ActorWeights& w, const std::filesystem::path& out)
   doc.insert(std::string("obs_dim"), static_cast<std::int64_t>(w.obs_dim));
   doc.insert(std::string("act_dim"), static_cast<std::int64_t>(w.act_dim));
   doc.insert(std::string("hidden"), hidden);
+  doc.insert(std::string("shared"), w.shared);
   doc.insert(std::string("state_dict"), state);
   const std::vector<char> bytes = torch::pickle_save(doc);
   write_file_atomic(out, std::string_view(bytes.data(), bytes.size()));

@@ -19,6 +19,9 @@ struct ActorWeights {
   int act_dim = 0;
   std::vector<int> hidden;
   std::vector<float> params;
+  /// One actor for every agent (learner.network = set): num_agents is 1, params hold that one
+  /// network, and the policy acts for any number of agents.
+  bool shared = false;
 };
 
 class ActorPolicy final : public Policy {
@@ -28,8 +31,8 @@ class ActorPolicy final : public Policy {
   ~ActorPolicy() override;
 
   std::string name() const override { return name_; }
-  /// observations [n, obs_dim] -> actions [n, act_dim] in [-1, 1]; std::invalid_argument on a
-  /// wrong shape.
+  /// observations [n, obs_dim] -> actions [n, act_dim] in [-1, 1] (n the actors' agents, or any
+  /// for a shared actor); std::invalid_argument on a wrong shape.
   void act(const AgentArray& observations, AgentArray& actions) override;
   std::unique_ptr<Policy> clone() const override;
 
@@ -53,7 +56,7 @@ inline constexpr const char* kActorExportFormat = "spa-marl-actor/1";
 
 /// Writes the actors as a file Python's `torch.load(path)` reads (torch::pickle_save's zip
 /// format) into a dict: "format" (kActorExportFormat), "num_agents", "obs_dim", "act_dim",
-/// "hidden" (list of int) and "state_dict": str -> float32 tensor, the parameters of a
+/// "hidden" (list of int), "shared" (one actor for every agent: then num_agents is 1) and "state_dict": str -> float32 tensor, the parameters of a
 /// torch.nn.ModuleList "agents" of one nn.Sequential(Linear, Tanh, ..., Linear, Tanh) per agent:
 /// "agents.{a}.{2k}.weight" [out, in] (nn.Linear's y = x W^T + b) and "agents.{a}.{2k}.bias"
 /// [out]. Written atomically. Throws std::invalid_argument when params do not match the shapes,

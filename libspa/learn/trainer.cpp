@@ -66,6 +66,12 @@ void Trainer::resume(const std::filesystem::path& checkpoint_or_run_dir) {
                          : checkpoint_or_run_dir);
 }
 
+void Trainer::init_from(const std::filesystem::path& checkpoint_or_run_dir) {
+  impl_->run->init_from(std::filesystem::is_directory(checkpoint_or_run_dir)
+                            ? latest_checkpoint(checkpoint_or_run_dir)
+                            : checkpoint_or_run_dir);
+}
+
 TrainResult Trainer::run(const ProgressCallback& progress, const std::atomic<bool>* stop) {
   TrainingRun& r = *impl_->run;
   r.start();

@@ -47,6 +47,11 @@ class Trainer {
   /// progress_window); anything else, other shapes, or a truncated or corrupted file throws
   /// std::invalid_argument.
   void resume(const std::filesystem::path& checkpoint_or_run_dir);
+  /// Starts the networks and target networks from another run's (its latest.ckpt, or a
+  /// checkpoint file) instead of fresh weights; the optimisers, the buffer and the counters
+  /// start afresh. Call before run(). std::invalid_argument naming a tensor whose shape differs
+  /// (nothing is changed then), or for behaviour cloning.
+  void init_from(const std::filesystem::path& checkpoint_or_run_dir);
 
   /// Trains until the budget is spent or *stop becomes true (checked after every env step and
   /// every BC iteration; the step is finished, a checkpoint written, kInterrupted returned).

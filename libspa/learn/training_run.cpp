@@ -18,7 +18,6 @@ std::uint64_t training_episode_seed(std::uint64_t run_seed, std::int64_t episode
 
 namespace {
 
-constexpr std::uint32_t kResumable = 1;  // checkpoint flag: holds the replay buffer
 constexpr double kSaturated = 0.99;      // |u0| above this counts as a saturated thrust output
 
 double mean_or_nan(double sum, std::int64_t count) {
@@ -51,7 +50,10 @@ TrainingRun::TrainingRun(const LearnerConfig& learner, const TrainConfig& train,
       n_(env.num_agents()),
       obs_dim_(env.observation_spec().dim()),
       act_dim_(env.action_spec().dim()),
-      buffer_(std::make_unique<ReplayBuffer>(learner.buffer_capacity, n_, obs_dim_, act_dim_)) {
+      // the set critic reads the neighbours' actions: the buffer keeps who they were
+      buffer_(std::make_unique<ReplayBuffer>(
+          learner.buffer_capacity, n_, obs_dim_, act_dim_,
+          learner.network == NetworkKind::kSet ? env.observation_spec().set_slice().members : 0)) {
   // three independent streams of the run seed; the subclass draws its networks from the first
   state_.explore_rng = Rng(mix64(train.seed) ^ 0x2002);
   state_.sample_rng = Rng(mix64(train.seed) ^ 0x3003);
@@ -154,10 +156,26 @@ void TrainingRun::resume(const std::filesystem::path& path) {
                                   "its observations (is the env deterministic and configured "
                                   "as before?)");
     mu_->act(obs_, mu_obs_);
+    if (buffer_->neighbours() > 0) env_->observed_neighbours(ids_);
   }
   last_checkpoint_ = path;
   log_->info("resumed from {} at episode {}, {} env steps, {} iterations", path.string(),
              state_.episode, state_.env_steps, state_.iteration);
+}
+
+void TrainingRun::init_from(const std::filesystem::path& path) {
+  if (state_.episode > 0 || state_.iteration > 0 || buffer_->size() > 0)
+    throw std::logic_error("TrainingRun::init_from: the run has started already");
+  CheckpointReader in(path);
+  if (!(in.flags() & kResumable))
+    throw std::invalid_argument("cannot start from '" + path.string() + "': it is a policy snapshot "
+                                "without the networks' records; use checkpoints/latest.ckpt");
+  try {
+    load_weights(in);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("cannot start from '" + path.string() + "': " + e.what());
+  }
+  log_->info("networks from {}", path.string());
 }
 
 // --- playing episodes ------------------------------------------------------------------------
@@ -165,6 +183,7 @@ void TrainingRun::resume(const std::filesystem::path& path) {
 void TrainingRun::begin_episode() {
   obs_ = env_->reset(training_episode_seed(tc_.seed, state_.episode));
   mu_->act(obs_, mu_obs_);
+  if (buffer_->neighbours() > 0) env_->observed_neighbours(ids_);
   state_.tally = EpisodeTally{};
   state_.tally.returns.assign(n_, 0.0);
   state_.episode_actions.clear();
@@ -186,14 +205,16 @@ void TrainingRun::tally_thrust(const AgentArray& deterministic) {
 const StepResult& TrainingRun::step(const AgentArray& action) {
   const StepResult& r = env_->step(action);
   mu_->act(r.observations, mu_next_);
+  if (buffer_->neighbours() > 0) env_->observed_neighbours(next_ids_);
   buffer_->add(obs_, action, r.rewards, r.observations, mu_obs_, mu_next_, r.terminated,
-               r.truncated);
+               r.truncated, &ids_, &next_ids_);
   state_.episode_actions.insert(state_.episode_actions.end(), action.data(),
                                 action.data() + action.size());
   for (int i = 0; i < n_; ++i) state_.tally.returns[i] += r.rewards[i];
   ++state_.env_steps;
   obs_ = r.observations;
   mu_obs_ = mu_next_;
+  ids_.swap(next_ids_);
   return r;
 }
 
@@ -229,7 +250,8 @@ void TrainingRun::end_episode(const StepResult& r) {
 ActorWeights TrainingRun::actor_weights() const {
   const nn::Parameters& p = actor().params();
   ActorWeights w;
-  w.num_agents = n_;
+  w.shared = p.groups() == 1 && lc_.network == NetworkKind::kSet;
+  w.num_agents = w.shared ? 1 : n_;
   w.obs_dim = obs_dim_;
   w.act_dim = act_dim_;
   w.hidden = lc_.actor_hidden;
@@ -295,7 +317,8 @@ std::filesystem::path TrainingRun::save_checkpoint(const std::string& file, bool
   out.put("state.json", to_json(state_).dump());
   const ActorWeights w = actor_weights();
   out.put("policy.json", Json{{"name", lc_.algo + " actor"},
-                              {"num_agents", n_},
+                              {"num_agents", w.num_agents},
+                              {"shared", w.shared},
                               {"obs_dim", obs_dim_},
                               {"act_dim", act_dim_},
                               {"hidden", w.hidden}}

@@ -53,6 +53,8 @@ class TrainingRun {
   /// Trainer::resume, from a checkpoint file (Trainer resolves a run directory to its
   /// latest.ckpt).
   void resume(const std::filesystem::path& checkpoint);
+  /// Trainer::init_from, from a checkpoint file: the networks of another run, before training.
+  void init_from(const std::filesystem::path& checkpoint);
   std::unique_ptr<ActorPolicy> policy() const;
   void set_logger(std::shared_ptr<spdlog::logger> logger) { log_ = std::move(logger); }
 
@@ -63,6 +65,9 @@ class TrainingRun {
   virtual std::vector<nn::Mlp*> networks() const = 0;
   virtual void save_model(CheckpointWriter& out) const = 0;
   virtual void load_model(const CheckpointReader& in) = 0;
+  /// The networks (not the optimisers) of another run's checkpoint; std::invalid_argument where
+  /// the algorithm cannot start from one.
+  virtual void load_weights(const CheckpointReader& in) = 0;
   /// Whether train.csv's q_mu column holds a value.
   virtual bool logs_q_mu() const = 0;
   /// The phase a (re)started run is in, from the phase it was left in.
@@ -102,6 +107,7 @@ class TrainingRun {
   RunDir dir_;
   int n_ = 0, obs_dim_ = 0, act_dim_ = 0;
   std::unique_ptr<ReplayBuffer> buffer_;
+  std::vector<int> ids_, next_ids_;  // neighbour ids of obs_ and of the next observation (set critic)
   TrainerState state_;
   double sigma_ = 0.0;  ///< the exploration sigma of the episode in progress
   AgentArray obs_, mu_obs_, mu_next_;  ///< o, mu(o), and mu(o') while a step is stored

@@ -33,8 +33,16 @@ void Dense::init_group(Parameters& params, std::int64_t g, Rng& rng) const {
 }
 
 void Dense::forward(const Parameters& params, const Tensor3& x, Tensor3& z) const {
-  require(x.cols == in_ && x.groups == params.groups(), "Dense::forward: input shape mismatch");
+  const bool shared = params.groups() == 1;
+  require(x.cols == in_ && (shared || x.groups == params.groups()),
+          "Dense::forward: input shape mismatch");
   z.resize(x.groups, x.rows, out_);
+  // one network for every group: its groups' rows are one contiguous matrix
+  if (shared) {
+    small_gemm(x.groups * x.rows, out_, in_, x.data.data(), in_, 1, params.value(weight_, 0), out_,
+               z.data.data(), out_, GemmInit::kBias, params.value(bias_, 0));
+    return;
+  }
   for (std::int64_t g = 0; g < x.groups; ++g)
     small_gemm(x.rows, out_, in_, x.group(g), in_, 1, params.value(weight_, g), out_, z.group(g),
                out_, GemmInit::kBias, params.value(bias_, g));
@@ -43,16 +51,20 @@ void Dense::forward(const Parameters& params, const Tensor3& x, Tensor3& z) cons
 void Dense::backward(Parameters& params, const Tensor3& x, const Tensor3& g_z, bool param_grads,
                      Tensor3* g_x, std::vector<float>& scratch) const {
   const std::int64_t rows = g_z.rows, R = x.rows;
+  const bool shared = params.groups() == 1;
   require(g_z.groups == x.groups && g_z.cols == out_ && rows <= R,
           "Dense::backward: gradient shape mismatch");
+  auto pg = [&](std::int64_t g) { return shared ? 0 : g; };
   if (param_grads) {
     for (std::int64_t g = 0; g < x.groups; ++g) {
       // dW = x^T g_z [in, out] over the first `rows` rows; db = the column sums of g_z, as a
-      // product with a row of ones (a_row = a_col = 0: A(0, k) = 1)
-      small_gemm(in_, out_, rows, x.group(g), 1, in_, g_z.group(g), out_, params.grad(weight_, g),
-                 out_, GemmInit::kZero);
-      small_gemm(1, out_, rows, &kOne, 0, 0, g_z.group(g), out_, params.grad(bias_, g), out_,
-                 GemmInit::kZero);
+      // product with a row of ones (a_row = a_col = 0: A(0, k) = 1). A shared network sums
+      // over the groups: each group continues the previous one's FMA chain (kAccumulate)
+      const GemmInit init = shared && g > 0 ? GemmInit::kAccumulate : GemmInit::kZero;
+      small_gemm(in_, out_, rows, x.group(g), 1, in_, g_z.group(g), out_, params.grad(weight_, pg(g)),
+                 out_, init);
+      small_gemm(1, out_, rows, &kOne, 0, 0, g_z.group(g), out_, params.grad(bias_, pg(g)), out_,
+                 init);
     }
   }
   if (!g_x) return;
@@ -60,7 +72,7 @@ void Dense::backward(Parameters& params, const Tensor3& x, const Tensor3& g_z, b
   g_x->resize(x.groups, rows, in_);
   scratch.resize(static_cast<std::size_t>(in_ * out_));
   for (std::int64_t g = 0; g < x.groups; ++g) {
-    transpose_matrix(in_, out_, params.value(weight_, g), scratch.data());
+    if (!shared || g == 0) transpose_matrix(in_, out_, params.value(weight_, pg(g)), scratch.data());
     small_gemm(rows, in_, out_, g_z.group(g), out_, 1, scratch.data(), in_, g_x->group(g), in_,
                GemmInit::kZero);
   }
@@ -111,7 +123,8 @@ void MeanPool::forward(const Tensor3& x, const Tensor3* mask, Tensor3& y) const 
 
 void MeanPool::backward(const Tensor3& g_y, const Tensor3* mask, Tensor3& g_x) const {
   const std::int64_t R = g_y.rows, C = g_y.cols;
-  require(!mask || (mask->groups == g_y.groups && mask->rows * mask->cols == R * k_),
+  // the mask of the forward pass; the backward may cover only its first R rows of each group
+  require(!mask || (mask->groups == g_y.groups && mask->rows * mask->cols >= R * k_),
           "MeanPool::backward: mask shape mismatch");
   g_x.resize(g_y.groups, R * k_, C);
   for (std::int64_t g = 0; g < g_y.groups; ++g) {

@@ -20,7 +20,9 @@
 
 namespace spa::nn {
 
-/// z = x W_g + b_g per group g: weight [in, out] (used as x @ W), bias [1, out].
+/// z = x W_g + b_g per group g: weight [in, out] (used as x @ W), bias [1, out]. Parameters of
+/// one group are shared by every group of x (one network for all agents): the forward applies
+/// them to each, the backward sums the groups' gradients.
 class Dense {
  public:
   /// Registers `<name>.weight` and `<name>.bias` in `params`.
@@ -61,7 +63,8 @@ class MeanPool {
   std::int64_t set_size() const { return k_; }
   /// mask: [G, R * K] of 1 (present) or 0 (absent), or null for all present.
   void forward(const Tensor3& x, const Tensor3* mask, Tensor3& y) const;
-  /// g_y [G, R, C] -> g_x [G, R * K, C] (resized): m / count * g_y for each member.
+  /// g_y [G, R, C] -> g_x [G, R * K, C] (resized): m / count * g_y for each member. The mask is
+  /// the forward's; g_y may cover only the first R of its rows per group.
   void backward(const Tensor3& g_y, const Tensor3* mask, Tensor3& g_x) const;
 
  private:

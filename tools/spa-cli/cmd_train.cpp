@@ -21,6 +21,8 @@
 #include "flocking/flocking_env.hpp"
 #include "interrupt.hpp"
 #include "nn/cpu_isa.hpp"
+#include "learn/checkpoint_file.hpp"
+#include "learn/learner.hpp"
 #include "learn/trainer.hpp"
 
 namespace spa::cli {
@@ -45,6 +47,7 @@ struct TrainOptions {
   std::string name;           ///< empty: <algo>-s<seed>-<timestamp>
   std::string runs_dir = "runs";
   std::string resume;         ///< a run directory to continue
+  std::string init_from;      ///< a run directory or checkpoint whose networks a fresh run starts from
   bool force = false;
   std::string command_line;
 };
@@ -154,6 +157,41 @@ class PackProgress {
   std::vector<TrainProgress> latest_;
 };
 
+/// The checkpoint --init-from names: a run directory's latest.ckpt, or a checkpoint file.
+fs::path init_from_checkpoint(const std::string& source) {
+  validate_user_path(source, "--init-from");
+  const fs::path path = fs::is_directory(source) ? RunDir(source).latest_checkpoint() : fs::path(source);
+  if (!fs::is_regular_file(path))
+    throw std::invalid_argument("--init-from " + source + ": no checkpoint at '" + path.string() +
+                                "' (expected a run directory with checkpoints/latest.ckpt, or a .ckpt file)");
+  return path;
+}
+
+/// --init-from's networks must fit this run's: loaded into a learner built in memory with the
+/// run's config, before any directory is made, so that a mismatch leaves nothing behind.
+void check_init_from(const ExperimentConfig& cfg, const std::string& source) {
+  if (is_behaviour_cloning(cfg.learner))
+    throw std::invalid_argument("--init-from starts an RL algorithm's networks; learner.algo = " +
+                                cfg.learner.algo + " fits its actors to mu's data from scratch");
+  const fs::path path = init_from_checkpoint(source);
+  const FlockingEnv env(cfg.env);
+  Rng rng(0);
+  Learner probe(cfg.learner, env.num_agents(), env.observation_spec().dim(), env.action_spec().dim(),
+                rng, env.observation_spec().set_slice());
+  try {
+    const CheckpointReader in(path);
+    if (!(in.flags() & kResumable))
+      throw std::invalid_argument("it is a policy snapshot without the networks' records; use "
+                                  "checkpoints/latest.ckpt");
+    probe.load_weights(in);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("--init-from " + source + ": its networks do not fit this run's (" +
+                                e.what() + "); the shapes follow env.neighbours, the action mode, "
+                                "learner.network and the hidden widths, and only the set network's "
+                                "do not depend on env.num_agents");
+  }
+}
+
 /// The members of a fresh run: one per seed; a single --seed (or none) is a pack of one.
 std::vector<Member> fresh_members(const TrainOptions& opt) {
   // the user's names first, before anything is read or created
@@ -189,6 +227,7 @@ std::vector<Member> fresh_members(const TrainOptions& opt) {
     }
     Member m;
     m.cfg = load_experiment(flags);
+    if (!opt.init_from.empty()) check_init_from(m.cfg, opt.init_from);
     const std::string s = std::to_string(m.cfg.train.seed);
     std::string name;
     if (opt.seeds.empty()) name = opt.name.empty() ? m.cfg.learner.algo + "-s" + s + "-" + stamp : opt.name;
@@ -216,7 +255,7 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
   if (!fs::exists(RunDir(dir).config()))
     throw std::invalid_argument("--resume " + opt.resume + ": not a run directory (no config.json)");
   if (!opt.config.config_file.empty() || !opt.config.overrides.empty() || !opt.config.preset.empty() ||
-      !opt.seed.empty() ||
+      !opt.seed.empty() || !opt.init_from.empty() ||
       !opt.seeds.empty())
     throw std::invalid_argument("--resume continues a run with its own config.json; "
                                 "only --episodes, --env-steps and --threads may change");
@@ -328,6 +367,7 @@ void run_train(const TrainOptions& opt) {
               m.cfg.train.seed, m.cfg.train.prior);
     trainers.push_back(std::make_unique<Trainer>(m.cfg.learner, m.cfg.train, *envs[k], *mus[k], m.dir));
     if (m.log) trainers.back()->set_logger(m.log);
+    if (!resuming && !opt.init_from.empty()) trainers.back()->init_from(init_from_checkpoint(opt.init_from));
     if (resuming) {
       // a run killed before its first checkpoint has nothing to continue from: it starts over
       if (fs::exists(latest_checkpoint(m.dir)))
@@ -418,6 +458,11 @@ void setup_train(CLI::App& app, int argc, char** argv) {
   cmd->add_option("--resume", opt->resume,
                   "continue the run in this directory from its latest checkpoint (a pack's member: "
                   "the whole pack)")
+      ->check(path_flag());
+  cmd->add_option("--init-from", opt->init_from,
+                  "start a fresh run's networks from another run's (RUN, its checkpoints/latest.ckpt, "
+                  "or a .ckpt file); refused, before anything is written, unless every network's "
+                  "shapes match (the set network's do not depend on env.num_agents)")
       ->check(path_flag());
   cmd->add_flag("--force", opt->force,
                 "replace an existing run directory of the same name, if it holds only a run's files");

@@ -95,7 +95,9 @@ LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags) {
     if (!fs::exists(RunDir(run).config()))
       throw std::invalid_argument("--run " + source.run_dir + ": not a run directory (no config.json)");
     // the run's own config is the base, so the env matches the one it was trained on
-    loaded.config = load_experiment(flags, experiment_from_json(read_json_file(RunDir(run).config())));
+    // the fields that followed n in the run follow a --set env.num_agents here
+    loaded.config = load_experiment(
+        flags, with_n_rules_restored(experiment_from_json(read_json_file(RunDir(run).config()))));
 #ifdef SPA_HAVE_LEARN
     const FlockingEnv env(loaded.config.env);
     loaded.policy = load_trained_policy(checkpoint_path(source), &env);
