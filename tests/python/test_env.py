@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import spa_marl
-from conftest import render_json
+from conftest import render_json, run_cli
 
 AGENTS = ["agent_0", "agent_1", "agent_2"]
 
@@ -183,3 +183,32 @@ def test_bad_config_raises_naming_the_field(kwargs, error, message):
 def test_bad_seed_raises():
     with pytest.raises(ValueError, match="seed = -1"):
         spa_marl.FlockingEnv().reset(seed=-1)
+
+
+def test_three_component_actions_of_polar_vector(cli, tmp_path):
+    # env.action_mode = polar_vector: (thrust, direction x, direction y) in every API
+    env = spa_marl.FlockingEnv(action_mode="polar_vector")
+    assert env.action_space("agent_0").shape == (3,)
+    obs, _ = env.reset(seed=4)
+    apf = spa_marl.ApfPolicy(action_mode="polar_vector")
+    actions = apf.act(obs)
+    assert all(np.asarray(actions[a]).shape == (3,) for a in AGENTS)
+    got = env.step(actions)
+    ref = spa_marl.FlockingEnv(action_mode="polar_vector")
+    ref.reset(seed=4)
+    want = ref.step({a: np.asarray(actions[a], dtype=np.float32).tolist() for a in AGENTS})
+    assert got[1].keys() == want[1].keys()
+    with pytest.raises(ValueError, match="shape"):
+        env.step({a: np.zeros(2) for a in AGENTS})
+    vec = spa_marl.FlockingVecEnv(2, action_mode="polar_vector")
+    vec.reset(seed=1)
+    assert vec.single_action_space.shape == (3, 3)
+    vec.step(np.zeros((2, 3, 3), dtype=np.float32))
+    # a callable policy of three components, and APF's own: evaluate equals spa-cli's
+    result = spa_marl.evaluate("apf", episodes=20, action_mode="polar_vector")
+    out = tmp_path / "apf"
+    run_cli(cli, "evaluate", "--policy", "apf", "--episodes", "20", "--set", "env.action_mode=polar_vector",
+            "--out", str(out))
+    assert result["metrics"] == json.loads((out / "metrics.json").read_text())["metrics"]
+    still = spa_marl.evaluate(lambda o: np.zeros((3, 3)), episodes=2, action_mode="polar_vector")
+    assert still["metrics"]["success_rate"]["mean"] == 0.0

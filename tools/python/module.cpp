@@ -201,7 +201,8 @@ struct Config {
 class ParallelEnv {
  public:
   ParallelEnv(const Config& config, std::vector<std::string> names)
-      : env_(config.c.env), actions_(AgentArray::Zero(config.c.env.num_agents, 2)) {
+      : env_(config.c.env),
+        actions_(AgentArray::Zero(config.c.env.num_agents, env_.action_spec().dim())) {
     if (static_cast<int>(names.size()) != env_.num_agents())
       throw py::value_error("ParallelEnv: " + std::to_string(names.size()) + " agent names for " +
                             std::to_string(env_.num_agents()) + " agents");
@@ -329,35 +330,28 @@ class ParallelEnv {
 
   void read_action(const py::handle& value, int i) {
     const std::string what = "actions[" + std::string(py::repr(names_[i])) + "]";
-    // the common case, a float64 or float32 array of shape (2,), read without a conversion
+    const int dim = static_cast<int>(actions_.cols());  // 2, or 3 under polar_vector
+    // the common case, a float64 or float32 array of shape (dim,), read without a conversion
     if (py::isinstance<py::array>(value)) {
       auto a = py::reinterpret_borrow<py::array>(value);
-      if (a.ndim() == 1 && a.shape(0) == 2 && a.dtype().kind() == 'f') {
-        double x0, x1;
-        if (a.itemsize() == 8) {
-          x0 = *static_cast<const double*>(a.data(0));
-          x1 = *static_cast<const double*>(a.data(1));
-        } else if (a.itemsize() == 4) {
-          x0 = *static_cast<const float*>(a.data(0));
-          x1 = *static_cast<const float*>(a.data(1));
-        } else {
-          const DoubleArray d = floating_array(value, what, {2});
-          x0 = d.data()[0];
-          x1 = d.data()[1];
-        }
-        set_action(i, x0, x1, what);
+      if (a.ndim() == 1 && a.shape(0) == dim && a.dtype().kind() == 'f' &&
+          (a.itemsize() == 8 || a.itemsize() == 4)) {
+        double x[3];
+        for (int k = 0; k < dim; ++k)
+          x[k] = a.itemsize() == 8 ? *static_cast<const double*>(a.data(k))
+                                   : *static_cast<const float*>(a.data(k));
+        set_action(i, x, what);
         return;
       }
     }
-    const DoubleArray d = floating_array(value, what, {2});
-    set_action(i, d.data()[0], d.data()[1], what);
+    const DoubleArray d = floating_array(value, what, {dim});
+    set_action(i, d.data(), what);
   }
 
-  void set_action(int i, double x0, double x1, const std::string& what) {
-    const double x[2] = {x0, x1};
-    check_finite(x, 2, what);
-    actions_(i, 0) = x0;
-    actions_(i, 1) = x1;
+  void set_action(int i, const double* x, const std::string& what) {
+    const int dim = static_cast<int>(actions_.cols());
+    check_finite(x, dim, what);
+    for (int k = 0; k < dim; ++k) actions_(i, k) = x[k];
   }
 
   std::string agent_list() const {
@@ -416,7 +410,8 @@ class VecEnv {
   /// seed, reward_terms, force, flock_distance).
   py::tuple step(const py::handle& actions) {
     const std::string what = "actions";
-    const DoubleArray a = floating_array(actions, what, {num_envs(), num_agents(), 2});
+    const DoubleArray a = floating_array(actions, what,
+                                         {num_envs(), num_agents(), env().action_spec().dim()});
     const Guard guard(mutex_, "step");
     return float32_ ? step_as<float>(a) : step_as<double>(a);
   }
@@ -526,8 +521,8 @@ class VecEnv {
 /// Any spa::Policy, acting on [..., n, obs_dim] arrays.
 class PolicyHandle {
  public:
-  PolicyHandle(std::unique_ptr<spa::Policy> policy, int num_agents, int obs_dim)
-      : policy_(std::move(policy)), num_agents_(num_agents), obs_dim_(obs_dim) {}
+  PolicyHandle(std::unique_ptr<spa::Policy> policy, int num_agents, int obs_dim, int act_dim)
+      : policy_(std::move(policy)), num_agents_(num_agents), obs_dim_(obs_dim), act_dim_(act_dim) {}
 
   std::string name() const { return policy_->name(); }
   int num_agents() const { return num_agents_; }
@@ -539,7 +534,7 @@ class PolicyHandle {
                                            /*leading_dims=*/true);
     check_finite(obs.data(), obs.size(), "observations");
     std::vector<py::ssize_t> shape(obs.shape(), obs.shape() + obs.ndim());
-    shape.back() = 2;
+    shape.back() = act_dim_;
     DoubleArray actions(shape);
     const py::ssize_t block = static_cast<py::ssize_t>(num_agents_) * obs_dim_;
     const py::ssize_t count = obs.size() / block;
@@ -549,7 +544,7 @@ class PolicyHandle {
       for (py::ssize_t b = 0; b < count; ++b) {
         std::copy(obs.data() + b * block, obs.data() + (b + 1) * block, in.data());
         policy_->act(in, out);
-        std::copy(out.data(), out.data() + out.size(), actions.mutable_data() + b * num_agents_ * 2);
+        std::copy(out.data(), out.data() + out.size(), actions.mutable_data() + b * num_agents_ * act_dim_);
       }
     }
     return actions;
@@ -575,18 +570,20 @@ class PolicyHandle {
 
  private:
   std::unique_ptr<spa::Policy> policy_;
-  int num_agents_, obs_dim_;
+  int num_agents_, obs_dim_, act_dim_;
 };
 
 PolicyHandle builtin_policy(const std::string& name, const Config& config) {
   const auto& c = config.c;
-  return PolicyHandle(spa::make_policy(name, c), c.env.num_agents, c.env.observation_dim());
+  return PolicyHandle(spa::make_policy(name, c), c.env.num_agents, c.env.observation_dim(),
+                      c.env.action_dim());
 }
 
-/// A Python callable behind spa::Policy, for evaluate(): obs [n, d] -> actions [n, 2].
+/// A Python callable behind spa::Policy, for evaluate(): obs [n, d] -> actions [n, act_dim].
 class CallablePolicy final : public spa::Policy {
  public:
-  CallablePolicy(py::object fn, int num_agents) : fn_(std::move(fn)), num_agents_(num_agents) {}
+  CallablePolicy(py::object fn, int num_agents, int act_dim)
+      : fn_(std::move(fn)), num_agents_(num_agents), act_dim_(act_dim) {}
   ~CallablePolicy() override {
     py::gil_scoped_acquire gil;
     fn_ = py::object();
@@ -596,18 +593,18 @@ class CallablePolicy final : public spa::Policy {
     py::gil_scoped_acquire gil;
     DoubleArray obs({observations.rows(), observations.cols()});
     std::copy(observations.data(), observations.data() + observations.size(), obs.mutable_data());
-    const DoubleArray a = floating_array(fn_(obs), "the policy's actions", {num_agents_, 2});
-    actions.resize(num_agents_, 2);
+    const DoubleArray a = floating_array(fn_(obs), "the policy's actions", {num_agents_, act_dim_});
+    actions.resize(num_agents_, act_dim_);
     std::copy(a.data(), a.data() + a.size(), actions.data());
   }
   std::unique_ptr<spa::Policy> clone() const override {
     py::gil_scoped_acquire gil;
-    return std::make_unique<CallablePolicy>(fn_, num_agents_);
+    return std::make_unique<CallablePolicy>(fn_, num_agents_, act_dim_);
   }
 
  private:
   py::object fn_;
-  int num_agents_;
+  int num_agents_, act_dim_;
 };
 
 /// (metrics JSON as spa-cli's metrics.json holds it, per-episode arrays).
@@ -621,7 +618,7 @@ py::tuple evaluate(const py::object& policy, const Config& config) {
     result = spa::evaluate(env, handle.policy(), eval);
   } else {
     eval.threads = 1;  // the GIL serialises a Python policy anyway
-    const CallablePolicy p(policy, config.c.env.num_agents);
+    const CallablePolicy p(policy, config.c.env.num_agents, config.c.env.action_dim());
     py::gil_scoped_release release;
     result = spa::evaluate(env, p, eval);
   }
@@ -732,7 +729,8 @@ PYBIND11_MODULE(_core, m) {
       [](const std::string& checkpoint, const Config& config) {
         const spa::FlockingEnv env(config.c.env);
         std::unique_ptr<spa::Policy> p = spa::load_trained_policy(checkpoint, &env);
-        return PolicyHandle(std::move(p), config.c.env.num_agents, config.c.env.observation_dim());
+        return PolicyHandle(std::move(p), config.c.env.num_agents, config.c.env.observation_dim(),
+                            config.c.env.action_dim());
       },
       py::arg("checkpoint"), py::arg("config"));
 #endif

@@ -119,7 +119,7 @@ def evaluate(policy="apf", episodes=None, seed_base=None, threads=None, config=N
     seeds eval.seed_base + k), exactly as `spa-cli evaluate` computes them.
 
     `policy`: "apf", "boids", "olfati-saber", "still", "crash", a policy of this package (its config is the base, as with
-    `spa-cli evaluate --run`), or any callable obs [n, obs_dim] -> actions [n, 2] (run on one
+    `spa-cli evaluate --run`), or any callable obs [n, obs_dim] -> actions [n, act_dim] (2, or 3 under polar_vector; run on one
     thread). Returns {"metrics": {name: {"mean", "stderr"}}, "policy": name} like spa-cli's
     metrics.json, plus per-episode arrays under "episodes" when `return_episodes`."""
     if isinstance(policy, str):
