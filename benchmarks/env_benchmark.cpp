@@ -1,7 +1,10 @@
 // Measures the flocking env on one thread: steps/s and us/step (3 agents, observations and
 // rewards included, random actions from a pre-generated table), resets/s, and FlockingVecEnv's
 // env-steps/s at B = 1024 (auto-resets included) against one FlockingEnv stepped and reset in a
-// loop, the same work without the batching. Each figure is the median of several repeats.
+// loop, the same work without the batching; then the step against n (3 to 96 agents, every
+// other agent or the 4 nearest observed) with each pair search, env.pair_search = all_pairs and
+// cell_grid, on the same episodes (the two give the same bits; the ratio is the grid's saving).
+// Each figure is the median of several repeats.
 // Usage: env_benchmark [steps_per_repeat]
 
 #include <algorithm>
@@ -21,6 +24,44 @@ using Clock = std::chrono::steady_clock;
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
+}
+
+// us per env step (resets left out) of an env under `search`, over the same episodes for every
+// search: random actions from Rng(7), seeds from 0; under env.neighbours the neighbour ids are
+// read after every step, as the set network's trainer does
+double step_us_at(int n, int k, spa::PairSearch search, long steps, double& checksum) {
+  spa::FlockingConfig c;
+  c.num_agents = n;
+  c.neighbours = k;
+  c.pair_search = search;
+  spa::FlockingEnv env(c);
+  const int d = env.action_spec().dim();
+  spa::Rng rng(7);
+  std::vector<spa::AgentArray> table(256, spa::AgentArray(n, d));
+  for (auto& a : table)
+    for (int i = 0; i < n; ++i)
+      for (int q = 0; q < d; ++q) a(i, q) = rng.uniform(-1.0, 1.0);
+  std::vector<int> ids;
+  std::vector<double> us;
+  for (int rep = 0; rep < 5; ++rep) {
+    std::uint64_t seed = 0;
+    env.reset(seed++);
+    double reset_seconds = 0.0;
+    const auto start = Clock::now();
+    for (long done = 0; done < steps; ++done) {
+      const spa::StepResult& r = env.step(table[static_cast<std::size_t>(done % 256)]);
+      if (k) env.observed_neighbours(ids);
+      checksum += r.rewards[0];
+      if (r.terminated || r.truncated) {
+        const auto r0 = Clock::now();
+        env.reset(seed++);
+        reset_seconds += std::chrono::duration<double>(Clock::now() - r0).count();
+      }
+    }
+    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    us.push_back((seconds - reset_seconds) / static_cast<double>(steps) * 1e6);
+  }
+  return median(us);
 }
 
 }  // namespace
@@ -138,6 +179,17 @@ int main(int argc, char** argv) {
               kB, lus, 1e6 / lus, lus / vus);
   std::printf("episodes ended per env-step: %.4f\n",
               static_cast<double>(ended) / static_cast<double>(kRepeats * vec_steps * kB));
+
+  std::printf("\nstep against n (us/step, resets left out; under k = 4 the neighbour ids read after "
+              "each step), median of 5 repeats:\n");
+  std::printf("%4s %3s %12s %12s %8s\n", "n", "k", "all_pairs", "cell_grid", "ratio");
+  for (const int n_agents : {3, 6, 12, 24, 48, 96})
+    for (const int k : {0, 4}) {
+      const long n_steps = std::max(2000L, steps / 10 / n_agents);
+      const double all = step_us_at(n_agents, k, spa::PairSearch::kAllPairs, n_steps, checksum);
+      const double grid = step_us_at(n_agents, k, spa::PairSearch::kCellGrid, n_steps, checksum);
+      std::printf("%4d %3d %12.3f %12.3f %7.2fx\n", n_agents, k, all, grid, all / grid);
+    }
   std::printf("checksum %.6f\n", checksum);
   return 0;
 }

@@ -15,7 +15,8 @@ import sys
 
 METRICS = ["success_rate", "collision_rate", "crossing_rate", "reward", "flock_distance",
            "time_steps", "force"]
-COLOURS = {"apf": "#555555", "spa-marl": "#d62728", "maddpg": "#1f77b4",
+COLOURS = {"apf": "#555555", "apf-k0": "#555555", "apf-k4": "#9467bd", "spa-marl": "#d62728",
+           "maddpg": "#1f77b4",
            "spa-matd3": "#ff7f0e", "matd3": "#2ca02c"}
 
 

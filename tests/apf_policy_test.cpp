@@ -42,13 +42,13 @@ struct ObsBuilder {
     for (int k = 0; k < env_.num_rays; ++k) ray(k, env_.detect_range);
   }
   ObsBuilder& target(double x, double y) {
-    obs[0] = x / env_.map_size;
-    obs[1] = y / env_.map_size;
+    obs[0] = x / env_.resolved_map_size();
+    obs[1] = y / env_.resolved_map_size();
     return *this;
   }
   ObsBuilder& other(int j, double x, double y) {
-    obs[2 + 2 * j] = x / env_.map_size;
-    obs[3 + 2 * j] = y / env_.map_size;
+    obs[2 + 2 * j] = x / env_.resolved_map_size();
+    obs[3 + 2 * j] = y / env_.resolved_map_size();
     return *this;
   }
   ObsBuilder& ray(int k, double distance) {

@@ -55,7 +55,7 @@ TEST_CASE("baselines: crash steers at full thrust into the nearest obstacle seen
   c.action_mode = spa::ActionMode::kPolar;
   spa::CrashPolicy crash(c);
   std::vector<double> obs(c.observation_dim(), 0.0);
-  obs[0] = 10.0 / c.map_size;  // target east: the heading at rest
+  obs[0] = 10.0 / c.resolved_map_size();  // target east: the heading at rest
   obs[2] = 0.3;                // the others far away
   obs[5] = -0.3;
   const int rays = 2 + 2 * (c.num_agents - 1);

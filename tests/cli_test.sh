@@ -96,7 +96,13 @@ case "$case_name" in
     expect 2 "env.num_agents = 12 with env.spawn_radius = 1.5" "$cli" train --algo spa-marl \
       --set env.num_agents=12 --set env.spawn_radius=1.5 --name bad --runs-dir runs
     [ ! -e runs/bad ] || fail "a run directory was created for an infeasible spawn"
-    expect 2 "env.spawn_radius" "$cli" evaluate --policy apf --set env.num_agents=40 --out o
+    # past 24 agents the arena grows like sqrt(n / 24): n = 48 runs end to end; kept on the
+    # paper's linear rules, 40 agents do not fit the map
+    expect 0 "success_rate" "$cli" evaluate --policy apf --episodes 20 --set env.num_agents=48 \
+      --set env.neighbours=4 --out e48
+    grep -q '"map_size": 50.91168824543' e48/metrics.json || fail "the map did not grow at n = 48"
+    expect 2 "env.spawn_radius" "$cli" evaluate --policy apf --set env.num_agents=40 \
+      --set env.area_scaling_from=40 --out o
     [ ! -e o ] || fail "output directory was created"
     expect 2 'env.spawn_radius = "wide"' "$cli" evaluate --policy apf --set env.spawn_radius=wide --out o
     ;;

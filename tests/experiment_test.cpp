@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 
 #include "experiment/experiment.hpp"
 #include "learn/learn_config.hpp"
@@ -46,6 +47,14 @@ TEST_CASE("experiment: a run's n-rules follow another env.num_agents, its own ch
   CHECK(*at12.env.flock_threshold == 6.0);
   CHECK(*at12.apf.beta_nav == Approx(1.0 / 12.0));
   CHECK(*at12.env.spawn_radius == 4.0);
+  CHECK(*at12.env.map_size == 36.0);
+  // and a run whose lengths all follow n, at n = 48, beyond env.area_scaling_from = 24: the map
+  // too grows like sqrt(n / 24)
+  const auto auto6 = spa::with_n_rules_restored(spa::load_experiment(std::nullopt, {"env.num_agents=6"}));
+  CHECK_FALSE(auto6.env.map_size.has_value());
+  const auto at48 = spa::load_experiment(std::nullopt, {"env.num_agents=48"}, {}, auto6);
+  CHECK(*at48.env.map_size == Approx(36.0 * std::sqrt(2.0)));
+  CHECK(*at48.env.arrival_distance == Approx(24.0 * std::sqrt(2.0)));
   const auto at6 = spa::load_experiment(std::nullopt, {}, {}, back);
   CHECK(*at6.env.arrival_distance == *run.env.arrival_distance);
   CHECK(*at6.apf.beta_nav == *run.apf.beta_nav);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "flocking/flocking_config.hpp"
+#include "flocking/flocking_env.hpp"
 
 using spa::FlockingConfig;
 using spa::Json;
@@ -69,14 +70,21 @@ TEST_CASE("to_json writes enums as strings and from_json reads them back", "[con
 
   // the defaults round-trip too, and every key of the struct is written
   CHECK(Json(Json(FlockingConfig{}).get<FlockingConfig>()) == Json(FlockingConfig{}));
-  CHECK(Json(FlockingConfig{}).size() == 39);
+  CHECK(Json(FlockingConfig{}).size() == 41);
+  CHECK(Json(FlockingConfig{}).at("pair_search") == "auto");
+  CHECK(Json(FlockingConfig{}).at("map_size") == "auto");
+  CHECK(Json{{"pair_search", "cell_grid"}}.get<FlockingConfig>().pair_search == spa::PairSearch::kCellGrid);
+  FlockingConfig bad;
+  CHECK_THAT(message_of([&] { from_json(Json{{"pair_search", "kd_tree"}}, bad); }),
+             Catch::StartsWith("invalid env.pair_search = \"kd_tree\""));
 }
 
 TEST_CASE("a JSON file only overrides the keys it names", "[config]") {
   const FlockingConfig c = Json{{"num_obstacles", 4}}.get<FlockingConfig>();
   CHECK(c.num_obstacles == 4);
   CHECK(c.num_agents == 3);
-  CHECK(c.map_size == 36.0);
+  CHECK(!c.map_size);
+  CHECK(c.resolved_map_size() == 36.0);
 }
 
 TEST_CASE("from_json rejects unknown keys, wrong types and unknown enum names", "[config]") {
@@ -137,7 +145,11 @@ TEST_CASE("every validate() error names its field", "[config]") {
          c.num_agents = 12;
          c.spawn_radius = 1.5;
        }},
-      {"env.spawn_radius", [](FlockingConfig& c) { c.num_agents = 36; }},  // auto: 18 > map
+      {"env.spawn_radius", [](FlockingConfig& c) {  // auto under linear rules: 18 > the map
+         c.num_agents = 36;
+         c.area_scaling_from = 36;
+       }},
+      {"env.area_scaling_from", [](FlockingConfig& c) { c.area_scaling_from = -1; }},
       {"env.max_accel", [](FlockingConfig& c) { c.max_accel = 0; }},
       {"env.max_speed", [](FlockingConfig& c) { c.max_speed = -0.5; }},
       {"env.dt", [](FlockingConfig& c) { c.dt = 0; }},
@@ -180,7 +192,7 @@ TEST_CASE("validate() accepts the edges of the valid ranges", "[config]") {
   c.num_agents = 1;
   c.num_obstacles = 0;
   c.obstacle_size_min = c.obstacle_size_max = 4;
-  c.spawn_radius = 0.5 * c.map_size - c.agent_radius;  // the spawn disc exactly fits
+  c.spawn_radius = 0.5 * c.resolved_map_size() - c.agent_radius;  // the spawn disc exactly fits
   c.min_agent_spacing = 0;
   c.num_rays = 1;
   c.collision_threshold = c.detect_range;
@@ -209,6 +221,40 @@ TEST_CASE("the lengths SPEC ties to n default to auto and follow env.num_agents"
   c.arrival_distance = 2.5;
   CHECK(c.resolved_arrival_distance() == 2.5);
   CHECK(*c.resolved().arrival_distance == 2.5);
+}
+
+TEST_CASE("beyond env.area_scaling_from agents the auto arena grows like sqrt(n)", "[config]") {
+  FlockingConfig c;
+  // n = 24: the paper's linear rules, the 36-unit map
+  c.num_agents = 24;
+  CHECK(c.area_scale() == 1.0);
+  CHECK(c.resolved_map_size() == 36.0);
+  CHECK(c.resolved_spawn_radius() == 12.0);
+  CHECK(c.resolved_arrival_distance() == 24.0);
+  CHECK(c.resolved_flock_threshold() == 12.0);
+  // n = 48: the n = 24 arena times sqrt(2) = 1.41421356...; linear rules would give a 24-unit
+  // spawn radius that no 36-unit map holds, and d_arr = 48 beyond the map's diagonal
+  c.num_agents = 48;
+  CHECK(c.resolved_map_size() == Approx(50.91168824543142).epsilon(1e-14));
+  CHECK(c.resolved_spawn_radius() == Approx(16.970562748477143).epsilon(1e-14));
+  CHECK(c.resolved_arrival_distance() == Approx(33.941125496954285).epsilon(1e-14));
+  CHECK(c.resolved_flock_threshold() == Approx(16.970562748477143).epsilon(1e-14));
+  CHECK_NOTHROW(c.validate());
+  CHECK_NOTHROW(spa::FlockingEnv(c).reset(7));
+  // the same 48 agents on the paper's map, as the linear rules had it, are refused by name
+  FlockingConfig linear = c;
+  linear.area_scaling_from = 48;
+  CHECK(linear.resolved_map_size() == 36.0);
+  CHECK(linear.resolved_spawn_radius() == 24.0);
+  CHECK_THAT(message_of([&] { linear.validate(); }),
+             Catch::StartsWith("invalid env.spawn_radius = 24"));
+  // a number wins; the threshold itself is checked
+  c.map_size = 60.0;
+  CHECK(c.resolved_map_size() == 60.0);
+  CHECK(*c.resolved().map_size == 60.0);
+  c.area_scaling_from = 0;
+  CHECK_THAT(message_of([&] { c.validate(); }),
+             Catch::StartsWith("invalid env.area_scaling_from = 0"));
 }
 
 TEST_CASE("auto lengths round-trip through JSON as \"auto\"", "[config]") {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/rng.hpp"
+#include "flocking/cell_grid.hpp"
 #include "flocking/flocking_env.hpp"
 #include "flocking/geometry.hpp"
 
@@ -863,4 +864,96 @@ TEST_CASE("neighbours: the env says who is in each record, and declares the set"
   plain.observed_neighbours(ids);
   CHECK(ids.empty());
   CHECK(plain.observation_spec().set_slice().members == 0);
+}
+
+TEST_CASE("pair search: the cell grid gives the all-pairs search's bits", "[env][pair_search]") {
+  // whole episodes of random actions from the same seeds under both searches: every
+  // observation, reward, reward term, info entry, outcome and neighbour id equal, at n where the
+  // crossings and close pairs that r_cross and the neighbour ranking read are common
+  for (const int n : {3, 12, 24, 48})
+    for (const int k : {0, 4}) {
+      FlockingConfig c;
+      c.num_agents = n;
+      c.neighbours = k;
+      c.pair_search = spa::PairSearch::kAllPairs;
+      FlockingEnv all(c);
+      c.pair_search = spa::PairSearch::kCellGrid;
+      FlockingEnv grid(c);
+      REQUIRE_FALSE(all.model().cell_grid);
+      REQUIRE(grid.model().cell_grid);
+      spa::Rng rng(static_cast<std::uint64_t>(31 * n + k));
+      const int d = all.action_spec().dim();
+      AgentArray a(n, d);
+      std::vector<int> ids_all, ids_grid;
+      int crossing_terms = 0, steps = 0;
+      for (std::uint64_t seed = 0; seed < 12; ++seed) {
+        INFO("n = " << n << ", k = " << k << ", seed " << seed);
+        REQUIRE((all.reset(seed) == grid.reset(seed)).all());
+        for (bool done = false; !done;) {
+          for (int i = 0; i < n; ++i)
+            for (int q = 0; q < d; ++q) a(i, q) = rng.uniform(-1.0, 1.0);
+          const auto& ra = all.step(a);
+          const auto& rg = grid.step(a);
+          ++steps;
+          REQUIRE((ra.observations == rg.observations).all());
+          REQUIRE((ra.rewards == rg.rewards).all());
+          REQUIRE((ra.reward_terms == rg.reward_terms).all());
+          REQUIRE((ra.info == rg.info).all());
+          REQUIRE(ra.outcome == rg.outcome);
+          all.observed_neighbours(ids_all);
+          grid.observed_neighbours(ids_grid);
+          REQUIRE(ids_all == ids_grid);
+          std::vector<int> fresh;  // the env's ids are those of its observation, not a stale search
+          spa::observed_neighbours(grid.model(), grid.state(), fresh);
+          REQUIRE(fresh == ids_grid);
+          crossing_terms += (ra.reward_terms.col(spa::kCross) != 0.0).count();
+          done = ra.terminated || ra.truncated;
+        }
+      }
+      INFO("n = " << n << ": " << crossing_terms << " nonzero r_cross over " << steps << " steps");
+      if (n >= 12) CHECK(crossing_terms > 0);  // the pair terms were exercised
+    }
+  // auto takes the grid from kCellGridFrom agents on
+  FlockingConfig c;
+  CHECK_FALSE(FlockingEnv(c).model().cell_grid);
+  c.num_agents = FlockingConfig::kCellGridFrom;
+  CHECK(FlockingEnv(c).model().cell_grid);
+  c.num_agents = FlockingConfig::kCellGridFrom - 1;
+  CHECK_FALSE(FlockingEnv(c).model().cell_grid);
+}
+
+TEST_CASE("48 agents end to end: the sqrt(n) arena, spawn, rays and pair terms", "[env][reset]") {
+  FlockingConfig c;
+  c.num_agents = 48;
+  c.neighbours = 4;
+  FlockingEnv env(c);
+  const auto& m = env.model();
+  // the n = 24 arena (36-unit map, spawn radius 12, d_arr 24) times sqrt(2), in px
+  CHECK(m.map == Approx(36.0 * std::sqrt(2.0) * 20));
+  CHECK(m.spawn_radius == Approx(12.0 * std::sqrt(2.0) * 20));
+  CHECK(m.arrival_distance == Approx(24.0 * std::sqrt(2.0) * 20));
+  CHECK(m.weight[spa::kStep] == Approx(1.0 / (36.0 * std::sqrt(2.0))));
+  CHECK(env.observation_spec().dim() == 2 + 5 * 4 + 7 + 2);
+  spa::Rng rng(3);
+  const int d = env.action_spec().dim();
+  AgentArray a(48, d);
+  int outcomes[5] = {};
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    env.reset(seed);
+    const auto& s = env.state();
+    CHECK(spa::geometry::disc_inside_map(s.spawn_centre, m.spawn_radius + m.agent_radius, m.map));
+    for (int i = 0; i < 48; ++i)
+      for (int j = i + 1; j < 48; ++j)
+        REQUIRE(spa::squared_distance(s.positions, i, j) >= m.min_agent_spacing * m.min_agent_spacing);
+    for (bool done = false; !done;) {
+      for (int i = 0; i < 48; ++i)
+        for (int q = 0; q < d; ++q) a(i, q) = rng.uniform(-1.0, 1.0);
+      const auto& r = env.step(a);
+      REQUIRE(r.observations.allFinite());
+      REQUIRE(r.rewards.allFinite());
+      done = r.terminated || r.truncated;
+      if (done) ++outcomes[r.outcome];
+    }
+  }
+  CHECK(outcomes[static_cast<int>(Outcome::kCrossing)] > 0);  // random actions cross at 48
 }

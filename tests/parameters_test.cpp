@@ -36,3 +36,17 @@ TEST_CASE("parameters: bad names and shapes are refused by name", "[parameters]"
   p.copy_values_from(same);
   CHECK(p.values()[5] == 4.0f);
 }
+
+TEST_CASE("parameters: a shared network's summed gradients become the agents' mean", "[parameters]") {
+  Parameters shared(1), per_agent(3);
+  shared.add("w", 1, 2);
+  per_agent.add("w", 1, 2);
+  for (Parameters* p : {&shared, &per_agent})
+    for (std::int64_t k = 0; k < p->size(); ++k) p->grads()[k] = 6.0f;
+  shared.average_shared_grads(3);     // one group for 3 agents: 6 / 3
+  per_agent.average_shared_grads(3);  // each agent its own group: unchanged
+  for (std::int64_t k = 0; k < shared.size(); ++k) CHECK(shared.grads()[k] == 2.0f);
+  for (std::int64_t k = 0; k < per_agent.size(); ++k) CHECK(per_agent.grads()[k] == 6.0f);
+  shared.average_shared_grads(1);  // one agent: its own gradient
+  CHECK(shared.grads()[0] == 2.0f);
+}

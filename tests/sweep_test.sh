@@ -156,6 +156,30 @@ case "$case_name" in
       "$cli" sweep --algos spa-marl,maddpg --seeds 0,1 --pack 1 --out sw "${tiny[@]}"
     expect 2 "invalid --pack = -1" "$cli" sweep --algos spa-marl --seeds 0 --pack -1 --out bad
     ;;
+  curriculum)
+    # one stage of a curriculum over n: each run of a set-network sweep at n = 5 starts from its
+    # own seed's run of the sweep at n = 3 (--init-from), in a pack and alone
+    set=(--set env.neighbours=2 --set learner.network=set)
+    expect 0 "5/5 done" "$cli" sweep --algos spa-marl --seeds 0,1 --out n3 "${tiny[@]}" "${set[@]}"
+    expect 0 "5/5 done" "$cli" sweep --algos spa-marl --seeds 0,1 --out n5 --init-from n3 "${tiny[@]}" \
+      "${set[@]}" --set env.num_agents=5
+    for s in 0 1; do
+      grep -q "networks from $work/n3/runs/spa-marl-s$s/checkpoints/latest.ckpt" n5/runs/spa-marl-s$s/log.txt ||
+        fail "spa-marl-s$s did not start from its own seed's run"
+    done
+    grep -q "\"init_from\": \"$work/n3\"" n5/sweep.json || fail "the manifest does not record --init-from"
+    expect 0 "5/5 done" "$cli" sweep --algos spa-marl --seeds 0,1 --pack 1 --out alone --init-from n3 \
+      "${tiny[@]}" "${set[@]}" --set env.num_agents=5
+    for s in 0 1; do
+      cmp -s n5/runs/spa-marl-s$s/metrics/train.csv alone/runs/spa-marl-s$s/metrics/train.csv ||
+        fail "spa-marl-s$s trained alone differs from its pack's"
+    done
+    # a restart from another source is another sweep; a source without every run is refused
+    expect 2 "init_from" "$cli" sweep --algos spa-marl --seeds 0,1 --out n5 --init-from alone "${tiny[@]}" \
+      "${set[@]}" --set env.num_agents=5
+    expect 2 "no run maddpg-s0" "$cli" sweep --algos maddpg --seeds 0 --out bad --init-from n3 "${tiny[@]}" "${set[@]}"
+    [ ! -e bad ] || fail "a refused sweep wrote its directory"
+    ;;
   restart)
     # every run alone (--pack 1), so that each has its own train log to count starts in
     tiny+=(--pack 1)

@@ -1,7 +1,7 @@
 # spa-cli sweep tests: one ctest entry per case of sweep_test.sh (tiny budgets, a few seconds
 # each), and the sweep submitted to a real single-node Slurm on 127.0.0.1 (slurm_test.sh), which
 # reports itself skipped (77) where the cluster cannot be started.
-set(SPA_SWEEP_CASES local restart interrupt failure bad_input emit_slurm marl_eval)
+set(SPA_SWEEP_CASES local curriculum restart interrupt failure bad_input emit_slurm marl_eval)
 foreach(case ${SPA_SWEEP_CASES})
   add_test(NAME sweep_${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:spa-cli> ${case})

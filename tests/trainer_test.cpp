@@ -651,6 +651,15 @@ TEST_CASE("trainer: corrupted, truncated and mismatched checkpoints are rejected
   other_gamma.gamma = 0.9;
   CHECK_THROWS_WITH(try_resume(other_gamma, env, good),
                     Catch::Contains("learner.gamma") && Catch::Contains("another configuration"));
+  // the per-agent MLP's fingerprint leaves out the set network's fields, as a build before them
+  // wrote it, so that such checkpoints resume; a set network's names them
+  const auto fingerprint = nlohmann::json::parse(spa::CheckpointReader(good).get_text("fingerprint"));
+  CHECK_FALSE(fingerprint.at("learner").contains("network"));
+  CHECK_FALSE(fingerprint.at("learner").contains("set_encoder"));
+  CHECK(fingerprint.at("learner").contains("critic_hidden"));
+  auto other_encoder = lc;
+  other_encoder.set_encoder = {8};  // read by the set network only: no difference under mlp
+  CHECK_NOTHROW(try_resume(other_encoder, env, good));
   spa::test::PointFlockEnv two_agents(2);
   CHECK_THROWS_WITH(try_resume(lc, two_agents, good), Catch::Contains("num_agents"));
   CHECK_THROWS_WITH(try_resume(lc, env, dir / "checkpoints" / "episode_000000006.ckpt"),

@@ -3,6 +3,7 @@ add_library(spa_env
   flocking_spec.cpp
   flocking_layout.cpp
   geometry.cpp
+  cell_grid.cpp
   flocking_env.cpp
   flocking_vec_env.cpp
   episode_render.cpp

@@ -27,6 +27,9 @@ const std::initializer_list<std::pair<const char*, ActionMode>> kActionModeNames
     {"polar_abs", ActionMode::kPolarAbs},
     {"polar_vector", ActionMode::kPolarVector}};
 
+const std::initializer_list<std::pair<const char*, PairSearch>> kPairSearchNames = {
+    {"auto", PairSearch::kAuto}, {"all_pairs", PairSearch::kAllPairs}, {"cell_grid", PairSearch::kCellGrid}};
+
 constexpr double kPi = 3.14159265358979323846;
 
 bool positive(double x) { return std::isfinite(x) && x > 0.0; }
@@ -41,6 +44,8 @@ void FlockingConfig::validate() const {
   require(neighbours >= 0 && neighbours <= 1024, "env.neighbours", neighbours,
           "0 (every other agent, in index order) or a count of nearest neighbours in [1, 1024]");
   require(positive(unit_px), "env.unit_px", unit_px, "a finite number > 0");
+  require(area_scaling_from >= 1, "env.area_scaling_from", area_scaling_from, ">= 1 (agents)");
+  const double map_size = resolved_map_size();
   require(positive(map_size), "env.map_size", map_size, "a finite number > 0 (units)");
   require(positive(agent_radius), "env.agent_radius", agent_radius, "a finite number > 0 (units)");
   require(positive(agent_mass), "env.agent_mass", agent_mass, "a finite number > 0");
@@ -55,7 +60,8 @@ void FlockingConfig::validate() const {
   require(non_negative(spawn_r), "env.spawn_radius", spawn_r, "a finite number >= 0 (units)");
   require(2.0 * (spawn_r + agent_radius) <= map_size, "env.spawn_radius", spawn_r,
           "2 * (env.spawn_radius + env.agent_radius) <= env.map_size so that the spawn disc fits in "
-          "the map (auto: env.num_agents / 2 units)");
+          "the map (auto: env.num_agents / 2 units, sqrt(n / env.area_scaling_from) times that of "
+          "env.area_scaling_from agents beyond)");
   require(non_negative(min_agent_spacing), "env.min_agent_spacing", min_agent_spacing,
           "a finite number >= 0 (units)");
   require(spawn_max_draws >= 1, "env.spawn_max_draws", spawn_max_draws, ">= 1");
@@ -157,6 +163,7 @@ void FlockingConfig::validate_obstacle_layout() const {
   const int discs = (num_obstacles + 1) / 2, squares = num_obstacles / 2;
   const double s = obstacle_size_min, body = resolved_spawn_radius() + agent_radius;
   const double least = discs * kPi * 0.25 * s * s + squares * s * s;
+  const double map_size = resolved_map_size();
   const double room = map_size * map_size - kPi * body * body;
   if (least > room) {
     std::ostringstream msg;
@@ -188,8 +195,25 @@ void FlockingConfig::validate_obstacle_layout() const {
 
 int FlockingConfig::observation_dim() const { return FlockingLayout(*this).observation_dim(); }
 
+double FlockingConfig::area_scale() const {
+  return num_agents > area_scaling_from
+             ? std::sqrt(static_cast<double>(num_agents) / area_scaling_from)
+             : 1.0;
+}
+
+double FlockingConfig::linear_n() const {
+  return num_agents > area_scaling_from ? area_scaling_from * area_scale()
+                                        : static_cast<double>(num_agents);
+}
+
+bool FlockingConfig::uses_cell_grid() const {
+  return pair_search == PairSearch::kCellGrid ||
+         (pair_search == PairSearch::kAuto && num_agents >= kCellGridFrom);
+}
+
 FlockingConfig FlockingConfig::resolved() const {
   FlockingConfig c = *this;
+  c.map_size = resolved_map_size();
   c.spawn_radius = resolved_spawn_radius();
   c.arrival_distance = resolved_arrival_distance();
   c.flock_threshold = resolved_flock_threshold();
@@ -202,7 +226,8 @@ void to_json(Json& j, const FlockingConfig& c) {
       {"num_obstacles", c.num_obstacles},
       {"neighbours", c.neighbours},
       {"unit_px", c.unit_px},
-      {"map_size", c.map_size},
+      {"map_size", auto_json(c.map_size)},
+      {"area_scaling_from", c.area_scaling_from},
       {"agent_radius", c.agent_radius},
       {"agent_mass", c.agent_mass},
       {"target_size", c.target_size},
@@ -224,6 +249,7 @@ void to_json(Json& j, const FlockingConfig& c) {
       {"detect_range", c.detect_range},
       {"heading_min_speed_px", c.heading_min_speed_px},
       {"flock_centre", enum_name(c.flock_centre, kFlockCentreNames)},
+      {"pair_search", enum_name(c.pair_search, kPairSearchNames)},
       {"arrival_distance", auto_json(c.arrival_distance)},
       {"episode_steps", c.episode_steps},
       {"rho_trans", c.rho_trans},
@@ -246,7 +272,8 @@ void from_json(const Json& j, FlockingConfig& c) {
       .field("num_obstacles", c.num_obstacles)
       .field("neighbours", c.neighbours)
       .field("unit_px", c.unit_px)
-      .field("map_size", c.map_size)
+      .auto_field("map_size", c.map_size)
+      .field("area_scaling_from", c.area_scaling_from)
       .field("agent_radius", c.agent_radius)
       .field("agent_mass", c.agent_mass)
       .field("target_size", c.target_size)
@@ -268,6 +295,7 @@ void from_json(const Json& j, FlockingConfig& c) {
       .field("detect_range", c.detect_range)
       .field("heading_min_speed_px", c.heading_min_speed_px)
       .enum_field("flock_centre", c.flock_centre, kFlockCentreNames)
+      .enum_field("pair_search", c.pair_search, kPairSearchNames)
       .auto_field("arrival_distance", c.arrival_distance)
       .field("episode_steps", c.episode_steps)
       .field("rho_trans", c.rho_trans)

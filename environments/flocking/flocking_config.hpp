@@ -13,6 +13,11 @@ namespace spa {
 enum class FlockCentre { kOthers, kAll };
 enum class ProximityUnit { kPx, kUnits };
 enum class ProximityPenalty { kEveryStep, kTerminalOnly };
+/// How the env finds the agent pairs its close-range terms read (the crossing test, r_cross,
+/// the k nearest neighbours): every pair, or the pairs of neighbouring cells of a grid. Both give
+/// the same bits; auto takes the grid from kCellGridFrom agents on, where it is faster
+/// (docs/env.md, "Pair search").
+enum class PairSearch { kAuto, kAllPairs, kCellGrid };
 /// How an action u in [-1, 1]^d sets the force (SPEC 2 is polar; the other polar mappings keep
 /// the paper's magnitude and angle with zero force away from a tanh saturation,
 /// docs/spec-choices.md).
@@ -33,7 +38,13 @@ struct FlockingConfig {
   /// every other agent's relative position, in index order (SPEC 3)
   int neighbours = 0;
   double unit_px = 20.0;               ///< pixels per unit
-  double map_size = 36.0;              ///< G, side of the square map, units
+  /// G, side of the square map, units; auto: 36 (SPEC 1), times sqrt(n / area_scaling_from)
+  /// beyond area_scaling_from agents
+  std::optional<double> map_size;
+  /// n_0: up to n_0 agents the auto lengths follow the paper's rules (G = 36, spawn radius n/2,
+  /// d_arr = n, th_f = n/2); beyond, they are those of n_0 times sqrt(n / n_0): the n_0 arena
+  /// magnified so that the area per agent stays (docs/env.md, "More agents")
+  int area_scaling_from = 24;
   double agent_radius = 0.2;           ///< D_agent, units
   double agent_mass = 1.0;             ///< m
   double target_size = 0.15;           ///< D_target, side of the target square, units
@@ -63,6 +74,8 @@ struct FlockingConfig {
   double detect_range = 4.0;           ///< d_detect, units
   double heading_min_speed_px = 1e-6;  ///< below this speed (px/step) the heading points at the target
   FlockCentre flock_centre = FlockCentre::kOthers;  ///< `others` or `all` agents' mean centre
+  /// `auto`, `all_pairs` or `cell_grid`: speed only, the same bits either way
+  PairSearch pair_search = PairSearch::kAuto;
 
   // termination (SPEC 4)
   std::optional<double> arrival_distance;  ///< d_arr, units; auto: n (the paper's d_arr = n)
@@ -90,12 +103,26 @@ struct FlockingConfig {
   /// obstacle set that cannot be placed is refused up front (exit 2), not at a reset mid-run.
   void validate_obstacle_layout() const;
 
-  /// The value of each "auto" length for this num_agents (SPEC 1, 4, 5 tie them to n).
-  double resolved_spawn_radius() const { return spawn_radius.value_or(0.5 * num_agents); }
-  double resolved_arrival_distance() const { return arrival_distance.value_or(num_agents); }
-  double resolved_flock_threshold() const { return flock_threshold.value_or(0.5 * num_agents); }
-  /// A copy with every "auto" replaced by its value.
+  /// The value of each "auto" length for this num_agents (SPEC 1, 4, 5 tie them to n; beyond
+  /// area_scaling_from agents they grow like sqrt(n) instead).
+  double resolved_map_size() const { return map_size.value_or(kPaperMapSize * area_scale()); }
+  double resolved_spawn_radius() const { return spawn_radius.value_or(0.5 * linear_n()); }
+  double resolved_arrival_distance() const { return arrival_distance.value_or(linear_n()); }
+  double resolved_flock_threshold() const { return flock_threshold.value_or(0.5 * linear_n()); }
+  /// sqrt(n / area_scaling_from) beyond area_scaling_from agents, else 1
+  double area_scale() const;
+  /// whether the env searches pairs with the cell grid (pair_search, auto resolved by n)
+  bool uses_cell_grid() const;
+
+  static constexpr double kPaperMapSize = 36.0;  ///< G of SPEC 1, units
+  /// auto pair search takes the cell grid from this many agents (docs/env.md, "Pair search")
+  static constexpr int kCellGridFrom = 64;
+  /// A copy with every "auto" length replaced by its value (pair_search stays: it changes no
+  /// number).
   FlockingConfig resolved() const;
+  /// the n the paper's linear rules read: n itself up to area_scaling_from, then
+  /// area_scaling_from * area_scale()
+  double linear_n() const;
 
   /// Observation dimension per agent (FlockingLayout's): 2 + 2(n-1) + num_rays + 2, or
   /// 2 + 5k + num_rays + 2 under env.neighbours = k.

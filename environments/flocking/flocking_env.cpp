@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/rng.hpp"
+#include "flocking/cell_grid.hpp"
 #include "flocking/flocking_layout.hpp"
 #include "flocking/geometry.hpp"
 
@@ -21,6 +22,32 @@ constexpr double kPi = 3.14159265358979323846;
 Eigen::Vector2d row2(const Eigen::ArrayX2d& a, int i) { return {a(i, 0), a(i, 1)}; }
 
 double relu(double x) { return x > 0.0 ? x : 0.0; }
+
+// what the pair searches reuse from step to step, per thread (the vec env steps envs on a pool):
+// no allocation per step
+struct PairScratch {
+  CellGrid grid;
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<std::pair<double, int>> by_distance;
+  struct Close {
+    int i, j;
+    double d;
+  };
+  std::vector<Close> close;
+};
+
+PairScratch& pair_scratch() {
+  thread_local PairScratch scratch;
+  return scratch;
+}
+
+// the grid of the current positions when the model searches pairs with one, else nullptr
+const CellGrid* grid_of(const FlockingModel& m, const FlockingState& s) {
+  if (!m.cell_grid) return nullptr;
+  CellGrid& grid = pair_scratch().grid;
+  grid.build(s.positions, m.pair_reach);
+  return &grid;
+}
 
 }  // namespace
 
@@ -38,7 +65,7 @@ FlockingModel FlockingModel::from_checked_config(const FlockingConfig& c) {
   m.num_discs = (c.num_obstacles + 1) / 2;
   m.num_squares = c.num_obstacles / 2;
   m.unit = u;
-  m.map = c.map_size * u;
+  m.map = c.resolved_map_size() * u;
   m.agent_radius = c.agent_radius * u;
   m.agent_mass = c.agent_mass;
   m.target_half = 0.5 * c.target_size * u;
@@ -75,12 +102,12 @@ FlockingModel FlockingModel::from_checked_config(const FlockingConfig& c) {
   m.action_mode = c.action_mode;
   m.action_dim = c.action_dim();
 
-  m.weight[kTrans] = c.rho_trans / c.map_size;
-  m.weight[kFlock] = c.rho_flock / c.map_size;
-  m.weight[kCol] = c.rho_col / c.map_size;
-  m.weight[kCross] = c.rho_cross / c.map_size;
-  m.weight[kStep] = c.rho_step / c.map_size;
-  m.weight[kStab] = c.rho_stab / c.map_size;
+  m.weight[kTrans] = c.rho_trans / c.resolved_map_size();
+  m.weight[kFlock] = c.rho_flock / c.resolved_map_size();
+  m.weight[kCol] = c.rho_col / c.resolved_map_size();
+  m.weight[kCross] = c.rho_cross / c.resolved_map_size();
+  m.weight[kStep] = c.rho_step / c.resolved_map_size();
+  m.weight[kStab] = c.rho_stab / c.resolved_map_size();
   m.flock_threshold = c.resolved_flock_threshold() * u;
   m.collision_threshold = c.collision_threshold * u;
   m.crossing_threshold = c.crossing_threshold * u;
@@ -93,6 +120,8 @@ FlockingModel FlockingModel::from_checked_config(const FlockingConfig& c) {
   m.neighbours = c.neighbours;
   m.obs_rays = layout.rays();
   m.obs_velocity = layout.velocity();
+  m.cell_grid = c.uses_cell_grid();
+  m.pair_reach = std::max(m.crossing_threshold, 2.0 * m.agent_radius) * (1.0 + 1e-9);
   return m;
 }
 
@@ -268,20 +297,46 @@ bool agent_collides(const FlockingModel& m, const FlockingState& s, int i) {
   return false;
 }
 
-Outcome classify_outcome(const FlockingModel& m, const FlockingState& s) {
+namespace {
+
+// SPEC 4's crossing: some pair of agents' discs overlap
+// (under the grid, `pairs` holds its candidate pairs of the current positions)
+bool any_crossing(const FlockingModel& m, const FlockingState& s, const CellGrid* grid,
+                  const std::vector<std::pair<int, int>>& pairs) {
+  const double cross2 = 4.0 * m.agent_radius * m.agent_radius;
+  auto overlap = [&](int i, int j) {
+    return (s.positions.row(i) - s.positions.row(j)).matrix().squaredNorm() < cross2;
+  };
+  if (grid)
+    return std::any_of(pairs.begin(), pairs.end(), [&](const auto& p) { return overlap(p.first, p.second); });
+  const int n = m.num_agents;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      if (overlap(i, j)) return true;
+  return false;
+}
+
+Outcome classify(const FlockingModel& m, const FlockingState& s, const CellGrid* grid,
+                 const std::vector<std::pair<int, int>>& pairs) {
   const int n = m.num_agents;
   for (int i = 0; i < n; ++i)
     if (agent_collides(m, s, i)) return Outcome::kCollision;
-  const double cross2 = 4.0 * m.agent_radius * m.agent_radius;
-  for (int i = 0; i < n; ++i)
-    for (int j = i + 1; j < n; ++j)
-      if ((s.positions.row(i) - s.positions.row(j)).matrix().squaredNorm() < cross2)
-        return Outcome::kCrossing;
+  if (any_crossing(m, s, grid, pairs)) return Outcome::kCrossing;
   bool arrived = true;
   for (int i = 0; i < n && arrived; ++i) arrived = target_distance(s, i) <= m.arrival_distance;
   if (arrived) return Outcome::kSuccess;
   if (s.t >= m.episode_steps) return Outcome::kTimeout;
   return Outcome::kRunning;
+}
+
+}  // namespace
+
+Outcome classify_outcome(const FlockingModel& m, const FlockingState& s) {
+  const CellGrid* grid = grid_of(m, s);
+  auto& pairs = pair_scratch().pairs;
+  pairs.clear();
+  if (grid) grid->candidate_pairs(pairs);
+  return classify(m, s, grid, pairs);
 }
 
 void check_state_shapes(const FlockingModel& m, const FlockingState& s) {
@@ -310,13 +365,13 @@ namespace {
 
 // env.neighbours = k: the k nearest others of agent i, nearest first (ties: lower index first),
 // as (squared distance, index) in by_distance[0 .. returned count)
-int nearest_others(const FlockingModel& m, const FlockingState& s, int i,
+int nearest_others(const FlockingModel& m, const FlockingState& s, int i, const CellGrid* grid,
                    std::vector<std::pair<double, int>>& by_distance) {
+  if (grid) return grid->nearest(s.positions, i, m.neighbours, by_distance);
   const int n = m.num_agents;
-  const Eigen::Vector2d p = row2(s.positions, i);
   by_distance.clear();
   for (int j = 0; j < n; ++j)
-    if (j != i) by_distance.emplace_back((row2(s.positions, j) - p).squaredNorm(), j);
+    if (j != i) by_distance.emplace_back(squared_distance(s.positions, i, j), j);
   const int seen = std::min(m.neighbours, n - 1);
   std::partial_sort(by_distance.begin(), by_distance.begin() + seen, by_distance.end());
   return seen;
@@ -324,12 +379,12 @@ int nearest_others(const FlockingModel& m, const FlockingState& s, int i,
 
 // each neighbour as (offset over G, relative velocity over 2 v_max, 1); zeros after the last
 // when n - 1 < k
-void observe_neighbours(const FlockingModel& m, const FlockingState& s, int i, double* out) {
+void observe_neighbours(const FlockingModel& m, const FlockingState& s, int i, const CellGrid* grid,
+                        double* out, int* ids) {
   const double inv_map = 1.0 / m.map, inv_speed = 0.5 / m.max_speed;
   const Eigen::Vector2d p = row2(s.positions, i);
-  // scratch kept per thread (the vec env steps envs on a pool): no allocation per agent and step
-  thread_local std::vector<std::pair<double, int>> by_distance;
-  const int seen = nearest_others(m, s, i, by_distance);
+  auto& by_distance = pair_scratch().by_distance;
+  const int seen = nearest_others(m, s, i, grid, by_distance);
   std::fill(out, out + 5 * m.neighbours, 0.0);
   for (int e = 0; e < seen; ++e) {
     const int j = by_distance[static_cast<std::size_t>(e)].second;
@@ -340,11 +395,14 @@ void observe_neighbours(const FlockingModel& m, const FlockingState& s, int i, d
     f[3] = (s.velocities(j, 1) - s.velocities(i, 1)) * inv_speed;
     f[4] = 1.0;
   }
+  if (ids)
+    for (int e = 0; e < m.neighbours; ++e)
+      ids[e] = e < seen ? by_distance[static_cast<std::size_t>(e)].second : -1;
 }
 
-}  // namespace
-
-double observe_agent(const FlockingModel& m, const FlockingState& s, int i, double* row) {
+// under env.neighbours, ids (nullable) receives who is in each neighbour record
+double observe_agent(const FlockingModel& m, const FlockingState& s, int i, const CellGrid* grid,
+                     double* row, int* ids) {
   const int n = m.num_agents;
   const double inv_map = 1.0 / m.map;
   const Eigen::Vector2d p = row2(s.positions, i);
@@ -359,7 +417,7 @@ double observe_agent(const FlockingModel& m, const FlockingState& s, int i, doub
       row[col++] = (s.positions(j, 1) - p.y()) * inv_map;
     }
   } else {
-    observe_neighbours(m, s, i, row + m.obs_others);
+    observe_neighbours(m, s, i, grid, row + m.obs_others, ids);
   }
 
   // rangefinders: hit distances from the centre, first held in the ray slots of the row; shapes
@@ -416,21 +474,41 @@ double observe_agent(const FlockingModel& m, const FlockingState& s, int i, doub
   return min_reading;
 }
 
+}  // namespace
+
+double observe_agent(const FlockingModel& m, const FlockingState& s, int i, double* row) {
+  return observe_agent(m, s, i, m.neighbours ? grid_of(m, s) : nullptr, row, nullptr);
+}
+
 void observed_neighbours(const FlockingModel& m, const FlockingState& s, std::vector<int>& ids) {
   ids.clear();
   if (m.neighbours == 0) return;
   const int k = m.neighbours;
   ids.assign(static_cast<std::size_t>(m.num_agents) * k, -1);
-  std::vector<std::pair<double, int>> by_distance;
+  const CellGrid* grid = grid_of(m, s);
+  auto& by_distance = pair_scratch().by_distance;
   for (int i = 0; i < m.num_agents; ++i) {
-    const int seen = nearest_others(m, s, i, by_distance);
+    const int seen = nearest_others(m, s, i, grid, by_distance);
     for (int e = 0; e < seen; ++e) ids[static_cast<std::size_t>(i * k + e)] = by_distance[e].second;
   }
 }
 
-void observe(const FlockingModel& m, const FlockingState& s, AgentArray& obs) {
+namespace {
+
+int* ids_of(const FlockingModel& m, std::vector<int>* ids) {
+  if (!ids) return nullptr;
+  ids->resize(static_cast<std::size_t>(m.num_agents) * m.neighbours);
+  return m.neighbours ? ids->data() : nullptr;
+}
+
+}  // namespace
+
+void observe(const FlockingModel& m, const FlockingState& s, AgentArray& obs, std::vector<int>* ids) {
   if (obs.rows() != m.num_agents || obs.cols() != m.obs_dim) obs.resize(m.num_agents, m.obs_dim);
-  for (int i = 0; i < m.num_agents; ++i) observe_agent(m, s, i, obs.row(i).data());
+  const CellGrid* grid = m.neighbours ? grid_of(m, s) : nullptr;
+  int* id = ids_of(m, ids);
+  for (int i = 0; i < m.num_agents; ++i)
+    observe_agent(m, s, i, grid, obs.row(i).data(), id ? id + i * m.neighbours : nullptr);
 }
 
 // --- step -----------------------------------------------------------------------------------
@@ -467,7 +545,7 @@ void size_result(const FlockingModel& m, StepResult& out) {
 }  // namespace
 
 void step_state(const FlockingModel& m, FlockingState& s, const AgentArray& actions,
-                StepResult& out) {
+                StepResult& out, std::vector<int>* ids) {
   if (s.outcome != Outcome::kRunning)
     throw std::logic_error(std::string("step() after the episode ended (outcome ") +
                            outcome_name(s.outcome) + "): call reset() first");
@@ -497,7 +575,11 @@ void step_state(const FlockingModel& m, FlockingState& s, const AgentArray& acti
   }
   s.t += 1;
 
-  s.outcome = classify_outcome(m, s);
+  const CellGrid* grid = grid_of(m, s);
+  auto& pairs = pair_scratch().pairs;  // the grid's candidates, read by the crossing and r_cross
+  pairs.clear();
+  if (grid) grid->candidate_pairs(pairs);
+  s.outcome = classify(m, s, grid, pairs);
   out.outcome = static_cast<int>(s.outcome);
   out.terminated = s.outcome == Outcome::kCollision || s.outcome == Outcome::kCrossing ||
                    s.outcome == Outcome::kSuccess;
@@ -506,21 +588,39 @@ void step_state(const FlockingModel& m, FlockingState& s, const AgentArray& acti
 
   const bool pay_proximity =
       m.proximity_penalty == ProximityPenalty::kEveryStep || out.terminated;
-  // r_cross of every agent, summed in the kCross column: each pair's distance once (hypot is
-  // symmetric to the bit), added to both agents in increasing partner order, as a per-agent
-  // loop over j would add them
+  // r_cross of every agent, summed in the kCross column: each close pair's distance once (hypot
+  // is symmetric to the bit), added to both agents in increasing partner order, as a per-agent
+  // loop over j would add them. A pair whose squared distance clears th_cross^2 by more than the
+  // rounding of either is skipped before the hypot: it cannot pass the test
+  auto& close = pair_scratch().close;
+  close.clear();
+  const double cull2 = m.crossing_threshold * m.crossing_threshold * (1.0 + 1e-9);
+  auto consider = [&](int i, int j) {
+    if (squared_distance(s.positions, i, j) >= cull2) return;
+    const double d_ij = std::hypot(s.positions(i, 0) - s.positions(j, 0),
+                                   s.positions(i, 1) - s.positions(j, 1));
+    if (d_ij < m.crossing_threshold) close.push_back({i, j, d_ij});
+  };
+  if (grid) {
+    for (const auto& [i, j] : pairs) consider(i, j);
+    // the all-pairs loop's order: by i, then j
+    std::sort(close.begin(), close.end(), [](const auto& a, const auto& b) {
+      return a.i != b.i ? a.i < b.i : a.j < b.j;
+    });
+  } else {
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) consider(i, j);
+  }
   for (int i = 0; i < n; ++i) out.reward_terms(i, kCross) = 0.0;
-  for (int i = 0; i < n; ++i)
-    for (int j = i + 1; j < n; ++j) {
-      const double d_ij = std::hypot(s.positions(i, 0) - s.positions(j, 0),
-                                     s.positions(i, 1) - s.positions(j, 1));
-      if (d_ij < m.crossing_threshold) {
-        out.reward_terms(i, kCross) += d_ij - m.crossing_threshold;
-        out.reward_terms(j, kCross) += d_ij - m.crossing_threshold;
-      }
-    }
+  for (const auto& c : close) {
+    out.reward_terms(c.i, kCross) += c.d - m.crossing_threshold;
+    out.reward_terms(c.j, kCross) += c.d - m.crossing_threshold;
+  }
+  int* id = ids_of(m, ids);
   for (int i = 0; i < n; ++i) {
-    const double d_obs = observe_agent(m, s, i, out.observations.row(i).data());
+    const double d_obs = observe_agent(m, s, i, m.neighbours ? grid : nullptr,
+                                       out.observations.row(i).data(),
+                                       id ? id + i * m.neighbours : nullptr);
     const double d_tar = target_distance(s, i);
     const double d_f = flock_distance(m, s, i);
     const double r_cross = out.reward_terms(i, kCross);
@@ -566,7 +666,7 @@ FlockingEnv::FlockingEnv(const FlockingConfig& config)
 
 const AgentArray& FlockingEnv::reset(std::uint64_t seed) {
   reset_state(model_, seed, state_);
-  observe(model_, state_, result_.observations);
+  observe(model_, state_, result_.observations, &neighbour_ids_);
   result_.rewards.setZero();
   result_.reward_terms.setZero();
   for (int i = 0; i < model_.num_agents; ++i) {
@@ -583,7 +683,7 @@ const AgentArray& FlockingEnv::reset(std::uint64_t seed) {
 
 const StepResult& FlockingEnv::step(const AgentArray& actions) {
   if (!has_episode_) throw std::logic_error("step() before reset()");
-  step_state(model_, state_, actions, result_);
+  step_state(model_, state_, actions, result_, &neighbour_ids_);
   return result_;
 }
 
@@ -594,7 +694,7 @@ std::unique_ptr<MultiAgentEnv> FlockingEnv::clone() const {
 const AgentArray& FlockingEnv::set_state(const FlockingState& state) {
   check_state_shapes(model_, state);
   state_ = state;
-  observe(model_, state_, result_.observations);
+  observe(model_, state_, result_.observations, &neighbour_ids_);
   result_.outcome = static_cast<int>(state_.outcome);
   result_.terminated = state_.outcome == Outcome::kCollision ||
                        state_.outcome == Outcome::kCrossing || state_.outcome == Outcome::kSuccess;

@@ -29,11 +29,15 @@ FlockingState reset_state(const FlockingModel& model, std::uint64_t seed);
 /// [-1, 1)), moves the agents, classifies the outcome (SPEC 4) and fills `out` (resized only
 /// when its shapes differ). Throws std::invalid_argument on a wrong shape or a non-finite action
 /// (the state is then unchanged) and std::logic_error when the episode has already ended.
+/// Under env.neighbours, `neighbour_ids` (nullable) receives observed_neighbours' ids of the new
+/// state, found by the same search as the observation.
 void step_state(const FlockingModel& model, FlockingState& state, const AgentArray& actions,
-                StepResult& out);
+                StepResult& out, std::vector<int>* neighbour_ids = nullptr);
 
 /// Observations [n, obs_dim] of the current state (SPEC 3); `observations` is resized if needed.
-void observe(const FlockingModel& model, const FlockingState& state, AgentArray& observations);
+/// `neighbour_ids` (nullable) as in step_state.
+void observe(const FlockingModel& model, const FlockingState& state, AgentArray& observations,
+             std::vector<int>* neighbour_ids = nullptr);
 
 /// Under env.neighbours = k: who is in each of the k neighbour records of every agent's
 /// observation of `state` (ids [n * k], -1 for padding; the observation's order); else empty.
@@ -83,8 +87,12 @@ class FlockingEnv final : public MultiAgentEnv {
   const AgentArray& reset(std::uint64_t seed) override;
   const StepResult& step(const AgentArray& actions) override;
   std::unique_ptr<MultiAgentEnv> clone() const override;
+  /// the ids the last reset, step or set_state found with its observation (no second search)
   void observed_neighbours(std::vector<int>& ids) const override {
-    spa::observed_neighbours(model_, state_, ids);
+    if (has_episode_)
+      ids = neighbour_ids_;
+    else
+      spa::observed_neighbours(model_, state_, ids);
   }
 
   const FlockingConfig& config() const { return config_; }
@@ -102,6 +110,7 @@ class FlockingEnv final : public MultiAgentEnv {
   FlockingModel model_;
   FlockingState state_;
   StepResult result_;
+  std::vector<int> neighbour_ids_;  ///< observed_neighbours of the current state
   BoxSpec observation_spec_;
   BoxSpec action_spec_;
   bool has_episode_ = false;

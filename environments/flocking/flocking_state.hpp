@@ -62,6 +62,10 @@ struct FlockingModel {
   int obs_dim = 0;
   int obs_others = 0;           ///< column of the first other-agent entry
   int neighbours = 0;           ///< env.neighbours (0: every other agent in index order)
+  bool cell_grid = false;       ///< pairs found by a CellGrid, not all pairs (env.pair_search)
+  /// px, the farthest a pair term reads (th_cross, 2 agent radii), slightly widened: the grid's
+  /// smallest cell, so that a pair either term can count is always a candidate
+  double pair_reach = 0.0;
   int obs_rays = 0;             ///< column of the first rangefinder
   int obs_velocity = 0;         ///< column of the velocity
 

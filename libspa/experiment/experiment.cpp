@@ -55,6 +55,7 @@ ExperimentConfig resolved(ExperimentConfig c) {
 ExperimentConfig with_n_rules_restored(ExperimentConfig run) {
   // the auto rules at the run's own n, from a copy with every such field set to auto
   ExperimentConfig rules = run;
+  rules.env.map_size.reset();
   rules.env.spawn_radius.reset();
   rules.env.arrival_distance.reset();
   rules.env.flock_threshold.reset();
@@ -65,6 +66,7 @@ ExperimentConfig with_n_rules_restored(ExperimentConfig run) {
   auto restore = [](std::optional<double>& field, const std::optional<double>& rule) {
     if (field && rule && *field == *rule) field.reset();
   };
+  restore(run.env.map_size, rules.env.map_size);
   restore(run.env.spawn_radius, rules.env.spawn_radius);
   restore(run.env.arrival_distance, rules.env.arrival_distance);
   restore(run.env.flock_threshold, rules.env.flock_threshold);

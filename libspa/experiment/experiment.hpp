@@ -68,11 +68,12 @@ std::string policy_list();
 std::unique_ptr<Policy> make_policy(const std::string& name, const ExperimentConfig& c);
 
 /// A copy with every "auto" field replaced by its value for this config's env.num_agents
-/// (spawn radius, d_arr, th_f; the APF's and boids' d_arr and beta_nav follow the env's d_arr).
+/// (map size, spawn radius, d_arr, th_f; the APF's and boids' d_arr and beta_nav follow the env's
+/// d_arr).
 ExperimentConfig resolved(ExperimentConfig c);
 
 /// A run's recorded config (every "auto" field resolved at its n) with the fields that follow
-/// n (env.spawn_radius, env.arrival_distance, env.flock_threshold, apf.arrival_distance,
+/// n (env.map_size, env.spawn_radius, env.arrival_distance, env.flock_threshold, apf.arrival_distance,
 /// apf.beta_nav, boids.arrival_distance) back to "auto" wherever the recorded value is the one
 /// the auto rule gives at the recorded n: evaluating a run at another env.num_agents then
 /// scales them as a fresh config would, and at the same n resolves them to the same values.

@@ -52,11 +52,7 @@ double BehaviourCloning::update(const ReplayBuffer& buffer,
   }
   actor_.backward(tape_, grad_out_, /*param_grads=*/true, /*input_grad=*/false);
   auto& p = actor_.params();
-  if (p.groups() == 1 && n_ > 1) {
-    // a shared actor: the mean over the agents of their gradients (loss = mean_i L_i)
-    const float inv = 1.0f / static_cast<float>(n_);
-    for (std::int64_t e = 0; e < p.size(); ++e) p.grads()[e] *= inv;
-  }
+  p.average_shared_grads(n_);  // a shared actor: loss = mean_i L_i
   if (cfg_.grad_clip_norm > 0)
     clip_grad_norm_per_agent(p.grads(), p.segments(), static_cast<int>(p.groups()), cfg_.grad_clip_norm);
   adam_.step(p.values(), p.grads());

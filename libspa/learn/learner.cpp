@@ -68,14 +68,6 @@ Slice checked_set(const LearnerConfig& c, const Slice& neighbour_set) {
   return shared(c) ? neighbour_set : Slice{};
 }
 
-// a shared network's gradient is the mean over the agents of theirs: loss = mean_i L_i
-void average_over_agents(nn::Parameters& p, std::int64_t n) {
-  if (p.groups() != 1 || n == 1) return;
-  const float inv = 1.0f / static_cast<float>(n);
-  float* g = p.grads();
-  for (std::int64_t e = 0; e < p.size(); ++e) g[e] *= inv;
-}
-
 AdamOptions adam(const LearnerConfig& c, double lr) {
   return {lr, c.adam_beta1, c.adam_beta2, c.adam_eps};
 }
@@ -221,7 +213,7 @@ void Learner::update_critics(Rng* noise_rng, UpdateStats& stats) {
     }
     c.net.backward(c.tape, grad_q_, /*param_grads=*/true, /*input_grad=*/false);
     auto& p = c.net.params();
-    average_over_agents(p, n);
+    p.average_shared_grads(n);
     if (cfg_.grad_clip_norm > 0)
       clip_grad_norm_per_agent(p.grads(), p.segments(), static_cast<int>(p.groups()), cfg_.grad_clip_norm);
     c.adam.step(p.values(), p.grads());
@@ -315,7 +307,7 @@ void Learner::update_actors(UpdateStats& stats) {
   actor_.backward(actor_tape_, grad_actor_pre_, /*param_grads=*/true, /*input_grad=*/false,
                   /*grad_is_pre=*/true);
   auto& p = actor_.params();
-  average_over_agents(p, n);
+  p.average_shared_grads(n);
   const int agents = static_cast<int>(p.groups());
   stats.actor_grad_norm = cfg_.grad_clip_norm > 0
                               ? clip_grad_norm_per_agent(p.grads(), p.segments(), agents, cfg_.grad_clip_norm)

@@ -47,8 +47,10 @@ struct UpdateStats {
 /// i * batch + b), kept for tests and diagnostics.
 struct UpdateTrace {
   std::vector<float> target;  ///< y
-  /// matd3: the clipped smoothing noise added to pi'_j(o'_j), [n_j, n_i * batch, act_dim] (the
-  /// layout of the target actor's output: agent j's action on agent i's sample b at row i B + b)
+  /// matd3: the clipped smoothing noise added to pi'_j(o'_j), in the layout of the target
+  /// actor's output (MiniBatch::target_actor_in): per-agent MLP [n_j, n_i * batch, act_dim],
+  /// agent j's action on agent i's sample b at row i B + b; set network [n_i, batch (k + 1),
+  /// act_dim], agent i's own next action then its k neighbours' (row b (k + 1) + e)
   std::vector<float> target_noise;
   std::vector<float> q;       ///< Q_i(o, a) before the critic step
   std::vector<float> q_pi;    ///< Q_i(o, .. pi_i(o_i) ..) after the critic step

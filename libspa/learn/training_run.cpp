@@ -77,6 +77,10 @@ Json TrainingRun::fingerprint() const {
   if (lc_.base == BaseLearner::kMaddpg)
     for (const char* key : {"base", "target_noise_sigma", "target_noise_clip", "policy_delay"})
       learner_json.erase(key);
+  // likewise the set network's fields under the per-agent MLP: a checkpoint of a build before
+  // them resumes
+  if (lc_.network == NetworkKind::kMlp)
+    for (const char* key : {"network", "set_encoder"}) learner_json.erase(key);
   // 2: the replay buffer's queue of episode-ending observations (and learner.noise_type);
   // 3: train.csv's q_mu column
   return Json{{"format", "spa-marl trainer checkpoint 3"},

@@ -43,4 +43,10 @@ void Parameters::copy_values_from(const Parameters& other) {
   std::copy(other.values_.begin(), other.values_.end(), values_.begin());
 }
 
+void Parameters::average_shared_grads(std::int64_t agents) {
+  if (groups_ != 1 || agents == 1) return;
+  const float inv = 1.0f / static_cast<float>(agents);
+  for (float& g : grads_) g *= inv;
+}
+
 }  // namespace spa::nn

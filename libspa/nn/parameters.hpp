@@ -46,6 +46,10 @@ class Parameters {
   std::vector<AgentSegment> segments() const;
   /// Copies another network's values (same tensors, same shapes: std::invalid_argument else).
   void copy_values_from(const Parameters& other);
+  /// A network shared by `agents` agents (one group) steps on the mean of their losses, but its
+  /// backward passes sum their gradients: multiplies them by 1 / agents. A per-agent network
+  /// (groups() == agents), or one agent, is left as it is.
+  void average_shared_grads(std::int64_t agents);
 
  private:
   std::int64_t block(std::int64_t k, std::int64_t g) const {

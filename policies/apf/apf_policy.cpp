@@ -21,7 +21,7 @@ ApfPolicy::ApfPolicy(const ApfConfig& apf, const FlockingConfig& env)
 
   // normalised observation -> units: positions were divided by G * unit_px px = G units,
   // readings by d_detect units
-  position_scale_ = env_.map_size;
+  position_scale_ = env_.resolved_map_size();
   range_scale_ = env_.detect_range;
 
   // ray k sits at (k - (num_rays - 1) / 2) * spacing from the heading, counter-clockwise

@@ -51,7 +51,7 @@ std::unique_ptr<Policy> BoidsPolicy::clone() const { return std::make_unique<Boi
 
 BoidsForces BoidsPolicy::forces(const double* obs) const {
   const FlockingConfig& env = apf_.env_config();
-  const double scale = env.map_size;  // observation -> units
+  const double scale = env.resolved_map_size();  // observation -> units
   BoidsForces f;
 
   // separation and cohesion from the others' offsets

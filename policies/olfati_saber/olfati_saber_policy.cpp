@@ -104,7 +104,7 @@ double OlfatiSaberPolicy::phi_beta(double z) const {
 
 OlfatiSaberForces OlfatiSaberPolicy::forces(const double* obs) const {
   const FlockingConfig& env = env_;
-  const double scale = env.map_size;  // observation -> units
+  const double scale = env.resolved_map_size();  // observation -> units
   const double eps = c_.epsilon;
   const int others = layout_.num_others();
   const int rays_at = layout_.rays(), v_at = layout_.velocity();

@@ -32,6 +32,17 @@ def trained_run(cli, tmp_path_factory):
     return root / "r"
 
 
+@pytest.fixture(scope="session")
+def set_run(cli, tmp_path_factory):
+    """A set-network spa-marl run at n = 4 (each agent's 2 nearest): one shared actor."""
+    root = tmp_path_factory.mktemp("set_runs")
+    run_cli(cli, "train", "--algo", "spa-marl", "--episodes", "20", "--name", "s", "--runs-dir",
+            str(root), "--set", "env.num_agents=4", "--set", "env.neighbours=2", "--set",
+            "learner.network=set", "--set", "learner.warmup_transitions=60", "--set",
+            "train.eval_every=0")
+    return root / "s"
+
+
 def render_json(cli, tmp_path, *policy_args, seed=3):
     out = tmp_path / f"trace-{seed}.json"
     run_cli(cli, "render", *policy_args, "--seed", str(seed), "--out", str(tmp_path / "ep.svg"),

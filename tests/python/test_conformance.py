@@ -239,7 +239,7 @@ def test_a_vec_env_copy_starts_anew_and_continues_the_seed_counter(how):
 
 def frame_pixel(env, x, y, size=512):
     """The frame pixel (row, col) of world point (x, y) px."""
-    section = json.loads(env.config.json())["env"]
+    section = json.loads(env.config.resolved_json())["env"]
     world = section["map_size"] * section["unit_px"]
     return int((world - y) * size / world), int(x * size / world)
 

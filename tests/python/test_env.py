@@ -160,6 +160,14 @@ def test_config_forms(tmp_path):
     literal = spa_marl.FlockingEnv(preset="literal")
     assert json.loads(literal.config.json())["env"]["action_mode"] == "polar"
     assert json.loads(spa_marl.FlockingEnv().config.json())["env"]["action_mode"] == "cartesian"
+    # the lengths that follow n: "auto" as given, their values resolved (beyond 24 agents the
+    # arena grows like sqrt(n / 24))
+    swarm = spa_marl.make_config(num_agents=48)
+    assert json.loads(swarm.json())["env"]["map_size"] == "auto"
+    resolved = json.loads(swarm.resolved_json())["env"]
+    assert resolved["map_size"] == pytest.approx(36 * 2 ** 0.5)
+    assert resolved["arrival_distance"] == pytest.approx(24 * 2 ** 0.5)
+    assert json.loads(spa_marl.make_config().resolved_json())["env"]["map_size"] == 36.0
 
 
 @pytest.mark.parametrize("kwargs, error, message", [

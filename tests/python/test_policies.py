@@ -153,3 +153,18 @@ def test_load_policy_refuses_hostile_paths(tmp_path, trained_run):
     link = tmp_path / "link"
     link.symlink_to(trained_run)
     assert spa_marl.load_policy(link).run_dir == os.path.realpath(trained_run)
+
+
+def test_a_shared_actor_flies_another_n(cli, tmp_path, set_run):
+    # trained at n = 4; loaded with num_agents=6, the lengths that followed n follow 6 (d_arr = 6,
+    # th_f = 3), as spa-cli evaluate --run has them, and the metrics are spa-cli's
+    policy = spa_marl.load_policy(set_run, num_agents=6)
+    env_section = json.loads(policy.config.resolved_json())["env"]
+    assert env_section["num_agents"] == 6
+    assert env_section["arrival_distance"] == 6.0 and env_section["flock_threshold"] == 3.0
+    obs = spa_marl.FlockingEnv(policy.config).reset(seed=1)[0]
+    actions = policy.act(obs)
+    assert len(actions) == 6
+    got = spa_marl.evaluate(policy, episodes=50)
+    assert got["metrics"] == cli_metrics(cli, tmp_path, "--run", str(set_run), "--episodes", "50",
+                                         "--set", "env.num_agents=6")

@@ -673,12 +673,26 @@ PYBIND11_MODULE(_core, m) {
   m.def("reward_term_names", [] { return spa::flocking_episode_spec().reward_terms; });
   m.def("metric_names", [] { return spa::flocking_episode_spec().metric_names(); });
 
+  // a run directory's config.json as the base of another: the fields that followed n there follow
+  // a new num_agents, as `spa-cli evaluate --run R --set env.num_agents=N` has them
+  m.def("run_config", [](const std::string& config_json) {
+    Config out;
+    try {
+      out.c = spa::with_n_rules_restored(spa::experiment_from_json(Json::parse(config_json)));
+    } catch (const nlohmann::json::exception& e) {
+      throw std::invalid_argument(std::string("a run's config.json: ") + e.what());
+    }
+    spa::validate(out.c);
+    return out;
+  });
+
   py::class_<Config>(m, "Config")
       .def(py::init([](const std::string& patch_json, const std::string& preset, const Config* base) {
              return Config::make(patch_json, preset, base);
            }),
            py::arg("patch_json"), py::arg("preset") = "", py::arg("base") = nullptr)
       .def("json", &Config::json)
+      .def("resolved_json", [](const Config& c) { return spa::to_json(spa::resolved(c.c)).dump(); })
       .def(py::pickle([](const Config& c) { return c.json(); },
                       [](const std::string& json) { return Config::make(json, "", nullptr); }));
 

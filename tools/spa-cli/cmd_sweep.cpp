@@ -32,6 +32,7 @@ struct SweepOptions {
   bool jobs_given = false;
   int threads_per_run = 1;
   ConfigFlags config;
+  std::string init_from;           ///< a sweep directory whose runs start this one's networks
   std::string out = "sweep";
   std::string emit;                ///< empty: run here; "slurm": write batch scripts
   bool aggregate_only = false;
@@ -81,6 +82,19 @@ SweepManifest manifest_from_options(const SweepOptions& opt) {
   if (!m.config.env_config_file.empty())
     m.config.env_config_file = fs::absolute(m.config.env_config_file).string();
   m.spa_cli = self_path();
+  if (!opt.init_from.empty()) {
+    validate_user_path(opt.init_from, "--init-from");
+    m.init_from = fs::absolute(opt.init_from).lexically_normal().string();
+    // every run's source up front, so that a missing one is a usage error before anything is
+    // written; its shapes are checked by the train child before it writes its run
+    for (const auto& member : sweep_members(m)) {
+      const fs::path ckpt = fs::path(m.init_from) / "runs" / member.name / "checkpoints" / "latest.ckpt";
+      if (!fs::exists(ckpt))
+        throw std::invalid_argument("--init-from " + opt.init_from + ": no run " + member.name +
+                                    " to start from (expected a sweep directory with '" + ckpt.string() +
+                                    "')");
+    }
+  }
   return m;
 }
 
@@ -224,6 +238,11 @@ void setup_sweep(CLI::App& app) {
                      ->capture_default_str());
   add_config_flags(*cmd, opt->config);
   for (const char* name : {"--preset", "--config", "--env-config", "--set"}) plan.push_back(cmd->get_option(name));
+  plan.push_back(cmd->add_option("--init-from", opt->init_from,
+                                 "a sweep directory: each run <algo>-s<seed> starts its networks from that "
+                                 "sweep's run of the same name (train --init-from), e.g. the set network "
+                                 "trained at fewer agents: one stage of a curriculum over n")
+                     ->check(path_flag()));
   cmd->add_option("--out", opt->out, "the sweep directory (runs/, logs/, apf/, aggregate.csv, results.json)")
       ->check(path_flag())
       ->capture_default_str();

@@ -157,6 +157,15 @@ class PackProgress {
   std::vector<TrainProgress> latest_;
 };
 
+/// --init-from for the run of `seed`: each "{seed}" replaced by it, so that the seeds of a pack
+/// (or a sweep's runs) each start from their own seed's run.
+std::string init_from_for(std::string source, std::uint64_t seed) {
+  const std::string key = "{seed}", value = std::to_string(seed);
+  for (auto at = source.find(key); at != std::string::npos; at = source.find(key, at + value.size()))
+    source.replace(at, key.size(), value);
+  return source;
+}
+
 /// The checkpoint --init-from names: a run directory's latest.ckpt, or a checkpoint file.
 fs::path init_from_checkpoint(const std::string& source) {
   validate_user_path(source, "--init-from");
@@ -227,7 +236,7 @@ std::vector<Member> fresh_members(const TrainOptions& opt) {
     }
     Member m;
     m.cfg = load_experiment(flags);
-    if (!opt.init_from.empty()) check_init_from(m.cfg, opt.init_from);
+    if (!opt.init_from.empty()) check_init_from(m.cfg, init_from_for(opt.init_from, m.cfg.train.seed));
     const std::string s = std::to_string(m.cfg.train.seed);
     std::string name;
     if (opt.seeds.empty()) name = opt.name.empty() ? m.cfg.learner.algo + "-s" + s + "-" + stamp : opt.name;
@@ -367,7 +376,8 @@ void run_train(const TrainOptions& opt) {
               m.cfg.train.seed, m.cfg.train.prior);
     trainers.push_back(std::make_unique<Trainer>(m.cfg.learner, m.cfg.train, *envs[k], *mus[k], m.dir));
     if (m.log) trainers.back()->set_logger(m.log);
-    if (!resuming && !opt.init_from.empty()) trainers.back()->init_from(init_from_checkpoint(opt.init_from));
+    if (!resuming && !opt.init_from.empty())
+      trainers.back()->init_from(init_from_checkpoint(init_from_for(opt.init_from, m.cfg.train.seed)));
     if (resuming) {
       // a run killed before its first checkpoint has nothing to continue from: it starts over
       if (fs::exists(latest_checkpoint(m.dir)))
@@ -461,8 +471,9 @@ void setup_train(CLI::App& app, int argc, char** argv) {
       ->check(path_flag());
   cmd->add_option("--init-from", opt->init_from,
                   "start a fresh run's networks from another run's (RUN, its checkpoints/latest.ckpt, "
-                  "or a .ckpt file); refused, before anything is written, unless every network's "
-                  "shapes match (the set network's do not depend on env.num_agents)")
+                  "or a .ckpt file; {seed} stands for each run's seed); refused, before anything is "
+                  "written, unless every network's shapes match (the set network's do not depend on "
+                  "env.num_agents)")
       ->check(path_flag());
   cmd->add_flag("--force", opt->force,
                 "replace an existing run directory of the same name, if it holds only a run's files");

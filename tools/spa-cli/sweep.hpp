@@ -36,6 +36,9 @@ struct SweepManifest {
   int eval_episodes = 2500;          ///< episodes of each final evaluation
   int pack = 1;                      ///< seeds of one algorithm trained together in one process
   ConfigFlags config;                ///< passed to every child; file paths absolute
+  /// a sweep directory (absolute) whose run <algo>-s<seed> starts the networks of this sweep's
+  /// run of the same name (train --init-from): one stage of a curriculum; empty: none
+  std::string init_from;
   std::string spa_cli;               ///< absolute path of the binary (recorded, not compared)
 };
 

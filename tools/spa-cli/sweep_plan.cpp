@@ -27,6 +27,7 @@ Json to_json(const SweepManifest& m) {
               {"config_file", m.config.config_file},
               {"env_config_file", m.config.env_config_file},
               {"overrides", m.config.overrides},
+              {"init_from", m.init_from},
               {"spa_cli", m.spa_cli}};
 }
 
@@ -44,6 +45,8 @@ SweepManifest manifest_from_json(const Json& j, const std::string& where) {
     m.config.env_config_file = j.at("env_config_file").get<std::string>();
     m.config.overrides = j.at("overrides").get<std::vector<std::string>>();
     m.spa_cli = j.at("spa_cli").get<std::string>();
+    // manifests written before curricula started every run fresh
+    m.init_from = j.value("init_from", std::string());
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument("malformed sweep manifest " + where + ": " + e.what());
   }
@@ -198,6 +201,9 @@ std::vector<std::string> fresh_train_args(const SweepManifest& m, const std::str
                                 "--runs-dir", (dir / "runs").string(), "--name", algo,
                                 // a directory that left nothing usable is replaced
                                 "--force"};
+  // train puts each member's seed for {seed}: every run starts from its own seed's
+  if (!m.init_from.empty())
+    args.insert(args.end(), {"--init-from", (fs::path(m.init_from) / "runs" / (algo + "-s{seed}")).string()});
   const auto shared = shared_train_flags(m, threads);
   args.insert(args.end(), shared.begin(), shared.end());
   return args;

@@ -88,7 +88,9 @@ class TrainedPolicy(_PolicyBase):
 def load_policy(run_dir, checkpoint="latest", config=None, **overrides):
     """The trained actors of a spa-cli run directory. `checkpoint`: "latest", a file
     name in RUN/checkpoints or a path. The run's config.json is the base config (so the env is
-    the one it was trained on); `config` and overrides go over it, as with spa-cli --run."""
+    the one it was trained on); `config` and overrides go over it, as with spa-cli --run: a
+    set-network run (one shared actor) loaded with `num_agents=N` flies N agents, its n-rules
+    (d_arr, th_f, spawn radius, map) following N."""
     if not _core.has_learn:
         raise RuntimeError("this build of spa_marl has no learner (built without LibTorch)")
     run_dir = os.fspath(run_dir)
@@ -99,7 +101,10 @@ def load_policy(run_dir, checkpoint="latest", config=None, **overrides):
     config_path = os.path.join(run_dir, "config.json")
     if not os.path.isfile(config_path):
         raise ValueError(f"run_dir = '{run_dir}': not a run directory (no config.json)")
-    base = make_config(config_path)
+    # the fields that followed n in the run follow an overridden num_agents (a shared actor flies
+    # any n), as with spa-cli evaluate --run
+    with open(config_path, encoding="utf-8") as f:
+        base = _core.run_config(f.read())
     cfg = make_config(config, base=base, **overrides)
     path = run_dir
     if checkpoint != "latest":
