@@ -16,15 +16,13 @@
 #include "core/rng.hpp"
 #include "flocking/flocking_env.hpp"
 #include "flocking/flocking_vec_env.hpp"
+#include "timing.hpp"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using spa::bench::Clock;
+using spa::bench::env_step_us;
+using spa::bench::median;
 
 // us per env step (resets left out) of an env under `search`, over the same episodes for every
 // search: random actions from Rng(7), seeds from 0; under env.neighbours the neighbour ids are
@@ -45,21 +43,10 @@ double step_us_at(int n, int k, spa::PairSearch search, long steps, double& chec
   std::vector<double> us;
   for (int rep = 0; rep < 5; ++rep) {
     std::uint64_t seed = 0;
-    env.reset(seed++);
-    double reset_seconds = 0.0;
-    const auto start = Clock::now();
-    for (long done = 0; done < steps; ++done) {
-      const spa::StepResult& r = env.step(table[static_cast<std::size_t>(done % 256)]);
+    us.push_back(env_step_us(env, table, steps, seed, [&](const spa::StepResult& r) {
       if (k) env.observed_neighbours(ids);
       checksum += r.rewards[0];
-      if (r.terminated || r.truncated) {
-        const auto r0 = Clock::now();
-        env.reset(seed++);
-        reset_seconds += std::chrono::duration<double>(Clock::now() - r0).count();
-      }
-    }
-    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    us.push_back((seconds - reset_seconds) / static_cast<double>(steps) * 1e6);
+    }));
   }
   return median(us);
 }
@@ -83,26 +70,9 @@ int main(int argc, char** argv) {
   double checksum = 0.0;
   std::vector<double> step_us;
   std::uint64_t seed = 0;
-  for (int rep = 0; rep < kRepeats; ++rep) {
-    long done = 0, resets_in_loop = 0;
-    env.reset(seed++);
-    double reset_seconds = 0.0;
-    const auto start = Clock::now();
-    while (done < steps) {
-      const spa::StepResult& r = env.step(table[done % kTableSize]);
-      checksum += r.rewards[0];
-      ++done;
-      if (r.terminated || r.truncated) {
-        // resets are timed separately and subtracted, so that the figure is the step alone
-        const auto r0 = Clock::now();
-        env.reset(seed++);
-        reset_seconds += std::chrono::duration<double>(Clock::now() - r0).count();
-        ++resets_in_loop;
-      }
-    }
-    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    step_us.push_back((seconds - reset_seconds) / static_cast<double>(done) * 1e6);
-  }
+  for (int rep = 0; rep < kRepeats; ++rep)
+    step_us.push_back(env_step_us(env, table, steps, seed,
+                                  [&](const spa::StepResult& r) { checksum += r.rewards[0]; }));
 
   constexpr int kResets = 20000;
   std::vector<double> reset_us;

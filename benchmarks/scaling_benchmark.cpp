@@ -116,19 +116,7 @@ int main(int argc, char** argv) {
     std::vector<double> step_us, reset_us;
     std::uint64_t seed = 0;
     for (int rep = 0; rep < 5; ++rep) {
-      env.reset(seed++);
-      double reset_s = 0;
-      const auto t0 = Clock::now();
-      for (long k = 0; k < steps; ++k) {
-        const auto& r = env.step(table[k % table.size()]);
-        if (r.terminated || r.truncated) {
-          const auto r0 = Clock::now();
-          env.reset(seed++);
-          reset_s += std::chrono::duration<double>(Clock::now() - r0).count();
-        }
-      }
-      const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-      step_us.push_back((s - reset_s) / static_cast<double>(steps) * 1e6);
+      step_us.push_back(spa::bench::env_step_us(env, table, steps, seed, [](const spa::StepResult&) {}));
       const auto r0 = Clock::now();
       for (int k = 0; k < 2000; ++k) env.reset(seed++);
       reset_us.push_back(std::chrono::duration<double>(Clock::now() - r0).count() / 2000 * 1e6);

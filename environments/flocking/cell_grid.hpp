@@ -37,8 +37,6 @@ class CellGrid {
               std::vector<std::pair<double, int>>& out) const;
 
   double cell() const { return cell_; }
-  int columns() const { return cols_; }
-  int rows() const { return rows_; }
 
  private:
   int cell_index(double x, double y) const;

@@ -49,6 +49,21 @@ const CellGrid* grid_of(const FlockingModel& m, const FlockingState& s) {
   return &grid;
 }
 
+// grid_of, and in `pairs` its candidate pairs (empty without a grid): what the crossing test
+// and r_cross read
+const CellGrid* grid_and_pairs(const FlockingModel& m, const FlockingState& s,
+                               std::vector<std::pair<int, int>>& pairs) {
+  const CellGrid* grid = grid_of(m, s);
+  pairs.clear();
+  if (grid) grid->candidate_pairs(pairs);
+  return grid;
+}
+
+// agent i's neighbour ids: the first `seen` of its distance ranking, then -1 for padding
+void put_ids(const std::vector<std::pair<double, int>>& by_distance, int seen, int k, int* ids) {
+  for (int e = 0; e < k; ++e) ids[e] = e < seen ? by_distance[static_cast<std::size_t>(e)].second : -1;
+}
+
 }  // namespace
 
 // --- model ----------------------------------------------------------------------------------
@@ -65,7 +80,8 @@ FlockingModel FlockingModel::from_checked_config(const FlockingConfig& c) {
   m.num_discs = (c.num_obstacles + 1) / 2;
   m.num_squares = c.num_obstacles / 2;
   m.unit = u;
-  m.map = c.resolved_map_size() * u;
+  const double map_size = c.resolved_map_size();
+  m.map = map_size * u;
   m.agent_radius = c.agent_radius * u;
   m.agent_mass = c.agent_mass;
   m.target_half = 0.5 * c.target_size * u;
@@ -102,12 +118,12 @@ FlockingModel FlockingModel::from_checked_config(const FlockingConfig& c) {
   m.action_mode = c.action_mode;
   m.action_dim = c.action_dim();
 
-  m.weight[kTrans] = c.rho_trans / c.resolved_map_size();
-  m.weight[kFlock] = c.rho_flock / c.resolved_map_size();
-  m.weight[kCol] = c.rho_col / c.resolved_map_size();
-  m.weight[kCross] = c.rho_cross / c.resolved_map_size();
-  m.weight[kStep] = c.rho_step / c.resolved_map_size();
-  m.weight[kStab] = c.rho_stab / c.resolved_map_size();
+  m.weight[kTrans] = c.rho_trans / map_size;
+  m.weight[kFlock] = c.rho_flock / map_size;
+  m.weight[kCol] = c.rho_col / map_size;
+  m.weight[kCross] = c.rho_cross / map_size;
+  m.weight[kStep] = c.rho_step / map_size;
+  m.weight[kStab] = c.rho_stab / map_size;
   m.flock_threshold = c.resolved_flock_threshold() * u;
   m.collision_threshold = c.collision_threshold * u;
   m.crossing_threshold = c.crossing_threshold * u;
@@ -304,9 +320,7 @@ namespace {
 bool any_crossing(const FlockingModel& m, const FlockingState& s, const CellGrid* grid,
                   const std::vector<std::pair<int, int>>& pairs) {
   const double cross2 = 4.0 * m.agent_radius * m.agent_radius;
-  auto overlap = [&](int i, int j) {
-    return (s.positions.row(i) - s.positions.row(j)).matrix().squaredNorm() < cross2;
-  };
+  auto overlap = [&](int i, int j) { return squared_distance(s.positions, i, j) < cross2; };
   if (grid)
     return std::any_of(pairs.begin(), pairs.end(), [&](const auto& p) { return overlap(p.first, p.second); });
   const int n = m.num_agents;
@@ -332,10 +346,8 @@ Outcome classify(const FlockingModel& m, const FlockingState& s, const CellGrid*
 }  // namespace
 
 Outcome classify_outcome(const FlockingModel& m, const FlockingState& s) {
-  const CellGrid* grid = grid_of(m, s);
   auto& pairs = pair_scratch().pairs;
-  pairs.clear();
-  if (grid) grid->candidate_pairs(pairs);
+  const CellGrid* grid = grid_and_pairs(m, s, pairs);
   return classify(m, s, grid, pairs);
 }
 
@@ -395,9 +407,7 @@ void observe_neighbours(const FlockingModel& m, const FlockingState& s, int i, c
     f[3] = (s.velocities(j, 1) - s.velocities(i, 1)) * inv_speed;
     f[4] = 1.0;
   }
-  if (ids)
-    for (int e = 0; e < m.neighbours; ++e)
-      ids[e] = e < seen ? by_distance[static_cast<std::size_t>(e)].second : -1;
+  if (ids) put_ids(by_distance, seen, m.neighbours, ids);
 }
 
 // under env.neighbours, ids (nullable) receives who is in each neighbour record
@@ -484,13 +494,11 @@ void observed_neighbours(const FlockingModel& m, const FlockingState& s, std::ve
   ids.clear();
   if (m.neighbours == 0) return;
   const int k = m.neighbours;
-  ids.assign(static_cast<std::size_t>(m.num_agents) * k, -1);
+  ids.resize(static_cast<std::size_t>(m.num_agents) * k);
   const CellGrid* grid = grid_of(m, s);
   auto& by_distance = pair_scratch().by_distance;
-  for (int i = 0; i < m.num_agents; ++i) {
-    const int seen = nearest_others(m, s, i, grid, by_distance);
-    for (int e = 0; e < seen; ++e) ids[static_cast<std::size_t>(i * k + e)] = by_distance[e].second;
-  }
+  for (int i = 0; i < m.num_agents; ++i)
+    put_ids(by_distance, nearest_others(m, s, i, grid, by_distance), k, ids.data() + i * k);
 }
 
 namespace {
@@ -575,10 +583,8 @@ void step_state(const FlockingModel& m, FlockingState& s, const AgentArray& acti
   }
   s.t += 1;
 
-  const CellGrid* grid = grid_of(m, s);
-  auto& pairs = pair_scratch().pairs;  // the grid's candidates, read by the crossing and r_cross
-  pairs.clear();
-  if (grid) grid->candidate_pairs(pairs);
+  auto& pairs = pair_scratch().pairs;
+  const CellGrid* grid = grid_and_pairs(m, s, pairs);
   s.outcome = classify(m, s, grid, pairs);
   out.outcome = static_cast<int>(s.outcome);
   out.terminated = s.outcome == Outcome::kCollision || s.outcome == Outcome::kCrossing ||

@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "core/run_dir.hpp"
 #include "core/run_paths.hpp"
 #include "learn/learn_config.hpp"
 #include "sweep.hpp"
@@ -88,7 +89,7 @@ SweepManifest manifest_from_options(const SweepOptions& opt) {
     // every run's source up front, so that a missing one is a usage error before anything is
     // written; its shapes are checked by the train child before it writes its run
     for (const auto& member : sweep_members(m)) {
-      const fs::path ckpt = fs::path(m.init_from) / "runs" / member.name / "checkpoints" / "latest.ckpt";
+      const fs::path ckpt = RunDir(fs::path(m.init_from) / "runs" / member.name).latest_checkpoint();
       if (!fs::exists(ckpt))
         throw std::invalid_argument("--init-from " + opt.init_from + ": no run " + member.name +
                                     " to start from (expected a sweep directory with '" + ckpt.string() +
