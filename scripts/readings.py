@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """The reward readings of SPEC 5 side by side: every policy evaluated under every reading.
 
-Usage: scripts/readings.py SPA_CLI OUT_DIR LABEL=POLICY [LABEL=POLICY ...]
+Usage: scripts/readings.py SPA_CLI OUT_DIR [--set KEY=VALUE ...] LABEL=POLICY [LABEL=POLICY ...]
 POLICY is a built-in policy (apf, still, crash) or comma-separated run directories (seeds of one
 configuration: the table shows their mean and, for several, the standard error over them).
+Each --set goes to the built-in policies' evaluations (e.g. env.action_mode=cartesian, the mode
+of the committed table); a run keeps its own config.
 Each is evaluated with `spa-cli evaluate` over the default 2 500 evaluation seeds under the
 readings below (a run keeps its own action mode and everything else of its config.json); the
 evaluations go to OUT_DIR/<label>/<reading>[/<run>]. Prints a Markdown table: success (the same
@@ -22,10 +24,13 @@ READINGS = [
 ]
 
 
-def evaluate(cli, policy, sets, out):
+BUILT_IN = ("apf", "still", "crash")
+
+
+def evaluate(cli, policy, sets, out, extra):
     cmd = [cli, "evaluate", "--out", out, "--force"]
-    cmd += ["--policy", policy] if policy in ("apf", "still", "crash") else ["--run", policy]
-    for s in sets:
+    cmd += ["--policy", policy] if policy in BUILT_IN else ["--run", policy]
+    for s in (extra if policy in BUILT_IN else []) + sets:
         cmd += ["--set", s]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     with open(os.path.join(out, "metrics.json")) as f:
@@ -46,21 +51,25 @@ def cell(values, digits):
 
 
 def main() -> int:
-    if len(sys.argv) < 4 or any("=" not in a for a in sys.argv[3:]):
+    args, extra = sys.argv[3:], []
+    while len(args) >= 2 and args[0] == "--set":
+        extra.append(args[1])
+        args = args[2:]
+    if len(sys.argv) < 3 or not args or any("=" not in a or a.startswith("--") for a in args + extra):
         print(__doc__, file=sys.stderr)
         return 2
     cli, out_dir = sys.argv[1], sys.argv[2]
     header = "| policy | success | " + " | ".join(f"return, {name}" for name, _ in READINGS) + " |"
     lines = [header, "|---|---|" + "---|" * len(READINGS)]
-    for arg in sys.argv[3:]:
+    for arg in args:
         label, spec = arg.split("=", 1)
-        policies = [spec] if spec in ("apf", "still", "crash") else spec.split(",")
+        policies = [spec] if spec in BUILT_IN else spec.split(",")
         success, returns = [], []
         for k, (name, sets) in enumerate(READINGS):
             rewards = []
             for p in policies:
                 sub = os.path.join(out_dir, label.replace(" ", "_"), str(k), os.path.basename(p.rstrip("/")))
-                m = evaluate(cli, p, sets, sub)
+                m = evaluate(cli, p, sets, sub, extra)
                 rewards.append(m["reward"]["mean"])
                 if k == 0:
                     success.append(m["success_rate"]["mean"])

@@ -31,7 +31,9 @@ std::vector<double> observation() {
 }  // namespace
 
 TEST_CASE("boids: each term and the action by hand", "[boids]") {
-  const BoidsPolicy policy(BoidsConfig{}, ApfConfig{}, FlockingConfig{});
+  FlockingConfig cartesian;
+  cartesian.action_mode = spa::ActionMode::kCartesian;
+  const BoidsPolicy policy(BoidsConfig{}, ApfConfig{}, cartesian);
   const auto obs = observation();
   const spa::BoidsForces f = policy.forces(obs.data());
   // the neighbour at 0.5 units, inside d_sep = 1: -2 (1 - 0.5) / 1 along +x
@@ -49,6 +51,13 @@ TEST_CASE("boids: each term and the action by hand", "[boids]") {
   policy.act_one(obs.data(), action);
   CHECK(action[0] == Approx(-0.45));
   CHECK(action[1] == Approx(0.3));
+  // the same force as the default polar_vector action: |F| / F_max = 0.5408, then F / |F|
+  const BoidsPolicy polar_vector(BoidsConfig{}, ApfConfig{}, FlockingConfig{});
+  double pv[3];
+  polar_vector.act_one(obs.data(), pv);
+  CHECK(pv[0] == Approx(std::hypot(0.225, 0.15) / 0.5));
+  CHECK(pv[1] == Approx(-0.225 / std::hypot(0.225, 0.15)));
+  CHECK(pv[2] == Approx(0.15 / std::hypot(0.225, 0.15)));
 }
 
 TEST_CASE("boids: avoidance is the APF collision term, weighted", "[boids]") {

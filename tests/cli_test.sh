@@ -30,9 +30,10 @@ case "$case_name" in
     "$cli" config --print-defaults > d.json || fail "print-defaults failed"
     expect 0 '"num_agents": 3' "$cli" config --config d.json
     expect 0 '"num_obstacles": 4' "$cli" config --config d.json --set env.num_obstacles=4
-    # the defaults' two deviations from SPEC, and the preset that restores SPEC as written
-    grep -q '"proximity_unit": "units"' d.json && grep -q '"action_mode": "cartesian"' d.json &&
-      grep -q '"angle_component": "auto"' d.json || fail "the defaults are not units + cartesian actions"
+    # the defaults' two deviations from SPEC (the units reading; the paper's magnitude and angle
+    # as |F| and a direction vector), and the preset that restores SPEC as written
+    grep -q '"proximity_unit": "units"' d.json && grep -q '"action_mode": "polar_vector"' d.json &&
+      grep -q '"angle_component": "auto"' d.json || fail "the defaults are not units + polar_vector actions"
     "$cli" config --preset literal > lit.json || fail "--preset literal failed"
     grep -q '"proximity_unit": "px"' lit.json && grep -q '"proximity_penalty": "every_step"' lit.json &&
       grep -q '"action_mode": "polar"' lit.json && grep -q '"angle_component": "auto"' lit.json ||

@@ -16,10 +16,10 @@ namespace {
 class TowardTarget final : public spa::Policy {
  public:
   std::string name() const override { return "toward-target"; }
+  // full thrust at the target in the default action mode, polar_vector: (|F|, direction)
   void act(const AgentArray& obs, AgentArray& actions) override {
-    actions.resize(obs.rows(), 2);
-    for (Eigen::Index i = 0; i < obs.rows(); ++i)
-      actions.row(i) << 1.0, std::atan2(obs(i, 1), obs(i, 0)) / M_PI;
+    actions.resize(obs.rows(), 3);
+    for (Eigen::Index i = 0; i < obs.rows(); ++i) actions.row(i) << 1.0, obs(i, 0), obs(i, 1);
   }
   std::unique_ptr<spa::Policy> clone() const override {
     return std::make_unique<TowardTarget>(*this);

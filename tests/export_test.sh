@@ -65,7 +65,7 @@ cfg = json.load(open(sys.argv[2]))
 env = cfg["env"]
 assert d["num_agents"] == env["num_agents"], d["num_agents"]
 assert d["obs_dim"] == 2 + 2 * (env["num_agents"] - 1) + env["num_rays"] + 2, d["obs_dim"]
-assert d["act_dim"] == 2, d["act_dim"]
+assert d["act_dim"] == (3 if env["action_mode"] == "polar_vector" else 2), d["act_dim"]
 assert d["hidden"] == cfg["learner"]["actor_hidden"], (d["hidden"], cfg["learner"]["actor_hidden"])
 assert all(type(x) is int for x in [d["num_agents"], d["obs_dim"], d["act_dim"], *d["hidden"]])
 sd = d["state_dict"]

@@ -66,7 +66,7 @@ TEST_CASE("to_json writes enums as strings and from_json reads them back", "[con
   CHECK(back.proximity_penalty == spa::ProximityPenalty::kTerminalOnly);
   CHECK(back.obstacle_max_restarts == 7);
   CHECK(back.action_mode == spa::ActionMode::kCartesian);
-  CHECK(FlockingConfig{}.action_mode == spa::ActionMode::kCartesian);  // the default (spec-choices.md)
+  CHECK(FlockingConfig{}.action_mode == spa::ActionMode::kPolarVector);  // the default (spec-choices.md)
 
   // the defaults round-trip too, and every key of the struct is written
   CHECK(Json(Json(FlockingConfig{}).get<FlockingConfig>()) == Json(FlockingConfig{}));

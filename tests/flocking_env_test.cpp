@@ -66,6 +66,13 @@ AgentArray coast(int n) {
   return a;
 }
 
+// zero thrust in any action mode, shaped for `env` (the default env's actions have 3 components)
+AgentArray zero_thrust(const FlockingEnv& env) {
+  AgentArray a = AgentArray::Zero(env.num_agents(), env.action_spec().dim());
+  if (env.config().action_mode == spa::ActionMode::kPolar) a.col(0).setConstant(-1.0);
+  return a;
+}
+
 const Vector2d kZero(0, 0);
 
 }  // namespace
@@ -173,7 +180,8 @@ TEST_CASE("cartesian actions: F = (u0, u1) F_max, scaled back onto the disc", "[
   FlockingEnv env(c);
   CHECK(env.action_spec().periodic == std::vector<bool>{false, false});
   CHECK(FlockingEnv(small_config()).action_spec().periodic == std::vector<bool>{false, true});
-  CHECK(FlockingEnv().action_spec().periodic == std::vector<bool>{false, false});  // the default
+  // the default, polar_vector: (|F|, direction vector), no periodic component
+  CHECK(FlockingEnv().action_spec().periodic == std::vector<bool>{false, false, false});
   const Vector2d target(380, 380);
   env.set_state(hand_state(env.model(), {{100, 100}, {200, 200}, {300, 100}},
                            {kZero, kZero, kZero}, target));
@@ -549,7 +557,7 @@ TEST_CASE("reset is a pure function of the seed", "[env][reset]") {
   FlockingEnv a;
   FlockingEnv b;
   a.reset(5);
-  a.step(coast(3));
+  a.step(zero_thrust(a));
   a.reset(42);
   b.reset(42);
   const auto& sa = a.state();
@@ -683,7 +691,7 @@ TEST_CASE("the step result buffers are reused, and clone is independent", "[env]
   const double* obs = env.last_result().observations.data();
   const double* rew = env.last_result().rewards.data();
   for (int t = 0; t < 5; ++t) {
-    const auto& r = env.step(coast(3));
+    const auto& r = env.step(zero_thrust(env));
     CHECK(r.observations.data() == obs);
     CHECK(r.rewards.data() == rew);
     if (r.terminated || r.truncated) break;

@@ -50,8 +50,8 @@ struct Buffers {
   }
 };
 
-std::vector<double> random_actions(spa::Rng& rng, int b, int n) {
-  std::vector<double> a(std::size_t(b) * n * 2);
+std::vector<double> random_actions(spa::Rng& rng, int b, int n, int act_dim) {
+  std::vector<double> a(std::size_t(b) * n * act_dim);
   for (auto& x : a) x = rng.uniform(-1.2, 1.2);  // some out of the box: clipped alike
   return a;
 }
@@ -59,7 +59,7 @@ std::vector<double> random_actions(spa::Rng& rng, int b, int n) {
 void check_against_single_envs(int threads) {
   FlockingConfig config;
   config.num_obstacles = 6;
-  const int b = 5, n = config.num_agents, d = config.observation_dim();
+  const int b = 5, n = config.num_agents, d = config.observation_dim(), A = config.action_dim();
   FlockingVecEnv vec(config, b, threads);
   Buffers buf(b, n, d);
   vec.reset(100, buf.outputs());
@@ -75,11 +75,11 @@ void check_against_single_envs(int threads) {
   spa::Rng rng(7);
   int ended = 0;
   for (int step = 0; step < 300; ++step) {
-    const auto actions = random_actions(rng, b, n);
+    const auto actions = random_actions(rng, b, n, A);
     vec.step(actions.data(), buf.outputs());
     for (int i = 0; i < b; ++i) {
-      AgentArray a(n, 2);
-      std::copy(actions.begin() + i * n * 2, actions.begin() + (i + 1) * n * 2, a.data());
+      AgentArray a(n, A);
+      std::copy(actions.begin() + i * n * A, actions.begin() + (i + 1) * n * A, a.data());
       const spa::StepResult& r = ref[i].step(a);
       REQUIRE(buf.seed[i] == ref_seed[i]);
       REQUIRE(buf.length[i] == r.t);
@@ -133,7 +133,7 @@ TEST_CASE("vec env: float outputs are the double values rounded", "[vec_env]") {
   b.reset(5, of);
   spa::Rng rng(3);
   for (int step = 0; step < 50; ++step) {
-    const auto actions = random_actions(rng, 3, n);
+    const auto actions = random_actions(rng, 3, n, config.action_dim());
     a.step(actions.data(), od);
     b.step(actions.data(), of);
     for (std::size_t k = 0; k < obs_d.size(); ++k) REQUIRE(obs_f[k] == static_cast<float>(obs_d[k]));
@@ -143,18 +143,18 @@ TEST_CASE("vec env: float outputs are the double values rounded", "[vec_env]") {
 
 TEST_CASE("vec env: a non-finite action is refused before any env moves", "[vec_env]") {
   FlockingConfig config;
-  const int b = 4, n = config.num_agents, d = config.observation_dim();
+  const int b = 4, n = config.num_agents, d = config.observation_dim(), A = config.action_dim();
   FlockingVecEnv vec(config, b, 2), ref(config, b, 1);
   Buffers out(b, n, d), expect(b, n, d);
   vec.reset(0, out.outputs());
   ref.reset(0, expect.outputs());
   spa::Rng rng(1);
-  auto actions = random_actions(rng, b, n);
+  auto actions = random_actions(rng, b, n, A);
   auto bad = actions;
-  bad[std::size_t(3) * n * 2 + 2 * 2 + 1] = std::numeric_limits<double>::quiet_NaN();
+  bad[std::size_t(3) * n * A + 2 * A + 1] = std::numeric_limits<double>::quiet_NaN();
   REQUIRE_THROWS_WITH(vec.step(bad.data(), out.outputs()),
                       Catch::Contains("actions[3, 2, 1]") && Catch::Contains("finite"));
-  bad[std::size_t(3) * n * 2 + 2 * 2 + 1] = 0.0;
+  bad[std::size_t(3) * n * A + 2 * A + 1] = 0.0;
   bad[0] = std::numeric_limits<double>::infinity();
   REQUIRE_THROWS_AS(vec.step(bad.data(), out.outputs()), std::invalid_argument);
   // nothing moved: the same valid step gives what an untouched vec env gives
@@ -171,7 +171,7 @@ TEST_CASE("vec env: bad sizes and stepping before reset are refused", "[vec_env]
   config.num_rays = 0;
   REQUIRE_THROWS_AS(FlockingVecEnv(config, 2), std::invalid_argument);
   FlockingVecEnv vec(FlockingConfig{}, 2);
-  std::vector<double> actions(2 * 3 * 2, 0.0), obs(2 * 3 * 16);
+  std::vector<double> actions(2 * 3 * 3, 0.0), obs(2 * 3 * 16);
   VecOutputs<double> o;
   o.obs = obs.data();
   REQUIRE_THROWS_AS(vec.step(actions.data(), o), std::logic_error);

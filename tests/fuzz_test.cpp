@@ -136,7 +136,7 @@ TEST_CASE("accepted env configs build an env that resets and steps") {
       spa::FlockingEnv env(cfg);
       const auto& obs = env.reset(rng.next_u64() >> 2);
       REQUIRE(obs.allFinite());
-      spa::AgentArray a = spa::AgentArray::Zero(cfg.num_agents, 2);
+      spa::AgentArray a = spa::AgentArray::Zero(cfg.num_agents, cfg.action_dim());
       for (int t = 0; t < 5; ++t) {
         const auto& r = env.step(a);
         REQUIRE(r.observations.allFinite());
@@ -156,7 +156,7 @@ TEST_CASE("FlockingEnv::step survives hostile actions") {
   spa::FlockingEnv env(cfg);
   Rng rng(99);
   int steps = 0, rejected = 0, episodes = 0;
-  spa::AgentArray a(cfg.num_agents, 2);
+  spa::AgentArray a(cfg.num_agents, cfg.action_dim());
   const int total = 100000;
   env.reset(0);
   ++episodes;
@@ -185,7 +185,8 @@ TEST_CASE("FlockingEnv::step survives hostile actions") {
   CHECK(rejected > 0);
   CHECK(steps > 0);
   // a wrong shape is rejected too
-  CHECK_THROWS_AS(env.step(spa::AgentArray::Zero(cfg.num_agents + 1, 2)), std::invalid_argument);
+  CHECK_THROWS_AS(env.step(spa::AgentArray::Zero(cfg.num_agents + 1, cfg.action_dim())), std::invalid_argument);
+  CHECK_THROWS_AS(env.step(spa::AgentArray::Zero(cfg.num_agents, cfg.action_dim() - 1)), std::invalid_argument);
 }
 
 TEST_CASE("the APF policy gives finite actions on random observations") {

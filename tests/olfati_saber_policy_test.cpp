@@ -53,7 +53,9 @@ TEST_CASE("olfati-saber: the lattice and obstacle actions vanish at their distan
 }
 
 TEST_CASE("olfati-saber: gamma alone, by hand, and its clipped action", "[olfati_saber]") {
-  const OlfatiSaberPolicy p(OlfatiSaberConfig{}, FlockingConfig{});
+  FlockingConfig cartesian;
+  cartesian.action_mode = spa::ActionMode::kCartesian;
+  const OlfatiSaberPolicy p(OlfatiSaberConfig{}, cartesian);
   const auto obs = observation(3.0, 4.0);
   const spa::OlfatiSaberForces f = p.forces(obs.data());
   CHECK(f.alpha.norm() == 0.0);
@@ -65,6 +67,13 @@ TEST_CASE("olfati-saber: gamma alone, by hand, and its clipped action", "[olfati
   p.act_one(obs.data(), action);  // |F| = 0.924 > F_max = 0.5: clipped onto the disc
   CHECK(action[0] == Approx(0.5284868755300426));
   CHECK(action[1] == Approx(0.8489414717119746));
+  // the default polar_vector action: the magnitude clipped to 1, the same direction
+  const OlfatiSaberPolicy polar_vector(OlfatiSaberConfig{}, FlockingConfig{});
+  double pv[3];
+  polar_vector.act_one(obs.data(), pv);
+  CHECK(pv[0] == 1.0);
+  CHECK(pv[1] == Approx(0.5284868755300426));
+  CHECK(pv[2] == Approx(0.8489414717119746));
 }
 
 TEST_CASE("olfati-saber: one neighbour and one obstacle, by hand", "[olfati_saber]") {

@@ -87,6 +87,11 @@ case "$case_name" in
     check_page rep/index.html
     grep -q 'has no checkpoint here' rep/index.html || fail "the missing trajectory is not explained"
     grep -q '<td>0.706<span class="se"> &plusmn; 0.009</span></td>' rep/index.html || fail "APF's success is not 0.706"
+    # the sentence when not every seed beats APF: none of them (15 000 episodes), one of three
+    cp -r "$root/docs/results/table1-15k" t15
+    expect 0 "for the APF controller it learns from; none of its 3 seeds beats it\.$" "$cli" report t15 --out rep15
+    cp -r "$root/docs/results/priors-15k/boids" boids
+    expect 0 "; 1 of its 3 seeds beats it, the others do not\.$" "$cli" report boids --out repb
     ;;
   browser)
     browser="$(command -v chromium || command -v chromium-browser || true)"

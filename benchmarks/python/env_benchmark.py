@@ -33,8 +33,13 @@ def timed(fn, unit_per_call):
     return best
 
 
+# The NumPy baseline steps Cartesian actions, so ours do too (the default, polar_vector, has three
+# components and one atan2 more per agent).
+ACTION_MODE = "cartesian"
+
+
 def dict_api():
-    env = spa_marl.FlockingEnv()
+    env = spa_marl.FlockingEnv(action_mode=ACTION_MODE)
     env.reset(seed=0)
     rng = np.random.default_rng(0)
     pool = [{a: rng.uniform(-1, 1, 2) for a in env.possible_agents} for _ in range(1024)]
@@ -63,7 +68,7 @@ def batched(step, b, seed):
 
 
 def vec_api(b, threads=1):
-    vec = spa_marl.FlockingVecEnv(b, threads=threads)
+    vec = spa_marl.FlockingVecEnv(b, threads=threads, action_mode=ACTION_MODE)
     vec.reset(seed=0)
     return batched(vec.step, b, seed=1)
 

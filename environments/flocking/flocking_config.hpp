@@ -64,9 +64,11 @@ struct FlockingConfig {
   double max_accel = 0.5;              ///< a_max, units/step^2; F_max = agent_mass * max_accel
   double max_speed = 0.5;              ///< v_max, units/step
   double dt = 1.0;                     ///< time step, steps
-  /// `cartesian` by default, SPEC 2's `polar` with --preset literal (the evidence for the
-  /// default: docs/spec-choices.md); learner.angle_component must name the periodic component
-  ActionMode action_mode = ActionMode::kCartesian;
+  /// `polar_vector` by default: the paper's magnitude and angle, zero force at the centre of
+  /// tanh and no wrap at +-pi; SPEC 2's `polar` with --preset literal; `cartesian` the default
+  /// before (the evidence for each: docs/spec-choices.md). learner.angle_component must name
+  /// the periodic component
+  ActionMode action_mode = ActionMode::kPolarVector;
 
   // sensing (SPEC 3)
   int num_rays = 7;                    ///< rangefinders, symmetric about the heading

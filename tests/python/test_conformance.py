@@ -19,6 +19,7 @@ import pytest
 import spa_marl
 
 AGENTS = ["agent_0", "agent_1", "agent_2"]
+ACT = 3  # the default action: polar_vector's (|F|, direction vector)
 
 
 def sample_actions(env):
@@ -114,7 +115,7 @@ def test_spaces_per_agent_declared_and_cached():
             assert space.low.shape == space.high.shape == space.shape
             assert np.all(np.isfinite(space.low)) and np.all(np.isfinite(space.high))
             assert np.all(space.low < space.high)
-    assert env.action_space("agent_0").shape == (2,)
+    assert env.action_space("agent_0").shape == (ACT,)
     # seeded separately: one agent's draws do not move another's
     env.action_space("agent_0").seed(1)
     env.action_space("agent_1").seed(1)
@@ -173,7 +174,7 @@ def test_close_ends_the_env():
     env.reset(seed=0)
     env.close()
     env.close()  # twice is fine
-    for call in (lambda: env.reset(seed=0), lambda: env.step({a: np.zeros(2) for a in AGENTS}),
+    for call in (lambda: env.reset(seed=0), lambda: env.step({a: np.zeros(ACT) for a in AGENTS}),
                  env.state, env.render):
         with pytest.raises(RuntimeError, match="close"):
             call()
@@ -195,14 +196,14 @@ def test_a_copy_continues_the_episode_bit_for_bit(how):
     env.reset(seed=3)
     rng = np.random.default_rng(0)
     for _ in range(5):
-        env.step({a: rng.uniform(-1, 1, 2) for a in AGENTS})
+        env.step({a: rng.uniform(-1, 1, ACT) for a in AGENTS})
     twin = COPIES[how](env)
     assert twin.config.json() == env.config.json() and twin.render_mode == "rgb_array"
     assert twin.agents == env.agents and twin._env is not env._env
     np.testing.assert_array_equal(twin.state(), env.state())
     np.testing.assert_array_equal(twin.render(), env.render())
     while env.agents:
-        actions = {a: rng.uniform(-1, 1, 2) for a in env.agents}
+        actions = {a: rng.uniform(-1, 1, ACT) for a in env.agents}
         assert_same(twin.step(actions), env.step(actions))
     assert twin.agents == []
     assert_same(twin.reset(), env.reset())  # the unseeded seed counter was copied too
@@ -222,7 +223,7 @@ def test_copies_of_a_fresh_env_and_of_its_config(how):
 def test_a_vec_env_copy_starts_anew_and_continues_the_seed_counter(how):
     vec = spa_marl.FlockingVecEnv(3, threads=2, dtype=np.float64, num_obstacles=4)
     vec.reset(seed=10)
-    actions = np.zeros((3, 3, 2))
+    actions = np.zeros((3, 3, ACT))
     for _ in range(vec.max_episode_steps):  # zero force: every env times out, seeds 13 .. 15 next
         vec.step(actions)
     twin = COPIES[how](vec)
@@ -258,7 +259,7 @@ def test_rgb_array_frames_show_the_state():
     colours = {tuple(c) for c in frame.reshape(-1, 3)}
     assert {(255, 255, 255), (0, 0, 0), (255, 0, 0), (170, 170, 170)} <= colours  # map, obstacles, target, rays
     for _ in range(5):
-        env.step({a: np.array([1.0, 0.0]) for a in AGENTS})
+        env.step({a: np.array([1.0, 1.0, 0.0]) for a in AGENTS})  # full thrust east
     assert not np.array_equal(env.render(), frame)  # the agents moved
 
 
@@ -296,8 +297,8 @@ def test_vector_api_members_and_shapes():
     assert vec.unwrapped is vec and vec.num_envs == b and vec.spec is None
     assert vec.metadata["autoreset_mode"] == spa_marl.AutoresetMode.SAME_STEP
     assert spa_marl.AutoresetMode.SAME_STEP.value == "SameStep"
-    assert vec.single_observation_space.shape == (3, 15) and vec.single_action_space.shape == (3, 2)
-    assert vec.observation_space.shape == (b, 3, 15) and vec.action_space.shape == (b, 3, 2)
+    assert vec.single_observation_space.shape == (3, 15) and vec.single_action_space.shape == (3, ACT)
+    assert vec.observation_space.shape == (b, 3, 15) and vec.action_space.shape == (b, 3, ACT)
     for single, batched in ((vec.single_observation_space, vec.observation_space),
                             (vec.single_action_space, vec.action_space)):
         assert single.dtype == batched.dtype == np.float32
@@ -332,7 +333,7 @@ def test_team_reward_is_the_mean_over_agents():
     per_agent, team = spa_marl.FlockingVecEnv(4, dtype=np.float64), spa_marl.FlockingVecEnv(4, dtype=np.float64, team_reward=True)
     per_agent.reset(seed=3)
     team.reset(seed=3)
-    actions = np.random.default_rng(0).uniform(-1, 1, (4, 3, 2))
+    actions = np.random.default_rng(0).uniform(-1, 1, (4, 3, ACT))
     a, b = per_agent.step(actions), team.step(actions)
     assert b[1].shape == (4,)
     np.testing.assert_array_equal(b[1], a[1].mean(axis=1))
@@ -380,7 +381,7 @@ def test_vec_close():
     vec.close()
     vec.close()
     assert vec.closed
-    for call in (lambda: vec.reset(seed=0), lambda: vec.step(np.zeros((2, 3, 2))), vec.render,
+    for call in (lambda: vec.reset(seed=0), lambda: vec.step(np.zeros((2, 3, ACT))), vec.render,
                  lambda: vec.call("state"), lambda: vec.get_attr("metadata")):
         with pytest.raises(RuntimeError, match="close"):
             call()
@@ -391,7 +392,7 @@ def test_two_threads_stepping_one_vec_env_is_refused_not_a_race():
     ref = spa_marl.FlockingVecEnv(4096, dtype=np.float64)
     vec.reset(seed=0)
     ref.reset(seed=0)
-    actions = np.random.default_rng(1).uniform(-1, 1, (4096, 3, 2))
+    actions = np.random.default_rng(1).uniform(-1, 1, (4096, 3, ACT))
     errors, done = [], threading.Event()
     steps = {"other": 0}
 
@@ -473,7 +474,7 @@ def test_gymnasium_vector_wrappers_accept_the_vec_env():
     assert len(episodes) >= 4 and len(stats.return_queue) == len(episodes)
     listed = DictInfoToList(spa_marl.FlockingVecEnv(2))
     _, infos = listed.reset(seed=0)
-    _, _, _, _, infos = listed.step(np.zeros((2, 3, 2), dtype=np.float32))
+    _, _, _, _, infos = listed.step(np.zeros((2, 3, ACT), dtype=np.float32))
     assert isinstance(infos, list) and len(infos) == 2 and "outcome" in infos[0]
 
 

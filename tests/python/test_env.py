@@ -9,10 +9,11 @@ import spa_marl
 from conftest import render_json, run_cli
 
 AGENTS = ["agent_0", "agent_1", "agent_2"]
+ACT = 3  # the default action: polar_vector's (|F|, direction vector)
 
 
 def random_actions(rng, agents=AGENTS):
-    return {a: rng.uniform(-1, 1, 2) for a in agents}
+    return {a: rng.uniform(-1, 1, ACT) for a in agents}
 
 
 def test_parallel_api_shapes_and_keys():
@@ -26,7 +27,7 @@ def test_parallel_api_shapes_and_keys():
     # positions and velocities in [-1, 1], the seven rangefinder readings in [0, 1]
     np.testing.assert_array_equal(space.low, [-1] * 6 + [0] * 7 + [-1] * 2)
     assert np.all(space.high == 1)
-    assert env.action_space("agent_0").shape == (2,)
+    assert env.action_space("agent_0").shape == (ACT,)
     for a in AGENTS:
         assert obs[a].shape == (15,) and obs[a].dtype == np.float64
         assert space.contains(obs[a])
@@ -51,12 +52,12 @@ def test_parallel_api_shapes_and_keys():
 def test_episode_ends_for_every_agent_and_then_refuses_to_step():
     env = spa_marl.FlockingEnv()
     env.reset(seed=4)
-    still = {a: np.zeros(2) for a in AGENTS}
+    still = {a: np.zeros(ACT) for a in AGENTS}
     steps = 0
     while env.agents:
         obs, rewards, terms, truncs, infos = env.step(still)
         steps += 1
-    # zero Cartesian force: nobody moves, the episode times out after T_episode steps
+    # zero force (|u0| = 0): nobody moves, the episode times out after T_episode steps
     assert steps == env.max_episode_steps == 100
     assert all(truncs.values()) and not any(terms.values())
     assert infos["agent_0"]["outcome"] == "timeout"
@@ -102,15 +103,15 @@ def snapshot(env):
 
 
 @pytest.mark.parametrize("bad, error, message", [
-    ({"agent_0": np.zeros(3), "agent_1": np.zeros(2), "agent_2": np.zeros(2)}, ValueError, r"agent_0.*shape \(3,\).*expected \(2,\)"),
-    ({"agent_0": np.zeros((1, 2)), "agent_1": np.zeros(2), "agent_2": np.zeros(2)}, ValueError, r"shape \(1, 2\)"),
-    ({"agent_0": np.zeros(2, dtype=np.int64), "agent_1": np.zeros(2), "agent_2": np.zeros(2)}, ValueError, "dtype int64"),
-    ({"agent_0": np.array([0.1, np.nan]), "agent_1": np.zeros(2), "agent_2": np.zeros(2)}, ValueError, r"agent_0.*\[1\] = nan.*finite"),
-    ({"agent_0": np.zeros(2), "agent_1": np.array([np.inf, 0.0]), "agent_2": np.zeros(2)}, ValueError, r"agent_1.*inf"),
-    ({"agent_0": np.zeros(2), "agent_1": np.zeros(2)}, KeyError, "no entry for agent_2"),
-    ({"agent_0": np.zeros(2), "agent_1": np.zeros(2), "agent_2": np.zeros(2), "agent_7": np.zeros(2)}, KeyError, "agent_7"),
-    ({"agent_0": "up", "agent_1": np.zeros(2), "agent_2": np.zeros(2)}, ValueError, "agent_0"),
-    ([np.zeros(2)] * 3, TypeError, "dict"),
+    ({"agent_0": np.zeros(ACT - 1), "agent_1": np.zeros(ACT), "agent_2": np.zeros(ACT)}, ValueError, r"agent_0.*shape \(2,\).*expected \(3,\)"),
+    ({"agent_0": np.zeros((1, ACT)), "agent_1": np.zeros(ACT), "agent_2": np.zeros(ACT)}, ValueError, r"shape \(1, 3\)"),
+    ({"agent_0": np.zeros(ACT, dtype=np.int64), "agent_1": np.zeros(ACT), "agent_2": np.zeros(ACT)}, ValueError, "dtype int64"),
+    ({"agent_0": np.array([0.1, np.nan, 0.0]), "agent_1": np.zeros(ACT), "agent_2": np.zeros(ACT)}, ValueError, r"agent_0.*\[1\] = nan.*finite"),
+    ({"agent_0": np.zeros(ACT), "agent_1": np.array([np.inf, 0.0, 0.0]), "agent_2": np.zeros(ACT)}, ValueError, r"agent_1.*inf"),
+    ({"agent_0": np.zeros(ACT), "agent_1": np.zeros(ACT)}, KeyError, "no entry for agent_2"),
+    ({"agent_0": np.zeros(ACT), "agent_1": np.zeros(ACT), "agent_2": np.zeros(ACT), "agent_7": np.zeros(ACT)}, KeyError, "agent_7"),
+    ({"agent_0": "up", "agent_1": np.zeros(ACT), "agent_2": np.zeros(ACT)}, ValueError, "agent_0"),
+    ([np.zeros(ACT)] * 3, TypeError, "dict"),
 ])
 def test_bad_actions_raise_and_change_nothing(bad, error, message):
     env, ref = spa_marl.FlockingEnv(), spa_marl.FlockingEnv()
@@ -136,14 +137,14 @@ def test_lists_and_float32_actions_are_accepted():
     env, ref = spa_marl.FlockingEnv(), spa_marl.FlockingEnv()
     env.reset(seed=2)
     ref.reset(seed=2)
-    got = env.step({a: [0.25, -0.5] for a in AGENTS})
-    want = ref.step({a: np.array([0.25, -0.5], dtype=np.float32) for a in AGENTS})
+    got = env.step({a: [0.25, -0.5, 0.75] for a in AGENTS})
+    want = ref.step({a: np.array([0.25, -0.5, 0.75], dtype=np.float32) for a in AGENTS})
     assert got[1] == want[1]
 
 
 def test_step_before_reset_raises():
     with pytest.raises(RuntimeError, match="reset"):
-        spa_marl.FlockingEnv().step({a: np.zeros(2) for a in AGENTS})
+        spa_marl.FlockingEnv().step({a: np.zeros(ACT) for a in AGENTS})
 
 
 def test_config_forms(tmp_path):
@@ -159,7 +160,7 @@ def test_config_forms(tmp_path):
     assert spa_marl.FlockingEnv(**{"env.num_agents": 4}).possible_agents[-1] == "agent_3"
     literal = spa_marl.FlockingEnv(preset="literal")
     assert json.loads(literal.config.json())["env"]["action_mode"] == "polar"
-    assert json.loads(spa_marl.FlockingEnv().config.json())["env"]["action_mode"] == "cartesian"
+    assert json.loads(spa_marl.FlockingEnv().config.json())["env"]["action_mode"] == "polar_vector"
     # the lengths that follow n: "auto" as given, their values resolved (beyond 24 agents the
     # arena grows like sqrt(n / 24))
     swarm = spa_marl.make_config(num_agents=48)

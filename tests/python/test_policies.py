@@ -10,6 +10,7 @@ import spa_marl
 from conftest import render_json, run_cli
 
 AGENTS = ["agent_0", "agent_1", "agent_2"]
+ACT = 3  # the default action: polar_vector's (|F|, direction vector)
 
 
 def cli_metrics(cli, tmp_path, *args):
@@ -24,9 +25,9 @@ def test_apf_acts_on_one_env_a_batch_and_a_dict():
     obs, _ = env.reset(seed=1)
     stacked = np.stack([obs[a] for a in AGENTS])
     one = apf.act(stacked)
-    assert one.shape == (3, 2)
+    assert one.shape == (3, ACT)
     batch = apf.act(np.stack([stacked, stacked * 0.5]))
-    assert batch.shape == (2, 3, 2)
+    assert batch.shape == (2, 3, ACT)
     np.testing.assert_array_equal(batch[0], one)
     as_dict = apf(obs)
     np.testing.assert_array_equal(np.stack([as_dict[a] for a in AGENTS]), one)
@@ -67,7 +68,7 @@ def test_other_priors_equal_spa_cli(cli, tmp_path, name):
     assert got["metrics"] == cli_metrics(cli, tmp_path, "--policy", name, "--episodes", "100")
     policy = spa_marl.BuiltinPolicy(name, w_seek=0.7) if name == "boids" else spa_marl.BuiltinPolicy(name)
     assert policy.name == name
-    assert policy.act(np.zeros((3, 15))).shape == (3, 2)
+    assert policy.act(np.zeros((3, 15))).shape == (3, ACT)
 
 
 def test_evaluate_refuses_bad_arguments():

@@ -7,6 +7,7 @@ import pytest
 import spa_marl
 
 AGENTS = ["agent_0", "agent_1", "agent_2"]
+ACT = 3  # the default action: polar_vector's (|F|, direction vector)
 
 
 def test_equals_single_envs_with_auto_reset():
@@ -23,7 +24,7 @@ def test_equals_single_envs_with_auto_reset():
     next_seed, ended = seed + b, 0
     rng = np.random.default_rng(1)
     for _ in range(250):
-        actions = rng.uniform(-1.1, 1.1, (b, 3, 2))
+        actions = rng.uniform(-1.1, 1.1, (b, 3, ACT))
         obs, rewards, terminated, truncated, infos = vec.step(actions)
         assert rewards.shape == (b, 3) and terminated.dtype == np.bool_
         for i, env in enumerate(envs):
@@ -54,7 +55,7 @@ def test_equals_single_envs_with_auto_reset():
 
 def test_threads_and_float32_do_not_change_the_numbers():
     rng = np.random.default_rng(2)
-    actions = rng.uniform(-1, 1, (60, 16, 3, 2))
+    actions = rng.uniform(-1, 1, (60, 16, 3, ACT))
     one = spa_marl.FlockingVecEnv(16, threads=1, dtype=np.float64)
     two = spa_marl.FlockingVecEnv(16, threads=2, dtype=np.float64)
     f32 = spa_marl.FlockingVecEnv(16, threads=2)
@@ -71,9 +72,10 @@ def test_threads_and_float32_do_not_change_the_numbers():
 
 
 @pytest.mark.parametrize("bad, error, message", [
-    (np.zeros((3, 3, 2)), ValueError, r"shape \(3, 3, 2\).*expected \(4, 3, 2\)"),
+    (np.zeros((3, 3, ACT)), ValueError, r"shape \(3, 3, 3\).*expected \(4, 3, 3\)"),
+    (np.zeros((4, 3, 2)), ValueError, r"shape \(4, 3, 2\).*expected \(4, 3, 3\)"),
     (np.zeros((4, 3)), ValueError, r"shape \(4, 3\)"),
-    (np.zeros((4, 3, 2), dtype=np.int32), ValueError, "dtype int32"),
+    (np.zeros((4, 3, ACT), dtype=np.int32), ValueError, "dtype int32"),
     ("left", ValueError, "actions"),
 ])
 def test_bad_actions_raise(bad, error, message):
@@ -87,7 +89,7 @@ def test_nan_action_refused_before_any_env_moves():
     vec, ref = spa_marl.FlockingVecEnv(4, dtype=np.float64), spa_marl.FlockingVecEnv(4, dtype=np.float64)
     vec.reset(seed=0)
     ref.reset(seed=0)
-    actions = np.random.default_rng(3).uniform(-1, 1, (4, 3, 2))
+    actions = np.random.default_rng(3).uniform(-1, 1, (4, 3, ACT))
     bad = actions.copy()
     bad[2, 1, 0] = np.nan
     with pytest.raises(ValueError, match=r"actions\[2, 1, 0\] = nan"):
@@ -111,4 +113,4 @@ def test_bad_construction_raises(kwargs, message):
 
 def test_step_before_reset_raises():
     with pytest.raises(RuntimeError, match="reset"):
-        spa_marl.FlockingVecEnv(2).step(np.zeros((2, 3, 2)))
+        spa_marl.FlockingVecEnv(2).step(np.zeros((2, 3, ACT)))

@@ -359,10 +359,20 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
                           "± {:.1f})",
                           best, 100.0 * best_success, m.eval_episodes, seeds, seeds == 1 ? "" : "s",
                           100.0 * b.pooled->at("success_rate").stderr_);
-    if (apf)
-      summary += fmt::format(" against {:.1f} % for the APF controller it learns from; {} of its {} seed{} {} it",
-                             100.0 * apf->at("success_rate").mean, above, seeds, seeds == 1 ? "" : "s",
-                             above == seeds ? "beat" : "beat (the others do not)");
+    if (apf) {
+      std::string verdict;
+      if (seeds == 1)
+        verdict = above == 1 ? "its one seed beats it" : "its one seed does not beat it";
+      else if (above == 0)
+        verdict = fmt::format("none of its {} seeds beats it", seeds);
+      else if (above == seeds)
+        verdict = fmt::format("{} of its {} seeds beat it", above, seeds);
+      else
+        verdict = fmt::format("{} of its {} seeds beat{} it, the other{} not", above, seeds,
+                              above == 1 ? "s" : "", seeds - above == 1 ? " does" : "s do");
+      summary += fmt::format(" against {:.1f} % for the APF controller it learns from; {}",
+                             100.0 * apf->at("success_rate").mean, verdict);
+    }
     summary += ".";
   } else {
     summary = "No run of this sweep has a final evaluation yet.";
