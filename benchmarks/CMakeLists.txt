@@ -10,13 +10,21 @@ target_link_libraries(eval_benchmark PRIVATE spa::core spa::env spa::apf spa_opt
 
 # --- spa::learn (issue 4): update cost, acting latency, training speed, memory ---
 if(SPA_BUILD_LEARN)
-  # the per-agent LibTorch baseline is the tests' autograd statement of the update
-  add_executable(learn_benchmark learn_benchmark.cpp ${PROJECT_SOURCE_DIR}/tests/reference_update.cpp)
-  target_include_directories(learn_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_link_libraries(learn_benchmark PRIVATE spa::learn spa::env spa::apf spa_options)
-  target_compile_definitions(learn_benchmark PRIVATE SPA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_precompile_headers(learn_benchmark REUSE_FROM spa_learn)
-  target_compile_options(learn_benchmark PRIVATE -fPIC)  # the PCH was built -fPIC
+  # the per-agent LibTorch baseline is the tests' autograd statement of the update; x86 only (its
+  # FMA-peak loops are SSE, AVX2 and AVX-512 intrinsics)
+  if(SPA_X86)
+    add_executable(learn_benchmark learn_benchmark.cpp portable_gemm_fma256.cpp portable_gemm_fma128.cpp
+      ${PROJECT_SOURCE_DIR}/tests/reference_update.cpp)
+    set_source_files_properties(portable_gemm_fma256.cpp PROPERTIES
+      COMPILE_OPTIONS "-mavx2;-mfma;-O3" SKIP_PRECOMPILE_HEADERS ON)
+    set_source_files_properties(portable_gemm_fma128.cpp PROPERTIES
+      COMPILE_OPTIONS "-mfma;-mprefer-vector-width=128;-O3" SKIP_PRECOMPILE_HEADERS ON)
+    target_include_directories(learn_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+    target_link_libraries(learn_benchmark PRIVATE spa::learn spa::env spa::apf spa_options)
+    target_compile_definitions(learn_benchmark PRIVATE SPA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    target_precompile_headers(learn_benchmark REUSE_FROM spa_learn)
+    target_compile_options(learn_benchmark PRIVATE -fPIC)  # the PCH was built -fPIC
+  endif()
 
   # --- issue 13: env, APF and update cost against the number of agents ---
   add_executable(scaling_benchmark scaling_benchmark.cpp)

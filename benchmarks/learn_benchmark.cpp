@@ -8,7 +8,9 @@
 // (benchmarks/python/reference_update.py through /usr/bin/python3) when it is installed.
 // Then the kernels on every instruction set this CPU runs (cpu_isa.hpp): the FMA peak of one
 // core, small_gemm at an update's own product shapes, and the update itself (in a child process
-// of this program with SPA_ISA forced), each in GFLOP/s and as a fraction of that peak.
+// of this program with SPA_ISA forced), each in GFLOP/s and as a fraction of that peak; and the
+// portable small_gemm compiled with FMA, what a compiler makes of it where FMA is a base
+// instruction (AArch64).
 //
 //   learn_benchmark [--episodes 2000] [--updates 3000] [--skip-python] [--skip-training]
 //                   [--skip-isas] [--update-only: the update lines alone, for the ISA children]
@@ -31,6 +33,7 @@
 #include "flocking/flocking_env.hpp"
 #include "nn/cpu_isa.hpp"
 #include "learn/learner.hpp"
+#include "portable_gemm.hpp"
 #include "reference_update.hpp"
 #include "nn/small_gemm.hpp"
 #include "learn/trainer.hpp"
@@ -232,6 +235,7 @@ void isa_table(int updates) {
               products.size(), spa_flops * 1e-6, maddpg_flops * 1e-6);
   std::printf("%-9s %12s %22s %30s %30s\n", "isa", "peak GFLOP/s", "small_gemm GFLOP/s",
               "spa-marl update us GFLOP/s", "maddpg update us GFLOP/s");
+  auto gflops = [](double flops, double us) { return us > 0 ? flops / us * 1e-3 : 0.0; };
   double core_peak = 0.0;
   std::vector<std::pair<const Isa*, double>> peaks;
   for (const auto& i : isas) {
@@ -243,7 +247,6 @@ void isa_table(int updates) {
   for (const auto& [i, peak] : peaks) {
     const double gemm_us = products_us(products, i->gemm, i->isa == spa::CpuIsa::kBaseline ? 200 : 2000);
     const auto upd = child_update_us(i->isa, i->isa == spa::CpuIsa::kBaseline ? updates / 10 : updates);
-    auto gflops = [](double flops, double us) { return us > 0 ? flops / us * 1e-3 : 0.0; };
     const double g = gflops(spa_flops, gemm_us);
     const double su = upd.count("spa-marl") ? upd.at("spa-marl") : 0.0;
     const double mu = upd.count("maddpg") ? upd.at("maddpg") : 0.0;
@@ -251,6 +254,20 @@ void isa_table(int updates) {
                 spa::cpu_isa_name(i->isa), peak, g, 100 * g / core_peak, su, gflops(spa_flops, su),
                 100 * gflops(spa_flops, su) / core_peak, mu, gflops(maddpg_flops, mu),
                 100 * gflops(maddpg_flops, mu) / core_peak);
+  }
+  // the portable kernel where FMA is a base instruction (AArch64's case; only its speed on x86
+  // can be measured here)
+  if (spa::cpu_has(spa::CpuIsa::kAvx2)) {
+    const struct {
+      const char* name;
+      spa::detail::SmallGemmFn gemm;
+    } portable[] = {{"portable kernel, compiled -mavx2 -mfma", spa::bench::portable_gemm_fma256},
+                    {"portable kernel, compiled -mfma, 128-bit vectors (NEON's width)",
+                     spa::bench::portable_gemm_fma128}};
+    for (const auto& v : portable) {
+      const double g = gflops(spa_flops, products_us(products, v.gemm, 2000));
+      std::printf("%s: small_gemm %.1f GFLOP/s (%.1f %%)\n", v.name, g, 100 * g / core_peak);
+    }
   }
   std::printf("(%% of the core's FMA peak, %.1f GFLOP/s: 12 independent chains of its widest FMA, "
               "measured above; an update's GFLOP/s counts its products only)\n", core_peak);

@@ -9,6 +9,14 @@ if(SPA_CCACHE)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${SPA_CCACHE})
 endif()
 
+# x86 targets get the AVX2 and AVX-512 kernels (picked at run time, libspa/nn/cpu_isa.hpp); any
+# other target (ARM, ...) builds the portable loops only
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86)$")
+  set(SPA_X86 ON)
+else()
+  set(SPA_X86 OFF)
+endif()
+
 add_library(spa_options INTERFACE)
 target_compile_options(spa_options INTERFACE -Wall -Wextra -Wpedantic)
 # no multiply-add is fused unless the source writes one (std::fma, exact_fma, an intrinsic): GCC

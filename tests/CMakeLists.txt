@@ -19,6 +19,7 @@ spa_add_test(NAME env_test
 # --- spa::nn: the kernels and layers, torch-free (so the sanitizer build runs them too) ---
 spa_add_test(NAME nn_test
   SOURCES cpu_isa_test.cpp small_gemm_test.cpp fast_math_test.cpp parameters_test.cpp layers_test.cpp
+    nn_golden_test.cpp
   LIBS spa::nn)
 
 # --- spa::apf ---

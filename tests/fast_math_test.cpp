@@ -120,17 +120,11 @@ TEST_CASE("fast_tanh: every build gives the baseline's bits", "[fast_math]") {
 }
 
 TEST_CASE("exact_fma: the baseline's emulation rounds once, as the FMA instruction", "[fast_math]") {
-  // this file is built for baseline x86-64 (no -mfma), so exact_fma is the emulation and
-  // std::fma glibc's correctly rounded fmaf
-  static_assert(
-#ifdef __FMA__
-      false,
-#else
-      true,
-#endif
-      "tests/fast_math_test.cpp must be built without FMA to test the emulation");
+  // std::fma is the instruction where this file targets one (AArch64), glibc's correctly rounded
+  // fmaf elsewhere (this file is built without -mfma on x86); the emulation is what the baseline
+  // x86-64 kernels run
   auto same = [](float a, float b, float c) {
-    const float want = std::fma(a, b, c), got = spa::exact_fma(a, b, c);
+    const float want = std::fma(a, b, c), got = spa::exact_fma_emulated(a, b, c);
     return std::isnan(want) ? std::isnan(got) : std::memcmp(&want, &got, sizeof want) == 0;
   };
   spa::Rng rng(8);

@@ -1,11 +1,17 @@
 # spa::nn: the network runtime (SPEC 7's networks, their layers and optimiser), torch-free, so
 # that every build has it (the sanitizer build, the Python package without LibTorch). The
 # learners (spa::learn) are written over it.
+# the x86 kernels where the target is x86 (SPA_X86, cmake/SpaCompilerOptions.cmake); elsewhere
+# the x86 names forward to the portable loops (small_gemm_no_x86.cpp), never picked
+if(SPA_X86)
+  set(SPA_SMALL_GEMM_ISA_SOURCES small_gemm_avx2.cpp small_gemm_avx512.cpp)
+else()
+  set(SPA_SMALL_GEMM_ISA_SOURCES small_gemm_no_x86.cpp)
+endif()
 add_library(spa_nn STATIC
   cpu_isa.cpp
   small_gemm.cpp
-  small_gemm_avx2.cpp
-  small_gemm_avx512.cpp
+  ${SPA_SMALL_GEMM_ISA_SOURCES}
   fast_math.cpp
   fast_math_avx2.cpp
   fast_math_avx512.cpp
@@ -24,8 +30,15 @@ target_link_libraries(spa_nn PUBLIC spa::core PRIVATE spa_options)
 # the compiler's own contraction (-ffp-contract=off). -fno-trapping-math lets GCC turn the tanh
 # kernel's selects into vector blends, without which it does not vectorise (NaN still
 # propagates: tested)
-set(SPA_AVX2_FLAGS -mavx2 -mfma)
-set(SPA_AVX512_FLAGS -mavx512f -mavx512vl -mfma -mprefer-vector-width=512)
+if(SPA_X86)
+  set(SPA_AVX2_FLAGS -mavx2 -mfma)
+  set(SPA_AVX512_FLAGS -mavx512f -mavx512vl -mfma -mprefer-vector-width=512)
+else()
+  # the AVX files of fast_math and flat_adam build the portable kernels there, with no ISA flag
+  # (never chosen: cpu_has is false); -O3 stands in so that no option list has an empty entry
+  set(SPA_AVX2_FLAGS -O3)
+  set(SPA_AVX512_FLAGS -O3)
+endif()
 set_source_files_properties(fast_math_avx2.cpp PROPERTIES
   COMPILE_OPTIONS "${SPA_AVX2_FLAGS};-O3;-fno-trapping-math")
 set_source_files_properties(fast_math_avx512.cpp PROPERTIES

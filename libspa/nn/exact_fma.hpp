@@ -1,15 +1,16 @@
 #pragma once
 // fma(a, b, c) of floats, rounded once, as the FMA instruction computes it, in every build of the
-// kernels: the instruction where the translation unit targets FMA (-mfma), else an emulation
-// from doubles that SSE2 vectorises, where glibc's fmaf is a call per element (30x slower in
-// the tanh kernel). The anonymous namespace gives each translation unit its own copy, so the
-// linker never merges the two bodies.
+// kernels: the instruction where the translation unit targets one (x86 with -mfma; every AArch64
+// CPU, where fmadd and the vector fmla are base instructions), else an emulation from doubles
+// that SSE2 vectorises, where glibc's fmaf is a call per element (30x slower in the tanh
+// kernel). The anonymous namespace gives each translation unit its own copy, so the linker never
+// merges the bodies.
 //
 // The emulation: a b is exact in a double (24 + 24 bits); s = a b + c rounded to a double, and
 // e = (a b + c) - s exactly (Knuth's two-sum). Where s is inexact its lowest bit is made odd,
 // toward e (rounding to odd); rounded to a float from there the result is the correctly rounded
 // fma (53 >= 2 x 24 + 2 bits: Boldo and Melquiond, IEEE Trans. Computers 57(4), 2008).
-// Checked against the instruction bit for bit: tests/fast_math_test.cpp.
+// Checked against the instruction (or glibc's fmaf) bit for bit: tests/fast_math_test.cpp.
 
 #include <cmath>
 #include <cstdint>
@@ -18,10 +19,7 @@
 namespace spa {
 namespace {
 
-inline float exact_fma(float a, float b, float c) {
-#ifdef __FMA__
-  return std::fma(a, b, c);
-#else
+inline float exact_fma_emulated(float a, float b, float c) {
   const double p = static_cast<double>(a) * b, cd = c;
   const double s = p + cd;
   const double v = s - p;
@@ -41,6 +39,13 @@ inline float exact_fma(float a, float b, float c) {
   double odd;
   std::memcpy(&odd, &bits, sizeof odd);
   return static_cast<float>(odd);
+}
+
+inline float exact_fma(float a, float b, float c) {
+#if defined(__FMA__) || defined(__ARM_FEATURE_FMA)
+  return std::fma(a, b, c);
+#else
+  return exact_fma_emulated(a, b, c);
 #endif
 }
 

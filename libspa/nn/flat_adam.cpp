@@ -56,10 +56,18 @@ void soft_update(float* target, const float* online, std::int64_t size, double t
 
 namespace {
 
+// x86 clones of sum_of_squares, one per ISA, picked at load time; other targets (ARM) build the
+// one loop
+#if defined(__x86_64__) || defined(__i386__)
+#define SPA_ISA_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define SPA_ISA_CLONES
+#endif
+
 // sum of squares in eight independent partial sums (vectorised; one chain would wait on every
 // add). Every ISA's clone gives the same bits with or without contraction: a float's square is
 // exact in a double, so a fused and an unfused multiply-add round alike
-__attribute__((target_clones("avx512f", "avx2", "default"))) double sum_of_squares(
+SPA_ISA_CLONES double sum_of_squares(
     const float* g, std::int64_t n) {
   double part[8] = {};
   std::int64_t e = 0;

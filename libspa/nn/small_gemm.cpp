@@ -4,29 +4,18 @@
 #include "nn/small_gemm.hpp"
 
 #include "nn/cpu_isa.hpp"
-#include "nn/exact_fma.hpp"
+#include "nn/small_gemm_portable.hpp"
 
 namespace spa {
 
 namespace detail {
 
-// Row by row: C's row is the accumulator and B's rows stream past it, so the j loop vectorises;
-// exact_fma keeps one rounding per step, as the vector kernels' FMA instructions do.
+// register tiles in plain C++ (small_gemm_portable.hpp), one exact_fma rounding per step, as the
+// vector kernels' FMA instructions do
 void small_gemm_portable(std::int64_t M, std::int64_t N, std::int64_t K, const float* a,
                          std::int64_t a_row, std::int64_t a_col, const float* b, std::int64_t ldb,
                          float* c, std::int64_t ldc, GemmInit init, const float* bias) {
-  for (std::int64_t i = 0; i < M; ++i) {
-    float* __restrict ci = c + i * ldc;
-    if (init == GemmInit::kZero)
-      for (std::int64_t j = 0; j < N; ++j) ci[j] = 0.0f;
-    else if (init == GemmInit::kBias)
-      for (std::int64_t j = 0; j < N; ++j) ci[j] = bias[j];
-    for (std::int64_t k = 0; k < K; ++k) {
-      const float aik = a[i * a_row + k * a_col];
-      const float* __restrict bk = b + k * ldb;
-      for (std::int64_t j = 0; j < N; ++j) ci[j] = exact_fma(aik, bk[j], ci[j]);
-    }
-  }
+  small_gemm_tiled(M, N, K, a, a_row, a_col, b, ldb, c, ldc, init, bias);
 }
 
 void transpose_portable(std::int64_t rows, std::int64_t cols, const float* src, float* dst) {
