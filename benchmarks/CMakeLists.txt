@@ -13,12 +13,17 @@ if(SPA_BUILD_LEARN)
   # the per-agent LibTorch baseline is the tests' autograd statement of the update; x86 only (its
   # FMA-peak loops are SSE, AVX2 and AVX-512 intrinsics)
   if(SPA_X86)
-    add_executable(learn_benchmark learn_benchmark.cpp portable_gemm_fma256.cpp portable_gemm_fma128.cpp
-      ${PROJECT_SOURCE_DIR}/tests/reference_update.cpp)
-    set_source_files_properties(portable_gemm_fma256.cpp PROPERTIES
-      COMPILE_OPTIONS "-mavx2;-mfma;-O3" SKIP_PRECOMPILE_HEADERS ON)
-    set_source_files_properties(portable_gemm_fma128.cpp PROPERTIES
-      COMPILE_OPTIONS "-mfma;-mprefer-vector-width=128;-O3" SKIP_PRECOMPILE_HEADERS ON)
+    # the portable kernel with FMA at two vector widths: one source, built once per width
+    add_library(portable_gemm_fma256 OBJECT portable_gemm_fma.cpp)
+    target_compile_options(portable_gemm_fma256 PRIVATE -mavx2 -mfma -O3)
+    add_library(portable_gemm_fma128 OBJECT portable_gemm_fma.cpp)
+    target_compile_options(portable_gemm_fma128 PRIVATE -mfma -mprefer-vector-width=128 -O3)
+    foreach(width 256 128)
+      target_compile_definitions(portable_gemm_fma${width} PRIVATE SPA_PORTABLE_GEMM=portable_gemm_fma${width})
+      target_link_libraries(portable_gemm_fma${width} PRIVATE spa::nn spa_options)
+    endforeach()
+    add_executable(learn_benchmark learn_benchmark.cpp ${PROJECT_SOURCE_DIR}/tests/reference_update.cpp
+      $<TARGET_OBJECTS:portable_gemm_fma256> $<TARGET_OBJECTS:portable_gemm_fma128>)
     target_include_directories(learn_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)
     target_link_libraries(learn_benchmark PRIVATE spa::learn spa::env spa::apf spa_options)
     target_compile_definitions(learn_benchmark PRIVATE SPA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

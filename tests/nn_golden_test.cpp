@@ -3,7 +3,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <vector>
 
 #include "core/rng.hpp"
 #include "nn/cpu_isa.hpp"
@@ -19,10 +18,10 @@
 
 namespace {
 
-std::uint64_t fnv1a(const std::vector<float>& v, std::uint64_t h) {
+std::uint64_t fnv1a(const float* v, std::int64_t n, std::uint64_t h) {
   unsigned char bytes[sizeof(float)];
-  for (float x : v) {
-    std::memcpy(bytes, &x, sizeof x);
+  for (std::int64_t k = 0; k < n; ++k) {
+    std::memcpy(bytes, v + k, sizeof(float));
     for (unsigned char b : bytes) h = (h ^ b) * 1099511628211ull;
   }
   return h;
@@ -50,13 +49,11 @@ std::uint64_t train(const spa::nn::MlpShape& shape, std::int64_t rows, int steps
     adam.step(net.params().values(), net.params().grads());
     spa::soft_update(target.params().values(), net.params().values(), net.params().size(), 0.01);
   }
-  const float* v = net.params().values();
-  const float* t = target.params().values();
+  const auto& out = tape.out.back();
   std::uint64_t h = 14695981039346656037ull;
-  h = fnv1a(std::vector<float>(v, v + net.params().size()), h);
-  h = fnv1a(std::vector<float>(t, t + target.params().size()), h);
-  h = fnv1a(tape.out.back().data, h);
-  return h;
+  h = fnv1a(net.params().values(), net.params().size(), h);
+  h = fnv1a(target.params().values(), target.params().size(), h);
+  return fnv1a(out.data.data(), out.size(), h);
 }
 
 }  // namespace
