@@ -13,7 +13,8 @@
 // instruction (AArch64).
 //
 //   learn_benchmark [--episodes 2000] [--updates 3000] [--skip-python] [--skip-training]
-//                   [--skip-isas] [--update-only: the update lines alone, for the ISA children]
+//                   [--skip-isas] [--rounds 3: of the ratios, below]
+//                   [--update-only: the update lines alone, for the ISA children]
 
 #include <torch/torch.h>
 
@@ -292,7 +293,7 @@ std::map<std::string, double> python_reference(const std::string& script, int up
 }  // namespace
 
 int main(int argc, char** argv) {
-  int episodes = 2000, updates = 3000;
+  int episodes = 2000, updates = 3000, rounds = 3;
   bool skip_python = false, skip_training = false, skip_isas = false, update_only = false;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
@@ -302,6 +303,7 @@ int main(int argc, char** argv) {
     else if (a == "--skip-training") skip_training = true;
     else if (a == "--skip-isas") skip_isas = true;
     else if (a == "--update-only") update_only = true;
+    else if (a == "--rounds" && k + 1 < argc) rounds = std::max(1, std::stoi(argv[++k]));
   }
   const double rss_at_start = peak_rss_mb();
   torch::set_num_threads(1);
@@ -393,46 +395,103 @@ int main(int argc, char** argv) {
       }) / K;
     }
   }
-  // the baseline: the same update as reference_update.cpp states it (per-agent modules, autograd)
-  for (const char* algo : {"maddpg", "spa-marl"}) {
-    spa::LearnerConfig cfg;
-    spa::apply_algo_preset(algo, cfg);
-    spa::Rng init(2), sample(3);
-    spa::Learner fast(cfg, kN, kObs, kAct, init);
-    spa::ReferenceLearner reference(fast);
+  // The ratios against the baselines. A VM's speed drifts (2x over minutes on the Zen 3 of
+  // 2026-12-17), so a ratio of two figures taken a minute apart says as much of the drift as of
+  // the code: the update and its per-agent LibTorch baseline (the same update as
+  // reference_update.cpp states it: per-agent modules, autograd) are timed in `rounds` rounds,
+  // each timing both back to back, and the Python reference once a round, between two timings
+  // of the update. A round's ratio is of figures taken seconds apart; the table gives the
+  // median round's ratio and the range over the rounds.
+  struct Round {
+    double fast = 0, base = 0, py = 0, fast_around_py = 0;
+  };
+  std::map<std::string, std::vector<Round>> rounds_of;
+  const std::string script = std::string(SPA_SOURCE_DIR) + "/benchmarks/python/reference_update.py";
+  bool python = !skip_python;
+  if (python && std::system("/usr/bin/python3 -c 'import torch' >/dev/null 2>&1") != 0) {
+    std::printf("python reference skipped: /usr/bin/python3 has no torch "
+                "(apt-get install -y python3-torch)\n\n");
+    python = false;
+  }
+  {
+    std::map<std::string, std::unique_ptr<spa::Learner>> fast;
+    std::map<std::string, std::unique_ptr<spa::ReferenceLearner>> reference;
+    std::map<std::string, spa::Rng> fast_rng, base_rng;
+    const char* compared[] = {"maddpg", "spa-marl"};
+    for (const char* algo : compared) {
+      spa::LearnerConfig cfg;
+      spa::apply_algo_preset(algo, cfg);
+      spa::Rng init(2);
+      fast[algo] = std::make_unique<spa::Learner>(cfg, kN, kObs, kAct, init);
+      reference[algo] = std::make_unique<spa::ReferenceLearner>(*fast[algo]);
+      fast_rng.emplace(algo, spa::Rng(3));
+      base_rng.emplace(algo, spa::Rng(3));
+    }
+    const int fast_reps = std::max(100, updates / rounds), base_reps = std::max(100, updates / 4 / rounds);
+    auto time_fast = [&](const std::string& algo) {
+      return median_us(fast_reps, [&] { fast[algo]->update(buffer, fast_rng.at(algo)); });
+    };
     std::vector<std::int64_t> idx;
-    us[std::string("baseline ") + algo] = median_us(std::max(100, updates / 4), [&] {
-      buffer.sample_indices(sample, cfg.batch_size, idx);
-      reference.update(buffer, idx);
-    });
+    for (int r = 0; r < rounds; ++r) {
+      std::map<std::string, Round> now;
+      for (const char* algo : compared) {
+        now[algo].fast = time_fast(algo);
+        const int B = fast[algo]->config().batch_size;
+        now[algo].base = median_us(base_reps, [&] {
+          buffer.sample_indices(base_rng.at(algo), B, idx);
+          reference[algo]->update(buffer, idx);
+        });
+      }
+      if (python) {
+        std::map<std::string, double> before;
+        for (const char* algo : compared) before[algo] = time_fast(algo);
+        const auto py = python_reference(script, 300);
+        for (const char* algo : compared) {
+          const auto it = py.find(std::string(algo) + "_us");
+          if (it == py.end()) continue;
+          now[algo].py = it->second;
+          now[algo].fast_around_py = 0.5 * (before[algo] + time_fast(algo));
+        }
+      }
+      for (const char* algo : compared) rounds_of[algo].push_back(now[algo]);
+    }
   }
-  std::map<std::string, double> py;
-  if (!skip_python) {
-    const std::string script = std::string(SPA_SOURCE_DIR) + "/benchmarks/python/reference_update.py";
-    if (std::system("/usr/bin/python3 -c 'import torch' >/dev/null 2>&1") != 0)
-      std::printf("python reference skipped: /usr/bin/python3 has no torch "
-                  "(apt-get install -y python3-torch)\n\n");
-    else
-      py = python_reference(script, 300);
-  }
-  std::printf("%-10s %14s %16s %10s %14s %10s\n", "update", "spa::learn us", "per-agent us",
-              "ratio", "python us", "ratio");
+  // median and range over the rounds of f(round)
+  struct Spread {
+    double median = 0, lo = 0, hi = 0;
+  };
+  auto spread = [](const std::vector<Round>& rs, double (*f)(const Round&)) {
+    std::vector<double> v;
+    for (const Round& r : rs)
+      if (f(r) > 0) v.push_back(f(r));
+    if (v.empty()) return Spread{};
+    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+    return Spread{median(v), *lo, *hi};
+  };
+  std::printf("%-10s %12s %13s %22s %13s %22s   (over %d rounds)\n", "update", "spa::learn us",
+              "per-agent us", "ratio (range)", "python us", "ratio (range)", rounds);
   for (const char* algo : {"maddpg", "spa-marl", "matd3", "spa-matd3"}) {
-    if (!us.count(std::string("baseline ") + algo)) {  // no baseline of matd3: its cost vs maddpg's
-      std::printf("%-10s %14.1f %16s %10s %14s %10s   (%.2fx maddpg's)\n", algo, us[algo], "-", "-",
+    const auto it = rounds_of.find(algo);
+    if (it == rounds_of.end()) {  // no baseline of matd3: its cost vs maddpg's
+      std::printf("%-10s %12.1f %13s %22s %13s %22s   (%.2fx maddpg's)\n", algo, us[algo], "-", "-",
                   "-", "-", us[algo] / us["maddpg"]);
       continue;
     }
-    const double base = us[std::string("baseline ") + algo];
-    const auto it = py.find(std::string(algo) + "_us");
-    if (it != py.end())
-      std::printf("%-10s %14.1f %16.1f %9.2fx %14.1f %9.2fx\n", algo, us[algo], base,
-                  base / us[algo], it->second, it->second / us[algo]);
+    const auto& rs = it->second;
+    const Spread fast_us = spread(rs, [](const Round& r) { return r.fast; });
+    const Spread base_us = spread(rs, [](const Round& r) { return r.base; });
+    const Spread ratio = spread(rs, [](const Round& r) { return r.base / r.fast; });
+    const Spread py_us = spread(rs, [](const Round& r) { return r.py; });
+    const Spread py_ratio =
+        spread(rs, [](const Round& r) { return r.py > 0 ? r.py / r.fast_around_py : 0.0; });
+    std::printf("%-10s %12.1f %13.1f %7.2fx (%5.2f-%5.2f)", algo, fast_us.median, base_us.median,
+                ratio.median, ratio.lo, ratio.hi);
+    if (py_us.median > 0)
+      std::printf(" %13.1f %7.2fx (%5.2f-%5.2f)\n", py_us.median, py_ratio.median, py_ratio.lo,
+                  py_ratio.hi);
     else
-      std::printf("%-10s %14.1f %16.1f %9.2fx %14s %10s\n", algo, us[algo], base, base / us[algo],
-                  "-", "-");
+      std::printf(" %13s %22s\n", "-", "-");
   }
-
   std::printf("\nper seed-update, K seeds updated in turn in one process (a pack), us:\n");
   std::printf("%-10s %10s %10s %10s\n", "", "K = 1", "K = 3", "K = 6");
   for (const char* algo : {"maddpg", "spa-marl", "matd3", "spa-matd3"})
