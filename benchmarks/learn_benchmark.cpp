@@ -414,32 +414,37 @@ int main(int argc, char** argv) {
     python = false;
   }
   {
-    std::map<std::string, std::unique_ptr<spa::Learner>> fast;
-    std::map<std::string, std::unique_ptr<spa::ReferenceLearner>> reference;
-    std::map<std::string, spa::Rng> fast_rng, base_rng;
+    // per algorithm: the learner, its baseline (a copy of its networks) and their samplers
+    struct Compared {
+      std::unique_ptr<spa::Learner> fast;
+      std::unique_ptr<spa::ReferenceLearner> reference;
+      spa::Rng fast_sample{3}, base_sample{3};
+    };
+    std::map<std::string, Compared> compared_of;
     const char* compared[] = {"maddpg", "spa-marl"};
     for (const char* algo : compared) {
       spa::LearnerConfig cfg;
       spa::apply_algo_preset(algo, cfg);
       spa::Rng init(2);
-      fast[algo] = std::make_unique<spa::Learner>(cfg, kN, kObs, kAct, init);
-      reference[algo] = std::make_unique<spa::ReferenceLearner>(*fast[algo]);
-      fast_rng.emplace(algo, spa::Rng(3));
-      base_rng.emplace(algo, spa::Rng(3));
+      Compared& c = compared_of[algo];
+      c.fast = std::make_unique<spa::Learner>(cfg, kN, kObs, kAct, init);
+      c.reference = std::make_unique<spa::ReferenceLearner>(*c.fast);
     }
     const int fast_reps = std::max(100, updates / rounds), base_reps = std::max(100, updates / 4 / rounds);
     auto time_fast = [&](const std::string& algo) {
-      return median_us(fast_reps, [&] { fast[algo]->update(buffer, fast_rng.at(algo)); });
+      Compared& c = compared_of.at(algo);
+      return median_us(fast_reps, [&] { c.fast->update(buffer, c.fast_sample); });
     };
     std::vector<std::int64_t> idx;
     for (int r = 0; r < rounds; ++r) {
       std::map<std::string, Round> now;
       for (const char* algo : compared) {
+        Compared& c = compared_of.at(algo);
         now[algo].fast = time_fast(algo);
-        const int B = fast[algo]->config().batch_size;
+        const int B = c.fast->config().batch_size;
         now[algo].base = median_us(base_reps, [&] {
-          buffer.sample_indices(base_rng.at(algo), B, idx);
-          reference[algo]->update(buffer, idx);
+          buffer.sample_indices(c.base_sample, B, idx);
+          c.reference->update(buffer, idx);
         });
       }
       if (python) {

@@ -4,7 +4,7 @@
 // kTileRows x kTileCols elements of C stays in local accumulators while k runs, so C is loaded
 // and stored once per tile, not once per k as in a row loop. Each element is still one fma chain
 // over k in increasing order from its initial value: the bits of the AVX2 and AVX-512 kernels.
-// Included by small_gemm.cpp (the library's portable build) and by benchmarks/portable_gemm.cpp,
+// Included by small_gemm.cpp (the library's portable build) and by benchmarks/portable_gemm_fma.cpp,
 // which compiles it with FMA to measure on x86 what a compiler makes of it.
 
 #include <cstdint>
@@ -49,10 +49,7 @@ inline void gemm_edge_columns(std::int64_t M, std::int64_t N, std::int64_t j0, s
                               GemmInit init, const float* bias) {
   for (std::int64_t i = 0; i < M; ++i) {
     float* __restrict ci = c + i * ldc;
-    if (init == GemmInit::kZero)
-      for (std::int64_t j = j0; j < N; ++j) ci[j] = 0.0f;
-    else if (init == GemmInit::kBias)
-      for (std::int64_t j = j0; j < N; ++j) ci[j] = bias[j];
+    for (std::int64_t j = j0; j < N; ++j) ci[j] = gemm_initial(init, bias, ci, j);
     for (std::int64_t k = 0; k < K; ++k) {
       const float aik = a[i * a_row + k * a_col];
       const float* __restrict bk = b + k * ldb;
