@@ -37,3 +37,8 @@ if(SPA_BUILD_LEARN)
   target_precompile_headers(scaling_benchmark REUSE_FROM spa_learn)
   target_compile_options(scaling_benchmark PRIVATE -fPIC)
 endif()
+
+# --- issue 34: MPE's simple_spread, our step against MPE2's Python step, and B clones' env-steps/s
+add_executable(mpe_spread_benchmark mpe_spread_benchmark.cpp)
+target_link_libraries(mpe_spread_benchmark PRIVATE spa::mpe_spread spa_options)
+target_compile_definitions(mpe_spread_benchmark PRIVATE SPA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -60,12 +60,14 @@ int main(int argc, char** argv) {
 
   spa::FlockingEnv env;
   const int n = env.num_agents();
+  const int act_dim = env.action_spec().dim();  // 3 under the default polar_vector
 
   // actions drawn up front so that the timed loop measures the env only
   spa::Rng rng(12345);
-  std::vector<spa::AgentArray> table(kTableSize, spa::AgentArray(n, 2));
+  std::vector<spa::AgentArray> table(kTableSize, spa::AgentArray(n, act_dim));
   for (auto& a : table)
-    for (int i = 0; i < n; ++i) a.row(i) << rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < act_dim; ++j) a(i, j) = rng.uniform(-1.0, 1.0);
 
   double checksum = 0.0;
   std::vector<double> step_us;
@@ -86,8 +88,8 @@ int main(int argc, char** argv) {
   // the vector env against the same B envs stepped one by one in a loop: the same episodes
   // (same actions, same seeds), so the ratio is what the batching itself costs or saves
   const int kB = std::getenv("VEC_B") ? std::atoi(std::getenv("VEC_B")) : 1024;
-  constexpr int kBlocks = 64;  // distinct [B, n, 2] action blocks, so that no env drifts on a cycle
-  const std::size_t block = static_cast<std::size_t>(kB) * n * 2;
+  constexpr int kBlocks = 64;  // distinct [B, n, act_dim] action blocks, so that no env drifts on a cycle
+  const std::size_t block = static_cast<std::size_t>(kB) * n * act_dim;
   std::vector<double> flat(kBlocks * block);
   for (auto& x : flat) x = rng.uniform(-1.0, 1.0);
   spa::FlockingVecEnv vec(env.config(), kB, 1);
@@ -101,7 +103,7 @@ int main(int argc, char** argv) {
   out.terminated = reinterpret_cast<bool*>(terminated.data());
   out.truncated = reinterpret_cast<bool*>(truncated.data());
   std::vector<spa::FlockingEnv> loop(static_cast<std::size_t>(kB), env);
-  spa::AgentArray act(n, 2);
+  spa::AgentArray act(n, act_dim);
   const long vec_steps = std::max(1L, steps / kB);
   std::vector<double> vec_us, loop_us;
   long ended = 0;
@@ -122,7 +124,8 @@ int main(int argc, char** argv) {
     for (long k = 0; k < vec_steps; ++k) {
       const double* a = flat.data() + static_cast<std::size_t>(k % kBlocks) * block;
       for (int i = 0; i < kB; ++i) {
-        std::copy(a + static_cast<std::size_t>(i) * n * 2, a + static_cast<std::size_t>(i + 1) * n * 2, act.data());
+        std::copy(a + static_cast<std::size_t>(i) * n * act_dim, a + static_cast<std::size_t>(i + 1) * n * act_dim,
+                  act.data());
         auto& e = loop[static_cast<std::size_t>(i)];
         const spa::StepResult& r = e.step(act);
         checksum += r.rewards[0];

@@ -3,7 +3,7 @@ target_link_libraries(spa_test_main PUBLIC Catch2::Catch2)
 
 # --- spa::core ---
 spa_add_test(NAME core_test
-  SOURCES types_test.cpp rng_test.cpp config_io_test.cpp evaluator_test.cpp xml_test.cpp
+  SOURCES types_test.cpp rng_test.cpp config_io_test.cpp evaluator_test.cpp vec_env_test.cpp xml_test.cpp
     run_lock_test.cpp run_dir_test.cpp run_paths_test.cpp
   LIBS spa::core spa::env spa::apf)
 
@@ -21,6 +21,8 @@ spa_add_test(NAME nn_test
   SOURCES cpu_isa_test.cpp small_gemm_test.cpp fast_math_test.cpp parameters_test.cpp layers_test.cpp
     nn_golden_test.cpp
   LIBS spa::nn)
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/mpe_spread_tests.cmake)
 
 # --- spa::apf ---
 spa_add_test(NAME apf_test

@@ -191,6 +191,67 @@ case "$case_name" in
     expect 2 "frobnicate" "$cli" evaluate --frobnicate
     expect 2 "subcommand" "$cli"
     no_files ;;
+  env_registry)
+    # the registry's second env through every torch-free command, and what it refuses
+    expect 0 '"env_name": "mpe-spread"' "$cli" config --print-defaults --env mpe-spread
+    grep -q '"prior": "nearest-landmark"' <<< "$last_out" || fail "mpe-spread's default prior is not nearest-landmark"
+    grep -q '"num_obstacles"' <<< "$last_out" && fail "mpe-spread's defaults hold flocking's fields"
+    expect 0 '"env_name": "flocking"' "$cli" config --print-defaults
+    "$cli" config --print-defaults --env mpe-spread > spread.json || fail "print-defaults --env failed"
+    # the document names its env: --config alone picks it
+    expect 0 '"num_agents": 5' "$cli" config --config spread.json --set env.num_agents=5
+    grep -q '"num_landmarks": 5' <<< "$last_out" || fail "num_landmarks does not follow num_agents"
+    expect 0 "coverage_rate" "$cli" evaluate --env mpe-spread --policy assignment --episodes 50 --threads 2 --out ev
+    expect 0 "coverage_rate" "$cli" evaluate --env mpe-spread --policy assignment --episodes 50 --threads 1 --out ev1
+    cmp ev/episodes.csv ev1/episodes.csv || fail "1 and 2 threads differ"
+    grep -q '"env_name": "mpe-spread"' ev/metrics.json || fail "metrics.json does not record the env"
+    expect 0 "nearest-landmark" "$cli" evaluate --env mpe-spread --episodes 20 --out ev-default
+    expect 0 "wrote" "$cli" render --env mpe-spread --policy nearest-landmark --seed 3 --out sp.svg --json sp.json
+    grep -q "<svg" sp.svg && grep -q '"agent_positions"' sp.json || fail "no spread picture or trace"
+    rm -rf ev ev1 ev-default sp.svg sp.json spread.json
+    expect 2 "invalid --env = nope: expected flocking \| mpe-spread" "$cli" evaluate --env nope --out o
+    expect 2 "env.num_obstacles: a field of env flocking, and this experiment's env is mpe-spread" \
+      "$cli" evaluate --env mpe-spread --set env.num_obstacles=3 --out o
+    expect 2 "expected nearest-landmark or assignment.*apf flies env flocking" \
+      "$cli" evaluate --env mpe-spread --policy apf --out o
+    expect 2 "invalid train.prior = apf: expected one of nearest-landmark \| assignment" \
+      "$cli" evaluate --env mpe-spread --set train.prior=apf --out o
+    expect 2 "invalid --preset = literal: expected none" "$cli" evaluate --env mpe-spread --preset literal --out o
+    expect 2 "a field of env mpe-spread" "$cli" evaluate --set env.local_ratio=0.2 --out o
+    expect 2 "invalid apf: a field of env flocking" "$cli" config --env mpe-spread --config <(echo '{"apf": {}}')
+    expect 2 "invalid env.num_agents = 100000: expected an integer in \[1, 1024\]" "$cli" evaluate --env mpe-spread --set env.num_agents=100000 --out o
+    no_files ;;
+  mpe_spread_train)
+    # SPA-MARL with the nearest-landmark prior on mpe-spread: train, resume, evaluate, a sweep
+    expect 0 "coverage_rate" "$cli" train --env mpe-spread --algo spa-marl --episodes 300 --seed 1 --name sp \
+      --set train.eval_every=100 --set eval.episodes=20
+    grep -q '"env_name": "mpe-spread"' runs/sp/config.json || fail "config.json does not record the env"
+    head -1 runs/sp/metrics/eval.csv | grep -q coverage_rate || fail "eval.csv lacks the env's metrics"
+    expect 0 "coverage_rate" "$cli" train --resume runs/sp --episodes 400
+    expect 0 "policy spa-marl-s1" "$cli" evaluate --run runs/sp --episodes 30 --out ev
+    expect 2 "the run was trained on env mpe-spread" "$cli" evaluate --run runs/sp --env flocking --out ev2
+    [ ! -e ev2 ] || fail "ev2 was written"
+    # the same seed, the same bits
+    expect 0 "coverage_rate" "$cli" train --env mpe-spread --algo spa-marl --episodes 400 --seed 1 --name sp2 \
+      --set train.eval_every=100 --set eval.episodes=20
+    cmp runs/sp/metrics/eval.csv runs/sp2/metrics/eval.csv || fail "resumed and uninterrupted runs differ"
+    expect 0 "nearest-landmark" "$cli" sweep --env mpe-spread --algos maddpg,spa-marl --seeds 0 --episodes 200 \
+      --eval-episodes 20 --out sw --set train.eval_every=100 --set eval.episodes=10
+    [ -s sw/nearest-landmark/metrics.json ] || fail "the sweep did not evaluate its env's reference policy"
+    head -1 sw/aggregate.csv | grep -q coverage_rate || fail "aggregate.csv lacks the env's metrics"
+    grep -q '"env": "mpe-spread"' sw/sweep.json || fail "sweep.json does not record --env"
+    expect 0 "wrote" "$cli" plot sw --out fig
+    grep -q "nearest-landmark policy" fig/convergence.svg || fail "no reference line in the plot"
+    expect 2 "the trajectory figure draws env flocking" "$cli" plot sw --out fig2 --trajectory-seed 1
+    expect 0 "wrote" "$cli" report sw --out rep
+    grep -q "nearest-landmark policy" rep/index.html || fail "the report lacks the reference row"
+    expect 0 "covered" "$cli" render --run runs/sp --seed 2 --out run.svg
+    # --env on plot and report checks the runs' env; runs of two envs are not plotted together
+    expect 2 "is a run of env mpe-spread, and --env is flocking" "$cli" plot sw --env flocking --out fig3
+    expect 2 "is a sweep of env mpe-spread" "$cli" report sw --env flocking --out rep2
+    expect 0 "success_rate" "$cli" train --algo maddpg --episodes 20 --seed 1 --name fl --set train.eval_every=10 --set eval.episodes=5
+    expect 2 "plot the runs of one env together" "$cli" plot runs/sp runs/fl --out fig4
+    [ ! -e fig3 ] && [ ! -e rep2 ] && [ ! -e fig4 ] || fail "a refused plot or report wrote files" ;;
   render_apf)
     expect 0 "wrote" "$cli" render --policy apf --seed 3 --out ep.svg --json ep.json
     grep -q "<svg" ep.svg || fail "not an SVG"

@@ -1,7 +1,7 @@
 # spa-cli cases of cli_test.sh that need no learner: registered in every build, so the sanitizer
 # build (SPA_BUILD_LEARN=OFF) runs the CLI too. `no_learner` checks what such a build refuses.
 set(SPA_CLI_TORCH_FREE_CASES
-  evaluate_apf evaluate_baselines config_defaults render_apf
+  evaluate_apf evaluate_baselines config_defaults render_apf env_registry
   bad_episodes bad_unknown_key bad_negative_radius bad_missing_file bad_set_key bad_policy bad_flag)
 if(NOT SPA_BUILD_LEARN)
   list(APPEND SPA_CLI_TORCH_FREE_CASES no_learner)

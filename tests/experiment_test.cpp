@@ -4,21 +4,27 @@
 #include <cmath>
 
 #include "experiment/experiment.hpp"
+#include "experiment/flocking_entry.hpp"
 #include "learn/learn_config.hpp"
 
-TEST_CASE("experiment: the policies by name are the priors, then still and crash", "[experiment]") {
-  const auto& priors = spa::prior_names();
-  const auto& policies = spa::policy_names();
+using spa::flocking;
+
+TEST_CASE("experiment: flocking's policies by name are its priors, then still and crash", "[experiment]") {
+  const spa::ExperimentConfig c;
+  CHECK(c.env_name() == "flocking");
+  const auto& priors = c.entry().priors;
+  const auto& policies = spa::policy_names(c);
+  CHECK(priors == std::vector<std::string>{"apf", "boids", "olfati-saber"});
   REQUIRE(policies.size() == priors.size() + 2);
   CHECK(std::equal(priors.begin(), priors.end(), policies.begin()));
   CHECK(policies[priors.size()] == "still");
   CHECK(policies[priors.size() + 1] == "crash");
-  CHECK(spa::policy_list() == "apf, boids, olfati-saber, still or crash");
+  CHECK(spa::choice_list(policies) == "apf, boids, olfati-saber, still or crash");
 }
 
 TEST_CASE("experiment: make_policy builds every name it lists, and names them for another", "[experiment]") {
   const spa::ExperimentConfig c = spa::load_experiment(std::nullopt, {});
-  for (const auto& name : spa::policy_names()) {
+  for (const auto& name : spa::policy_names(c)) {
     const auto policy = spa::make_policy(name, c);
     REQUIRE(policy != nullptr);
     CHECK(policy->name() == name);
@@ -27,40 +33,137 @@ TEST_CASE("experiment: make_policy builds every name it lists, and names them fo
                     "invalid policy = bogus: expected apf, boids, olfati-saber, still or crash");
 }
 
+TEST_CASE("experiment: the document records the env's name; older documents are flocking's", "[experiment]") {
+  const spa::ExperimentConfig c;
+  const spa::Json doc = spa::to_json(c);
+  CHECK(doc.at("env_name") == "flocking");
+  for (const char* section : {"env", "apf", "boids", "olfati_saber", "eval", "learner", "train"})
+    CHECK(doc.contains(section));
+  spa::Json old = doc;
+  old.erase("env_name");
+  CHECK(spa::experiment_from_json(old).env_name() == "flocking");
+  CHECK(spa::to_json(spa::experiment_from_json(doc)) == spa::to_json(spa::resolved(c)));
+  CHECK_THROWS_WITH(spa::experiment_from_json(spa::Json{{"env_name", "nope"}}),
+                    Catch::Contains("invalid --env = nope: expected flocking | mpe-spread"));
+  CHECK_THROWS_WITH(spa::load_experiment(std::nullopt, {"env_name=mpe-spread"}),
+                    Catch::Contains("the env is chosen with --env NAME"));
+  CHECK_THROWS_WITH(spa::experiment_from_json(spa::Json{{"bogus", spa::Json::object()}}),
+                    Catch::Contains("unknown config section(s): bogus"));
+}
+
+TEST_CASE("experiment: train.prior is one of the env's priors", "[experiment]") {
+  CHECK(spa::load_experiment(std::nullopt, {"train.prior=boids"}).train.prior == "boids");
+  CHECK_THROWS_WITH(spa::load_experiment(std::nullopt, {"train.prior=still"}),
+                    "invalid train.prior = still: expected one of apf | boids | olfati-saber");
+}
+
+TEST_CASE("experiment: a registered env and its duplicates", "[experiment]") {
+  spa::EnvEntry copy = spa::env_entry("flocking");
+  CHECK_THROWS_WITH(spa::register_env(copy), Catch::Contains("is registered already"));
+  copy.name = "flocking-bad";
+  copy.priors.push_back("nowhere");
+  CHECK_THROWS_WITH(spa::register_env(copy), Catch::Contains("prior 'nowhere' is not one of its policies"));
+  copy.priors.pop_back();
+  copy.name = "flocking-copy";
+  spa::register_env(copy);
+  const spa::ExperimentConfig c = spa::load_experiment(std::nullopt, {"env.num_agents=4"}, {}, {}, "", "flocking-copy");
+  CHECK(c.env_name() == "flocking-copy");
+  CHECK(c.sections().num_agents() == 4);
+  CHECK(spa::make_env(c)->num_agents() == 4);
+}
+
 TEST_CASE("experiment: a run's n-rules follow another env.num_agents, its own choices stay",
           "[experiment]") {
   // a run at n = 6: spawn radius n/2, d_arr n, th_f n/2, APF d_arr and beta_nav = 1/d_arr, all
   // recorded resolved; its spawn radius given by hand
   spa::ExperimentConfig run = spa::load_experiment(std::nullopt, {"env.num_agents=6", "env.spawn_radius=4"});
-  REQUIRE(*run.env.arrival_distance == 6.0);
-  REQUIRE(*run.apf.beta_nav == Approx(1.0 / 6.0));
+  REQUIRE(*flocking(run).env.arrival_distance == 6.0);
+  REQUIRE(*flocking(run).apf.beta_nav == Approx(1.0 / 6.0));
   const spa::ExperimentConfig back = spa::with_n_rules_restored(run);
-  CHECK_FALSE(back.env.arrival_distance.has_value());
-  CHECK_FALSE(back.env.flock_threshold.has_value());
-  CHECK_FALSE(back.apf.arrival_distance.has_value());
-  CHECK_FALSE(back.apf.beta_nav.has_value());
-  CHECK_FALSE(back.boids.arrival_distance.has_value());
-  CHECK(*back.env.spawn_radius == 4.0);  // not the rule's 3: kept
+  CHECK_FALSE(flocking(back).env.arrival_distance.has_value());
+  CHECK_FALSE(flocking(back).env.flock_threshold.has_value());
+  CHECK_FALSE(flocking(back).apf.arrival_distance.has_value());
+  CHECK_FALSE(flocking(back).apf.beta_nav.has_value());
+  CHECK_FALSE(flocking(back).boids.arrival_distance.has_value());
+  CHECK(*flocking(back).env.spawn_radius == 4.0);  // not the rule's 3: kept
   // evaluated at n = 12 the rules give 12's values; at n = 6 the run's own, exactly
   const auto at12 = spa::load_experiment(std::nullopt, {"env.num_agents=12"}, {}, back);
-  CHECK(*at12.env.arrival_distance == 12.0);
-  CHECK(*at12.env.flock_threshold == 6.0);
-  CHECK(*at12.apf.beta_nav == Approx(1.0 / 12.0));
-  CHECK(*at12.env.spawn_radius == 4.0);
-  CHECK(*at12.env.map_size == 36.0);
+  CHECK(*flocking(at12).env.arrival_distance == 12.0);
+  CHECK(*flocking(at12).env.flock_threshold == 6.0);
+  CHECK(*flocking(at12).apf.beta_nav == Approx(1.0 / 12.0));
+  CHECK(*flocking(at12).env.spawn_radius == 4.0);
+  CHECK(*flocking(at12).env.map_size == 36.0);
   // and a run whose lengths all follow n, at n = 48, beyond env.area_scaling_from = 24: the map
   // too grows like sqrt(n / 24)
   const auto auto6 = spa::with_n_rules_restored(spa::load_experiment(std::nullopt, {"env.num_agents=6"}));
-  CHECK_FALSE(auto6.env.map_size.has_value());
+  CHECK_FALSE(flocking(auto6).env.map_size.has_value());
   const auto at48 = spa::load_experiment(std::nullopt, {"env.num_agents=48"}, {}, auto6);
-  CHECK(*at48.env.map_size == Approx(36.0 * std::sqrt(2.0)));
-  CHECK(*at48.env.arrival_distance == Approx(24.0 * std::sqrt(2.0)));
+  CHECK(*flocking(at48).env.map_size == Approx(36.0 * std::sqrt(2.0)));
+  CHECK(*flocking(at48).env.arrival_distance == Approx(24.0 * std::sqrt(2.0)));
   const auto at6 = spa::load_experiment(std::nullopt, {}, {}, back);
-  CHECK(*at6.env.arrival_distance == *run.env.arrival_distance);
-  CHECK(*at6.apf.beta_nav == *run.apf.beta_nav);
+  CHECK(*flocking(at6).env.arrival_distance == *flocking(run).env.arrival_distance);
+  CHECK(*flocking(at6).apf.beta_nav == *flocking(run).apf.beta_nav);
   // a d_arr chosen by hand keeps the APF's and boids' values too
   run = spa::load_experiment(std::nullopt, {"env.num_agents=6", "env.arrival_distance=5"});
   const auto kept = spa::with_n_rules_restored(run);
-  CHECK(*kept.env.arrival_distance == 5.0);
-  CHECK(kept.apf.arrival_distance.has_value());
+  CHECK(*flocking(kept).env.arrival_distance == 5.0);
+  CHECK(flocking(kept).apf.arrival_distance.has_value());
+}
+
+TEST_CASE("experiment: mpe-spread's document, defaults, policies and n-rule", "[experiment]") {
+  const spa::ExperimentConfig c("mpe-spread");
+  CHECK(c.env_name() == "mpe-spread");
+  const spa::Json doc = spa::to_json(c);
+  CHECK(doc.at("env_name") == "mpe-spread");
+  CHECK(doc.contains("spread"));
+  CHECK_FALSE(doc.contains("apf"));
+  // the entry's patch over the generic defaults
+  CHECK(c.train.prior == "nearest-landmark");
+  CHECK(c.train.episodes == 30000);
+  CHECK(spa::policy_names(c) == std::vector<std::string>{"nearest-landmark", "assignment"});
+  for (const auto& name : spa::policy_names(c)) CHECK(spa::make_policy(name, c)->name() == name);
+  const auto env = spa::make_env(c);
+  CHECK(env->num_agents() == 3);
+  CHECK(env->observation_spec().dim() == 18);  // MPE2's simple_spread at N = 3
+  CHECK(env->action_spec().dim() == 5);
+  // a document names its env; it round-trips
+  CHECK(spa::to_json(spa::experiment_from_json(doc)) == spa::to_json(spa::resolved(c)));
+  // num_landmarks follows N unless given: recorded resolved, restored to auto
+  const auto run = spa::load_experiment(std::nullopt, {"env.num_agents=4"}, {}, {}, "", "mpe-spread");
+  CHECK(spa::to_json(run).at("env").at("num_landmarks") == 4);
+  const auto at6 = spa::load_experiment(std::nullopt, {"env.num_agents=6"}, {}, spa::with_n_rules_restored(run));
+  CHECK(spa::to_json(at6).at("env").at("num_landmarks") == 6);
+}
+
+TEST_CASE("experiment: what belongs to another env is refused naming it", "[experiment]") {
+  const auto spread = [](std::vector<std::string> sets) {
+    return spa::load_experiment(std::nullopt, sets, {}, {}, "", "mpe-spread");
+  };
+  CHECK_THROWS_WITH(spread({"env.num_obstacles=3"}),
+                    Catch::StartsWith("invalid env.num_obstacles: a field of env flocking, and this "
+                                      "experiment's env is mpe-spread"));
+  CHECK_THROWS_WITH(spread({"apf.beta_nav=0.2"}), Catch::StartsWith("invalid apf.beta_nav: a field of env flocking"));
+  CHECK_THROWS_WITH(spread({"train.prior=apf"}),
+                    "invalid train.prior = apf: expected one of nearest-landmark | assignment (the priors "
+                    "of env mpe-spread); apf is a prior of env flocking");
+  CHECK_THROWS_WITH(spread({"env.typo=1"}), Catch::Contains("no config key 'env.typo'"));
+  CHECK_THROWS_WITH(spa::load_experiment(std::nullopt, {"env.local_ratio=0.1"}),
+                    Catch::StartsWith("invalid env.local_ratio: a field of env mpe-spread"));
+  spa::ExperimentConfig c("mpe-spread");
+  CHECK_THROWS_WITH(spa::apply_patch(spa::Json{{"olfati_saber", spa::Json::object()}}, c),
+                    Catch::StartsWith("invalid olfati_saber: a field of env flocking"));
+  CHECK_THROWS_WITH(spa::apply_patch(spa::Json{{"env", {{"num_obstacles", 2}}}}, c),
+                    Catch::StartsWith("invalid env.num_obstacles: a field of env flocking"));
+  CHECK_THROWS_WITH(spa::apply_patch(spa::Json{{"env_name", "flocking"}}, c),
+                    Catch::Contains("this experiment's env is mpe-spread"));
+  CHECK_THROWS_WITH(spa::make_policy("apf", c), Catch::EndsWith("apf flies env flocking"));
+  CHECK_THROWS_WITH(spa::preset_patch("literal", "mpe-spread"), Catch::StartsWith("invalid --preset = literal: expected none"));
+  CHECK_THROWS_WITH(spa::flocking(c), "this needs env flocking, and the experiment's env is mpe-spread");
+  // a run's env stays: --env of another is refused, the same one accepted
+  CHECK_THROWS_WITH(spa::load_experiment(std::nullopt, {}, {}, c, "", "flocking", true),
+                    Catch::StartsWith("--env flocking: the run was trained on env mpe-spread"));
+  CHECK(spa::load_experiment(std::nullopt, {}, {}, c, "", "mpe-spread", true).env_name() == "mpe-spread");
+  // the set network needs the others as a set
+  CHECK_THROWS_WITH(spread({"learner.network=set"}), Catch::Contains("env.others_as_set"));
+  CHECK_NOTHROW(spread({"learner.network=set", "env.num_agent_neighbors=2", "env.others_as_set=true"}));
 }

@@ -195,3 +195,38 @@ TEST_CASE("chunk pool: every index once, errors rethrown after all chunks", "[ve
                       "chunk failed");
   pool.run(3, [&](int, int) {});  // still usable
 }
+
+TEST_CASE("vec env: next_step returns the last observation and starts the next episode a step later",
+          "[vec_env]") {
+  // zero force: nobody moves, every episode times out at episode_steps; under next_step the
+  // timeout step returns its own observation, and the step after it the seed s + B episode's
+  FlockingConfig config;
+  const int b = 2, n = config.num_agents, d = config.observation_dim(), A = config.action_dim();
+  FlockingVecEnv vec(config, b, 1, spa::AutoresetMode::kNextStep);
+  REQUIRE(vec.autoreset_mode() == spa::AutoresetMode::kNextStep);
+  Buffers buf(b, n, d);
+  vec.reset(40, buf.outputs());
+  std::vector<double> still(std::size_t(b) * n * A, 0.0);
+  std::vector<FlockingEnv> ref(b, FlockingEnv(config));
+  for (int i = 0; i < b; ++i) ref[i].reset(40 + i);
+  for (int step = 0; step < config.episode_steps; ++step) {
+    vec.step(still.data(), buf.outputs());
+    for (int i = 0; i < b; ++i) {
+      const spa::StepResult& r = ref[i].step(AgentArray::Zero(n, A));
+      for (int k = 0; k < n * d; ++k) REQUIRE(buf.obs[std::size_t(i) * n * d + k] == r.observations.data()[k]);
+    }
+  }
+  REQUIRE(static_cast<bool>(buf.truncated[0]));
+  REQUIRE(buf.length[0] == config.episode_steps);
+  std::vector<double> wild(still.size(), 0.9);  // ignored: the envs start their next episodes
+  vec.step(wild.data(), buf.outputs());
+  for (int i = 0; i < b; ++i) {
+    const AgentArray& o = ref[i].reset(42 + i);
+    for (int k = 0; k < n * d; ++k) REQUIRE(buf.obs[std::size_t(i) * n * d + k] == o.data()[k]);
+    REQUIRE(buf.seed[i] == std::uint64_t(42 + i));
+    REQUIRE(buf.length[i] == 0);
+    REQUIRE_FALSE(static_cast<bool>(buf.truncated[i]));
+    REQUIRE(buf.rewards[std::size_t(i) * n] == 0.0);
+  }
+  REQUIRE(vec.next_seed() == 44);
+}

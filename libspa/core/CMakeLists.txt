@@ -3,6 +3,7 @@ add_library(spa_core
   rng.cpp
   config_io.cpp
   evaluator.cpp
+  vec_env.cpp
   xml.cpp
   run_lock.cpp
   run_dir.cpp

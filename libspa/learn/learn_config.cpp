@@ -183,16 +183,8 @@ void TrainConfig::validate() const {
   require(bc_eval_every >= 0, "train.bc_eval_every", bc_eval_every, "an integer >= 0 (0 = never)");
   require(bc_save_every >= 0, "train.bc_save_every", bc_save_every,
           "an integer >= 0 (0 = at the end only)");
-  const auto& priors = prior_names();
-  std::string allowed;
-  for (const auto& p : priors) allowed += (allowed.empty() ? "" : " | ") + p;
-  require(std::find(priors.begin(), priors.end(), prior) != priors.end(), "train.prior", prior,
-          "one of " + allowed);
-}
-
-const std::vector<std::string>& prior_names() {
-  static const std::vector<std::string> names = {"apf", "boids", "olfati-saber"};
-  return names;
+  // which names are priors depends on the env: the experiment checks train.prior against its entry
+  require(!prior.empty(), "train.prior", prior, "the name of one of the env's priors");
 }
 
 void to_json(Json& j, const LearnerConfig& c) {

@@ -134,16 +134,14 @@ struct TrainConfig {
   std::int64_t bc_iterations = 1000000;  ///< BC: regression iterations (one batch per agent each)
   int bc_eval_every = 10000;       ///< BC: iterations between two evaluations (0 = never)
   int bc_save_every = 100000;      ///< BC: iterations between two periodic checkpoints (0 = end only)
-  /// the sub-optimal policy mu that SPA-MARL's targets and BC's data come from:
-  /// apf (the paper's), boids or olfati-saber (the paper's future work; docs/priors.md)
+  /// the sub-optimal policy mu that SPA-MARL's targets and BC's data come from, one of the env's
+  /// priors (its registry entry's): for flocking apf (the paper's), boids or olfati-saber (the
+  /// paper's future work; docs/priors.md); an env's defaults may name another
   std::string prior = "apf";
 
   /// Throws std::invalid_argument naming "train.<field>", its value and what was expected.
   void validate() const;
 };
-
-/// The priors train.prior accepts, in documentation order.
-const std::vector<std::string>& prior_names();
 
 /// The algos apply_algo_preset accepts, in documentation order.
 const std::vector<std::string>& algo_names();

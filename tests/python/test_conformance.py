@@ -6,17 +6,15 @@ and wrappers against the package."""
 
 import copy
 import json
-import os
 import pickle
-import subprocess
 import sys
 import threading
-import warnings
 
 import numpy as np
 import pytest
 
 import spa_marl
+from conftest import assert_same, run_pettingzoo_tests, run_without_packages
 
 AGENTS = ["agent_0", "agent_1", "agent_2"]
 ACT = 3  # the default action: polar_vector's (|F|, direction vector)
@@ -24,24 +22,6 @@ ACT = 3  # the default action: polar_vector's (|F|, direction vector)
 
 def sample_actions(env):
     return {a: env.action_space(a).sample() for a in env.agents}
-
-
-def assert_same(a, b):
-    """Equal as PettingZoo's data_equivalence means it: same types, keys, dtypes and values."""
-    assert type(a) is type(b)
-    if isinstance(a, dict):
-        assert list(a) == list(b)
-        for k in a:
-            assert_same(a[k], b[k])
-    elif isinstance(a, (tuple, list)):
-        assert len(a) == len(b)
-        for x, y in zip(a, b):
-            assert_same(x, y)
-    elif isinstance(a, np.ndarray):
-        assert a.dtype == b.dtype
-        np.testing.assert_array_equal(a, b)
-    else:
-        assert a == b
 
 
 # --- FlockingEnv: PettingZoo's Parallel API ---------------------------------------------------
@@ -429,24 +409,7 @@ def test_two_threads_stepping_one_vec_env_is_refused_not_a_race():
 # --- the real thing, where the packages are importable ----------------------------------------
 
 def test_pettingzoo_own_api_tests_pass():
-    pettingzoo_test = pytest.importorskip("pettingzoo.test")
-    from pettingzoo import ParallelEnv
-    from pettingzoo.utils.conversions import parallel_to_aec
-    from pettingzoo.utils.wrappers import MultiEpisodeParallelEnv
-
-    env = spa_marl.FlockingEnv()
-    assert isinstance(env, ParallelEnv)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # PettingZoo reports most findings as warnings
-        pettingzoo_test.parallel_api_test(spa_marl.FlockingEnv(), num_cycles=1000)
-        pettingzoo_test.api_test(parallel_to_aec(spa_marl.FlockingEnv()), num_cycles=1000)
-        pettingzoo_test.state_test(parallel_to_aec(spa_marl.FlockingEnv()), spa_marl.FlockingEnv())
-        pettingzoo_test.parallel_seed_test(spa_marl.FlockingEnv)
-        pettingzoo_test.seed_test(lambda: parallel_to_aec(spa_marl.FlockingEnv()))
-    wrapped = MultiEpisodeParallelEnv(spa_marl.FlockingEnv(), num_episodes=2)
-    wrapped.reset(seed=0)
-    while wrapped.agents:
-        wrapped.step({a: wrapped.action_space(a).sample() for a in wrapped.agents})
+    run_pettingzoo_tests(spa_marl.FlockingEnv)
 
 
 def test_gymnasium_vector_wrappers_accept_the_vec_env():
@@ -480,8 +443,7 @@ def test_gymnasium_vector_wrappers_accept_the_vec_env():
 
 def test_without_the_packages_our_own_classes_have_the_members():
     """The package imports with NumPy alone: pettingzoo and gymnasium hidden from a child."""
-    code = (
-        "import sys; sys.modules['gymnasium'] = None; sys.modules['pettingzoo'] = None\n"
+    run_without_packages(
         "import numpy as np, spa_marl\n"
         "env = spa_marl.FlockingEnv()\n"
         "assert type(env).__mro__[1] is object and type(env.observation_space('agent_0')) is spa_marl.Box\n"
@@ -492,5 +454,3 @@ def test_without_the_packages_our_own_classes_have_the_members():
         "assert vec.observation_space.contains(obs) and vec.action_space.contains(vec.action_space.sample())\n"
         "print('ok')\n"
     )
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=dict(os.environ))
-    assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr

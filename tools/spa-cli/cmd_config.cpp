@@ -19,7 +19,9 @@ struct ConfigOptions {
 
 void run_config(const ConfigOptions& opt) {
   if (opt.print_defaults) {
-    std::printf("%s\n", to_json(ExperimentConfig{}).dump(2).c_str());
+    // the env's defaults: its sections, and the generic ones with its entry's patch
+    const ExperimentConfig defaults(opt.config.env.empty() ? std::string(default_env_name()) : opt.config.env);
+    std::printf("%s\n", to_json(defaults).dump(2).c_str());
     return;
   }
   // without --print-defaults: resolve (and so validate) the given file and overrides
@@ -33,7 +35,7 @@ void setup_config(CLI::App& app) {
   auto opt = std::make_shared<ConfigOptions>();
   auto* cmd = app.add_subcommand(
       "config", "print the default configuration, or validate and print a resolved one");
-  cmd->add_flag("--print-defaults", opt->print_defaults, "print every section's defaults as JSON");
+  cmd->add_flag("--print-defaults", opt->print_defaults, "print every section's defaults as JSON (with --env NAME: that env's)");
   add_config_flags(*cmd, opt->config);
   cmd->callback([opt]() { run_config(*opt); });
 }

@@ -9,7 +9,6 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "core/run_paths.hpp"
-#include "flocking/flocking_env.hpp"
 
 namespace spa::cli {
 
@@ -51,18 +50,18 @@ void run_evaluate(const EvaluateOptions& opt) {
   if (opt.force && fs::is_directory(out)) require_replaceable_evaluation(out, files);
   prepare_output_dir(out, files, opt.force);
 
-  FlockingEnv env(loaded.config.env);
+  const auto env = make_env(loaded.config);
   spdlog::info("evaluating {} over {} episodes (seeds {}..), {} thread(s)", loaded.label,
                loaded.config.eval.episodes, loaded.config.eval.seed_base,
                loaded.config.eval.threads == 0 ? std::string("all")
                                                : std::to_string(loaded.config.eval.threads));
-  const EvalResult result = evaluate(env, *loaded.policy, loaded.config.eval);
+  const EvalResult result = evaluate(*env, *loaded.policy, loaded.config.eval);
 
   Json doc;
   doc["policy"] = loaded.label;
   doc["metrics"] = to_json(result.metrics);
   doc["config"] = to_json(loaded.config);
-  write_file_atomic(out / "episodes.csv", episodes_csv(result.episodes, env.episode_spec()));
+  write_file_atomic(out / "episodes.csv", episodes_csv(result.episodes, env->episode_spec()));
   write_file_atomic(out / "metrics.json", doc.dump(2) + "\n");
 
   std::fputs(format_table(result.metrics, "policy " + loaded.label).c_str(), stdout);

@@ -10,7 +10,6 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "core/run_dir.hpp"
-#include "flocking/flocking_env.hpp"
 #ifdef SPA_HAVE_LEARN
 #include "learn/trained_policy.hpp"
 #endif
@@ -56,8 +55,8 @@ void export_actor(const ExportOptions& opt) {
   // the run's env checks the checkpoint's shapes, as evaluate does
   const ExperimentConfig config = experiment_from_json(read_json_file(RunDir(run).config()));
 #ifdef SPA_HAVE_LEARN
-  const FlockingEnv env(config.env);
-  const auto policy = load_trained_policy(checkpoint_path(opt.source), &env);
+  const auto env = make_env(config);
+  const auto policy = load_trained_policy(checkpoint_path(opt.source), env.get());
   prepare_output_file(opt.out, opt.force);
   export_actor_torch(policy->weights(), opt.out);
   const auto& w = policy->weights();

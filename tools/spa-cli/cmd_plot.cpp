@@ -19,7 +19,7 @@
 #include "core/run_dir.hpp"
 #include "flocking/episode_render.hpp"
 #include "flocking/flocking_env.hpp"
-#include "flocking/flocking_spec.hpp"
+#include "experiment/flocking_entry.hpp"
 #include "plot/run_curves.hpp"
 #include "plot/svg_chart.hpp"
 
@@ -31,6 +31,7 @@ namespace fs = std::filesystem;
 
 struct PlotOptions {
   std::vector<std::string> inputs;  ///< run directories and sweep directories, in any mix
+  std::string env;                  ///< --env: the env every run must be of (empty: the first run's)
   std::string out;                  ///< output directory
   bool force = false;
   std::string spread = "minmax";    ///< minmax | se
@@ -43,24 +44,52 @@ struct PlotOptions {
 
 // --- the APF controller as a reference line ---
 
-/// The APF controller's success rate and reward, from a sweep's apf/metrics.json when an input is
-/// a sweep that has one, else evaluated here on the first run's env (its config.json, eval
-/// section included: 2 500 seeds by default), as `spa-cli evaluate --policy apf` would.
-std::optional<EvalMetrics> apf_reference(const std::vector<fs::path>& inputs, const std::vector<RunCurve>& runs) {
-  const std::vector<std::string> names = flocking_episode_spec().metric_names();
+/// The run directories among the inputs (each a run, or a sweep's runs/*/) that have a config.json,
+/// in order (a sweep's runs by name).
+std::vector<fs::path> run_dirs_of(const std::vector<fs::path>& inputs) {
+  std::vector<fs::path> runs;
   for (const auto& in : inputs) {
-    const fs::path file = in / "apf" / "metrics.json";
+    std::vector<fs::path> dirs{in};
+    if (is_sweep_dir(in) && fs::is_directory(in / "runs")) {
+      std::vector<fs::path> inside;
+      for (const auto& d : fs::directory_iterator(in / "runs")) inside.push_back(d.path());
+      std::sort(inside.begin(), inside.end());
+      dirs.insert(dirs.end(), inside.begin(), inside.end());
+    }
+    for (const auto& d : dirs)
+      if (fs::is_regular_file(RunDir(d).config())) runs.push_back(d);
+  }
+  return runs;
+}
+
+/// The env of the first run among the inputs: its config.json's env_name (flocking for
+/// documents older than the registry, and when no run has a config.json).
+std::string env_of_inputs(const std::vector<fs::path>& inputs) {
+  const auto runs = run_dirs_of(inputs);
+  return runs.empty() ? default_env_name() : env_name_of(read_json_file(RunDir(runs.front()).config()));
+}
+
+/// The reference policy's (the env's first prior's: the APF controller for flocking) metrics,
+/// from a sweep's <policy>/metrics.json when an input is a sweep that has one, else evaluated
+/// here on the first run's env (its config.json, eval section included: 2 500 seeds by default),
+/// as `spa-cli evaluate --policy <policy>` would.
+std::optional<EvalMetrics> reference_metrics(const std::vector<fs::path>& inputs, const std::vector<RunCurve>& runs,
+                                             const EnvEntry& entry) {
+  const std::vector<std::string> names = entry.episode_spec().metric_names();
+  const std::string& reference = entry.priors.front();
+  for (const auto& in : inputs) {
+    const fs::path file = in / reference / "metrics.json";
     if (!is_sweep_dir(in) || !fs::is_regular_file(file)) continue;
     const Json doc = read_json_file(file);
     if (doc.contains("metrics")) return metrics_from_json(doc.at("metrics"), names);
   }
   if (runs.empty() || !fs::is_regular_file(RunDir(runs.front().dir).config())) return std::nullopt;
   const ExperimentConfig cfg = experiment_from_json(read_json_file(RunDir(runs.front().dir).config()));
-  FlockingEnv env(cfg.env);
-  const auto apf = make_policy("apf", cfg);
-  spdlog::info("evaluating the APF controller for the reference line ({} episodes, the env of {})",
+  const auto env = make_env(cfg);
+  const auto policy = make_policy(reference, cfg);
+  spdlog::info("evaluating the {} policy for the reference line ({} episodes, the env of {})", reference,
                cfg.eval.episodes, runs.front().dir.string());
-  return evaluate(env, *apf, cfg.eval).metrics;
+  return evaluate(*env, *policy, cfg.eval).metrics;
 }
 
 // --- trajectory figure (the paper's Fig. 4): two policies side by side on one seed ---
@@ -86,7 +115,7 @@ std::vector<std::string> trajectory_policies(const PlotOptions& opt, const std::
   return picked;
 }
 
-void add_trajectory_figure(const PlotOptions& opt, const std::vector<RunCurve>& runs,
+void add_trajectory_figure(const PlotOptions& opt, const std::vector<RunCurve>& runs, const std::string& env_name,
                            std::vector<std::pair<std::string, std::string>>& files) {
   if (opt.trajectory_seed.empty()) return;
   std::uint64_t seed = 0;
@@ -99,6 +128,9 @@ void add_trajectory_figure(const PlotOptions& opt, const std::vector<RunCurve>& 
                                 ": expected a non-negative integer");
   }
   const auto names = trajectory_policies(opt, runs);
+  if (env_name != default_env_name())
+    throw std::invalid_argument("--trajectory-seed: the trajectory figure draws env flocking, and these runs are env " +
+                                env_name + "'s");
   std::vector<LoadedPolicy> loaded;
   for (const auto& name : names) {
     PolicySource source;
@@ -107,10 +139,10 @@ void add_trajectory_figure(const PlotOptions& opt, const std::vector<RunCurve>& 
     loaded.push_back(load_policy(source, ConfigFlags{}));
   }
   // both panels play the left policy's env, so that they show the same scenario
-  const Json left_env = loaded[0].config.env, right_env = loaded[1].config.env;
+  const Json left_env = flocking(loaded[0].config).env, right_env = flocking(loaded[1].config).env;
   if (left_env != right_env)
     spdlog::warn("the two policies were trained on different env configs; both panels use the first one's");
-  FlockingEnv env(loaded[0].config.env);
+  FlockingEnv env(flocking(loaded[0].config).env);
   const EpisodeTrace left = record_episode(env, *loaded[0].policy, seed);
   const EpisodeTrace right = record_episode(env, *loaded[1].policy, seed);
   RenderOptions ro;
@@ -125,13 +157,25 @@ void add_trajectory_figure(const PlotOptions& opt, const std::vector<RunCurve>& 
 }
 
 void run_plot(const PlotOptions& opt) {
-  const std::vector<std::string> metrics{"success_rate", "reward"};
+  const std::vector<fs::path> inputs(opt.inputs.begin(), opt.inputs.end());
+  const std::string env_name = opt.env.empty() ? env_of_inputs(inputs) : env_entry(opt.env).name;
+  const EnvEntry& entry = env_entry(env_name);
+  const std::string success_metric = success_metric_name(entry.episode_spec());
+  const std::string return_metric = return_metric_name(entry.episode_spec());
+  const std::vector<std::string> metrics{success_metric, return_metric};
   require(opt.reward_linthresh > 0.0, "--reward-linthresh", opt.reward_linthresh, "> 0");
   const Spread spread = opt.spread == "se" ? Spread::kStandardError : Spread::kMinMax;
 
   // read and validate everything, and render every file, before anything is written
-  const std::vector<fs::path> inputs(opt.inputs.begin(), opt.inputs.end());
+  for (const auto& dir : run_dirs_of(inputs)) {
+    const std::string e = env_name_of(read_json_file(RunDir(dir).config()));
+    if (e != env_name)
+      throw std::invalid_argument("plot: " + dir.string() + " is a run of env " + e + ", and " +
+                                  (opt.env.empty() ? "the first run's env is " : "--env is ") + env_name +
+                                  "; plot the runs of one env together");
+  }
   const RunSelection selection = read_runs(inputs, metrics);
+
   for (const auto& dir : selection.not_started)
     spdlog::warn("{}: no evaluation in metrics/eval.csv yet, left out", dir.string());
   const std::vector<AlgoCurves> curves = group_curves(selection.runs, metrics, spread);
@@ -144,19 +188,23 @@ void run_plot(const PlotOptions& opt) {
   }
 
   const bool linear = opt.success_axis == "linear";
-  LineChart success = curve_chart(curves, "success_rate",
-                                  linear ? "Success rate" : "Success rate (fifth-root scale)", "success rate",
+  const std::string success_label = metric_label(success_metric);
+  LineChart success = curve_chart(curves, success_metric,
+                                  linear ? success_label : success_label + " (fifth-root scale)",
+                                  lowercase(success_label),
                                   AxisTransform{linear ? AxisScale::kLinear : AxisScale::kFifthRoot, 1.0});
   success.y_min = 0.0;  // a rate: the whole [0, 1], so that figures of different runs compare
   success.y_max = 1.0;
-  LineChart reward = curve_chart(curves, "reward", "Reward (symlog scale)", "reward",
+  LineChart reward = curve_chart(curves, return_metric, metric_label(return_metric) + " (symlog scale)",
+                                 lowercase(metric_label(return_metric)),
                                  AxisTransform{AxisScale::kSymlog, opt.reward_linthresh});
   std::string subtitle = "line: mean over seeds; band: " + spread_description(spread);
   if (opt.apf_line == "auto") {
-    if (const auto apf = apf_reference(inputs, selection.runs)) {
-      success.references.push_back({"APF controller", apf->at("success_rate").mean, ""});
-      reward.references.push_back({"APF controller", apf->at("reward").mean, ""});
-      subtitle += "; dashed: the APF controller";
+    if (const auto ref = reference_metrics(inputs, selection.runs, entry)) {
+      const std::string label = reference_label(entry);
+      success.references.push_back({label, ref->at(success_metric).mean, ""});
+      reward.references.push_back({label, ref->at(return_metric).mean, ""});
+      subtitle += "; dashed: the " + label;
     }
   }
 
@@ -179,7 +227,7 @@ void run_plot(const PlotOptions& opt) {
       {"reward.svg", single(reward)},
       {"curves.csv", curves_csv(curves)},
   };
-  add_trajectory_figure(opt, selection.runs, files);
+  add_trajectory_figure(opt, selection.runs, env_name, files);
 
   const fs::path out(opt.out);
   std::vector<std::string> names;
@@ -201,6 +249,8 @@ void setup_plot(CLI::App& app) {
       "plot", "convergence curves (success rate, reward) of training runs, grouped by algorithm");
   cmd->add_option("dirs", opt->inputs, "run directories (RUN/metrics/eval.csv) and sweep directories (SWEEP/runs/*/)")
       ->required();
+  cmd->add_option("--env", opt->env, "refuse runs of another env than this one (" + join(env_names(), " | ") +
+                                         "; default: the first run's env)");
   cmd->add_option("--out", opt->out, "output directory for convergence.svg, success_rate.svg, reward.svg, curves.csv (and trajectory.svg)")
       ->required()
       ->check(path_flag());

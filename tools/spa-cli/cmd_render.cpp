@@ -7,7 +7,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "flocking/episode_render.hpp"
+#include "core/config_io.hpp"
 
 namespace spa::cli {
 
@@ -25,17 +25,23 @@ struct RenderCmdOptions {
 
 void run_render(const RenderCmdOptions& opt) {
   LoadedPolicy loaded = load_policy(opt.source, opt.config);
+  const EnvEntry& entry = loaded.config.entry();
+  if (!entry.render) {
+    std::vector<std::string> drawn;
+    for (const auto& e : env_entries())
+      if (e.render) drawn.push_back(e.name);
+    throw std::invalid_argument("render: env " + entry.name + " has no picture; the envs render draws: " +
+                                join(drawn, ", "));
+  }
   prepare_output_file(opt.out, opt.force);
   if (!opt.json.empty()) prepare_output_file(opt.json, opt.force);
 
-  FlockingEnv env(loaded.config.env);
-  const EpisodeTrace trace = record_episode(env, *loaded.policy, opt.seed);
-  RenderOptions ro;
-  ro.title = opt.title.empty() ? loaded.label + ", seed " + std::to_string(opt.seed) : opt.title;
-  write_file_atomic(opt.out, render_svg(trace, ro));
-  if (!opt.json.empty()) write_file_atomic(opt.json, to_json(trace).dump(1) + "\n");
+  const std::string title = opt.title.empty() ? loaded.label + ", seed " + std::to_string(opt.seed) : opt.title;
+  const RenderedEpisode episode = entry.render(loaded.config.sections(), *loaded.policy, opt.seed, title);
+  write_file_atomic(opt.out, episode.svg);
+  if (!opt.json.empty()) write_file_atomic(opt.json, episode.trace.dump(1) + "\n");
   spdlog::info("wrote {}{}: {} after {} steps", opt.out, opt.json.empty() ? "" : " and " + opt.json,
-               outcome_name(trace.outcome), trace.length());
+               episode.outcome, episode.length);
 }
 
 }  // namespace

@@ -27,7 +27,9 @@
 #include "core/xml.hpp"
 #include "flocking/episode_render.hpp"
 #include "flocking/flocking_env.hpp"
+#include "experiment/flocking_entry.hpp"
 #include "flocking/flocking_spec.hpp"
+#include "sweep_plan.hpp"
 #include "plot/run_curves.hpp"
 #include "plot/svg_chart.hpp"
 #include "sweep.hpp"
@@ -40,6 +42,7 @@ namespace fs = std::filesystem;
 
 struct ReportOptions {
   std::string sweep;
+  std::string env;  ///< --env: the env the sweep must be of (empty: whichever it is)
   std::string out;
   bool force = false;
   std::uint64_t trajectory_seed = 3;
@@ -191,24 +194,44 @@ std::string eval_seed_base(const SweepManifest& m) {
   }
 }
 
-/// The convergence figure: success and reward against episodes, the APF controller dashed.
+/// What the page reads of the sweep's env: its success and return metrics, its reference policy.
+struct ReportEnv {
+  std::string success;    ///< flocking: success_rate
+  std::string ret;        ///< flocking: reward
+  std::string reference;  ///< the sweep's reference policy (flocking: apf)
+  std::string label;      ///< its name on the page (flocking: APF controller)
+  bool flocking = true;   ///< the trajectory figure draws flocking only
+  std::string goal;       ///< what a success is, in the summary (flocking: reaches the target)
+};
+
+ReportEnv report_env(const SweepManifest& m) {
+  const EnvEntry& entry = load_experiment(m.config).entry();
+  return {success_metric_name(entry.episode_spec()), return_metric_name(entry.episode_spec()), reference_policy(m),
+          reference_label(entry), entry.name == default_env_name(),
+          entry.name == default_env_name()
+              ? std::string("reaches the target")
+              : "ends " + entry.episode_spec().outcome_name(entry.episode_spec().success_outcome)};
+}
+
+/// The convergence figure: success and reward against episodes, the reference policy dashed.
 std::string convergence_svg(const std::vector<AlgoCurves>& curves, const std::optional<EvalMetrics>& apf,
-                            bool linear_success) {
-  LineChart success = curve_chart(curves, "success_rate", linear_success ? "Success rate" : "Success rate (fifth-root scale)",
-                                  "success rate",
+                            bool linear_success, const ReportEnv& e) {
+  const std::string sl = metric_label(e.success);
+  LineChart success = curve_chart(curves, e.success, linear_success ? sl : sl + " (fifth-root scale)",
+                                  lowercase(sl),
                                   AxisTransform{linear_success ? AxisScale::kLinear : AxisScale::kFifthRoot, 1.0});
   success.y_min = 0.0;
   success.y_max = 1.0;
-  LineChart reward = curve_chart(curves, "reward", "Reward (symlog scale)", "reward",
+  LineChart reward = curve_chart(curves, e.ret, metric_label(e.ret) + " (symlog scale)", lowercase(metric_label(e.ret)),
                                  AxisTransform{AxisScale::kSymlog, 1.0});
   if (apf) {
-    success.references.push_back({"APF controller", apf->at("success_rate").mean, ""});
-    reward.references.push_back({"APF controller", apf->at("reward").mean, ""});
+    success.references.push_back({e.label, apf->at(e.success).mean, ""});
+    reward.references.push_back({e.label, apf->at(e.ret).mean, ""});
   }
   Figure f;
   f.title = linear_success ? "Convergence (linear success axis)" : "Convergence curves";
   f.subtitle = "periodic evaluations during training; line: mean over seeds, band: lowest to highest seed" +
-               std::string(apf ? "; dashed: the APF controller (final evaluation)" : "");
+               std::string(apf ? "; dashed: the " + e.label + " (final evaluation)" : "");
   f.panels = {success, reward};
   return render_svg(f);
 }
@@ -229,7 +252,7 @@ std::string trajectory_section(const fs::path& dir, const std::vector<RunResult>
     LoadedPolicy learner = load_policy(trained, ConfigFlags{});
     // the APF controller of the run's own config, so both panels play the same scenario
     const auto apf = make_policy("apf", learner.config);
-    FlockingEnv env(learner.config.env);
+    FlockingEnv env(flocking(learner.config).env);
     const EpisodeTrace left = record_episode(env, *apf, seed);
     const EpisodeTrace right = record_episode(env, *learner.policy, seed);
     RenderOptions ro;
@@ -263,7 +286,7 @@ struct Report {
 
 /// Table 1 for a terminal: a row per method, mean (standard error) per metric.
 std::string text_table(const std::vector<AlgoResult>& algos, const std::optional<EvalMetrics>& apf,
-                       const std::vector<std::string>& names) {
+                       const std::vector<std::string>& names, const ReportEnv& e) {
   std::string t = fmt::format("{:<18} {:>5}", "method", "seeds");
   for (const auto& n : names) t += fmt::format(" {:>18}", n);
   t += "\n";
@@ -277,7 +300,7 @@ std::string text_table(const std::vector<AlgoResult>& algos, const std::optional
     t += "\n";
   };
   for (const auto& a : algos) row(a.algo, std::to_string(a.runs.size()), a.pooled);
-  row("APF controller", "-", apf);
+  row(e.label, "-", apf);
   return t;
 }
 
@@ -291,7 +314,13 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
                                 " --aggregate-only)");
   const SweepManifest m = read_manifest(manifest_file);
   const Json results = read_json_file(results_file);
-  const std::vector<std::string> names = flocking_episode_spec().metric_names();
+  const ReportEnv e = report_env(m);
+  const std::string sweep_env = load_experiment(m.config).env_name();
+  if (!opt.env.empty() && opt.env != sweep_env) {
+    env_entry(opt.env);  // an unknown name first, naming the envs
+    throw std::invalid_argument("report --env " + opt.env + ": '" + dir.string() + "' is a sweep of env " + sweep_env);
+  }
+  const std::vector<std::string> names = load_experiment(m.config).entry().episode_spec().metric_names();
 
   // --- read back -------------------------------------------------------------------------
   std::vector<AlgoResult> algos;
@@ -302,7 +331,7 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
     if (a.contains("metrics") && a.at("metrics").is_object()) r.pooled = metrics_from_json(a.at("metrics"), names);
     r.runs = a.value("runs", std::vector<std::string>{});
     r.stderr_over = a.value("stderr_over", "");
-    if (algo == "apf") apf = r.pooled;
+    if (algo == e.reference) apf = r.pooled;
     else algos.push_back(std::move(r));
   }
   // the sweep's own order, not the JSON object's
@@ -340,8 +369,8 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
   std::string best;
   double best_success = -1.0;
   for (const auto& a : algos)
-    if (a.pooled && a.pooled->at("success_rate").mean > best_success) {
-      best_success = a.pooled->at("success_rate").mean;
+    if (a.pooled && a.pooled->at(e.success).mean > best_success) {
+      best_success = a.pooled->at(e.success).mean;
       best = a.algo;
     }
   std::string summary;
@@ -350,15 +379,15 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
     for (const auto& r : runs)
       if (r.algo == best) {
         ++seeds;
-        if (apf && r.metrics.at("success_rate").mean > apf->at("success_rate").mean) ++above;
+        if (apf && r.metrics.at(e.success).mean > apf->at(e.success).mean) ++above;
       }
     const auto& b = algos[static_cast<std::size_t>(std::find_if(algos.begin(), algos.end(), [&](const AlgoResult& a) {
                                                       return a.algo == best;
                                                     }) - algos.begin())];
-    summary = fmt::format("{} reaches the target in {:.1f} % of {} evaluation episodes (mean over {} seed{}, "
+    summary = fmt::format("{} {} in {:.1f} % of {} evaluation episodes (mean over {} seed{}, "
                           "± {:.1f})",
-                          best, 100.0 * best_success, m.eval_episodes, seeds, seeds == 1 ? "" : "s",
-                          100.0 * b.pooled->at("success_rate").stderr_);
+                          best, e.goal, 100.0 * best_success, m.eval_episodes, seeds, seeds == 1 ? "" : "s",
+                          100.0 * b.pooled->at(e.success).stderr_);
     if (apf) {
       std::string verdict;
       if (seeds == 1)
@@ -370,8 +399,8 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
       else
         verdict = fmt::format("{} of its {} seeds beat{} it, the other{} not", above, seeds,
                               above == 1 ? "s" : "", seeds - above == 1 ? " does" : "s do");
-      summary += fmt::format(" against {:.1f} % for the APF controller it learns from; {}",
-                             100.0 * apf->at("success_rate").mean, verdict);
+      summary += fmt::format(" against {:.1f} % for the {} it learns from; {}", 100.0 * apf->at(e.success).mean,
+                             e.label, verdict);
     }
     summary += ".";
   } else {
@@ -389,16 +418,16 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
   // Table 1
   h += "<h2 id=\"table1\">Results (the paper's Table 1 layout)</h2>\n";
   h += fmt::format("<p class=\"note\">Each learner: mean &plusmn; standard error over its seeds of the per-seed "
-                   "means, each over {} evaluation episodes (seeds {}..). The APF controller is deterministic and "
+                   "means, each over {} evaluation episodes (seeds {}..). The {} is deterministic and "
                    "evaluated once: its &plusmn; is over episodes. Bold: the best learner in the column.</p>\n",
-                   m.eval_episodes, eval_seed_base(m));
+                   m.eval_episodes, eval_seed_base(m), esc(e.label));
   h += "<table id=\"table1-data\">\n<tr><th>method</th><th>seeds</th>";
   for (const auto& n : names) h += "<th>" + esc(n) + "</th>";
   h += "</tr>\n";
   // the best learner per column: highest success and reward, lowest of the rest
   std::map<std::string, std::string> best_in;
   for (const auto& n : names) {
-    const bool high = n == "success_rate" || n == "reward";
+    const bool high = n == e.success || n == e.ret;
     double v = high ? -1e300 : 1e300;
     for (const auto& a : algos)
       if (a.pooled && (high ? a.pooled->at(n).mean > v : a.pooled->at(n).mean < v)) {
@@ -413,7 +442,7 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
            (a.pooled ? cell(*a.pooled, n) : "&ndash;") + "</td>";
     h += "</tr>\n";
   }
-  h += "<tr class=\"apf\"><td>APF controller</td><td>&ndash;</td>";
+  h += "<tr class=\"apf\"><td>" + esc(e.label) + "</td><td>&ndash;</td>";
   for (const auto& n : names) h += "<td>" + (apf ? cell(*apf, n) : std::string("&ndash;")) + "</td>";
   h += "</tr>\n</table>\n";
 
@@ -459,14 +488,17 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
   if (curves_in.empty()) {
     h += "<p>No evaluation curves in results.json.</p>\n";
   } else {
-    const auto curves = group_curves(curves_in, {"success_rate", "reward"}, Spread::kMinMax);
-    h += "<figure id=\"convergence\">" + convergence_svg(curves, apf, false) + "</figure>\n";
-    h += "<figure id=\"convergence-linear\">" + convergence_svg(curves, apf, true) + "</figure>\n";
+    const auto curves = group_curves(curves_in, {e.success, e.ret}, Spread::kMinMax);
+    h += "<figure id=\"convergence\">" + convergence_svg(curves, apf, false, e) + "</figure>\n";
+    h += "<figure id=\"convergence-linear\">" + convergence_svg(curves, apf, true, e) + "</figure>\n";
   }
 
   // trajectories
   h += "<h2 id=\"trajectories\">Trajectories</h2>\n";
-  h += best.empty() ? "<p>No trained run to draw.</p>\n" : trajectory_section(dir, runs, best, opt.trajectory_seed);
+  h += best.empty()   ? "<p>No trained run to draw.</p>\n"
+       : !e.flocking ? "<p>Not drawn: the trajectory figure draws the flocking env, and this sweep's env is " +
+                           esc(load_experiment(m.config).env_name()) + ".</p>\n"
+                     : trajectory_section(dir, runs, best, opt.trajectory_seed);
 
   // configuration
   h += "<h2 id=\"config\">Configuration against the defaults</h2>\n<p class=\"note\">What each algorithm's "
@@ -495,7 +527,7 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
   if (!run_commands.empty())
     h += "<details><summary>Each run's training command</summary><pre>" + run_commands + "</pre></details>\n";
   h += "</body>\n</html>\n";
-  return {h, text_table(algos, apf, names), summary};
+  return {h, text_table(algos, apf, names, e), summary};
 }
 
 void run_report(const ReportOptions& opt) {
@@ -518,6 +550,8 @@ void setup_report(CLI::App& app, int argc, char** argv) {
                                            "trajectories, configuration and commands");
   cmd->add_option("sweep", opt->sweep, "the sweep directory (sweep.json, results.json)")->required()->check(path_flag());
   cmd->add_option("--out", opt->out, "output directory for index.html (default: SWEEP/report)")->check(path_flag());
+  cmd->add_option("--env", opt->env, "refuse a sweep of another env than this one (" + join(env_names(), " | ") +
+                                         "; default: the sweep's own, from its sweep.json)");
   cmd->add_flag("--force", opt->force, "overwrite index.html in --out");
   cmd->add_option("--trajectory-seed", opt->trajectory_seed, "the evaluation episode drawn in the trajectory figure")
       ->capture_default_str();

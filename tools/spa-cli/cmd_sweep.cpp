@@ -238,7 +238,7 @@ void setup_sweep(CLI::App& app) {
                                  "--threads of every train and evaluate child (Slurm: --cpus-per-task)")
                      ->capture_default_str());
   add_config_flags(*cmd, opt->config);
-  for (const char* name : {"--preset", "--config", "--env-config", "--set"}) plan.push_back(cmd->get_option(name));
+  for (const char* name : {"--env", "--preset", "--config", "--env-config", "--set"}) plan.push_back(cmd->get_option(name));
   plan.push_back(cmd->add_option("--init-from", opt->init_from,
                                  "a sweep directory: each run <algo>-s<seed> starts its networks from that "
                                  "sweep's run of the same name (train --init-from), e.g. the set network "

@@ -18,7 +18,6 @@
 #include "core/run_dir.hpp"
 #include "core/run_lock.hpp"
 #include "core/run_paths.hpp"
-#include "flocking/flocking_env.hpp"
 #include "interrupt.hpp"
 #include "nn/cpu_isa.hpp"
 #include "learn/checkpoint_file.hpp"
@@ -66,7 +65,9 @@ std::string format_duration(double seconds) {
 /// A progress bar on a terminal; plain periodic log lines when stderr is not one or CI is set.
 class ProgressReporter {
  public:
-  ProgressReporter() : bar_(::isatty(STDERR_FILENO) && std::getenv("CI") == nullptr) {}
+  /// `success_metric`: the env's metric of its success outcome (flocking: success_rate).
+  explicit ProgressReporter(std::string success_metric)
+      : bar_(::isatty(STDERR_FILENO) && std::getenv("CI") == nullptr), success_metric_(std::move(success_metric)) {}
 
   void operator()(const TrainProgress& p, const std::string& extra = "") {
     const auto now = std::chrono::steady_clock::now();
@@ -91,7 +92,7 @@ class ProgressReporter {
                     phase_name(p.phase), static_cast<long long>(p.episode),
                     static_cast<long long>(p.episodes_total), rate, eta.c_str(),
                     p.recent_success_rate, p.recent_mean_reward,
-                    p.has_eval ? ("  eval success " + fmt::format("{:.2f}", p.last_eval.at("success_rate").mean)).c_str() : "");
+                    p.has_eval ? ("  eval success " + fmt::format("{:.2f}", p.last_eval.at(success_metric_).mean)).c_str() : "");
     const std::string line = stats + extra;
     if (bar_) {
       const int width = 24, filled = static_cast<int>(frac * width);
@@ -110,6 +111,7 @@ class ProgressReporter {
 
  private:
   bool bar_;
+  std::string success_metric_;
   std::chrono::steady_clock::time_point last_{};
 };
 
@@ -183,10 +185,10 @@ void check_init_from(const ExperimentConfig& cfg, const std::string& source) {
     throw std::invalid_argument("--init-from starts an RL algorithm's networks; learner.algo = " +
                                 cfg.learner.algo + " fits its actors to mu's data from scratch");
   const fs::path path = init_from_checkpoint(source);
-  const FlockingEnv env(cfg.env);
+  const auto env = make_env(cfg);
   Rng rng(0);
-  Learner probe(cfg.learner, env.num_agents(), env.observation_spec().dim(), env.action_spec().dim(),
-                rng, env.observation_spec().set_slice());
+  Learner probe(cfg.learner, env->num_agents(), env->observation_spec().dim(), env->action_spec().dim(),
+                rng, env->observation_spec().set_slice());
   try {
     const CheckpointReader in(path);
     if (!(in.flags() & kResumable))
@@ -309,10 +311,10 @@ void run_train(const TrainOptions& opt) {
   const bool pack = members.size() > 1 || fs::exists(RunDir(members.front().dir).pack());
 
   // every env and mu from its member's config; envs are copied by the trainers
-  std::vector<std::unique_ptr<FlockingEnv>> envs;
+  std::vector<std::unique_ptr<MultiAgentEnv>> envs;
   std::vector<std::unique_ptr<Policy>> mus;
   for (const auto& m : members) {
-    envs.push_back(std::make_unique<FlockingEnv>(m.cfg.env));
+    envs.push_back(make_env(m.cfg));
     mus.push_back(make_policy(m.cfg.train.prior, m.cfg));
   }
 
@@ -388,7 +390,7 @@ void run_train(const TrainOptions& opt) {
   }
   if (pack) console->info("a pack of {} seeds in lock-step, one process", members.size());
 
-  ProgressReporter progress;
+  ProgressReporter progress(success_metric_name(members.front().cfg.entry().episode_spec()));
   std::vector<TrainResult> results;
   if (!pack) {
     results.push_back(trainers.front()->run([&progress](const TrainProgress& p) { progress(p); }, stop));
@@ -444,8 +446,14 @@ void setup_train(CLI::App& app, int argc, char** argv) {
   auto* cmd = app.add_subcommand("train", "train MADDPG, SPA-MARL, an ablation or BC into a run directory");
   cmd->add_option("--algo", opt->algo, "algorithm preset: " + join(algo_names(), " | "))->capture_default_str();
   cmd->add_option("--prior", opt->prior,
-                  "the sub-optimal policy mu of SPA-MARL's targets and BC's data: " + join(prior_names(), " | ") +
-                      " (default: train.prior = " + TrainConfig{}.prior + ")");
+                  "the sub-optimal policy mu of SPA-MARL's targets and BC's data, one of the env's priors: " +
+                      [] {
+                        std::string h;
+                        for (const auto& e : env_entries())
+                          h += (h.empty() ? "" : "; ") + std::string("env ") + e.name + ": " +
+                               join(e.priors, " | ") + " (default " + ExperimentConfig(e.name).train.prior + ")";
+                        return h;
+                      }());
   opt->episodes_flag = cmd->add_option("--episodes", opt->episodes,
                                        "training episodes (default: train.episodes = " +
                                            std::to_string(TrainConfig{}.episodes) + ")");

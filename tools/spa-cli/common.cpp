@@ -4,7 +4,6 @@
 
 #include "core/run_dir.hpp"
 #include "core/run_paths.hpp"
-#include "flocking/flocking_env.hpp"
 #ifdef SPA_HAVE_LEARN
 #include "learn/trained_policy.hpp"
 #endif
@@ -40,6 +39,19 @@ std::string join(const std::vector<std::string>& words, const std::string& separ
   return s;
 }
 
+std::string metric_label(const std::string& metric) {
+  std::string label = metric;
+  std::replace(label.begin(), label.end(), '_', ' ');
+  if (!label.empty() && label[0] >= 'a' && label[0] <= 'z') label[0] = static_cast<char>(label[0] - 'a' + 'A');
+  return label;
+}
+
+std::string lowercase(std::string text) {
+  for (auto& ch : text)
+    if (ch >= 'A' && ch <= 'Z') ch = static_cast<char>(ch - 'A' + 'a');
+  return text;
+}
+
 std::string self_path() {
   std::error_code ec;
   const fs::path p = fs::read_symlink("/proc/self/exe", ec);
@@ -47,30 +59,35 @@ std::string self_path() {
 }
 
 void add_config_flags(CLI::App& cmd, ConfigFlags& flags) {
+  cmd.add_option("--env", flags.env,
+                 "the environment: " + join(env_names(), " | ") +
+                     " (default: the config file's env_name, else flocking; docs/envs.md)");
   cmd.add_option("--preset", flags.preset,
-                 "a named configuration applied over the defaults, before --config and --set: " +
-                     preset_list() +
-                     " (literal: SPEC 2 and 5 as written; see docs/spec-choices.md)");
+                 "a named configuration applied over the defaults, before --config and --set: " + preset_help());
   cmd.add_option("--config", flags.config_file,
-                 "JSON file overriding defaults (sections env, apf, eval, ...; see `config --print-defaults`)");
+                 "JSON file overriding defaults (env_name and sections env, apf, eval, ...; see `config --print-defaults`)");
   cmd.add_option("--env-config", flags.env_config_file, "JSON file overriding env fields only");
   cmd.add_option("--set", flags.overrides, "override one field, e.g. --set env.num_obstacles=5 (repeatable)")
       ->take_all();
 }
 
-ExperimentConfig load_experiment(const ConfigFlags& flags, ExperimentConfig base) {
+ExperimentConfig load_experiment(const ConfigFlags& flags, ExperimentConfig base, bool base_is_run) {
   std::optional<fs::path> file, env_file;
   if (!flags.config_file.empty()) file = flags.config_file;
   if (!flags.env_config_file.empty()) env_file = flags.env_config_file;
-  return load_experiment(file, flags.overrides, env_file, std::move(base), flags.preset);
+  return load_experiment(file, flags.overrides, env_file, std::move(base), flags.preset, flags.env, base_is_run);
+}
+
+std::string policy_help() {
+  std::string help;
+  for (const auto& e : env_entries())
+    help += (help.empty() ? "" : "; ") + std::string("env ") + e.name + ": " + join(e.policy_help, ", ");
+  return help;
 }
 
 void add_policy_flags(CLI::App& cmd, PolicySource& source) {
   cmd.add_option("--policy", source.name,
-                 "built-in policy: apf (the paper's sub-optimal policy), boids, olfati-saber (other "
-                 "flocking controllers, docs/priors.md), still (zero thrust), crash (full thrust "
-                 "into the nearest obstacle seen)")
-      ->capture_default_str();
+                 "built-in policy (default: the env's first prior, apf for flocking): " + policy_help());
   cmd.add_option("--run", source.run_dir, "a training run directory: evaluate its trained actors")->check(path_flag());
   cmd.add_option("--checkpoint", source.checkpoint,
                  "with --run: 'latest' or a checkpoint file name in RUN/checkpoints (episode_NNNNNNNNN.ckpt, ...) or a path")
@@ -97,23 +114,30 @@ LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags) {
     // the run's own config is the base, so the env matches the one it was trained on
     // the fields that followed n in the run follow a --set env.num_agents here
     loaded.config = load_experiment(
-        flags, with_n_rules_restored(experiment_from_json(read_json_file(RunDir(run).config()))));
+        flags, with_n_rules_restored(experiment_from_json(read_json_file(RunDir(run).config()))), true);
 #ifdef SPA_HAVE_LEARN
-    const FlockingEnv env(loaded.config.env);
-    loaded.policy = load_trained_policy(checkpoint_path(source), &env);
+    const auto env = make_env(loaded.config);
+    loaded.policy = load_trained_policy(checkpoint_path(source), env.get());
 #else
     no_learner("--run " + source.run_dir + " (a trained policy)");
 #endif
     loaded.label = loaded.config.learner.algo + "-s" + std::to_string(loaded.config.train.seed);
     return loaded;
   }
-  const auto& names = policy_names();
-  if (std::find(names.begin(), names.end(), source.name) == names.end())
-    throw std::invalid_argument("invalid --policy = " + source.name + ": expected " + policy_list() +
-                                " (or --run DIR)");
   loaded.config = load_experiment(flags);
-  loaded.policy = make_policy(source.name, loaded.config);
-  loaded.label = source.name;
+  const std::string name = source.name.empty() ? loaded.config.entry().priors.front() : source.name;
+  const auto& names = policy_names(loaded.config);
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    std::string owner;
+    for (const auto& e : env_entries())
+      if (owner.empty() && std::find(e.policies.begin(), e.policies.end(), name) != e.policies.end()) owner = e.name;
+    throw std::invalid_argument(
+        "invalid --policy = " + name + ": expected " + choice_list(names) +
+        (loaded.config.env_name() == default_env_name() ? "" : " (the policies of env " + loaded.config.env_name() + ")") +
+        " (or --run DIR)" + (owner.empty() ? "" : "; " + name + " flies env " + owner + " (--env " + owner + ")"));
+  }
+  loaded.policy = make_policy(name, loaded.config);
+  loaded.label = name;
   return loaded;
 }
 

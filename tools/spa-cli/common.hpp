@@ -33,11 +33,17 @@ std::string join_quoted(const std::vector<std::string>& words);
 /// The words with `separator` between them: "a | b | c" for help texts, "a, b, c" for messages.
 std::string join(const std::vector<std::string>& words, const std::string& separator);
 
+/// A metric's name as a figure's label: "success_rate" -> "Success rate".
+std::string metric_label(const std::string& metric);
+/// ASCII lower case.
+std::string lowercase(std::string text);
+
 /// The absolute path of this binary (/proc/self/exe resolved; that name itself if it cannot be).
 std::string self_path();
 
 /// Flags every config-reading subcommand takes.
 struct ConfigFlags {
+  std::string env;                     ///< --env: the registry's env (empty: the file's or flocking)
   std::string preset;                  ///< --preset: a named patch over the defaults
   std::string config_file;             ///< --config: a JSON file with any of the sections
   std::string env_config_file;         ///< --env-config: a JSON file with env fields only
@@ -49,11 +55,15 @@ void add_config_flags(CLI::App& cmd, ConfigFlags& flags);
 /// The check of every path flag (--out, --run, --runs-dir, --resume): not empty, no NUL byte. An
 /// empty --out would otherwise mean the default, and an empty --runs-dir the working directory.
 const CLI::Validator& path_flag();
-ExperimentConfig load_experiment(const ConfigFlags& flags, ExperimentConfig base = {});
+/// The experiment the flags describe over `base` (the defaults of --env's env, or a run's config:
+/// then base_is_run, and an --env naming another env is refused).
+ExperimentConfig load_experiment(const ConfigFlags& flags, ExperimentConfig base = {}, bool base_is_run = false);
+/// --policy's help: every env's built-in policies.
+std::string policy_help();
 
 /// Where a policy comes from: a built-in name ("apf") or a training run directory.
 struct PolicySource {
-  std::string name = "apf";
+  std::string name;  ///< empty: the env's first prior (apf for flocking)
   std::string run_dir;
   std::string checkpoint = "latest";
 };

@@ -9,7 +9,7 @@
 #include <optional>
 
 #include "core/run_dir.hpp"
-#include "flocking/flocking_spec.hpp"
+#include "experiment/flocking_entry.hpp"
 #include "learn/learn_config.hpp"
 #include "sweep_plan.hpp"
 
@@ -129,13 +129,14 @@ Json pool_algorithm(const std::string& algo, const std::vector<RunResults>& resu
 /// The APF controller's entry of results.json: one deterministic controller, one evaluation, so
 /// its spread is over episodes, not seeds.
 Json apf_entry(const SweepManifest& m, const fs::path& dir, std::vector<std::string>& missing, AggregateCsv& csv) {
-  const auto apf = read_evaluation(dir / "apf", m.eval_episodes);
-  if (!apf) missing.push_back("apf");
-  csv.row("apf", apf ? 1 : 0, "episodes", apf ? &*apf : nullptr);
+  const std::string ref = reference_policy(m);
+  const auto apf = read_evaluation(dir / ref, m.eval_episodes);
+  if (!apf) missing.push_back(ref);
+  csv.row(ref, apf ? 1 : 0, "episodes", apf ? &*apf : nullptr);
   return {{"runs", Json::array()},
           {"seeds", Json::array()},
-          {"missing", apf ? Json::array() : Json::array({"apf"})},
-          {"dir", "apf"},
+          {"missing", apf ? Json::array() : Json::array({ref})},
+          {"dir", ref},
           {"stderr_over", "episodes"},
           {"metrics", apf ? to_json(*apf) : Json()}};
 }
@@ -149,7 +150,10 @@ using Ordered = nlohmann::ordered_json;  // marl-eval reads steps and runs in fi
 std::string marl_eval_task(const SweepManifest& m, const fs::path& dir, const std::vector<SweepMember>& members) {
   for (const auto& mb : members) {
     try {
-      const Json env = read_json_file(RunDir(dir / "runs" / mb.name).config()).at("env");
+      const Json doc = read_json_file(RunDir(dir / "runs" / mb.name).config());
+      const Json& env = doc.at("env");
+      const std::string env_name = env_name_of(doc);
+      if (env_name != default_env_name()) return env_name + "-n" + std::to_string(env.at("num_agents").get<int>());
       return "n" + std::to_string(env.at("num_agents").get<int>()) + "-m" +
              std::to_string(env.at("num_obstacles").get<int>());
     } catch (const std::exception&) {
@@ -158,7 +162,9 @@ std::string marl_eval_task(const SweepManifest& m, const fs::path& dir, const st
   }
   // no run trained yet, so no run to export either: the name only has to be a name
   try {
-    const auto env = member_config(m, members.front(), 1).env;
+    const ExperimentConfig c = member_config(m, members.front(), 1);
+    if (c.env_name() != default_env_name()) return c.env_name() + "-n" + std::to_string(c.sections().num_agents());
+    const auto& env = flocking(c).env;
     return "n" + std::to_string(env.num_agents) + "-m" + std::to_string(env.num_obstacles);
   } catch (const std::invalid_argument& e) {
     spdlog::warn("marl-eval export: task named 'unknown': no run has a config.json and {}", e.what());
@@ -235,14 +241,15 @@ MarlEvalExport marl_eval_from(const SweepManifest& m, const fs::path& dir, const
 std::vector<std::string> aggregate_sweep(const SweepManifest& m, const fs::path& dir) {
   const auto results_of_runs = read_run_results(m, dir);
   std::vector<std::string> missing;
-  // every run trains the flocking env: its metrics are the table's columns
-  AggregateCsv csv(flocking_episode_spec().metric_names());
+  // every run trains the sweep's env: its metrics are the table's columns
+  AggregateCsv csv(sweep_metric_names(m));
   Json algorithms = Json::object(), runs = Json::object();
   for (const auto& algo : m.algos) algorithms[algo] = pool_algorithm(algo, results_of_runs, runs, missing, csv);
-  algorithms["apf"] = apf_entry(m, dir, missing, csv);
+  const std::string ref = reference_policy(m);
+  algorithms[ref] = apf_entry(m, dir, missing, csv);
 
   Json order = m.algos;
-  order.push_back("apf");
+  order.push_back(ref);
   const Json results{{"manifest", to_json(m)},   {"eval_episodes", m.eval_episodes}, {"algos", order},
                      {"algorithms", algorithms}, {"runs", runs},                     {"missing", missing}};
   write_file_atomic(dir / "aggregate.csv", csv.text());

@@ -8,7 +8,6 @@
 
 #include "core/run_dir.hpp"
 #include "core/run_paths.hpp"
-#include "flocking/flocking_spec.hpp"
 #include "sweep_plan.hpp"
 
 namespace spa::cli {
@@ -18,17 +17,20 @@ namespace fs = std::filesystem;
 // --- manifest ------------------------------------------------------------------------------
 
 Json to_json(const SweepManifest& m) {
-  return Json{{"algos", m.algos},
-              {"seeds", m.seeds},
-              {"episodes", m.episodes},
-              {"eval_episodes", m.eval_episodes},
-              {"pack", m.pack},
-              {"preset", m.config.preset},
-              {"config_file", m.config.config_file},
-              {"env_config_file", m.config.env_config_file},
-              {"overrides", m.config.overrides},
-              {"init_from", m.init_from},
-              {"spa_cli", m.spa_cli}};
+  Json j{{"algos", m.algos},
+         {"seeds", m.seeds},
+         {"episodes", m.episodes},
+         {"eval_episodes", m.eval_episodes},
+         {"pack", m.pack},
+         {"preset", m.config.preset},
+         {"config_file", m.config.config_file},
+         {"env_config_file", m.config.env_config_file},
+         {"overrides", m.config.overrides},
+         {"init_from", m.init_from},
+         {"spa_cli", m.spa_cli}};
+  // only where one was chosen: a flocking sweep's manifest reads as before the registry
+  if (!m.config.env.empty()) j["env"] = m.config.env;
+  return j;
 }
 
 SweepManifest manifest_from_json(const Json& j, const std::string& where) {
@@ -41,6 +43,7 @@ SweepManifest manifest_from_json(const Json& j, const std::string& where) {
     // manifests written before packs trained every run alone
     m.pack = j.value("pack", 1);
     m.config.preset = j.value("preset", std::string());
+    m.config.env = j.value("env", std::string());
     m.config.config_file = j.at("config_file").get<std::string>();
     m.config.env_config_file = j.at("env_config_file").get<std::string>();
     m.config.overrides = j.at("overrides").get<std::vector<std::string>>();
@@ -129,8 +132,10 @@ bool training_completed(const fs::path& run) {
 std::optional<EvalMetrics> read_evaluation(const fs::path& eval_dir, int episodes) {
   try {
     if (!fs::exists(eval_dir / "metrics.json")) return std::nullopt;
-    EvalMetrics m = metrics_from_json(read_json_file(eval_dir / "metrics.json").at("metrics"),
-                                      flocking_episode_spec().metric_names());
+    // the columns of the evaluated env (its config's env_name: flocking for older files)
+    const Json doc = read_json_file(eval_dir / "metrics.json");
+    const std::string env = env_name_of(doc.contains("config") ? doc.at("config") : Json::object());
+    EvalMetrics m = metrics_from_json(doc.at("metrics"), env_entry(env).episode_spec().metric_names());
     if (m.episodes != episodes) return std::nullopt;
     return m;
   } catch (const std::exception&) {
@@ -172,7 +177,14 @@ std::vector<std::string> pack_of(const fs::path& run) {
 
 // --- child command lines -------------------------------------------------------------------
 
+std::string reference_policy(const SweepManifest& m) { return load_experiment(m.config).entry().priors.front(); }
+
+std::vector<std::string> sweep_metric_names(const SweepManifest& m) {
+  return load_experiment(m.config).entry().episode_spec().metric_names();
+}
+
 void append_config_flags(const ConfigFlags& c, std::vector<std::string>& args) {
+  if (!c.env.empty()) args.insert(args.end(), {"--env", c.env});
   if (!c.preset.empty()) args.insert(args.end(), {"--preset", c.preset});
   if (!c.config_file.empty()) args.insert(args.end(), {"--config", c.config_file});
   if (!c.env_config_file.empty()) args.insert(args.end(), {"--env-config", c.env_config_file});
@@ -221,8 +233,9 @@ std::vector<std::string> evaluate_run_args(const SweepManifest& m, const fs::pat
 }
 
 std::vector<std::string> evaluate_apf_args(const SweepManifest& m, const fs::path& dir, int threads) {
-  std::vector<std::string> args{"evaluate", "--policy", "apf", "--episodes", std::to_string(m.eval_episodes),
-                                "--threads", std::to_string(threads), "--out", (dir / "apf").string(),
+  const std::string ref = reference_policy(m);
+  std::vector<std::string> args{"evaluate", "--policy", ref, "--episodes", std::to_string(m.eval_episodes),
+                                "--threads", std::to_string(threads), "--out", (dir / ref).string(),
                                 "--force"};
   // the same env and APF settings as the runs were trained and evaluated with
   append_config_flags(m.config, args);
@@ -381,10 +394,11 @@ SweepPlan plan_sweep(const SweepManifest& m, const fs::path& dir, const LocalSwe
   for (const auto& pk : packs) schedule_pack(m, dir, pk, threads, states, plan);
 
   // a member counts the APF evaluation as done: it is the aggregation job's
-  if (!plan.whole || read_evaluation(dir / "apf", m.eval_episodes))
+  const std::string ref = reference_policy(m);
+  if (!plan.whole || read_evaluation(dir / ref, m.eval_episodes))
     ++plan.done;
   else
-    plan.apf = SweepTask{SweepTask::kApf, {}, "apf", evaluate_apf_args(m, dir, threads), dir / "logs" / "apf.log"};
+    plan.apf = SweepTask{SweepTask::kApf, {}, ref, evaluate_apf_args(m, dir, threads), dir / "logs" / (ref + ".log")};
 
   // a training and an evaluation per selected run, and the APF evaluation
   plan.total = 1;

@@ -18,6 +18,11 @@ void write_manifest(const std::filesystem::path& dir, const SweepManifest& m);
 
 /// `c` as a child's flags, appended to `args`: --preset, --config, --env-config, one --set each.
 void append_config_flags(const ConfigFlags& c, std::vector<std::string>& args);
+/// The policy a sweep evaluates beside its runs: its env's first prior (flocking: apf), in the
+/// directory of its name.
+std::string reference_policy(const SweepManifest& m);
+/// The columns of the sweep's tables: its env's metrics.
+std::vector<std::string> sweep_metric_names(const SweepManifest& m);
 
 /// Whether RUN/results.json says the training completed (absent or half-written: not).
 bool training_completed(const std::filesystem::path& run);

@@ -196,7 +196,10 @@ void log_plan(const SweepManifest& m, const fs::path& dir, const LocalSweepOptio
     spdlog::info("sweep {}: pack {} alone, {} thread(s)", dir.string(), opt.member, opt.threads_per_run);
   for (std::size_t i = 0; i < plan.members.size(); ++i)
     if (plan.selected[i]) spdlog::info("{}: {}", plan.members[i].name, plan.notes[i]);
-  if (!plan.apf && plan.whole) spdlog::info("apf: skipped: evaluated (apf/metrics.json present)");
+  if (!plan.apf && plan.whole) {
+    const std::string ref = reference_policy(m);
+    spdlog::info("{}: skipped: evaluated ({}/metrics.json present)", ref, ref);
+  }
 }
 
 /// "<n> child process(es)<of> failed:" and one line per failure.

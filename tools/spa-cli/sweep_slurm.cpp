@@ -89,9 +89,10 @@ std::string aggregate_script(const SlurmSweep& sw) {
   a += "# evaluates the APF controller once, then pools the runs' evaluations into aggregate.csv.\n";
   a += "#SBATCH --job-name=spa-sweep-aggregate\n";
   a += task_preamble(sw, "aggregate-%j.out");
-  a += "if [ ! -f \"$sweep/apf/metrics.json\" ]; then\n";
-  a += "  \"$spa_cli\" evaluate --policy apf --episodes " + std::to_string(sw.m.eval_episodes) + " --threads " +
-       sw.threads + " --out \"$sweep/apf\" --force" + join_quoted(apf_flags) + " >>\"$sweep/logs/apf.log\" 2>&1\n";
+  const std::string ref = reference_policy(sw.m);
+  a += "if [ ! -f \"$sweep/" + ref + "/metrics.json\" ]; then\n";
+  a += "  \"$spa_cli\" evaluate --policy " + ref + " --episodes " + std::to_string(sw.m.eval_episodes) + " --threads " +
+       sw.threads + " --out \"$sweep/" + ref + "\" --force" + join_quoted(apf_flags) + " >>\"$sweep/logs/" + ref + ".log\" 2>&1\n";
   a += "fi\n";
   a += "\"$spa_cli\" sweep --out \"$sweep\" --aggregate-only\n";
   return a;

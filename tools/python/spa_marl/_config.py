@@ -1,5 +1,5 @@
-"""The experiment document, the same one spa-cli reads (sections env, apf, boids, olfati_saber,
-eval, learner, train).
+"""The experiment document, the same one spa-cli reads: env_name (the registry's env, flocking by
+default), that env's sections (flocking's env, apf, boids, olfati_saber) and eval, learner, train.
 
 Keys are checked here so that an unknown one raises KeyError naming it; values are checked by
 the C++ validate() of each section, which raises ValueError naming the field, the value and what
@@ -12,13 +12,34 @@ import os
 
 from . import _core
 
-_DEFAULTS = json.loads(_core.defaults_json())
+_ENV_DEFAULTS = {}
+
+
+def env_names():
+    """The registry's environments, in order ("flocking", "mpe-spread", ...)."""
+    return list(_core.env_names())
+
+
+def _defaults_of(env):
+    if env not in _ENV_DEFAULTS:
+        if env not in _core.env_names():
+            raise ValueError(f"invalid env = {env!r}: expected one of {', '.join(_core.env_names())}")
+        doc = json.loads(_core.defaults_json(env))
+        doc.pop("env_name")
+        _ENV_DEFAULTS[env] = doc
+    return _ENV_DEFAULTS[env]
+
+
+_DEFAULTS = _defaults_of("flocking")
 _SECTIONS = tuple(_DEFAULTS)  # apf, boids, env, eval, learner, olfati_saber, train
 
 
-def defaults():
-    """Every section and field with its default (what `spa-cli config --print-defaults` prints)."""
-    return json.loads(json.dumps(_DEFAULTS))
+def defaults(env="flocking"):
+    """Every section and field of `env`'s experiment with its default (what `spa-cli config
+    --print-defaults --env ENV` prints), env_name included."""
+    doc = json.loads(json.dumps(_defaults_of(env)))
+    doc["env_name"] = env
+    return doc
 
 
 def _read(config):
@@ -43,48 +64,72 @@ def _read(config):
     raise TypeError(f"config: expected None, a dict, a JSON file path or a Config, got {type(config).__name__}")
 
 
-def _check_keys(doc):
+def _check_keys(doc, env="flocking"):
+    defaults_ = _defaults_of(env)
+    sections = tuple(defaults_)
+    hint = "" if env == "flocking" else f", env={env!r}"
     for section, fields in doc.items():
-        if section not in _DEFAULTS:
-            raise KeyError(f"unknown config section '{section}': expected one of {', '.join(_SECTIONS)}")
+        if section == "env_name":
+            continue  # checked against the registry by the C++ side
+        if section not in defaults_:
+            raise KeyError(f"unknown config section '{section}'{' of env ' + env if hint else ''}: "
+                           f"expected one of {', '.join(sections)}")
         if not isinstance(fields, dict):
             raise ValueError(f"invalid {section} = {json.dumps(fields)}: expected an object of fields")
         for key in fields:
-            if key not in _DEFAULTS[section]:
-                raise KeyError(f"unknown config key '{section}.{key}' (see spa_marl.defaults()['{section}'])")
+            if key not in defaults_[section]:
+                raise KeyError(f"unknown config key '{section}.{key}' of env {env} "
+                               f"(see spa_marl.defaults({env!r})['{section}'])" if hint else
+                               f"unknown config key '{section}.{key}' (see spa_marl.defaults()['{section}'])")
 
 
-def _qualify(key):
+def _qualify(key, env="flocking"):
     """`num_obstacles` -> ('env', 'num_obstacles'); 'eval.episodes' stays as written."""
     if "." in key:
         section, _, field = key.partition(".")
         return section, field
-    owners = [s for s in _SECTIONS if key in _DEFAULTS[s]]
+    defaults_ = _defaults_of(env)
+    sections = tuple(defaults_)
+    owners = [s for s in sections if key in defaults_[s]]
     if not owners:
-        raise KeyError(f"unknown config key '{key}': not a field of any section ({', '.join(_SECTIONS)})")
+        raise KeyError(f"unknown config key '{key}': not a field of any section ({', '.join(sections)})")
     if len(owners) > 1:
         spelled = " or ".join(f"'{s}.{key}'" for s in owners)
         raise KeyError(f"config key '{key}' is ambiguous: pass {spelled} as **{{'{owners[0]}.{key}': ...}}")
     return owners[0], key
 
 
-def make_config(config=None, preset=None, base=None, **overrides):
-    """A validated config: `base` (a Config; default: the defaults), then the preset, then
-    `config` (a dict, a JSON file path or a Config; only the keys it has), then each override.
-    An override is a field name (`num_obstacles=5`, looked up in the section that has it) or a
-    dotted key (`**{"eval.episodes": 100}`)."""
+def make_config(config=None, preset=None, base=None, env=None, **overrides):
+    """A validated config: `base` (a Config; default: the defaults of `env`, else of the env
+    `config` names, else flocking's), then the preset, then `config` (a dict, a JSON file path or
+    a Config; only the keys it has), then each override. An override is a field name
+    (`num_obstacles=5`, looked up in the section that has it) or a dotted key
+    (`**{"eval.episodes": 100}`)."""
     doc = _read(config)
-    _check_keys(doc)
+    named = doc.get("env_name")
+    if base is not None:
+        base_env = json.loads(base.json()).get("env_name", "flocking")
+        if env is not None and env != base_env:
+            raise ValueError(f"invalid env = {env!r}: the base config's env is {base_env}")
+        env = base_env
+    if env is not None and named is not None and named != env:
+        raise ValueError(f"invalid env = {env!r}: the config names env_name = {named!r}")
+    env = env or named or "flocking"
+    _defaults_of(env)
+    doc["env_name"] = env
+    _check_keys(doc, env)
     for key, value in overrides.items():
-        section, field = _qualify(key)
-        _check_keys({section: {field: None}})
+        section, field = _qualify(key, env)
+        _check_keys({section: {field: None}}, env)
         doc.setdefault(section, {})[field] = value
     for section, fields in doc.items():
+        if section == "env_name":
+            continue
         for key, value in fields.items():
             if isinstance(value, float) and not math.isfinite(value):
                 raise ValueError(f"invalid {section}.{key} = {value}: expected a finite number")
-    if preset is not None and preset not in _core.preset_names():
-        raise ValueError(f"invalid preset = {preset!r}: expected one of {', '.join(_core.preset_names())}")
+    if preset is not None and preset not in _core.preset_names(env):
+        raise ValueError(f"invalid preset = {preset!r}: expected one of {', '.join(_core.preset_names(env)) or 'none'}")
     # NumPy scalars are welcome as values
     text = json.dumps(doc, default=lambda v: v.item() if hasattr(v, "item") else str(v))
     return _core.Config(text, preset or "", base)

@@ -1,5 +1,6 @@
-"""Render modes: "rgb_array" frames come from C++ (environments/flocking/episode_raster.hpp);
-"human" shows them in a Tk window, where a display and tkinter exist."""
+"""Render modes: "rgb_array" frames come from C++ (flocking: environments/flocking/episode_raster.hpp;
+mpe-spread: MPE2's picture, tools/python/env_extras.cpp); "human" shows them in a Tk window, where a
+display and tkinter exist."""
 
 import os
 import sys

@@ -61,10 +61,20 @@ class Box:
         return [seed]
 
     def sample(self, mask=None, probability=None):
-        """One uniform draw in the box (the bounds here are finite)."""
+        """One draw in the box as gymnasium.spaces.Box draws it: uniform where both bounds are
+        finite, low + exponential / high - exponential where one is, normal where neither is."""
         if mask is not None or probability is not None:
             raise ValueError("Box.sample takes no mask or probability")
-        return self.np_random.uniform(self.low, self.high).astype(self.dtype)
+        if self.is_bounded():
+            return self.np_random.uniform(self.low, self.high).astype(self.dtype)
+        rng, low, high = self.np_random, self.low.astype(np.float64), self.high.astype(np.float64)
+        below, above = np.isfinite(low), np.isfinite(high)
+        out = rng.normal(size=self.shape)
+        out = np.where(below & ~above, low + rng.exponential(size=self.shape), out)
+        out = np.where(~below & above, high - rng.exponential(size=self.shape), out)
+        both = below & above
+        out[both] = rng.uniform(low[both], high[both])
+        return out.astype(self.dtype)
 
     def contains(self, x):
         """Whether x has this shape, a dtype that casts to this one safely, and lies in the box

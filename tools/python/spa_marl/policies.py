@@ -1,5 +1,6 @@
-"""Policies from Python: the APF controller, the two reference policies, trained actors loaded
-from a spa-cli run directory, and the evaluator of the paper's seven metrics."""
+"""Policies from Python: the APF controller, every env's hand-written policies, trained actors
+loaded from a spa-cli run directory (of any env), and the evaluator of each env's metrics (the
+paper's seven for flocking)."""
 
 import json
 import os
@@ -11,8 +12,9 @@ from ._config import config_dict, make_config
 
 
 class _PolicyBase:
-    """act(obs) for one env ([n, obs_dim] -> [n, 2]), a batch ([..., n, obs_dim] -> [..., n, 2])
-    or a PettingZoo dict ({agent: [obs_dim]} -> {agent: [2]}). Deterministic."""
+    """act(obs) for one env ([n, obs_dim] -> [n, act_dim]), a batch ([..., n, obs_dim] ->
+    [..., n, act_dim]) or a PettingZoo dict ({agent: [obs_dim]} -> {agent: [act_dim]}).
+    Deterministic."""
 
     def __init__(self, handle, config):
         self._handle = handle
@@ -45,12 +47,13 @@ class ApfPolicy(_PolicyBase):
 
 
 class BuiltinPolicy(_PolicyBase):
-    """A hand-written policy by name, as `spa-cli evaluate --policy NAME`: `apf`, `boids`,
-    `olfati-saber` (the priors, docs/priors.md), `still` (zero thrust) or `crash` (full thrust
-    at the nearest obstacle seen; these two are the reward's reference points)."""
+    """A hand-written policy by name, as `spa-cli evaluate --env ENV --policy NAME`. flocking
+    (the default env): `apf`, `boids`, `olfati-saber` (the priors, docs/priors.md), `still`
+    (zero thrust) or `crash` (full thrust at the nearest obstacle seen; these two are the
+    reward's reference points); mpe-spread: `nearest-landmark`, `assignment`."""
 
-    def __init__(self, name, config=None, preset=None, **overrides):
-        cfg = make_config(config, preset=preset, **overrides)
+    def __init__(self, name, config=None, preset=None, env=None, **overrides):
+        cfg = make_config(config, preset=preset, env=env, **overrides)
         super().__init__(_core.builtin_policy(name, cfg), cfg)
 
 
@@ -119,22 +122,26 @@ def load_policy(run_dir, checkpoint="latest", config=None, **overrides):
 
 
 def evaluate(policy="apf", episodes=None, seed_base=None, threads=None, config=None, preset=None,
-             return_episodes=False, **overrides):
-    """The paper's seven metrics over `episodes` seeded episodes (default eval.episodes = 2500,
-    seeds eval.seed_base + k), exactly as `spa-cli evaluate` computes them.
+             return_episodes=False, env=None, **overrides):
+    """The env's metrics (flocking: the paper's seven) over `episodes` seeded episodes (default
+    eval.episodes = 2500, seeds eval.seed_base + k), exactly as `spa-cli evaluate` computes them.
 
-    `policy`: "apf", "boids", "olfati-saber", "still", "crash", a policy of this package (its config is the base, as with
-    `spa-cli evaluate --run`), or any callable obs [n, obs_dim] -> actions [n, act_dim] (2, or 3 under polar_vector; run on one
-    thread). Returns {"metrics": {name: {"mean", "stderr"}}, "policy": name} like spa-cli's
-    metrics.json, plus per-episode arrays under "episodes" when `return_episodes`."""
+    `policy`: a hand-written policy's name (BuiltinPolicy's: "apf", ... for flocking,
+    "nearest-landmark", "assignment" for mpe-spread), a policy of this package (its config is the
+    base, env included, as with `spa-cli evaluate --run`), or any callable obs [n, obs_dim] ->
+    actions [n, act_dim] (run on one thread). `env`: the registry's env (default: the config's,
+    else flocking). Returns {"metrics": {name: {"mean", "stderr"}}, "policy": name} like
+    spa-cli's metrics.json, plus per-episode arrays under "episodes" when `return_episodes`
+    (seed, outcome, length, return and the env's info columns, each reduced as the metrics
+    reduce it)."""
     if isinstance(policy, str):
-        cfg = make_config(config, preset=preset, **overrides)
+        cfg = make_config(config, preset=preset, env=env, **overrides)
         target, label = _core.builtin_policy(policy, cfg), policy
     elif isinstance(policy, _PolicyBase):
-        cfg = make_config(config, preset=preset, base=policy.config, **overrides)
+        cfg = make_config(config, preset=preset, base=policy.config, env=env, **overrides)
         target, label = policy._handle, policy.name
     elif callable(policy):
-        cfg = make_config(config, preset=preset, **overrides)
+        cfg = make_config(config, preset=preset, env=env, **overrides)
         target, label = policy, getattr(policy, "__name__", "python")
     else:
         raise TypeError(f"policy: expected a name, a spa_marl policy or a callable, got {type(policy).__name__}")

@@ -1,0 +1,10 @@
+# spa::mpe_spread: MPE2's simple_spread_v3 (cooperative navigation), continuous actions
+add_library(spa_mpe_spread
+  mpe_spread_config.cpp
+  mpe_spread_spec.cpp
+  mpe_spread_env.cpp
+  mpe_spread_render.cpp
+)
+add_library(spa::mpe_spread ALIAS spa_mpe_spread)
+target_include_directories(spa_mpe_spread PUBLIC ${PROJECT_SOURCE_DIR}/environments)
+target_link_libraries(spa_mpe_spread PUBLIC spa::core PRIVATE spa_options)

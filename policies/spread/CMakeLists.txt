@@ -1,0 +1,7 @@
+# spa::spread_policies: the simple_spread priors (nearest landmark, one-to-one assignment)
+add_library(spa_spread_policies
+  spread_policies.cpp
+)
+add_library(spa::spread_policies ALIAS spa_spread_policies)
+target_include_directories(spa_spread_policies PUBLIC ${PROJECT_SOURCE_DIR}/policies)
+target_link_libraries(spa_spread_policies PUBLIC spa::core spa::mpe_spread PRIVATE spa_options)

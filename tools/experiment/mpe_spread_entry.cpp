@@ -1,0 +1,84 @@
+// The registry entry of MPE's simple_spread (environments/mpe_spread, docs/envs.md): its section
+// "env" (MpeSpreadConfig) and its priors' section "spread" (the PD law both steer with), the
+// priors nearest-landmark (the sub-optimal one, as APF is for flocking) and assignment (the
+// near-optimal reference), and a picture of an episode.
+
+#include "experiment/builtin_envs.hpp"
+#include "learn/learn_config.hpp"
+#include "mpe_spread/mpe_spread_env.hpp"
+#include "mpe_spread/mpe_spread_spec.hpp"
+#include "spread/spread_policies.hpp"
+#include "mpe_spread/mpe_spread_render.hpp"
+
+namespace spa {
+
+namespace {
+
+struct MpeSpreadSections final : EnvSections {
+  MpeSpreadConfig env;
+  SpreadControllerConfig spread;
+
+  std::unique_ptr<EnvSections> clone() const override { return std::make_unique<MpeSpreadSections>(*this); }
+  std::vector<std::string> section_names() const override { return {"env", "spread"}; }
+  void write(Json& doc) const override {
+    doc["env"] = env;
+    doc["spread"] = spread;
+  }
+  void apply(const std::string& section, const Json& patch) override {
+    if (section == "env") from_json(patch, env);
+    else if (section == "spread") from_json(patch, spread);
+    else throw std::invalid_argument("the mpe-spread env has no section '" + section + "'");
+  }
+  void validate() const override {
+    env.validate();
+    spread.validate();
+  }
+  void resolve() override { env = env.resolved(); }
+  void restore_n_rules() override {
+    // num_landmarks' auto is num_agents: back to auto where it held that, so it follows a new N
+    if (env.num_landmarks && *env.num_landmarks == env.num_agents) env.num_landmarks.reset();
+  }
+  void check_learner(const LearnerConfig& learner) const override {
+    if (learner.network == NetworkKind::kSet && !(env.others_as_set && env.num_agent_neighbors > 0))
+      throw std::invalid_argument(
+          "invalid learner.network = set with env.others_as_set = false or env.num_agent_neighbors = 0: the set "
+          "network reads each agent's k nearest others as a set; set env.num_agent_neighbors = k and "
+          "env.others_as_set = true");
+  }
+  int num_agents() const override { return env.num_agents; }
+  std::unique_ptr<MultiAgentEnv> make_env() const override { return std::make_unique<MpeSpreadEnv>(env); }
+  std::unique_ptr<Policy> make_policy(const std::string& name) const override {
+    if (name == "nearest-landmark") return std::make_unique<NearestLandmarkPolicy>(env, spread);
+    if (name == "assignment") return std::make_unique<AssignmentPolicy>(env, spread);
+    throw std::invalid_argument("the mpe-spread env has no policy '" + name + "'");
+  }
+};
+
+}  // namespace
+
+EnvEntry mpe_spread_env_entry() {
+  EnvEntry e;
+  e.name = "mpe-spread";
+  e.summary = "MPE's simple_spread (cooperative navigation), continuous actions, ported from MPE2";
+  e.defaults = [] { return std::make_unique<MpeSpreadSections>(); };
+  // an episode is 25 steps, not the flocking env's up to 200. 30 000 episodes (750 000 env steps):
+  // SPA-MARL's coverage peaks there and falls after (0.76 -> 0.33 at 60 000, seeds 0-2, the
+  // return flat), measured before this default was set to it and checked on seeds 3-5
+  // (docs/results.md, "A second task")
+  e.default_patch = Json{{"train", {{"prior", "nearest-landmark"}, {"episodes", 30000}, {"eval_every", 1000}}}};
+  e.policies = {"nearest-landmark", "assignment"};
+  e.priors = {"nearest-landmark", "assignment"};
+  e.policy_help = {"nearest-landmark (each agent to its closest landmark: the sub-optimal prior)",
+                   "assignment (a one-to-one matching of agents to landmarks: the near-optimal reference)"};
+  e.reference_label = "nearest-landmark policy";
+  e.episode_spec = mpe_spread_episode_spec;
+  e.render = [](const EnvSections& sections, Policy& policy, std::uint64_t seed, const std::string& title) {
+    MpeSpreadEnv env(dynamic_cast<const MpeSpreadSections&>(sections).env);
+    const SpreadTrace trace = record_spread_episode(env, policy, seed);
+    return RenderedEpisode{render_spread_svg(trace, title), to_json(trace), spread_outcome_name(trace.outcome),
+                           static_cast<int>(trace.steps())};
+  };
+  return e;
+}
+
+}  // namespace spa
