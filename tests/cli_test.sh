@@ -190,6 +190,10 @@ case "$case_name" in
   bad_flag)
     expect 2 "frobnicate" "$cli" evaluate --frobnicate
     expect 2 "subcommand" "$cli"
+    # a mistyped subcommand is named, with the nearest one
+    expect 2 "unknown subcommand 'trian'; did you mean 'train'\?" "$cli" trian --algo spa-marl
+    expect 2 "unknown subcommand 'version'; did you mean '--version'\?" "$cli" version
+    expect 2 "unknown subcommand 'frobnicate' \(subcommands: evaluate, config" "$cli" frobnicate
     no_files ;;
   env_registry)
     # the registry's second env through every torch-free command, and what it refuses
@@ -228,7 +232,7 @@ case "$case_name" in
     grep -q '"env_name": "mpe-spread"' runs/sp/config.json || fail "config.json does not record the env"
     head -1 runs/sp/metrics/eval.csv | grep -q coverage_rate || fail "eval.csv lacks the env's metrics"
     expect 0 "coverage_rate" "$cli" train --resume runs/sp --episodes 400
-    expect 0 "policy spa-marl-s1" "$cli" evaluate --run runs/sp --episodes 30 --out ev
+    expect 0 "policy sp \\(30 episodes\\)" "$cli" evaluate --run runs/sp --episodes 30 --out ev
     expect 2 "the run was trained on env mpe-spread" "$cli" evaluate --run runs/sp --env flocking --out ev2
     [ ! -e ev2 ] || fail "ev2 was written"
     # the same seed, the same bits
@@ -274,6 +278,41 @@ case "$case_name" in
     [ -s runs/r/eval/metrics.json ] || fail "no RUN/eval/metrics.json"
     expect 0 "wrote" "$cli" render --run runs/r --seed 1 --out ep.svg
     ;;
+  resume_flags)
+    # --resume says what it cannot do: a finished run, a smaller budget, flags it cannot honour
+    small=(--set learner.warmup_transitions=100 --set train.eval_every=10 --set train.eval_episodes=4)
+    expect 0 "done" "$cli" train --algo maddpg --episodes 30 --seed 2 --name r --runs-dir runs "${small[@]}"
+    before="$(cat runs/r/results.json runs/r/metrics/*.csv | md5sum)"
+    expect 0 "runs/r is complete \(30 episodes, budget train.episodes = 30\); nothing to resume" "$cli" train --resume runs/r
+    expect 0 "is complete" "$cli" train --resume runs/r --episodes 30
+    [ "$(cat runs/r/results.json runs/r/metrics/*.csv | md5sum)" = "$before" ] || fail "a complete run was rewritten"
+    expect 2 "--episodes 20: r has done 30 episodes already" "$cli" train --resume runs/r --episodes 20
+    expect 2 "--algo is not allowed with it" "$cli" train --resume runs/r --algo spa-marl
+    expect 2 "--prior, --env, --name are not allowed with it" "$cli" train --resume runs/r --prior boids --env flocking --name x
+    expect 2 "--runs-dir, --force are not allowed" "$cli" train --resume runs/r --runs-dir elsewhere --force
+    [ "$(cat runs/r/results.json runs/r/metrics/*.csv | md5sum)" = "$before" ] || fail "a refused resume wrote"
+    expect 0 "done" "$cli" train --resume runs/r --episodes 40
+    grep -q '"episodes": 40' runs/r/results.json || fail "the resumed run did not reach 40 episodes"
+    # BC: --episodes is the prior's episodes it collects, and its log says what BC does
+    expect 0 "behaviour cloning of the prior apf: 5 of its episodes, then 200 fit iterations" "$cli" train --algo bc \
+      --episodes 5 --seed 1 --name bc --runs-dir runs --set train.bc_iterations=200 --set train.bc_eval_every=100 \
+      --set train.eval_episodes=4
+    grep -q '"bc_episodes": 5' runs/bc/config.json || fail "--episodes did not set train.bc_episodes"
+    expect 2 "a BC run's episodes" "$cli" train --resume runs/bc --episodes 9
+    # evaluate names the run by its directory (and the snapshot), refuses --policy beside --run,
+    # and checks --seed-base as typed
+    expect 0 "policy r \(5 episodes\)" "$cli" evaluate --run runs/r --episodes 5 --out ev-r
+    grep -q '"policy": "r"' ev-r/metrics.json || fail "metrics.json does not name the run"
+    expect 0 "policy r@latest.ckpt" "$cli" evaluate --run runs/r --checkpoint runs/r/checkpoints/latest.ckpt \
+      --episodes 5 --out ev-r40
+    expect 2 "--policy apf and --run runs/r name two policies" "$cli" evaluate --policy apf --run runs/r --out ev-x
+    expect 2 "invalid --seed-base = abc: expected a non-negative integer" "$cli" evaluate --seed-base abc --out ev-x
+    [ ! -e ev-x ] || fail "a refused evaluation wrote ev-x"
+    # a pack's own lines are tagged with its algorithm, and its last line names every member
+    expect 0 "\[maddpg\] a pack of 2 seeds" "$cli" train \
+      --algo maddpg --seeds 3,4 --episodes 20 --name pk --runs-dir runs "${small[@]}"
+    grep -q "evaluate each with: for r in runs/pk-s3 runs/pk-s4; do" <<< "$last_out" || fail "the last line omits a member"
+    grep -q "eval after 10 episodes, [0-9]* updates" runs/pk-s3/log.txt || fail "an RL eval line does not count updates" ;;
   pack_train)
     # a pack of three seeds: one run directory each, each byte-identical to its --seed run
     small=(--episodes 40 --set learner.warmup_transitions=100 --set train.eval_every=10

@@ -1,7 +1,7 @@
 # spa-cli cases that train (cli_test.sh, reliability_test.sh, export_test.sh); the torch-free
 # ones are in cli_torch_free_tests.cmake.
 set(SPA_CLI_CASES
-  priors more_agents neighbours_budget set_network plot mpe_spread_train
+  priors more_agents neighbours_budget set_network plot mpe_spread_train resume_flags
   pack_train matd3_resume train_maddpg train_spa-marl train_spa-marl-actor train_spa-marl-critic
   train_naive-spa train_matd3 train_spa-matd3 train_bc)
 foreach(case ${SPA_CLI_CASES})

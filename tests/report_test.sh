@@ -74,6 +74,8 @@ case "$case_name" in
     [ "$(md5sum < "$page")" = "$before" ] || fail "index.html was overwritten"
     expect 0 "reaches the target" "$cli" report sw --out rep --force
     expect 2 "not a sweep directory" "$cli" report sw/runs --out nope
+    expect 2 "is a training run, not a sweep.*spa-cli evaluate --run sw/runs/maddpg-s0" "$cli" report sw/runs/maddpg-s0 --out nope
+    grep -q '<h1>Sweep report: sw (maddpg, spa-marl, env flocking)</h1>' "$page" || fail "the title does not name the sweep's algorithms"
     [ ! -e nope ] || fail "a refused report wrote output"
     rm sw/results.json
     expect 2 "aggregate the sweep first" "$cli" report sw --out nope
@@ -87,6 +89,10 @@ case "$case_name" in
     check_page rep/index.html
     grep -q 'has no checkpoint here' rep/index.html || fail "the missing trajectory is not explained"
     grep -q '<td>0.706<span class="se"> &plusmn; 0.009</span></td>' rep/index.html || fail "APF's success is not 0.706"
+    # bold where a direction is better: success, collision, crossing, reward, flock distance; never
+    # time_steps or force (a run that crashes early has fewer of both)
+    [ "$(grep -o 'class="best"' rep/index.html | wc -l)" -eq 5 ] || fail "not 5 bold cells in Table 1"
+    grep -q "percentage points, the standard error over seeds" <<< "$last_out" || fail "the ± has no unit"
     # the sentence when not every seed beats APF: none of them (15 000 episodes), one of three
     cp -r "$root/docs/results/table1-15k" t15
     expect 0 "for the APF controller it learns from; none of its 3 seeds beats it\.$" "$cli" report t15 --out rep15

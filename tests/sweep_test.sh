@@ -358,12 +358,15 @@ case "$case_name" in
     cmp -s sw/marl_eval.json marl.before || fail "--aggregate-only wrote another marl_eval.json"
     expect 0 "wrote copy.json: 6 run" "$cli" export --marl-eval sw --out copy.json
     cmp -s copy.json sw/marl_eval.json || fail "export --marl-eval wrote another file than the sweep"
-    # an existing file is refused without --force, and left alone
-    expect 2 "sw/marl_eval.json' already exists" "$cli" export --marl-eval sw
+    # without --out beside the sweep's own file, not over it; then an existing file is refused
+    # without --force, and left alone
+    expect 0 "wrote sw/marl_eval_export.json: 6 run" "$cli" export --marl-eval sw
+    cmp -s sw/marl_eval_export.json marl.before || fail "export --marl-eval wrote another file than the sweep"
+    expect 2 "sw/marl_eval_export.json' already exists" "$cli" export --marl-eval sw
     expect 2 "already exists" "$cli" export --marl-eval sw --out copy.json
     cmp -s sw/marl_eval.json marl.before || fail "a refused export changed marl_eval.json"
-    expect 0 "wrote sw/marl_eval.json" "$cli" export --marl-eval sw --force
-    cmp -s sw/marl_eval.json marl.before || fail "export --force wrote another marl_eval.json"
+    expect 0 "wrote sw/marl_eval_export.json" "$cli" export --marl-eval sw --force
+    cmp -s sw/marl_eval_export.json marl.before || fail "export --force wrote another file"
     # a run without its evaluation is left out, with a warning; its algorithm keeps the other
     rm -r sw/runs/maddpg-s0/eval
     expect 0 "leaving out maddpg-s0: no usable evaluation" "$cli" export --marl-eval sw --out part.json

@@ -26,13 +26,15 @@ EpisodeSpec make_spec() {
   s.info = {{"flock_distance", InfoSpec::Reduce::kMeanOverAgentSteps},
             {"force", InfoSpec::Reduce::kSumOverAgentSteps}};
   using Of = MetricSpec::Of;
-  s.metrics = {{"success_rate", Of::kOutcomeRate, static_cast<int>(Outcome::kSuccess)},
-               {"collision_rate", Of::kOutcomeRate, static_cast<int>(Outcome::kCollision)},
-               {"crossing_rate", Of::kOutcomeRate, static_cast<int>(Outcome::kCrossing)},
-               {"reward", Of::kReturn, 0},
-               {"flock_distance", Of::kInfo, kInfoFlockDistance},
-               {"time_steps", Of::kLength, 0},
-               {"force", Of::kInfo, kInfoForce}};
+  using Better = MetricSpec::Better;
+  // fewer steps or less force is no merit of its own (a run that crashes early has both)
+  s.metrics = {{"success_rate", Of::kOutcomeRate, static_cast<int>(Outcome::kSuccess), Better::kHigher},
+               {"collision_rate", Of::kOutcomeRate, static_cast<int>(Outcome::kCollision), Better::kLower},
+               {"crossing_rate", Of::kOutcomeRate, static_cast<int>(Outcome::kCrossing), Better::kLower},
+               {"reward", Of::kReturn, 0, Better::kHigher},
+               {"flock_distance", Of::kInfo, kInfoFlockDistance, Better::kLower},
+               {"time_steps", Of::kLength, 0, Better::kNeither},
+               {"force", Of::kInfo, kInfoForce, Better::kNeither}};
   s.validate();
   return s;
 }

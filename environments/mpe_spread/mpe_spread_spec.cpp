@@ -22,10 +22,11 @@ EpisodeSpec make_spec() {
   s.info = {{"collisions", InfoSpec::Reduce::kSumOverAgentSteps},
             {"min_distance_sum", InfoSpec::Reduce::kMeanOverAgentSteps}};
   using Of = MetricSpec::Of;
-  s.metrics = {{"coverage_rate", Of::kOutcomeRate, static_cast<int>(SpreadOutcome::kCovered)},
-               {"return", Of::kReturn, 0},
-               {"collisions", Of::kInfo, kSpreadCollisions},
-               {"min_distance_sum", Of::kInfo, kSpreadMinDistanceSum}};
+  using Better = MetricSpec::Better;
+  s.metrics = {{"coverage_rate", Of::kOutcomeRate, static_cast<int>(SpreadOutcome::kCovered), Better::kHigher},
+               {"return", Of::kReturn, 0, Better::kHigher},
+               {"collisions", Of::kInfo, kSpreadCollisions, Better::kLower},
+               {"min_distance_sum", Of::kInfo, kSpreadMinDistanceSum, Better::kLower}};
   s.validate();
   return s;
 }

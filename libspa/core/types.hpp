@@ -71,9 +71,13 @@ struct MetricSpec {
     kLength,       ///< steps
     kInfo,         ///< info column `index`, reduced as its InfoSpec says
   };
+  /// Which way is better, for tables that mark the best (a report's bold): more, less, or
+  /// neither (a length, a force: fewer is not better).
+  enum class Better : std::uint8_t { kNeither, kHigher, kLower };
   std::string name;
   Of of = Of::kReturn;
   int index = 0;  ///< the outcome code (kOutcomeRate) or the info column (kInfo); else unused
+  Better better = Better::kNeither;
 };
 
 /// What an env reports besides observations and rewards, and how the evaluator reads it. The

@@ -285,7 +285,11 @@ void TrainingRun::periodic_eval(std::int64_t at) {
     summary += fmt::format("{}{} {:.3f}", k ? ", " : "", state_.last_eval.names[k], m.mean);
   }
   eval_csv_->append(row + "\n");
-  log_->info("eval after {} episodes, {} iterations: {}", state_.episode, state_.iteration, summary);
+  // an RL run counts its updates, BC its fit's iterations
+  if (is_behaviour_cloning(lc_))
+    log_->info("eval after {} episodes, {} iterations: {}", state_.episode, state_.iteration, summary);
+  else
+    log_->info("eval after {} episodes, {} updates: {}", state_.episode, state_.updates, summary);
 }
 
 void TrainingRun::numerical_fault(const std::string& what) {

@@ -35,7 +35,12 @@ void run_evaluate(const EvaluateOptions& opt) {
     require(opt.episodes > 0, "--episodes", opt.episodes, ">= 1");
     flags.overrides.push_back("eval.episodes=" + std::to_string(opt.episodes));
   }
-  if (!opt.seed_base.empty()) flags.overrides.push_back("eval.seed_base=" + opt.seed_base);
+  if (!opt.seed_base.empty()) {
+    // checked as the flag the user typed, not as the --set it becomes
+    const bool digits = opt.seed_base.find_first_not_of("0123456789") == std::string::npos;
+    require(digits && opt.seed_base.size() <= 19, "--seed-base", opt.seed_base, "a non-negative integer below 10^19");
+    flags.overrides.push_back("eval.seed_base=" + opt.seed_base);
+  }
   if (opt.threads_flag->count() > 0) {
     require(opt.threads >= 0, "--threads", opt.threads, ">= 0 (0 = all cores)");
     flags.overrides.push_back("eval.threads=" + std::to_string(opt.threads));

@@ -24,7 +24,7 @@ namespace {
 struct ExportOptions {
   std::string marl_eval;  ///< a sweep directory
   PolicySource source;    ///< source.run_dir: a run directory
-  std::string out;        ///< default DIR/marl_eval.json; required with --run
+  std::string out;        ///< default DIR/marl_eval_export.json (the sweep writes DIR/marl_eval.json itself); required with --run
   bool force = false;
   CLI::Option* checkpoint_flag = nullptr;
 };
@@ -36,7 +36,8 @@ void export_marl_eval(const ExportOptions& opt) {
     throw std::invalid_argument("--marl-eval '" + dir.string() + "': not a sweep directory (no " +
                                 manifest.string() + ")");
   const SweepManifest m = manifest_from_json(read_json_file(manifest), manifest.string());
-  const fs::path out = opt.out.empty() ? dir / "marl_eval.json" : fs::path(opt.out);
+  // not the sweep's own marl_eval.json, which every aggregation rewrites
+  const fs::path out = opt.out.empty() ? dir / "marl_eval_export.json" : fs::path(opt.out);
   prepare_output_file(out, opt.force);
   const MarlEvalExport e = marl_eval_export(m, dir);
   // a file without runs would only break marl-eval later, far from the cause
@@ -86,7 +87,7 @@ void setup_export(CLI::App& app) {
   auto opt = std::make_shared<ExportOptions>();
   auto* cmd = app.add_subcommand("export", "write a sweep for marl-eval, or a run's actors for Python's torch.load");
   cmd->add_option("--marl-eval", opt->marl_eval,
-                  "a sweep directory: write its runs as marl-eval's raw-data JSON (default DIR/marl_eval.json)")
+                  "a sweep directory: write its runs as marl-eval's raw-data JSON (default DIR/marl_eval_export.json; the sweep keeps its own DIR/marl_eval.json)")
       ->check(path_flag());
   cmd->add_option("--run", opt->source.run_dir,
                   "a training run directory: write its actors as a torch.load file (a dict with a state_dict)")
@@ -95,7 +96,7 @@ void setup_export(CLI::App& app) {
                                          "with --run: 'latest' (RUN/checkpoints/latest.ckpt), a file name in RUN/checkpoints "
                                          "or a path")
                              ->capture_default_str();
-  cmd->add_option("--out", opt->out, "file to write (required with --run; default DIR/marl_eval.json)")->check(path_flag());
+  cmd->add_option("--out", opt->out, "file to write (required with --run; default DIR/marl_eval_export.json)")->check(path_flag());
   cmd->add_flag("--force", opt->force, "overwrite --out if it exists");
   cmd->callback([opt]() { run_export(*opt); });
 }

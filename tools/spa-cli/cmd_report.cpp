@@ -306,8 +306,14 @@ std::string text_table(const std::vector<AlgoResult>& algos, const std::optional
 
 Report build_report(const fs::path& dir, const ReportOptions& opt) {
   const fs::path manifest_file = dir / "sweep.json", results_file = dir / "results.json";
-  if (!fs::is_regular_file(manifest_file))
+  if (!fs::is_regular_file(manifest_file)) {
+    if (fs::is_regular_file(RunDir(dir).config()))
+      throw std::invalid_argument("report: '" + dir.string() +
+                                  "' is a training run, not a sweep; report reads a sweep directory (spa-cli sweep "
+                                  "... --out DIR). For one run: spa-cli evaluate --run " + dir.string() +
+                                  " (the metrics) and spa-cli plot " + dir.string() + " --out FIGS (its curves)");
     throw std::invalid_argument("report: '" + dir.string() + "' is not a sweep directory (no sweep.json)");
+  }
   if (!fs::is_regular_file(results_file))
     throw std::invalid_argument("report: '" + results_file.string() +
                                 "' is missing; aggregate the sweep first (spa-cli sweep --out " + dir.string() +
@@ -385,7 +391,7 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
                                                       return a.algo == best;
                                                     }) - algos.begin())];
     summary = fmt::format("{} {} in {:.1f} % of {} evaluation episodes (mean over {} seed{}, "
-                          "± {:.1f})",
+                          "± {:.1f} percentage points, the standard error over seeds)",
                           best, e.goal, 100.0 * best_success, m.eval_episodes, seeds, seeds == 1 ? "" : "s",
                           100.0 * b.pooled->at(e.success).stderr_);
     if (apf) {
@@ -410,24 +416,28 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
   // --- the page ---------------------------------------------------------------------------
   std::string h;
   h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
-  h += "<title>spa-marl report: " + esc(dir.filename().string()) + "</title>\n";
+  h += "<title>Sweep report: " + esc(dir.filename().string()) + "</title>\n";
   h += "<style>" + std::string(kStyle) + "</style>\n</head>\n<body>\n";
-  h += "<h1>spa-marl sweep: " + esc(dir.filename().string()) + "</h1>\n";
+  h += "<h1>Sweep report: " + esc(dir.filename().string()) + " (" + esc(join(m.algos, ", ")) + ", env " +
+       esc(load_experiment(m.config).env_name()) + ")</h1>\n";
   h += "<p class=\"summary\" id=\"summary\">" + esc(summary) + "</p>\n";
 
   // Table 1
   h += "<h2 id=\"table1\">Results (the paper's Table 1 layout)</h2>\n";
   h += fmt::format("<p class=\"note\">Each learner: mean &plusmn; standard error over its seeds of the per-seed "
                    "means, each over {} evaluation episodes (seeds {}..). The {} is deterministic and "
-                   "evaluated once: its &plusmn; is over episodes. Bold: the best learner in the column.</p>\n",
+                   "evaluated once: its &plusmn; is over episodes. Bold: the best learner in the column, where more (success, return) or less (failures, distances) is better; a length or a force has none.</p>\n",
                    m.eval_episodes, eval_seed_base(m), esc(e.label));
   h += "<table id=\"table1-data\">\n<tr><th>method</th><th>seeds</th>";
   for (const auto& n : names) h += "<th>" + esc(n) + "</th>";
   h += "</tr>\n";
-  // the best learner per column: highest success and reward, lowest of the rest
+  // the best learner per column, where the spec says which way is better (not for a length or a
+  // force, where fewer is no merit)
   std::map<std::string, std::string> best_in;
-  for (const auto& n : names) {
-    const bool high = n == e.success || n == e.ret;
+  for (const auto& spec_metric : load_experiment(m.config).entry().episode_spec().metrics) {
+    const std::string& n = spec_metric.name;
+    if (spec_metric.better == MetricSpec::Better::kNeither) continue;
+    const bool high = spec_metric.better == MetricSpec::Better::kHigher;
     double v = high ? -1e300 : 1e300;
     for (const auto& a : algos)
       if (a.pooled && (high ? a.pooled->at(n).mean > v : a.pooled->at(n).mean < v)) {

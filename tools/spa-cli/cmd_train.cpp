@@ -42,6 +42,8 @@ struct TrainOptions {
   CLI::Option* env_steps_flag = nullptr;
   CLI::Option* threads_flag = nullptr;
   CLI::Option* name_flag = nullptr;
+  CLI::Option* algo_flag = nullptr;
+  CLI::Option* runs_dir_flag = nullptr;
   ConfigFlags config;
   std::string name;           ///< empty: <algo>-s<seed>-<timestamp>
   std::string runs_dir = "runs";
@@ -127,6 +129,8 @@ struct Member {
   ExperimentConfig cfg;
   fs::path dir;
   std::shared_ptr<spdlog::logger> log;
+  std::int64_t done_episodes = 0;  ///< resumed: the episodes its results.json records
+  bool completed = false;          ///< resumed: finished, and no budget flag raises it
 };
 
 /// A pack's progress as one line: the slowest seed's episodes, the pack's rate, every seed's
@@ -224,7 +228,9 @@ std::vector<Member> fresh_members(const TrainOptions& opt) {
     flags.overrides.insert(flags.overrides.begin(), "learner.algo=" + opt.algo);
     if (opt.episodes_flag->count() > 0) {
       require(opt.episodes > 0, "--episodes", opt.episodes, ">= 1");
-      flags.overrides.push_back("train.episodes=" + std::to_string(opt.episodes));
+      // behaviour cloning's episodes are those of mu it collects (then train.bc_iterations fit)
+      const char* key = opt.algo == "bc" ? "train.bc_episodes=" : "train.episodes=";
+      flags.overrides.push_back(key + std::to_string(opt.episodes));
     }
     if (opt.env_steps_flag->count() > 0) {
       require(opt.env_steps > 0, "--env-steps", opt.env_steps, ">= 1");
@@ -265,11 +271,25 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
   if (dir.filename().empty()) dir = dir.parent_path();
   if (!fs::exists(RunDir(dir).config()))
     throw std::invalid_argument("--resume " + opt.resume + ": not a run directory (no config.json)");
-  if (!opt.config.config_file.empty() || !opt.config.overrides.empty() || !opt.config.preset.empty() ||
-      !opt.seed.empty() || !opt.init_from.empty() ||
-      !opt.seeds.empty())
-    throw std::invalid_argument("--resume continues a run with its own config.json; "
-                                "only --episodes, --env-steps and --threads may change");
+  // every flag that would change what the run is: refused, not silently ignored
+  std::vector<std::string> refused;
+  if (opt.algo_flag->count() > 0) refused.push_back("--algo");
+  if (!opt.prior.empty()) refused.push_back("--prior");
+  if (!opt.config.env.empty()) refused.push_back("--env");
+  if (!opt.config.preset.empty()) refused.push_back("--preset");
+  if (!opt.config.config_file.empty()) refused.push_back("--config");
+  if (!opt.config.env_config_file.empty()) refused.push_back("--env-config");
+  if (!opt.config.overrides.empty()) refused.push_back("--set");
+  if (!opt.seed.empty()) refused.push_back("--seed");
+  if (!opt.seeds.empty()) refused.push_back("--seeds");
+  if (!opt.init_from.empty()) refused.push_back("--init-from");
+  if (opt.name_flag->count() > 0) refused.push_back("--name");
+  if (opt.runs_dir_flag->count() > 0) refused.push_back("--runs-dir");
+  if (opt.force) refused.push_back("--force");
+  if (!refused.empty())
+    throw std::invalid_argument("--resume continues a run with its own config.json; " + join(refused, ", ") +
+                                (refused.size() == 1 ? " is" : " are") +
+                                " not allowed with it (only --episodes, --env-steps and --threads may change)");
   std::vector<fs::path> dirs = {dir};
   if (fs::exists(RunDir(dir).pack())) {
     // a pack is resumed whole, from any of its members
@@ -292,6 +312,24 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
     Member m;
     m.dir = d;
     m.cfg = experiment_from_json(read_json_file(RunDir(d).config()));
+    // what the run has done (results.json, written when it stopped; absent after a kill)
+    if (fs::is_regular_file(RunDir(d).results())) {
+      const Json done = read_json_file(RunDir(d).results());
+      m.done_episodes = done.value("episodes", std::int64_t{0});
+      m.completed = done.value("status", std::string()) == "completed";
+    }
+    if (opt.episodes_flag->count() > 0 && is_behaviour_cloning(m.cfg.learner))
+      throw std::invalid_argument("--resume " + opt.resume + " --episodes: a BC run's episodes (train.bc_episodes, " +
+                                  std::to_string(m.cfg.train.bc_episodes) +
+                                  ") are collected before its fit and cannot grow; it resumes its fit as it is");
+    if (opt.episodes_flag->count() > 0 && opt.episodes < m.done_episodes)
+      throw std::invalid_argument("--resume " + opt.resume + " --episodes " + std::to_string(opt.episodes) + ": " +
+                                  d.filename().string() + " has done " + std::to_string(m.done_episodes) +
+                                  " episodes already; a resumed run goes on from there (give --episodes above " +
+                                  std::to_string(m.done_episodes) + ")");
+    const bool raised = (opt.episodes_flag->count() > 0 && opt.episodes > m.cfg.train.episodes) ||
+                        (opt.env_steps_flag->count() > 0 && opt.env_steps > m.cfg.train.env_steps);
+    m.completed = m.completed && !raised;
     if (opt.episodes_flag->count() > 0) m.cfg.train.episodes = opt.episodes;
     if (opt.env_steps_flag->count() > 0) m.cfg.train.env_steps = opt.env_steps;
     if (opt.threads_flag->count() > 0) m.cfg.train.threads = opt.threads;
@@ -308,6 +346,14 @@ void run_train(const TrainOptions& opt) {
   cpu_isa();
   const bool resuming = !opt.resume.empty();
   std::vector<Member> members = resuming ? resumed_members(opt) : fresh_members(opt);
+  if (resuming && std::all_of(members.begin(), members.end(), [](const Member& m) { return m.completed; })) {
+    // nothing left to train: said, and nothing is touched (no re-evaluation, no rewritten file)
+    for (const auto& m : members)
+      spdlog::info("{} is complete ({} episodes, budget train.episodes = {}); nothing to resume: give --episodes "
+                   "above {} (or --env-steps) to train it further",
+                   m.dir.string(), m.done_episodes, m.cfg.train.episodes, m.cfg.train.episodes);
+    return;
+  }
   const bool pack = members.size() > 1 || fs::exists(RunDir(members.front().dir).pack());
 
   // every env and mu from its member's config; envs are copied by the trainers
@@ -344,8 +390,20 @@ void run_train(const TrainOptions& opt) {
     }
   }
   // each run logs into its own log.txt; in a pack through its own logger, its seed on every line
-  auto console = spdlog::default_logger();
-  // a pack's console lines carry the logger's name: s<seed>, or spa for the command itself
+  // a pack's console lines carry the logger's name: s<seed>, or the algorithm for the pack's own
+  // lines (a default logger of that name over the same sinks while the pack trains)
+  const auto previous = spdlog::default_logger();
+  auto console = previous;
+  if (pack) {
+    console = std::make_shared<spdlog::logger>(members.front().cfg.learner.algo, previous->sinks().begin(),
+                                               previous->sinks().end());
+    console->set_level(previous->level());
+    spdlog::set_default_logger(console);
+  }
+  struct DefaultLoggerGuard {
+    std::shared_ptr<spdlog::logger> previous;
+    ~DefaultLoggerGuard() { spdlog::set_default_logger(previous); }
+  } default_guard{previous};
   if (pack)
     for (auto& sink : console->sinks()) sink->set_pattern("[%H:%M:%S] [%^%l%$] [%n] %v");
   std::vector<std::shared_ptr<spdlog::sinks::basic_file_sink_mt>> files;
@@ -372,10 +430,13 @@ void run_train(const TrainOptions& opt) {
     const Member& m = members[k];
     auto& log = m.log ? m.log : console;
     log->info("{} run directory: {}", resuming ? "resuming" : "training", m.dir.string());
-    log->info("algo {} (critic target {}, actor loss {}), {} episodes, seed {}, prior {}", m.cfg.learner.algo,
-              critic_target_name(m.cfg.learner.critic_target), actor_loss_name(m.cfg.learner.actor_loss),
-              is_behaviour_cloning(m.cfg.learner) ? m.cfg.train.bc_episodes : m.cfg.train.episodes,
-              m.cfg.train.seed, m.cfg.train.prior);
+    if (is_behaviour_cloning(m.cfg.learner))
+      log->info("algo bc (behaviour cloning of the prior {}: {} of its episodes, then {} fit iterations), seed {}",
+                m.cfg.train.prior, m.cfg.train.bc_episodes, m.cfg.train.bc_iterations, m.cfg.train.seed);
+    else
+      log->info("algo {} (critic target {}, actor loss {}), {} episodes, seed {}, prior {}", m.cfg.learner.algo,
+                critic_target_name(m.cfg.learner.critic_target), actor_loss_name(m.cfg.learner.actor_loss),
+                m.cfg.train.episodes, m.cfg.train.seed, m.cfg.train.prior);
     trainers.push_back(std::make_unique<Trainer>(m.cfg.learner, m.cfg.train, *envs[k], *mus[k], m.dir));
     if (m.log) trainers.back()->set_logger(m.log);
     if (!resuming && !opt.init_from.empty())
@@ -431,7 +492,13 @@ void run_train(const TrainOptions& opt) {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   spdlog::info("peak resident memory of this process: {:.1f} MiB", static_cast<double>(usage.ru_maxrss) / 1024.0);
-  spdlog::info("evaluate {} with: spa-cli evaluate --run {}", pack ? "each" : "it", members.front().dir.string());
+  if (!pack) {
+    spdlog::info("evaluate it with: spa-cli evaluate --run {}", members.front().dir.string());
+  } else {
+    std::string dirs;
+    for (const auto& m : members) dirs += (dirs.empty() ? "" : " ") + shell_quote(m.dir.string());
+    spdlog::info("evaluate each with: for r in {}; do spa-cli evaluate --run \"$r\"; done", dirs);
+  }
 }
 
 std::string quote_command(int argc, char** argv) {
@@ -444,7 +511,7 @@ void setup_train(CLI::App& app, int argc, char** argv) {
   auto opt = std::make_shared<TrainOptions>();
   opt->command_line = quote_command(argc, argv);
   auto* cmd = app.add_subcommand("train", "train MADDPG, SPA-MARL, an ablation or BC into a run directory");
-  cmd->add_option("--algo", opt->algo, "algorithm preset: " + join(algo_names(), " | "))->capture_default_str();
+  opt->algo_flag = cmd->add_option("--algo", opt->algo, "algorithm preset: " + join(algo_names(), " | "))->capture_default_str();
   cmd->add_option("--prior", opt->prior,
                   "the sub-optimal policy mu of SPA-MARL's targets and BC's data, one of the env's priors: " +
                       [] {
@@ -456,7 +523,9 @@ void setup_train(CLI::App& app, int argc, char** argv) {
                       }());
   opt->episodes_flag = cmd->add_option("--episodes", opt->episodes,
                                        "training episodes (default: train.episodes = " +
-                                           std::to_string(TrainConfig{}.episodes) + ")");
+                                           std::to_string(TrainConfig{}.episodes) +
+                                           "; with --algo bc, the prior's episodes it collects: "
+                                           "train.bc_episodes)");
   opt->env_steps_flag = cmd->add_option(
       "--env-steps", opt->env_steps,
       "a budget in env steps besides --episodes: training ends with the episode that reaches it "
@@ -472,7 +541,7 @@ void setup_train(CLI::App& app, int argc, char** argv) {
   opt->name_flag = cmd->add_option("--name", opt->name,
                                    "run name, one path component of letters, digits, '.', '_', '-' (default: "
                                    "<algo>-s<seed>-<date>-<time>; with --seeds, <name>-s<seed>)");
-  cmd->add_option("--runs-dir", opt->runs_dir, "where run directories go")->check(path_flag())->capture_default_str();
+  opt->runs_dir_flag = cmd->add_option("--runs-dir", opt->runs_dir, "where run directories go")->check(path_flag())->capture_default_str();
   cmd->add_option("--resume", opt->resume,
                   "continue the run in this directory from its latest checkpoint (a pack's member: "
                   "the whole pack)")

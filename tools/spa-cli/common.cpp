@@ -108,6 +108,9 @@ fs::path checkpoint_path(const PolicySource& source) {
 LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags) {
   LoadedPolicy loaded;
   if (!source.run_dir.empty()) {
+    if (!source.name.empty())
+      throw std::invalid_argument("--policy " + source.name + " and --run " + source.run_dir +
+                                  " name two policies; give one (--run evaluates the run's trained actors)");
     const fs::path run(source.run_dir);
     if (!fs::exists(RunDir(run).config()))
       throw std::invalid_argument("--run " + source.run_dir + ": not a run directory (no config.json)");
@@ -121,7 +124,11 @@ LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags) {
 #else
     no_learner("--run " + source.run_dir + " (a trained policy)");
 #endif
-    loaded.label = loaded.config.learner.algo + "-s" + std::to_string(loaded.config.train.seed);
+    // the run's own name (its directory), and the snapshot when it is not the latest
+    fs::path name = fs::absolute(run).lexically_normal();
+    if (name.filename().empty()) name = name.parent_path();
+    loaded.label = name.filename().string() +
+                   (source.checkpoint == "latest" ? "" : "@" + fs::path(source.checkpoint).filename().string());
     return loaded;
   }
   loaded.config = load_experiment(flags);

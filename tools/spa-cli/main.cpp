@@ -6,10 +6,52 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "interrupt.hpp"
+
+namespace {
+
+/// Levenshtein distance: how many single-letter edits turn a into b.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+/// The first word when it is no subcommand: named, with the nearest subcommand (or flag) to try,
+/// instead of CLI11's "A subcommand is required".
+std::string unknown_subcommand(const CLI::App& app, const std::string& word) {
+  std::vector<std::string> names;
+  for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(sub->get_name());
+  if (std::find(names.begin(), names.end(), word) != names.end()) return "";
+  std::string list, nearest;
+  std::size_t best = 3;  // two edits at most make a suggestion
+  for (const auto& n : names) {
+    list += (list.empty() ? "" : ", ") + n;
+    const std::size_t d = edit_distance(word, n);
+    if (d < best) best = d, nearest = n;
+  }
+  for (const char* flag : {"version", "help"})
+    if (word == flag) nearest = std::string("--") + flag;
+  return "unknown subcommand '" + word + "'" + (nearest.empty() ? "" : "; did you mean '" + nearest + "'?") +
+         " (subcommands: " + list + "; spa-cli --help)";
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   auto console = spdlog::stderr_color_mt("spa");
@@ -17,7 +59,8 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(console);
   spdlog::cfg::load_env_levels();
 
-  CLI::App app{"spa-cli: SPA-MARL flocking control — train, evaluate, render, sweep, plot, export"};
+  CLI::App app{"spa-cli: SPA-MARL flocking control and other tasks — train, evaluate, render, sweep, plot, "
+               "report, export, config"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "spa-cli 0.1.0");
   spa::cli::setup_evaluate(app);
@@ -29,6 +72,13 @@ int main(int argc, char** argv) {
   spa::cli::setup_export(app);
   spa::cli::setup_report(app, argc, argv);
 
+  if (argc >= 2 && argv[1][0] != '-') {
+    const std::string message = unknown_subcommand(app, argv[1]);
+    if (!message.empty()) {
+      spdlog::error("{}", message);
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -231,7 +231,8 @@ MarlEvalExport marl_eval_from(const SweepManifest& m, const fs::path& dir, const
   Ordered task = Ordered::object();
   task[marl_eval_task(m, dir, members)] = std::move(algorithms);
   Ordered doc = Ordered::object();
-  doc["spa-flocking"] = std::move(task);
+  // the environment's name in marl-eval's layout: spa-flocking, spa-mpe-spread
+  doc["spa-" + load_experiment(m.config).env_name()] = std::move(task);
   result.text = doc.dump(2) + "\n";
   return result;
 }
