@@ -282,6 +282,8 @@ case "$case_name" in
     # --resume says what it cannot do: a finished run, a smaller budget, flags it cannot honour
     small=(--set learner.warmup_transitions=100 --set train.eval_every=10 --set train.eval_episodes=4)
     expect 0 "done" "$cli" train --algo maddpg --episodes 30 --seed 2 --name r --runs-dir runs "${small[@]}"
+    # the first progress line comes before any update: no ETA from the warm-up's rate
+    grep -q "train 1/30 ep .* ETA estimating" <<< "$last_out" || fail "the first progress line gives an ETA: $last_out"
     before="$(cat runs/r/results.json runs/r/metrics/*.csv | md5sum)"
     expect 0 "runs/r is complete \(30 episodes, budget train.episodes = 30\); nothing to resume" "$cli" train --resume runs/r
     expect 0 "is complete" "$cli" train --resume runs/r --episodes 30

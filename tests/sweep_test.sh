@@ -122,6 +122,10 @@ case "$case_name" in
     # by default each algorithm's seeds train together: one train child per algorithm
     expect 0 "9/9 done" "$cli" sweep --algos spa-marl,maddpg --seeds 0,1 --jobs 2 --out sw "${tiny[@]}"
     check_aggregate sw
+    # it ends with the aggregate as a table, not only file names
+    grep -qE "^spa-marl +2 +[0-9.]+ \([0-9.]+\)" <<< "$last_out" && grep -qE "^apf +1 " <<< "$last_out" &&
+      grep -q "standard error: over seeds for a learner, over episodes for apf" <<< "$last_out" ||
+      fail "the sweep does not print its aggregate table: $last_out"
     [ -s sw/sweep.json ] && [ -s sw/apf/metrics.json ] || fail "no manifest or APF evaluation"
     grep -q '"pack": 2' sw/sweep.json || fail "the manifest does not record packs of 2"
     for a in spa-marl maddpg; do
@@ -155,6 +159,11 @@ case "$case_name" in
     expect 2 "another sweep \(pack = 2 there, 1 now\)" \
       "$cli" sweep --algos spa-marl,maddpg --seeds 0,1 --pack 1 --out sw "${tiny[@]}"
     expect 2 "invalid --pack = -1" "$cli" sweep --algos spa-marl --seeds 0 --pack -1 --out bad
+    # a progress line per running training on the console (every SPA_SWEEP_PROGRESS_S seconds)
+    expect 0 "done" env SPA_SWEEP_PROGRESS_S=0.2 "$cli" sweep --algos maddpg --seeds 7 --jobs 1 --out sw-progress \
+      --episodes 1500 --eval-episodes 5 --set train.eval_every=500 --threads-per-run 1
+    grep -qE "\[0/[0-9]+ done\] maddpg-s7: train [0-9]+/1500 ep" <<< "$last_out" ||
+      fail "no progress line of the running training: $last_out"
     ;;
   curriculum)
     # one stage of a curriculum over n: each run of a set-network sweep at n = 5 starts from its

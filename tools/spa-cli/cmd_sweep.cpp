@@ -153,6 +153,7 @@ void run_aggregate_only(const SweepOptions& opt) {
               (dir / "marl_eval.json").string() + "\n")
                  .c_str(),
              stdout);
+  std::fputs(aggregate_table(dir).c_str(), stdout);
   if (!missing.empty()) {
     std::string names;
     for (const auto& n : missing) names += (names.empty() ? "" : ", ") + n;

@@ -82,7 +82,7 @@ class ProgressReporter {
     if (bar_ ? since < 0.2 && !finished : since < 10.0 && !finished) return;
     last_ = now;
     const double frac = total > 0 ? std::min(1.0, done / total) : 0.0;
-    const std::string eta = format_duration(rate > 0 ? (total - done) / rate : NAN);
+    const std::string eta = fit ? format_duration(rate > 0 ? (total - done) / rate : NAN) : training_eta(p, now, finished);
     char stats[256];
     if (fit)
       std::snprintf(stats, sizeof stats, "%s %lld/%lld it  %.0f it/s  ETA %s  loss %.4g",
@@ -112,7 +112,26 @@ class ProgressReporter {
   }
 
  private:
+  /// An RL run's remaining time at the rate since its updates began: the episodes before them
+  /// (the warm-up, no update) run many times faster, and an ETA from them is far too short.
+  /// "estimating" until a second of updates has passed.
+  std::string training_eta(const TrainProgress& p, std::chrono::steady_clock::time_point now, bool finished) {
+    if (finished) return format_duration(0.0);
+    if (p.updates > 0 && !updating_) {
+      updating_ = true;
+      updates_from_ = now;
+      updates_from_episode_ = p.episode;
+    }
+    const double seconds = updating_ ? std::chrono::duration<double>(now - updates_from_).count() : 0.0;
+    const double episodes = static_cast<double>(p.episode - updates_from_episode_);
+    if (!updating_ || seconds < 1.0 || episodes <= 0.0) return "estimating";
+    return format_duration(static_cast<double>(p.episodes_total - p.episode) * seconds / episodes);
+  }
+
   bool bar_;
+  bool updating_ = false;
+  std::chrono::steady_clock::time_point updates_from_{};
+  std::int64_t updates_from_episode_ = 0;
   std::string success_metric_;
   std::chrono::steady_clock::time_point last_{};
 };

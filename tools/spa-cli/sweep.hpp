@@ -105,6 +105,9 @@ std::string write_slurm_scripts(const SweepManifest& m, const std::filesystem::p
 /// present. Returns the runs (and "apf") that had no usable evaluation; they are listed in
 /// results.json as missing.
 std::vector<std::string> aggregate_sweep(const SweepManifest& m, const std::filesystem::path& dir);
+/// DIR/aggregate.csv as a table for a terminal: a row per algorithm and the reference policy,
+/// each metric's mean and (standard error), the error's basis named.
+std::string aggregate_table(const std::filesystem::path& dir);
 
 /// The sweep's runs in marl-eval's raw-data layout (docs/sweeps.md, "marl_eval.json"):
 /// {"spa-flocking": {"n<agents>-m<obstacles>": {algo: {"run_<k>": {"step_<j>": {"step_count":

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <fstream>
 #include <cstdlib>
 #include <optional>
 
@@ -261,6 +262,36 @@ std::vector<std::string> aggregate_sweep(const SweepManifest& m, const fs::path&
 
 MarlEvalExport marl_eval_export(const SweepManifest& m, const fs::path& dir) {
   return marl_eval_from(m, dir, read_run_results(m, dir));
+}
+
+std::string aggregate_table(const fs::path& dir) {
+  std::ifstream in(dir / "aggregate.csv");
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::size_t start = 0;
+    for (std::size_t end; (end = line.find(',', start)) != std::string::npos; start = end + 1)
+      cells.push_back(line.substr(start, end - start));
+    cells.push_back(line.substr(start));
+    rows.push_back(std::move(cells));
+  }
+  if (rows.size() < 2 || rows.front().size() < 5) return "";
+  // columns: algo, runs, se_over, then each metric and its _se
+  const auto& head = rows.front();
+  std::string t = fmt::format("{:<18} {:>5}", "method", "runs");
+  for (std::size_t c = 3; c + 1 < head.size(); c += 2) t += fmt::format(" {:>20}", head[c]);
+  t += "\n";
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    const auto& row = rows[r];
+    if (row.size() != head.size()) continue;
+    t += fmt::format("{:<18} {:>5}", row[0], row[1]);
+    for (std::size_t c = 3; c + 1 < row.size(); c += 2) {
+      const double mean = std::strtod(row[c].c_str(), nullptr), se = std::strtod(row[c + 1].c_str(), nullptr);
+      t += row[c].empty() ? fmt::format(" {:>20}", "-") : fmt::format(" {:>20}", fmt::format("{:.3f} ({:.3f})", mean, se));
+    }
+    t += "\n";
+  }
+  return t + "mean (standard error: over seeds for a learner, over episodes for " + rows.back()[0] + ")\n";
 }
 
 }  // namespace spa::cli

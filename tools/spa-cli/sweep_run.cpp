@@ -5,9 +5,12 @@
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <fstream>
+
 #include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <deque>
@@ -158,11 +161,51 @@ void finish_child(Jobs& jobs, const Running& r, int status, const std::function<
 
 /// Runs `jobs.ready`, at most `parallel` children at a time, until nothing is left to start and
 /// every child has exited; after a signal, starts nothing more and waits for the children.
+/// The last progress line ("train 1200/30000 ep ...") a child wrote to its log, or "" when none
+/// yet: read from the log's tail only.
+std::string last_progress_line(const fs::path& log) {
+  std::ifstream in(log, std::ios::binary);
+  if (!in) return "";
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  const std::streamoff from = std::max<std::streamoff>(0, size - 4096);
+  in.seekg(from);
+  std::string tail(static_cast<std::size_t>(size - from), '\0');
+  in.read(tail.data(), static_cast<std::streamsize>(tail.size()));
+  std::string last;
+  std::size_t start = 0;
+  for (std::size_t end = tail.find('\n'); end != std::string::npos; start = end + 1, end = tail.find('\n', start)) {
+    const std::string line = tail.substr(start, end - start);
+    const auto at = line.find("] train ");
+    if (at != std::string::npos) last = line.substr(at + 2);
+  }
+  return last;
+}
+
+/// Every running training's last progress line on the console, one line each.
+void log_progress(const Jobs& jobs) {
+  for (const auto& [pid, r] : jobs.running) {
+    (void)pid;
+    if (r.task.kind != SweepTask::kTrain && r.task.kind != SweepTask::kResume) continue;
+    const std::string line = last_progress_line(r.task.log);
+    if (!line.empty()) spdlog::info("[{}/{} done] {}: {}", jobs.done, jobs.total, r.task.label, line);
+  }
+}
+
 void run_jobs(Jobs& jobs, int parallel, const std::atomic<bool>& stop,
               const std::function<SweepTask(int)>& evaluation_of) {
   const std::string self = self_path();
+  // a line per running training every 30 s (SPA_SWEEP_PROGRESS_S: another interval), so the
+  // console shows more than starts and ends
+  const char* every = std::getenv("SPA_SWEEP_PROGRESS_S");
+  const auto kProgressEvery = std::chrono::duration<double>(every ? std::max(0.1, std::atof(every)) : 30.0);
+  auto last_progress = std::chrono::steady_clock::now();
   for (;;) {
     if (stop.load()) forward_interrupt(jobs);
+    if (std::chrono::steady_clock::now() - last_progress >= kProgressEvery) {
+      last_progress = std::chrono::steady_clock::now();
+      log_progress(jobs);
+    }
     while (!stop.load() && int(jobs.running.size()) < parallel && !jobs.ready.empty()) start_next(jobs, self);
     if (jobs.running.empty()) break;
 
@@ -215,6 +258,7 @@ void finish_whole_sweep(const SweepManifest& m, const fs::path& dir, const std::
   const auto missing = aggregate_sweep(m, dir);
   spdlog::info("wrote {}, {} and {}", (dir / "aggregate.csv").string(), (dir / "results.json").string(),
                (dir / "marl_eval.json").string());
+  std::fputs(aggregate_table(dir).c_str(), stdout);
   if (!failures.empty())
     throw std::runtime_error(failure_list(failures, "") + "\nthe aggregate lacks " + std::to_string(missing.size()) +
                              " evaluation(s); fix the cause and run the same command again to finish");
