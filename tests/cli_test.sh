@@ -366,6 +366,21 @@ case "$case_name" in
     [ ! -e figs2 ] || fail "output written on bad input"
     expect 2 "trajectory-seed" "$cli" plot runs/maddpg --out figs3 --trajectory-seed x
     [ ! -e figs3 ] || fail "output written on bad input"
+    # runs of one algorithm with other configs are other curves, named by what differs; one
+    # algorithm has one colour on every figure (plot's, report's)
+    expect 0 "done" "$cli" train --algo maddpg --episodes 4 --name maddpg5 --runs-dir runs --set env.num_agents=5 \
+      --set learner.warmup_transitions=100 --set train.eval_every=2 --set train.eval_episodes=3
+    expect 0 "wrote" "$cli" plot runs/maddpg runs/maddpg5 runs/spa-marl --out figs4
+    grep -q "^maddpg \[env.num_agents=3; train.episodes=6\],2," figs4/curves.csv &&
+      grep -q "^maddpg \[env.num_agents=5; train.episodes=4\],2," figs4/curves.csv ||
+      fail "the two maddpg configs were pooled: $(cut -d, -f1 figs4/curves.csv | sort -u)"
+    expect 0 "wrote" "$cli" plot runs/spa-marl runs/maddpg --out figs5
+    for a in maddpg spa-marl; do
+      # the legend's line just above the algorithm's text
+      c1="$(grep -B1 ">$a (n = " figs/convergence.svg | grep -o 'stroke="#[0-9A-F]*"' | head -1)"
+      c2="$(grep -B1 ">$a (n = " figs5/convergence.svg | grep -o 'stroke="#[0-9A-F]*"' | head -1)"
+      [ -n "$c1" ] && [ "$c1" = "$c2" ] || fail "$a's colour changes with the order of the runs: '$c1' vs '$c2'"
+    done
     ;;
   isa_refusal)
     # SPA_ISA names a build of the kernels; anything else is a usage error before a file is written

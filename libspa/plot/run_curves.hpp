@@ -86,6 +86,11 @@ std::vector<AlgoCurves> group_curves(const std::vector<RunCurve>& runs,
 /// "algorithm,episodes,metric,mean,lower,upper": one row per algorithm, point and metric.
 std::string curves_csv(const std::vector<AlgoCurves>& curves);
 
+/// The colour of an algorithm on every figure (plot's and report's alike): fixed for the known
+/// algorithms (maddpg, spa-marl, ... in `train --algo`'s order), a stable hash for another name;
+/// a grouped label "spa-marl [...]" takes its algorithm's.
+std::string algorithm_colour(const std::string& algo);
+
 /// A chart of one metric against training episodes: a series per algorithm, labelled
 /// "<algo> (n = <runs>)", with its band.
 LineChart curve_chart(const std::vector<AlgoCurves>& curves, const std::string& metric,

@@ -6,8 +6,10 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <optional>
+#include <map>
 #include <memory>
+#include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -92,6 +94,51 @@ std::optional<EvalMetrics> reference_metrics(const std::vector<fs::path>& inputs
   return evaluate(*env, *policy, cfg.eval).metrics;
 }
 
+/// Every key of a JSON document as "a.b" -> its value's text (arrays as one value).
+void flatten(const Json& j, const std::string& prefix, std::map<std::string, std::string>& out) {
+  if (j.is_object()) {
+    for (const auto& item : j.items()) flatten(item.value(), prefix.empty() ? item.key() : prefix + "." + item.key(), out);
+    return;
+  }
+  out[prefix] = j.is_string() ? j.get<std::string>() : j.dump();
+}
+
+/// Runs of one algorithm whose configs differ are different curves: each such run's label becomes
+/// "algo [key=value; ...]" over the keys that differ among that algorithm's runs (the seed, the
+/// thread counts and the checkpoint interval are no difference), so that a 200 000-episode run is
+/// not pooled with short ones, nor 3 agents with 12.
+void label_by_config(std::vector<RunCurve>& runs) {
+  std::map<std::string, std::vector<std::size_t>> by_algo;
+  std::vector<std::map<std::string, std::string>> configs(runs.size());
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    by_algo[runs[k].algo].push_back(k);
+    if (!fs::is_regular_file(RunDir(runs[k].dir).config())) continue;
+    // the fields that follow n compared as their rule ("auto"), so that only n itself differs
+    Json doc = to_json(with_n_rules_restored(experiment_from_json(read_json_file(RunDir(runs[k].dir).config()))));
+    for (const char* key : {"seed", "threads", "save_every", "bc_save_every"}) doc["train"].erase(key);
+    doc["eval"].erase("threads");
+    flatten(doc, "", configs[k]);
+  }
+  for (const auto& [algo, members] : by_algo) {
+    std::set<std::string> differing;
+    for (std::size_t i : members)
+      for (std::size_t j : members)
+        for (const auto& [key, value] : configs[i]) {
+          const auto it = configs[j].find(key);
+          if (it == configs[j].end() || it->second != value) differing.insert(key);
+        }
+    if (differing.empty()) continue;
+    for (std::size_t i : members) {
+      std::string what;
+      for (const auto& key : differing) {
+        const auto it = configs[i].find(key);
+        what += (what.empty() ? "" : "; ") + key + "=" + (it == configs[i].end() ? "-" : it->second);
+      }
+      runs[i].algo = algo + " [" + what + "]";
+    }
+  }
+}
+
 // --- trajectory figure (the paper's Fig. 4): two policies side by side on one seed ---
 
 /// "apf" or a run directory; by default the first run of the first two algorithms given, or the
@@ -174,7 +221,8 @@ void run_plot(const PlotOptions& opt) {
                                   (opt.env.empty() ? "the first run's env is " : "--env is ") + env_name +
                                   "; plot the runs of one env together");
   }
-  const RunSelection selection = read_runs(inputs, metrics);
+  RunSelection selection = read_runs(inputs, metrics);
+  label_by_config(selection.runs);
 
   for (const auto& dir : selection.not_started)
     spdlog::warn("{}: no evaluation in metrics/eval.csv yet, left out", dir.string());
