@@ -46,3 +46,9 @@ endforeach()
 # cli_torch_free_tests.cmake)
 add_test(NAME cli_report_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:spa-cli> sweep)
 set_tests_properties(cli_report_sweep PROPERTIES TIMEOUT 300)
+
+# docs/cli.md against every subcommand's --help (tests/cli_docs_test.sh): a flag added to one
+# and not the other fails here
+add_test(NAME cli_docs_match_help
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_docs_test.sh $<TARGET_FILE:spa-cli>
+                 ${PROJECT_SOURCE_DIR}/docs/cli.md)

@@ -82,7 +82,7 @@ void setup_evaluate(CLI::App& app) {
   add_policy_flags(*cmd, opt->source);
   add_config_flags(*cmd, opt->config);
   opt->episodes_flag = cmd->add_option("--episodes", opt->episodes, "number of episodes (default: eval.episodes = 2500)");
-  cmd->add_option("--seed-base", opt->seed_base, "episode k uses seed S + k (default: eval.seed_base)");
+  cmd->add_option("--seed-base", opt->seed_base, "episode k uses seed S + k (default: eval.seed_base)")->type_name("UINT");
   opt->threads_flag = cmd->add_option("--threads", opt->threads, "worker threads, 0 = all cores (default: eval.threads)");
   cmd->add_option("--out", opt->out, "output directory (default: runs/eval-<policy>, or RUN/eval)")->check(path_flag());
   cmd->add_flag("--force", opt->force, "overwrite metrics.json / episodes.csv in --out");

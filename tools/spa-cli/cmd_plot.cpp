@@ -311,7 +311,8 @@ void setup_plot(CLI::App& app) {
                   "reward units where the symlog reward axis turns from linear to logarithmic")
       ->capture_default_str();
   cmd->add_option("--trajectory-seed", opt->trajectory_seed,
-                  "also draw trajectory.svg: this seed's episode played by two policies side by side");
+                  "also draw trajectory.svg: this seed's episode played by two policies side by side")
+      ->type_name("UINT");
   cmd->add_option("--trajectory-policies", opt->trajectory_policies,
                   "the two policies of trajectory.svg, each apf or a run directory (default: the first "
                   "run of the first two algorithms, or apf beside the only one)")

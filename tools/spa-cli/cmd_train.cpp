@@ -549,7 +549,7 @@ void setup_train(CLI::App& app, int argc, char** argv) {
       "--env-steps", opt->env_steps,
       "a budget in env steps besides --episodes: training ends with the episode that reaches it "
       "(default: train.env_steps = 0, none)");
-  auto* seed = cmd->add_option("--seed", opt->seed, "run seed (default: train.seed = 0)");
+  auto* seed = cmd->add_option("--seed", opt->seed, "run seed (default: train.seed = 0)")->type_name("UINT");
   cmd->add_option("--seeds", opt->seeds,
                   "comma-separated seeds trained side by side in one process (a pack): one run "
                   "directory <name>-s<seed> each, identical to a --seed run")

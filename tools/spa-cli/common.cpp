@@ -88,7 +88,8 @@ std::string policy_help() {
 void add_policy_flags(CLI::App& cmd, PolicySource& source) {
   cmd.add_option("--policy", source.name,
                  "built-in policy (default: the env's first prior, apf for flocking): " + policy_help());
-  cmd.add_option("--run", source.run_dir, "a training run directory: evaluate its trained actors")->check(path_flag());
+  cmd.add_option("--run", source.run_dir, "a training run directory: its trained actors act (instead of --policy)")
+      ->check(path_flag());
   cmd.add_option("--checkpoint", source.checkpoint,
                  "with --run: 'latest' or a checkpoint file name in RUN/checkpoints (episode_NNNNNNNNN.ckpt, ...) or a path")
       ->capture_default_str();
