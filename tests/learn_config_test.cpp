@@ -140,3 +140,14 @@ TEST_CASE("learn config: angle_component is auto, or a number the env must decla
   back.angle_component = -2;
   CHECK_THROWS_WITH(back.validate(), Catch::Contains("learner.angle_component"));
 }
+
+TEST_CASE("learn_config: the RL presets are the table's, bc and custom left out", "[learn_config]") {
+  const auto rl = spa::rl_preset_names();
+  CHECK(rl == std::vector<std::string>{"maddpg", "spa-marl", "spa-marl-actor", "spa-marl-critic", "naive-spa",
+                                       "matd3", "spa-matd3"});
+  // each is a preset: it applies
+  for (const auto& name : rl) {
+    spa::LearnerConfig c;
+    CHECK_NOTHROW(spa::apply_algo_preset(name, c));
+  }
+}

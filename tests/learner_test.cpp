@@ -346,8 +346,8 @@ TEST_CASE("learner: MATD3 saves and restores its second critic and delay counter
 }
 
 // every preset the RL learner runs (bc has its own test file)
-const char* const kRlPresets[] = {"maddpg", "spa-marl", "spa-marl-actor", "spa-marl-critic",
-                                  "naive-spa", "matd3", "spa-matd3"};
+// every RL preset of the table, so that a new one cannot escape the autograd check
+const std::vector<std::string> kRlPresets = spa::rl_preset_names();
 
 // --- the batched update against reference_update.cpp: n separate networks with autograd -------
 
@@ -456,7 +456,7 @@ void check_against_reference(LearnerConfig cfg, bool saturate_targets = false) {
 
 TEST_CASE("learner: the batched update equals n separate networks updated one by one",
           "[learner]") {
-  for (const char* algo : kRlPresets) {
+  for (const std::string& algo : kRlPresets) {
     INFO(algo);
     LearnerConfig cfg;
     spa::apply_algo_preset(algo, cfg);
@@ -635,7 +635,7 @@ void check_set_against_reference(LearnerConfig cfg) {
 
 TEST_CASE("learner: the set network's update equals shared torch modules with autograd",
           "[learner][set]") {
-  for (const char* algo : kRlPresets) {
+  for (const std::string& algo : kRlPresets) {
     INFO(algo);
     LearnerConfig cfg;
     spa::apply_algo_preset(algo, cfg);

@@ -83,6 +83,16 @@ const std::vector<std::string>& algo_names() {
   return names;
 }
 
+std::vector<std::string> rl_preset_names() {
+  std::vector<std::string> out;
+  for (const auto& p : kPresets) {
+    LearnerConfig c;
+    c.algo = p.name;
+    if (!is_behaviour_cloning(c)) out.emplace_back(p.name);
+  }
+  return out;
+}
+
 void apply_algo_preset(const std::string& algo, LearnerConfig& cfg) {
   if (algo == "custom") {
     cfg.algo = algo;

@@ -145,6 +145,9 @@ struct TrainConfig {
 
 /// The algos apply_algo_preset accepts, in documentation order.
 const std::vector<std::string>& algo_names();
+/// The presets that train by RL (every one but bc), in the table's order: what the learner's
+/// tests check against the autograd reference, so that a new preset cannot escape them.
+std::vector<std::string> rl_preset_names();
 
 /// Sets cfg.algo and the flags the preset implies (SPEC 7 mapping, base maddpg):
 ///   maddpg: maddpg/maddpg; spa-marl: spa/dac; spa-marl-actor: maddpg/dac;

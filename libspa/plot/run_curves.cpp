@@ -1,7 +1,6 @@
 #include "plot/run_curves.hpp"
 
 #include <cstdint>
-#include <iterator>
 
 #include <algorithm>
 #include <cmath>
@@ -249,22 +248,21 @@ std::string curves_csv(const std::vector<AlgoCurves>& curves) {
   return out;
 }
 
-std::string algorithm_colour(const std::string& algo) {
-  // the algorithms in the order of `spa-cli train --algo`'s list; a name outside it (a grouped
-  // label's base is looked up first) hashes to a palette entry, the same on every figure
-  static const char* const kKnown[] = {"maddpg", "spa-marl", "spa-marl-actor", "spa-marl-critic", "naive-spa",
-                                       "matd3",  "spa-matd3", "bc",           "custom"};
+std::string algorithm_colour(const std::string& algo, const std::vector<std::string>& known) {
+  // a name outside `known` (a grouped label's base is looked up first) hashes to a palette
+  // entry, the same on every figure
   const auto& palette = chart_palette();
   const std::string base = algo.substr(0, algo.find(' '));
-  for (std::size_t k = 0; k < std::size(kKnown); ++k)
-    if (base == kKnown[k]) return palette[k % palette.size()];
+  for (std::size_t k = 0; k < known.size(); ++k)
+    if (base == known[k]) return palette[k % palette.size()];
   std::uint32_t h = 2166136261u;  // FNV-1a
   for (unsigned char ch : base) h = (h ^ ch) * 16777619u;
   return palette[h % palette.size()];
 }
 
 LineChart curve_chart(const std::vector<AlgoCurves>& curves, const std::string& metric,
-                      const std::string& title, const std::string& y_label, AxisTransform y_axis) {
+                      const std::string& title, const std::string& y_label, AxisTransform y_axis,
+                      const std::vector<std::string>& known_algos) {
   LineChart chart;
   chart.title = title;
   chart.x_label = "training episodes";
@@ -275,7 +273,7 @@ LineChart curve_chart(const std::vector<AlgoCurves>& curves, const std::string& 
     if (it == c.metrics.end()) continue;
     Series s;
     s.label = c.algo + " (n = " + std::to_string(c.runs.size()) + ")";
-    s.colour = algorithm_colour(c.algo);  // the same on plot's figures and report's page
+    s.colour = algorithm_colour(c.algo, known_algos);  // the same on plot's figures and report's page
     s.x = c.episodes;
     s.y = it->second.mean;
     s.lower = it->second.lower;

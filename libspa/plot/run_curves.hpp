@@ -86,14 +86,16 @@ std::vector<AlgoCurves> group_curves(const std::vector<RunCurve>& runs,
 /// "algorithm,episodes,metric,mean,lower,upper": one row per algorithm, point and metric.
 std::string curves_csv(const std::vector<AlgoCurves>& curves);
 
-/// The colour of an algorithm on every figure (plot's and report's alike): fixed for the known
-/// algorithms (maddpg, spa-marl, ... in `train --algo`'s order), a stable hash for another name;
-/// a grouped label "spa-marl [...]" takes its algorithm's.
-std::string algorithm_colour(const std::string& algo);
+/// The colour of an algorithm on every figure (plot's and report's alike): the palette's k-th for
+/// the k-th of `known` (the caller's list of algorithms: spa-cli passes `train --algo`'s), a
+/// stable hash of the name for another; a grouped label "spa-marl [...]" takes its algorithm's.
+std::string algorithm_colour(const std::string& algo, const std::vector<std::string>& known);
 
 /// A chart of one metric against training episodes: a series per algorithm, labelled
 /// "<algo> (n = <runs>)", with its band.
+/// Each series' colour is algorithm_colour(algo, known_algos).
 LineChart curve_chart(const std::vector<AlgoCurves>& curves, const std::string& metric,
-                      const std::string& title, const std::string& y_label, AxisTransform y_axis);
+                      const std::string& title, const std::string& y_label, AxisTransform y_axis,
+                      const std::vector<std::string>& known_algos = {});
 
 }  // namespace spa
