@@ -3,7 +3,7 @@ project(spa_marl VERSION 0.1.0 LANGUAGES CXX)
 
 option(SPA_BUILD_TESTS "Build the Catch2 test suite" ${PROJECT_IS_TOP_LEVEL})
 option(SPA_BUILD_BENCHMARKS "Build the benchmark programs" ${PROJECT_IS_TOP_LEVEL})
-option(SPA_BUILD_LEARN "Build the LibTorch learners (spa::learn) and spa-cli train" ON)
+option(SPA_BUILD_LEARN "Build the learners (spa::learn, which links LibTorch for the state-dict export) and spa-cli train" ON)
 option(SPA_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(SPA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 set(SPA_BUILD_PYTHON AUTO CACHE STRING

@@ -128,7 +128,7 @@ struct TrainConfig {
   /// default base (1e9) and, being < 2^62, from every training seed (bit 62 set).
   std::uint64_t eval_seed_base = 2'000'000'000ULL;
   int save_every = 10000;          ///< training episodes between two periodic checkpoints (0 = end only)
-  int threads = 1;                 ///< torch intra-op threads and evaluation threads
+  int threads = 1;                 ///< evaluation threads (and LibTorch's intra-op threads, which no update uses)
   int progress_window = 100;       ///< episodes in the progress callback's recent means
   int bc_episodes = 8000;          ///< BC: episodes of mu collected into the buffer
   std::int64_t bc_iterations = 1000000;  ///< BC: regression iterations (one batch per agent each)

@@ -12,7 +12,8 @@
 
 namespace spa {
 
-/// The actors' shapes and parameters as plain data (the flat layout of BatchedMlp).
+/// The actors' shapes and parameters as plain data: params is the actors' nn::Mlp values array,
+/// agent-major, as Parameters lays it out.
 struct ActorWeights {
   int num_agents = 0;
   int obs_dim = 0;

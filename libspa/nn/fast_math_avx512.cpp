@@ -1,4 +1,5 @@
-// The AVX-512 build of the kernels in fast_tanh_kernel.hpp (compiled with -mavx512f); only called
+// The AVX-512 build of the kernels in fast_tanh_kernel.hpp (compiled with SPA_AVX512_FLAGS:
+// -mavx512f -mavx512vl -mfma, 512-bit vectors preferred; libspa/nn/CMakeLists.txt); only called
 // after cpu_isa() chose it.
 
 #include "nn/fast_math.hpp"

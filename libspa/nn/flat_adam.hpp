@@ -1,8 +1,8 @@
 #pragma once
 // Adam over one flat parameter array, as a single loop over raw floats. It computes what
 // torch::optim::Adam computes (same moments, bias corrections and epsilon placement) but in one
-// pass instead of ~7 tensor operators per parameter tensor, which on small networks is most of
-// the optimiser's cost. Also the two other per-update passes over every parameter: the soft
+// pass over the flat array, not a chain of tensor operations per parameter tensor, whose dispatch
+// on small networks would be most of the optimiser's cost. Also the two other per-update passes over every parameter: the soft
 // target update and the optional per-agent gradient-norm clipping.
 
 #include <cstdint>
