@@ -14,21 +14,39 @@ packages=(
   librsvg2-bin
 )
 
-# --tests: also what only the test suite needs (headless chromium loads the report's page)
+# --tests: also what only the test suite needs: headless chromium loads the report's page;
+# python3-onnx's checker and ONNX Runtime (onnxruntime-node from the npm registry, below) read
+# the exported ONNX actors
+tests=no
 if [ "${1:-}" = "--tests" ]; then
-  packages=(chromium fonts-dejavu-core)
+  tests=yes
+  packages=(chromium fonts-dejavu-core python3-onnx)
+  command -v node > /dev/null || packages+=(nodejs)
+  command -v npm > /dev/null || packages+=(npm)
 fi
+
+# onnxruntime-node into the cache the ONNX tests read (tests/onnx_export_test.sh), once.
+# --ignore-scripts: its install script only fetches the CUDA provider (from nuget.org); the CPU
+# runtime is in the npm package itself
+install_ort() {
+  local dir="${SPA_ORT_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}/spa-marl/onnxruntime-node}"
+  [ -f "$dir/node_modules/onnxruntime-node/package.json" ] && return 0
+  echo "setup: installing onnxruntime-node@${SPA_ORT_VERSION:-1.31.1} into $dir" >&2
+  mkdir -p "$dir"
+  npm install --silent --no-audit --no-fund --ignore-scripts --prefix "$dir" "onnxruntime-node@${SPA_ORT_VERSION:-1.31.1}" >&2
+}
 
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-if [ ${#missing[@]} -eq 0 ]; then
-  exit 0
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}" >&2
+  as_root=()
+  [ "$(id -u)" -eq 0 ] || as_root=(sudo)
+  "${as_root[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${as_root[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
 fi
-
-echo "setup: installing ${missing[*]}" >&2
-as_root=()
-[ "$(id -u)" -eq 0 ] || as_root=(sudo)
-"${as_root[@]}" apt-get update -qq
-DEBIAN_FRONTEND=noninteractive "${as_root[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+if [ "$tests" = yes ]; then
+  install_ort
+fi

@@ -52,3 +52,23 @@ set_tests_properties(cli_report_sweep PROPERTIES TIMEOUT 300)
 add_test(NAME cli_docs_match_help
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_docs_test.sh $<TARGET_FILE:spa-cli>
                  ${PROJECT_SOURCE_DIR}/docs/cli.md)
+
+# cmake --install, the CMake package and examples/custom_env built against it (tests/install_test.sh)
+foreach(case layout unwritable example)
+  add_test(NAME install_${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${case})
+  set_tests_properties(install_${case} PROPERTIES TIMEOUT 600)
+endforeach()
+
+# spa-cli export --format onnx, checked by onnx.checker and ONNX Runtime (tests/onnx_export_test.sh);
+# skipped (77) where python3-onnx or onnxruntime-node are missing (scripts/setup.sh --tests installs them)
+foreach(case flocking set mpe_spread errors)
+  add_test(NAME cli_export_onnx_${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/onnx_export_test.sh $<TARGET_FILE:spa-cli>
+                   ${PROJECT_BINARY_DIR}/python ${case})
+  set_tests_properties(cli_export_onnx_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endforeach()
+
+# the Debian package CPack makes from this build (tests/deb_test.sh)
+add_test(NAME package_deb COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deb_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(package_deb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

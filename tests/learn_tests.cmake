@@ -14,6 +14,7 @@ spa_add_test(NAME learn_test
     reference_update.cpp
     behaviour_cloning_test.cpp
     trained_policy_test.cpp
+    onnx_export_test.cpp
     trainer_state_test.cpp
     trainer_test.cpp
     learning_test.cpp

@@ -10,5 +10,5 @@ add_library(spa_env
   episode_raster.cpp
 )
 add_library(spa::env ALIAS spa_env)
-target_include_directories(spa_env PUBLIC ${PROJECT_SOURCE_DIR}/environments)
-target_link_libraries(spa_env PUBLIC spa::core Threads::Threads PRIVATE spa_options)
+spa_export_library(spa_env env ${PROJECT_SOURCE_DIR}/environments)
+target_link_libraries(spa_env PUBLIC spa::core Threads::Threads PRIVATE $<BUILD_INTERFACE:spa_options>)

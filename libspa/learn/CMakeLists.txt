@@ -2,8 +2,8 @@
 # without LibTorch (the sanitizer build, the Python package there) read the same documents.
 add_library(spa_learn_config STATIC learn_config.cpp)
 add_library(spa::learn_config ALIAS spa_learn_config)
-target_include_directories(spa_learn_config PUBLIC ${PROJECT_SOURCE_DIR}/libspa)
-target_link_libraries(spa_learn_config PUBLIC spa::core PRIVATE spa_options)
+spa_export_library(spa_learn_config learn_config ${PROJECT_SOURCE_DIR}/libspa)
+target_link_libraries(spa_learn_config PUBLIC spa::core PRIVATE $<BUILD_INTERFACE:spa_options>)
 if(NOT SPA_BUILD_LEARN)
   return()
 endif()
@@ -18,6 +18,7 @@ add_library(spa_learn
   learner_checkpoint.cpp
   behaviour_cloning.cpp
   trained_policy.cpp
+  onnx_export.cpp
   trainer_state.cpp
   training_run.cpp
   rl_loop.cpp
@@ -25,10 +26,10 @@ add_library(spa_learn
   trainer.cpp
 )
 add_library(spa::learn ALIAS spa_learn)
-target_include_directories(spa_learn PUBLIC ${PROJECT_SOURCE_DIR}/libspa)
-target_link_libraries(spa_learn PUBLIC spa::core spa::nn spa::learn_config ${TORCH_LIBRARIES} PRIVATE spa_options)
+spa_export_library(spa_learn learn ${PROJECT_SOURCE_DIR}/libspa)
+target_link_libraries(spa_learn PUBLIC spa::core spa::nn spa::learn_config ${TORCH_LIBRARIES} PRIVATE $<BUILD_INTERFACE:spa_options>)
 # torch/torch.h costs ~20 s per translation unit; parse it once
 target_precompile_headers(spa_learn PRIVATE <torch/torch.h>)
 # the torch-free sources skip the precompiled header
 set_source_files_properties(mini_batch.cpp learner.cpp learner_checkpoint.cpp behaviour_cloning.cpp
-  replay_buffer.cpp checkpoint_file.cpp trainer_state.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+  replay_buffer.cpp checkpoint_file.cpp trainer_state.cpp onnx_export.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)

@@ -70,6 +70,11 @@ std::string return_metric_name(const EpisodeSpec& spec) {
   return spec.metrics.at(spec.metrics.size() > 1 ? 1 : 0).name;
 }
 
+std::string action_mapping(const EnvEntry& entry, const EnvSections& env) {
+  if (entry.action_mapping) return entry.action_mapping(env);
+  return "actions in [-1, 1]^act_dim as the " + entry.name + " env reads them (no description registered)";
+}
+
 std::string choice_list(const std::vector<std::string>& names) {
   std::string list;
   for (std::size_t k = 0; k < names.size(); ++k)

@@ -89,6 +89,9 @@ struct EnvEntry {
   std::function<RenderedEpisode(const EnvSections& env, Policy& policy, std::uint64_t seed,
                                 const std::string& title)>
       render;
+  /// How an action in [-1, 1]^act_dim moves an agent, in a sentence or two, for a reader of an
+  /// exported actor (the ONNX model's metadata "action_mapping"); empty: the box only.
+  std::function<std::string(const EnvSections& env)> action_mapping;
 };
 
 /// Adds an entry (for an env defined outside this tree); std::invalid_argument for a name taken.
@@ -108,6 +111,9 @@ std::string reference_label(const EnvEntry& entry);
 /// metric when none does; the metric of the mean return (flocking: reward), or its second.
 std::string success_metric_name(const EpisodeSpec& spec);
 std::string return_metric_name(const EpisodeSpec& spec);
+
+/// entry.action_mapping(env), or a sentence naming the box where the entry has none.
+std::string action_mapping(const EnvEntry& entry, const EnvSections& env);
 
 /// The entry's policies or priors as "a, b or c", for messages.
 std::string choice_list(const std::vector<std::string>& names);

@@ -143,6 +143,24 @@ EnvEntry flocking_env_entry() {
       "literal",
       Json{{"env", {{"action_mode", "polar"}, {"proximity_unit", "px"}, {"proximity_penalty", "every_step"}}}});
   e.preset_help.emplace_back("SPEC 2 and 5 as written; see docs/spec-choices.md");
+  e.action_mapping = [](const EnvSections& sections) {
+    const FlockingConfig& env = dynamic_cast<const FlockingSections&>(sections).env;
+    const std::string f_max = "F_max = agent_mass * max_accel = " + Json(env.agent_mass * env.max_accel).dump();
+    // the force is applied as SPEC 2's dynamics say (docs/env.md); these are ActionMode's rules
+    switch (env.action_mode) {
+      case ActionMode::kPolar:
+        return "env.action_mode = polar: u = (u0, u1), force magnitude (u0 + 1) / 2 * F_max, heading u1 * pi; " + f_max;
+      case ActionMode::kCartesian:
+        return "env.action_mode = cartesian: u = (u0, u1), force (u0, u1) * F_max, scaled back onto |F| <= F_max; " +
+               f_max;
+      case ActionMode::kPolarAbs:
+        return "env.action_mode = polar_abs: u = (u0, u1), force magnitude |u0| * F_max, heading u1 * pi; " + f_max;
+      case ActionMode::kPolarVector:
+        return "env.action_mode = polar_vector: u = (u0, u1, u2), force magnitude |u0| * F_max, heading "
+               "atan2(u2, u1) (0 where u1 = u2 = 0); " + f_max;
+    }
+    return std::string("env.action_mode unknown");
+  };
   e.render = [](const EnvSections& sections, Policy& policy, std::uint64_t seed, const std::string& title) {
     FlockingEnv env(dynamic_cast<const FlockingSections&>(sections).env);
     const EpisodeTrace trace = record_episode(env, policy, seed);

@@ -72,6 +72,10 @@ EnvEntry mpe_spread_env_entry() {
                    "assignment (a one-to-one matching of agents to landmarks: the near-optimal reference)"};
   e.reference_label = "nearest-landmark policy";
   e.episode_spec = mpe_spread_episode_spec;
+  e.action_mapping = [](const EnvSections&) {
+    return std::string("u in [-1, 1]^5 -> MPE2's continuous action a = (u + 1) / 2 in [0, 1]^5: (no-op, +x, -x, +y, -y); "
+                       "the force is (a1 - a2, a3 - a4) * env.sensitivity, as in MPE2's simple_spread_v3");
+  };
   e.render = [](const EnvSections& sections, Policy& policy, std::uint64_t seed, const std::string& title) {
     MpeSpreadEnv env(dynamic_cast<const MpeSpreadSections&>(sections).env);
     const SpreadTrace trace = record_spread_episode(env, policy, seed);

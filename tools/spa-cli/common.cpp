@@ -188,7 +188,12 @@ void prepare_output_file(const fs::path& file, bool force) {
     throw std::invalid_argument("output '" + printable(file.string()) + "' exists and is not a regular file");
   if (!force && fs::exists(st))
     throw std::invalid_argument("'" + printable(file.string()) + "' already exists; choose another path or pass --force");
-  if (file.has_parent_path()) fs::create_directories(file.parent_path());
+  if (!file.has_parent_path()) return;
+  std::error_code ec;
+  fs::create_directories(file.parent_path(), ec);
+  if (ec)
+    throw std::runtime_error("cannot write '" + printable(file.string()) + "': cannot create its directory '" +
+                             printable(file.parent_path().string()) + "' (" + ec.message() + ")");
 }
 
 }  // namespace spa::cli

@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# `cmake --install` and the CMake package (docs/architecture.md, "Using spa-marl as a library").
+# Usage: install_test.sh <build dir> <source dir> <case>
+#   example:    installs into a scratch prefix, builds examples/custom_env against it with
+#               find_package(spa) (outside both trees), trains SPA-MARL and MADDPG a few hundred
+#               episodes on its rendezvous env and evaluates them and its controller
+#   layout:     what the prefix holds: spa-cli (whose --version names the commit), headers,
+#               libraries, the package files, the Python package
+#   unwritable: an install prefix that cannot be made fails naming it
+set -uo pipefail
+build="$1" src="$2" case_name="$3"
+. "$(dirname "$0")/test_lib.sh"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+prefix="$work/prefix"
+
+install_prefix() {
+  cmake --install "$build" --prefix "$prefix" > "$work/install.log" 2>&1 || fail "cmake --install: $(tail -5 "$work/install.log")"
+}
+
+case "$case_name" in
+  layout)
+    install_prefix
+    for f in bin/spa-cli include/spa/core/multi_agent_env.hpp include/spa/core/policy.hpp \
+             include/spa/experiment/env_registry.hpp include/spa/spa-cli/cli.hpp \
+             include/spa/flocking/flocking_env.hpp lib/libspa_core.a lib/libspa_cli.a \
+             lib/cmake/spa/spaConfig.cmake lib/cmake/spa/spaConfigVersion.cmake lib/cmake/spa/spaTargets.cmake; do
+      [ -e "$prefix/$f" ] || fail "the install lacks $f"
+    done
+    # the cli's own headers are not public
+    [ ! -e "$prefix/include/spa/spa-cli/commands.hpp" ] || fail "a private header was installed"
+    grep -q "spa::core" "$prefix/lib/cmake/spa/spaTargets.cmake" || fail "no spa::core in the exported targets"
+    # nothing in the package points back into the source or build tree
+    if grep -rl -e "$src" -e "$build" "$prefix/lib/cmake/spa"; then fail "the package files name the tree"; fi
+    expect 0 "^spa-cli [0-9]+\.[0-9]+\.[0-9]+ \(commit [0-9a-f]{7,}(-dirty)?|unknown\)" "$prefix/bin/spa-cli" --version
+    expect 0 "success_rate" "$prefix/bin/spa-cli" evaluate --policy apf --episodes 20 --out "$work/apf"
+    ;;
+  unwritable)
+    # a prefix under a regular file can be made by nobody, root included
+    touch "$work/file"
+    out="$(cmake --install "$build" --prefix "$work/file/prefix" 2>&1)" && fail "an install under a file succeeded"
+    grep -q "$work/file/prefix" <<< "$out" || fail "the error does not name the prefix: $out"
+    ;;
+  example)
+    install_prefix
+    launcher=()
+    if command -v ccache > /dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+    # the example sees only the prefix: not this tree's build, not its sources
+    cp -r "$src/examples/custom_env" "$work/custom_env"
+    cmake -S "$work/custom_env" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+          -DCMAKE_PREFIX_PATH="$prefix" "${launcher[@]}" > "$work/configure.log" 2>&1 ||
+      fail "configuring the example: $(tail -20 "$work/configure.log")"
+    cmake --build "$work/build" -j 2 > "$work/build.log" 2>&1 || fail "building the example: $(tail -30 "$work/build.log")"
+    cli="$work/build/rendezvous-cli"
+    expect 0 "rendezvous" "$cli" train --help
+    expect 0 "gathered_rate" "$cli" evaluate --env rendezvous --policy local-centroid --episodes 50 --out "$work/prior"
+    for algo in spa-marl maddpg; do
+      expect 0 "gathered_rate" "$cli" train --env rendezvous --algo "$algo" --episodes 300 --name "$algo" --runs-dir "$work/runs"
+      expect 0 "gathered_rate" "$cli" evaluate --run "$work/runs/$algo" --episodes 50 --out "$work/eval-$algo"
+      grep -q '"env_name": "rendezvous"' "$work/runs/$algo/config.json" || fail "$algo's config.json does not name rendezvous"
+      grep -q '"prior": "local-centroid"' "$work/runs/$algo/config.json" || fail "$algo's prior is not the env's controller"
+    done
+    # the env's own sections and refusals come through the registry like a built-in env's
+    expect 2 "invalid env.gather_radius = -1" "$cli" evaluate --env rendezvous --policy local-centroid --set env.gather_radius=-1
+    expect 2 "no config key 'apf'" "$cli" evaluate --env rendezvous --policy local-centroid --set apf.k_att=1
+    # the built-in envs are still there
+    expect 0 "success_rate" "$cli" evaluate --policy apf --episodes 10 --out "$work/apf"
+    ;;
+  *) fail "unknown case" ;;
+esac
+echo "PASS [$case_name]"
