@@ -36,6 +36,10 @@ if(SPA_BUILD_LEARN)
   target_link_libraries(scaling_benchmark PRIVATE spa::learn spa::env spa::apf spa_options)
   target_precompile_headers(scaling_benchmark REUSE_FROM spa_learn)
   target_compile_options(scaling_benchmark PRIVATE -fPIC)
+
+  # --- issue 35: the cost of a swarm, n = 12 to 192 (torch-free: the learners run on spa::nn) ---
+  add_executable(swarm_benchmark swarm_benchmark.cpp)
+  target_link_libraries(swarm_benchmark PRIVATE spa::learn spa::env spa::apf spa_options)
 endif()
 
 # --- issue 34: MPE's simple_spread, our step against MPE2's Python step, and B clones' env-steps/s

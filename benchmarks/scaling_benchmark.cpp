@@ -23,6 +23,7 @@
 #include "apf/apf_policy.hpp"
 #include "flocking/flocking_env.hpp"
 #include "learn/learner.hpp"
+#include "swarm_support.hpp"
 #include "timing.hpp"
 
 namespace {
@@ -30,21 +31,8 @@ namespace {
 using spa::bench::Clock;
 using spa::bench::median;
 using spa::bench::median_us;
-
-// the slope of log y against log x: the exponent k of y = c x^k
-double fitted_exponent(const std::vector<double>& x, const std::vector<double>& y) {
-  double mx = 0, my = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    mx += std::log(x[i]) / x.size();
-    my += std::log(y[i]) / y.size();
-  }
-  double sxy = 0, sxx = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    sxy += (std::log(x[i]) - mx) * (std::log(y[i]) - my);
-    sxx += (std::log(x[i]) - mx) * (std::log(x[i]) - mx);
-  }
-  return sxy / sxx;
-}
+using spa::bench::fill_played;
+using spa::bench::fitted_exponent;
 
 void fill_random(spa::ReplayBuffer& b, int n, int obs, int act, std::int64_t count, spa::Rng& rng) {
   spa::AgentArray o(n, obs), o2(n, obs), a(n, act), mu(n, act), mu2(n, act);
@@ -56,28 +44,6 @@ void fill_random(spa::ReplayBuffer& b, int n, int obs, int act, std::int64_t cou
     for (auto* m : {&o, &o2, &a, &mu, &mu2}) randomise(*m);
     for (int i = 0; i < n; ++i) r[i] = rng.uniform(-1, 1);
     b.add(o, a, r, o2, mu, mu2, rng.uniform() < 0.05, false);
-  }
-}
-
-// transitions of the env itself under random actions, with the neighbour ids the set critic reads
-void fill_played(spa::ReplayBuffer& b, spa::FlockingEnv& env, std::int64_t count, spa::Rng& rng) {
-  const int n = env.num_agents(), act = env.action_spec().dim();
-  spa::AgentArray a(n, act), mu(n, act);
-  std::vector<int> ids, next_ids;
-  spa::AgentArray o = env.reset(0);
-  env.observed_neighbours(ids);
-  std::uint64_t seed = 1;
-  for (std::int64_t t = 0; t < count; ++t) {
-    for (Eigen::Index k = 0; k < a.size(); ++k) a.data()[k] = rng.uniform(-1, 1);
-    const spa::StepResult& r = env.step(a);
-    env.observed_neighbours(next_ids);
-    b.add(o, a, r.rewards, r.observations, a, a, r.terminated, r.truncated, &ids, &next_ids);
-    o = r.observations;
-    ids = next_ids;
-    if (r.terminated || r.truncated) {
-      o = env.reset(seed++);
-      env.observed_neighbours(ids);
-    }
   }
 }
 
@@ -108,26 +74,14 @@ int main(int argc, char** argv) {
     spa::ApfPolicy apf(spa::ApfConfig{}, ec);
     const int obs = env.observation_spec().dim(), act = env.action_spec().dim();
 
-    // env step: random actions from a table; resets timed apart and left out
-    spa::Rng rng(7);
-    std::vector<spa::AgentArray> table(1024, spa::AgentArray(n, act));
-    for (auto& t : table)
-      for (Eigen::Index k = 0; k < t.size(); ++k) t.data()[k] = rng.uniform(-1, 1);
-    std::vector<double> step_us, reset_us;
-    std::uint64_t seed = 0;
-    for (int rep = 0; rep < 5; ++rep) {
-      step_us.push_back(spa::bench::env_step_us(env, table, steps, seed, [](const spa::StepResult&) {}));
-      const auto r0 = Clock::now();
-      for (int k = 0; k < 2000; ++k) env.reset(seed++);
-      reset_us.push_back(std::chrono::duration<double>(Clock::now() - r0).count() / 2000 * 1e6);
-    }
+    const spa::bench::StepResetCost sr = spa::bench::step_and_reset_us(env, 1024, steps, 5, 2000);
     const spa::AgentArray observations = env.reset(0);
     spa::AgentArray actions;
     const double apf_us = median_us(20000, [&] { apf.act(observations, actions); });
-    cost["step"].push_back(median(step_us));
-    cost["reset"].push_back(median(reset_us));
+    cost["step"].push_back(sr.step_us);
+    cost["reset"].push_back(sr.reset_us);
     cost["apf"].push_back(apf_us);
-    std::printf("%3d %5d %10.3f %10.3f %10.3f", n, obs, median(step_us), median(reset_us), apf_us);
+    std::printf("%3d %5d %10.3f %10.3f %10.3f", n, obs, sr.step_us, sr.reset_us, apf_us);
 
     spa::ReplayBuffer buffer(5000, n, obs, act);
     spa::Rng fill(11);

@@ -100,6 +100,14 @@ TEST_CASE("experiment: a run's n-rules follow another env.num_agents, its own ch
   const auto at48 = spa::load_experiment(std::nullopt, {"env.num_agents=48"}, {}, auto6);
   CHECK(*flocking(at48).env.map_size == Approx(36.0 * std::sqrt(2.0)));
   CHECK(*flocking(at48).env.arrival_distance == Approx(24.0 * std::sqrt(2.0)));
+  // the spawn method follows n too: recorded whole_set at 6, back to auto, sequential at 48;
+  // one chosen by hand stays
+  CHECK(flocking(back).env.spawn == spa::SpawnMethod::kAuto);
+  CHECK(flocking(at48).env.spawn == spa::SpawnMethod::kSequential);
+  CHECK(flocking(at12).env.spawn == spa::SpawnMethod::kWholeSet);
+  const auto chosen = spa::with_n_rules_restored(
+      spa::load_experiment(std::nullopt, {"env.num_agents=6", "env.spawn=sequential"}));
+  CHECK(flocking(chosen).env.spawn == spa::SpawnMethod::kSequential);
   const auto at6 = spa::load_experiment(std::nullopt, {}, {}, back);
   CHECK(*flocking(at6).env.arrival_distance == *flocking(run).env.arrival_distance);
   CHECK(*flocking(at6).apf.beta_nav == *flocking(run).apf.beta_nav);

@@ -70,7 +70,7 @@ TEST_CASE("to_json writes enums as strings and from_json reads them back", "[con
 
   // the defaults round-trip too, and every key of the struct is written
   CHECK(Json(Json(FlockingConfig{}).get<FlockingConfig>()) == Json(FlockingConfig{}));
-  CHECK(Json(FlockingConfig{}).size() == 41);
+  CHECK(Json(FlockingConfig{}).size() == 42);
   CHECK(Json(FlockingConfig{}).at("pair_search") == "auto");
   CHECK(Json(FlockingConfig{}).at("map_size") == "auto");
   CHECK(Json{{"pair_search", "cell_grid"}}.get<FlockingConfig>().pair_search == spa::PairSearch::kCellGrid);
@@ -255,6 +255,50 @@ TEST_CASE("beyond env.area_scaling_from agents the auto arena grows like sqrt(n)
   c.area_scaling_from = 0;
   CHECK_THAT(message_of([&] { c.validate(); }),
              Catch::StartsWith("invalid env.area_scaling_from = 0"));
+}
+
+TEST_CASE("env.spawn: whole_set up to env.area_scaling_from agents, sequential beyond", "[config]") {
+  FlockingConfig c;
+  c.num_agents = 24;
+  CHECK(c.resolved_spawn() == spa::SpawnMethod::kWholeSet);
+  CHECK(c.resolved().spawn == spa::SpawnMethod::kWholeSet);
+  c.num_agents = 25;
+  CHECK(c.resolved_spawn() == spa::SpawnMethod::kSequential);
+  c.area_scaling_from = 30;  // the threshold is the arena's
+  CHECK(c.resolved_spawn() == spa::SpawnMethod::kWholeSet);
+  c.spawn = spa::SpawnMethod::kSequential;  // a choice wins
+  CHECK(c.resolved_spawn() == spa::SpawnMethod::kSequential);
+  // through JSON by name, "auto" included
+  const Json j = c;
+  CHECK(j.at("spawn") == "sequential");
+  FlockingConfig back;
+  from_json(Json{{"spawn", "whole_set"}}, back);
+  CHECK(back.spawn == spa::SpawnMethod::kWholeSet);
+  from_json(Json{{"spawn", "auto"}}, back);
+  CHECK(back.spawn == spa::SpawnMethod::kAuto);
+  CHECK_THAT(message_of([&] { from_json(Json{{"spawn", "lattice"}}, back); }),
+             Catch::StartsWith("invalid env.spawn = \"lattice\": expected one of auto | whole_set | sequential"));
+}
+
+TEST_CASE("192 agents: the whole-set draw is refused naming env.spawn, the sequential one passes", "[config]") {
+  FlockingConfig c;
+  c.num_agents = 192;
+  c.neighbours = 4;
+  CHECK_NOTHROW(c.validate());  // auto: sequential
+  c.spawn = spa::SpawnMethod::kWholeSet;
+  c.spawn_max_draws = 2000;  // enough to show it, cheap to probe
+  const std::string msg = message_of([&] { c.validate(); });
+  CHECK_THAT(msg, Catch::StartsWith("invalid env.num_agents = 192 with env.spawn_radius = 33.9411"));
+  CHECK_THAT(msg, Catch::Contains("found 0; set env.spawn = sequential"));
+  // sequential cannot beat packing: 30 agents 1 unit apart would cover 0.83 of the disc grown by
+  // half a spacing, past random sequential adsorption's jamming coverage (about 0.55)
+  c.spawn = spa::SpawnMethod::kSequential;
+  c.num_agents = 30;
+  c.spawn_radius = 2.5;
+  c.spawn_max_draws = 200;
+  const std::string seq = message_of([&] { c.validate(); });
+  CHECK_THAT(seq, Catch::StartsWith("invalid env.num_agents = 30 with env.spawn_radius = 2.5"));
+  CHECK_THAT(seq, Catch::Contains("env.spawn = sequential to place every agent within env.spawn_max_draws = 200"));
 }
 
 TEST_CASE("auto lengths round-trip through JSON as \"auto\"", "[config]") {

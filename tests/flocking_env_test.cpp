@@ -930,6 +930,47 @@ TEST_CASE("pair search: the cell grid gives the all-pairs search's bits", "[env]
   CHECK_FALSE(FlockingEnv(c).model().cell_grid);
 }
 
+TEST_CASE("sequential spawn: agent by agent, each spaced from those before it", "[env][reset]") {
+  // with nothing to reject (spacing 0) it draws the same points, from the same two uniforms per
+  // agent in the same order, as one whole-set draw
+  Eigen::ArrayX2d whole(5, 2), seq(5, 2);
+  spa::Rng a(11), b(11);
+  REQUIRE(spa::draw_agent_set(a, Vector2d(3.0, 4.0), 2.0, 0.0, whole));
+  REQUIRE(spa::place_agents_sequentially(b, Vector2d(3.0, 4.0), 2.0, 0.0, 1, seq));
+  CHECK((whole == seq).all());
+  CHECK(a.next_u64() == b.next_u64());
+  // two agents in a disc of radius 1 at the origin, spacing 1.5 (only near-opposite points
+  // qualify): agent 1 is redrawn until it lies 1.5 from agent 0, inside the disc
+  Eigen::ArrayX2d two(2, 2);
+  spa::Rng r(5);
+  REQUIRE(spa::place_agents_sequentially(r, Vector2d::Zero(), 1.0, 1.5 * 1.5, 1000, two));
+  CHECK((two.row(0) - two.row(1)).matrix().norm() >= 1.5);
+  CHECK(two.matrix().rowwise().norm().maxCoeff() <= 1.0);
+  // an agent that finds no place: false after max_draws draws of it
+  Eigen::ArrayX2d three(3, 2);
+  spa::Rng q(5);
+  CHECK_FALSE(spa::place_agents_sequentially(q, Vector2d::Zero(), 0.5, 1.5 * 1.5, 50, three));
+  // 192 agents at the swarm density: spaced, inside the spawn disc, in the map, from any seed
+  FlockingConfig c;
+  c.num_agents = 192;
+  c.neighbours = 4;
+  FlockingEnv env(c);
+  const auto& m = env.model();
+  CHECK(m.spawn_sequential);
+  for (std::uint64_t seed = 0; seed < 5; ++seed) {
+    env.reset(seed);
+    const auto& s = env.state();
+    for (int i = 0; i < 192; ++i) {
+      REQUIRE((s.positions.row(i).matrix().transpose() - s.spawn_centre).norm() <= m.spawn_radius);
+      for (int j = i + 1; j < 192; ++j)
+        REQUIRE(spa::squared_distance(s.positions, i, j) >= m.min_agent_spacing * m.min_agent_spacing);
+    }
+  }
+  // up to area_scaling_from agents the default is still the whole-set draw (the same episodes)
+  c.num_agents = 24;
+  CHECK_FALSE(FlockingEnv(c).model().spawn_sequential);
+}
+
 TEST_CASE("48 agents end to end: the sqrt(n) arena, spawn, rays and pair terms", "[env][reset]") {
   FlockingConfig c;
   c.num_agents = 48;

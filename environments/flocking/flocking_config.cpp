@@ -27,6 +27,8 @@ const std::initializer_list<std::pair<const char*, ActionMode>> kActionModeNames
     {"polar_abs", ActionMode::kPolarAbs},
     {"polar_vector", ActionMode::kPolarVector}};
 
+const std::initializer_list<std::pair<const char*, SpawnMethod>> kSpawnNames = {
+    {"auto", SpawnMethod::kAuto}, {"whole_set", SpawnMethod::kWholeSet}, {"sequential", SpawnMethod::kSequential}};
 const std::initializer_list<std::pair<const char*, PairSearch>> kPairSearchNames = {
     {"auto", PairSearch::kAuto}, {"all_pairs", PairSearch::kAllPairs}, {"cell_grid", PairSearch::kCellGrid}};
 
@@ -74,24 +76,43 @@ void FlockingConfig::validate() const {
     require(num_agents * half * half <= (spawn_r + half) * (spawn_r + half),
             "env.min_agent_spacing", min_agent_spacing,
             "small enough that env.num_agents agents fit in the spawn disc");
-    // then what reset does: draw whole sets until one is spaced. Refused unless a fixed-seed
-    // probe of env.spawn_max_draws draws finds kSpacedSets of them, so that a reset fails to
-    // find one with probability about e^-kSpacedSets; feasible configs stop after a few draws.
-    constexpr int kSpacedSets = 20;
+    // then what reset does, on fixed seeds, so that a spawn that cannot be drawn is refused
+    // here (exit 2) and not at a reset mid-run
     Rng rng(0x5ba3);
     Eigen::ArrayX2d positions(num_agents, 2);
-    int spaced = 0, draws = 0;
-    for (; draws < spawn_max_draws && spaced < kSpacedSets; ++draws)
-      spaced += draw_agent_set(rng, Eigen::Vector2d::Zero(), spawn_r,
-                               min_agent_spacing * min_agent_spacing, positions);
-    if (spaced < kSpacedSets) {
-      std::ostringstream msg;
-      msg << "invalid env.num_agents = " << num_agents << " with env.spawn_radius = " << spawn_r
-          << " units and env.min_agent_spacing = " << min_agent_spacing << " units: expected at least "
-          << kSpacedSets << " spaced agent sets in env.spawn_max_draws = " << spawn_max_draws
-          << " random draws, found " << spaced << "; raise env.spawn_radius (auto: env.num_agents / 2"
-          << " units) or env.spawn_max_draws, or lower env.min_agent_spacing";
-      throw std::invalid_argument(msg.str());
+    const double spacing2 = min_agent_spacing * min_agent_spacing;
+    std::ostringstream msg;
+    msg << "invalid env.num_agents = " << num_agents << " with env.spawn_radius = " << spawn_r
+        << " units and env.min_agent_spacing = " << min_agent_spacing << " units: expected ";
+    if (resolved_spawn() == SpawnMethod::kWholeSet) {
+      // whole sets until one is spaced: refused unless env.spawn_max_draws draws find kSpacedSets
+      // of them, so that a reset fails with probability about e^-kSpacedSets; feasible configs
+      // stop after a few draws
+      constexpr int kSpacedSets = 20;
+      int spaced = 0, draws = 0;
+      for (; draws < spawn_max_draws && spaced < kSpacedSets; ++draws)
+        spaced += draw_agent_set(rng, Eigen::Vector2d::Zero(), spawn_r, spacing2, positions);
+      if (spaced < kSpacedSets) {
+        msg << "at least " << kSpacedSets << " spaced agent sets in env.spawn_max_draws = " << spawn_max_draws
+            << " random draws of env.spawn = whole_set, found " << spaced
+            << "; set env.spawn = sequential (auto takes it beyond env.area_scaling_from agents), raise "
+               "env.spawn_radius (auto: env.num_agents / 2 units) or env.spawn_max_draws, or lower "
+               "env.min_agent_spacing";
+        throw std::invalid_argument(msg.str());
+      }
+    } else {
+      // agent by agent: refused unless kProbes whole placements succeed
+      constexpr int kProbes = 5;
+      for (int probe = 0; probe < kProbes; ++probe)
+        if (!place_agents_sequentially(rng, Eigen::Vector2d::Zero(), spawn_r, spacing2, spawn_max_draws,
+                                       positions)) {
+          msg << "env.spawn = sequential to place every agent within env.spawn_max_draws = " << spawn_max_draws
+              << " draws each, and probe " << probe + 1 << " of " << kProbes
+              << " did not; raise env.spawn_radius (auto: env.num_agents / 2 units, sqrt(n / "
+                 "env.area_scaling_from) times that of env.area_scaling_from agents beyond) or "
+                 "env.spawn_max_draws, or lower env.min_agent_spacing";
+          throw std::invalid_argument(msg.str());
+        }
     }
   }
   require(positive(obstacle_size_min), "env.obstacle_size_min", obstacle_size_min,
@@ -217,7 +238,13 @@ FlockingConfig FlockingConfig::resolved() const {
   c.spawn_radius = resolved_spawn_radius();
   c.arrival_distance = resolved_arrival_distance();
   c.flock_threshold = resolved_flock_threshold();
+  c.spawn = resolved_spawn();
   return c;
+}
+
+SpawnMethod FlockingConfig::resolved_spawn() const {
+  if (spawn != SpawnMethod::kAuto) return spawn;
+  return num_agents <= area_scaling_from ? SpawnMethod::kWholeSet : SpawnMethod::kSequential;
 }
 
 void to_json(Json& j, const FlockingConfig& c) {
@@ -240,6 +267,7 @@ void to_json(Json& j, const FlockingConfig& c) {
       {"obstacle_max_draws", c.obstacle_max_draws},
       {"obstacle_max_restarts", c.obstacle_max_restarts},
       {"spawn_max_draws", c.spawn_max_draws},
+      {"spawn", enum_name(c.spawn, kSpawnNames)},
       {"max_accel", c.max_accel},
       {"max_speed", c.max_speed},
       {"dt", c.dt},
@@ -286,6 +314,7 @@ void from_json(const Json& j, FlockingConfig& c) {
       .field("obstacle_max_draws", c.obstacle_max_draws)
       .field("obstacle_max_restarts", c.obstacle_max_restarts)
       .field("spawn_max_draws", c.spawn_max_draws)
+      .enum_field("spawn", c.spawn, kSpawnNames)
       .field("max_accel", c.max_accel)
       .field("max_speed", c.max_speed)
       .field("dt", c.dt)

@@ -18,6 +18,14 @@ enum class ProximityPenalty { kEveryStep, kTerminalOnly };
 /// the same bits; auto takes the grid from kCellGridFrom agents on, where it is faster
 /// (docs/env.md, "Pair search").
 enum class PairSearch { kAuto, kAllPairs, kCellGrid };
+/// How reset places the agents in the spawn disc (docs/env.md, "More agents"). whole_set draws
+/// all n uniformly by area and redraws the whole set until every pair is spaced (uniform over
+/// the spaced sets; the only method before 2026-12-24); its chance of a spaced set falls like
+/// exp(-n^2 ...), so it cannot draw past a few dozen agents at the swarm density. sequential
+/// places them one at a time, each redrawn until spaced from those placed (random sequential
+/// adsorption): a few draws per agent at any n. auto: whole_set up to area_scaling_from agents,
+/// sequential beyond.
+enum class SpawnMethod { kAuto, kWholeSet, kSequential };
 /// How an action u in [-1, 1]^d sets the force (SPEC 2 is polar; the other polar mappings keep
 /// the paper's magnitude and angle with zero force away from a tanh saturation,
 /// docs/spec-choices.md).
@@ -58,7 +66,8 @@ struct FlockingConfig {
   double obstacle_spawn_clearance = 2.0;  ///< minimum gap between an obstacle and the spawn disc, units
   int obstacle_max_draws = 20000;      ///< centre draws per obstacle before the whole set restarts
   int obstacle_max_restarts = 1000;    ///< restarts of the whole obstacle set before reset throws
-  int spawn_max_draws = 100000;        ///< redraws of the agent set before reset throws
+  int spawn_max_draws = 100000;        ///< redraws of the agent set (sequential: of one agent) before reset throws
+  SpawnMethod spawn = SpawnMethod::kAuto;  ///< how the agents are placed; auto by n (SpawnMethod)
 
   // dynamics (SPEC 2)
   double max_accel = 0.5;              ///< a_max, units/step^2; F_max = agent_mass * max_accel
@@ -111,6 +120,8 @@ struct FlockingConfig {
   double resolved_spawn_radius() const { return spawn_radius.value_or(0.5 * linear_n()); }
   double resolved_arrival_distance() const { return arrival_distance.value_or(linear_n()); }
   double resolved_flock_threshold() const { return flock_threshold.value_or(0.5 * linear_n()); }
+  /// spawn with auto resolved: whole_set up to area_scaling_from agents, sequential beyond
+  SpawnMethod resolved_spawn() const;
   /// sqrt(n / area_scaling_from) beyond area_scaling_from agents, else 1
   double area_scale() const;
   /// whether the env searches pairs with the cell grid (pair_search, auto resolved by n)

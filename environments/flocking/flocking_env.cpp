@@ -95,6 +95,7 @@ FlockingModel FlockingModel::from_checked_config(const FlockingConfig& c) {
   m.obstacle_max_draws = c.obstacle_max_draws;
   m.obstacle_max_restarts = c.obstacle_max_restarts;
   m.spawn_max_draws = c.spawn_max_draws;
+  m.spawn_sequential = c.resolved_spawn() == SpawnMethod::kSequential;
 
   m.max_force = c.agent_mass * c.max_accel * u;
   m.max_speed = c.max_speed * u;
@@ -207,6 +208,26 @@ bool draw_agent_set(Rng& rng, const Eigen::Vector2d& centre, double radius, doub
   return true;
 }
 
+bool place_agents_sequentially(Rng& rng, const Eigen::Vector2d& centre, double radius, double min_spacing2,
+                               int max_draws, Eigen::ArrayX2d& positions) {
+  const auto n = positions.rows();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    bool spaced = false;
+    for (int draw = 0; draw < max_draws && !spaced; ++draw) {
+      // the same two uniforms per point, in the same order, as draw_agent_set
+      const double r = radius * std::sqrt(rng.uniform());
+      const double a = 2.0 * kPi * rng.uniform();
+      positions(i, 0) = centre.x() + r * std::cos(a);
+      positions(i, 1) = centre.y() + r * std::sin(a);
+      spaced = true;
+      for (Eigen::Index j = 0; j < i && spaced; ++j)
+        spaced = (positions.row(i) - positions.row(j)).matrix().squaredNorm() >= min_spacing2;
+    }
+    if (!spaced) return false;
+  }
+  return true;
+}
+
 void reset_state(const FlockingModel& m, std::uint64_t seed, FlockingState& s) {
   const int n = m.num_agents;
   Rng rng(seed);
@@ -235,15 +256,21 @@ void reset_state(const FlockingModel& m, std::uint64_t seed, FlockingState& s) {
   s.spawn_centre.x() = rng.uniform(R, m.map - R);
   s.spawn_centre.y() = rng.uniform(R, m.map - R);
 
-  // 3. agents uniform by area in the spawn disc; redraw the whole set until spaced
+  // 3. agents uniform by area in the spawn disc, spaced: redraw the whole set until every pair is
+  // (whole_set), or place them one by one (sequential, beyond area_scaling_from agents by default)
   const double spacing2 = m.min_agent_spacing * m.min_agent_spacing;
   bool spaced = false;
-  for (int draw = 0; draw < m.spawn_max_draws && !spaced; ++draw)
-    spaced = draw_agent_set(rng, s.spawn_centre, m.spawn_radius, spacing2, s.positions);
+  if (m.spawn_sequential) {
+    spaced = place_agents_sequentially(rng, s.spawn_centre, m.spawn_radius, spacing2, m.spawn_max_draws, s.positions);
+  } else {
+    for (int draw = 0; draw < m.spawn_max_draws && !spaced; ++draw)
+      spaced = draw_agent_set(rng, s.spawn_centre, m.spawn_radius, spacing2, s.positions);
+  }
   if (!spaced)
     throw std::runtime_error("reset(seed " + std::to_string(seed) + "): no agent set with spacing " +
                              std::to_string(m.min_agent_spacing / m.unit) + " units in " +
-                             std::to_string(m.spawn_max_draws) + " draws (env.spawn_max_draws)");
+                             std::to_string(m.spawn_max_draws) + " draws (env.spawn_max_draws, env.spawn = " +
+                             (m.spawn_sequential ? "sequential: draws per agent)" : "whole_set)"));
 
   // 4. obstacles, restarting the whole set when one cannot be placed
   bool placed = false;

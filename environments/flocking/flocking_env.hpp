@@ -23,6 +23,11 @@ void reset_state(const FlockingModel& model, std::uint64_t seed, FlockingState& 
 /// draws with it too, to refuse an agent set the spawn cannot find.)
 bool draw_agent_set(Rng& rng, const Eigen::Vector2d& centre, double radius, double min_spacing2,
                     Eigen::ArrayX2d& positions);
+/// reset's step 3 under env.spawn = sequential: agent i drawn uniformly by area in the disc until
+/// at least sqrt(min_spacing2) from agents 0..i-1, at most max_draws draws each; false when an
+/// agent finds no place (the positions are then partial).
+bool place_agents_sequentially(Rng& rng, const Eigen::Vector2d& centre, double radius, double min_spacing2,
+                               int max_draws, Eigen::ArrayX2d& positions);
 FlockingState reset_state(const FlockingModel& model, std::uint64_t seed);
 
 /// One env step: validates and clips `actions` [n, 2] (u0 clipped to [-1, 1], u1 wrapped into

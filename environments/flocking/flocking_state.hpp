@@ -34,6 +34,7 @@ struct FlockingModel {
   int obstacle_max_draws = 0;
   int obstacle_max_restarts = 0;
   int spawn_max_draws = 0;
+  bool spawn_sequential = false;  ///< env.spawn resolved: place agents one by one
 
   double max_force = 0.0;       ///< F_max = mass * a_max, mass px/step^2
   double max_speed = 0.0;       ///< px/step

@@ -63,6 +63,7 @@ void FlockingSections::restore_n_rules() {
   rules.env.spawn_radius.reset();
   rules.env.arrival_distance.reset();
   rules.env.flock_threshold.reset();
+  rules.env.spawn = SpawnMethod::kAuto;
   rules.apf.arrival_distance.reset();
   rules.apf.beta_nav.reset();
   rules.boids.arrival_distance.reset();
@@ -74,6 +75,7 @@ void FlockingSections::restore_n_rules() {
   restore(env.spawn_radius, rules.env.spawn_radius);
   restore(env.arrival_distance, rules.env.arrival_distance);
   restore(env.flock_threshold, rules.env.flock_threshold);
+  if (env.spawn == rules.env.spawn) env.spawn = SpawnMethod::kAuto;
   // the APF and boids rules read the env's d_arr: restored only when it follows n too
   if (!env.arrival_distance) {
     restore(apf.arrival_distance, rules.apf.arrival_distance);
