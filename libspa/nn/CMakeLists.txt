@@ -13,11 +13,7 @@ add_library(spa_nn STATIC
   small_gemm.cpp
   ${SPA_SMALL_GEMM_ISA_SOURCES}
   fast_math.cpp
-  fast_math_avx2.cpp
-  fast_math_avx512.cpp
   flat_adam.cpp
-  flat_adam_avx2.cpp
-  flat_adam_avx512.cpp
   parameters.cpp
   layers.cpp
   mlp.cpp
@@ -34,15 +30,11 @@ if(SPA_X86)
   set(SPA_AVX2_FLAGS -mavx2 -mfma)
   set(SPA_AVX512_FLAGS -mavx512f -mavx512vl -mfma -mprefer-vector-width=512)
 else()
-  # the AVX files of fast_math and flat_adam build the portable kernels there, with no ISA flag
+  # the ISA builds of fast_math_isa.cpp and flat_adam_isa.cpp are the portable kernels there, with no ISA flag
   # (never chosen: cpu_has is false); -O3 stands in so that no option list has an empty entry
   set(SPA_AVX2_FLAGS -O3)
   set(SPA_AVX512_FLAGS -O3)
 endif()
-set_source_files_properties(fast_math_avx2.cpp PROPERTIES
-  COMPILE_OPTIONS "${SPA_AVX2_FLAGS};-O3;-fno-trapping-math")
-set_source_files_properties(fast_math_avx512.cpp PROPERTIES
-  COMPILE_OPTIONS "${SPA_AVX512_FLAGS};-O3;-fno-trapping-math")
 set_source_files_properties(fast_math.cpp PROPERTIES
   COMPILE_OPTIONS "-O3;-fno-trapping-math")
 set_source_files_properties(small_gemm_avx2.cpp PROPERTIES
@@ -51,8 +43,19 @@ set_source_files_properties(small_gemm_avx512.cpp PROPERTIES
   COMPILE_OPTIONS "${SPA_AVX512_FLAGS};-O3")
 # Adam's loop vectorises only without errno on sqrt (its argument is never negative)
 set_source_files_properties(flat_adam.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
-set_source_files_properties(flat_adam_avx2.cpp PROPERTIES
-  COMPILE_OPTIONS "${SPA_AVX2_FLAGS};-O3;-fno-math-errno")
-set_source_files_properties(flat_adam_avx512.cpp PROPERTIES
-  COMPILE_OPTIONS "${SPA_AVX512_FLAGS};-O3;-fno-math-errno")
 set_source_files_properties(small_gemm.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+
+# the tanh kernels and Adam's loops: one source each, compiled once per instruction set (the
+# function names take the suffix, isa_name.hpp); their objects go into spa_nn
+foreach(isa avx2 avx512)
+  string(TOUPPER ${isa} ISA)
+  add_library(spa_nn_${isa} OBJECT fast_math_isa.cpp flat_adam_isa.cpp)
+  target_compile_definitions(spa_nn_${isa} PRIVATE SPA_ISA_SUFFIX=${isa})
+  target_link_libraries(spa_nn_${isa} PRIVATE spa::core spa_options)
+  target_compile_options(spa_nn_${isa} PRIVATE ${SPA_${ISA}_FLAGS} -O3)
+  target_sources(spa_nn PRIVATE $<TARGET_OBJECTS:spa_nn_${isa}>)
+endforeach()
+# as fast_math.cpp and flat_adam.cpp: the tanh kernel vectorises with -fno-trapping-math, Adam's
+# loop without errno on sqrt
+set_source_files_properties(fast_math_isa.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
+set_source_files_properties(flat_adam_isa.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

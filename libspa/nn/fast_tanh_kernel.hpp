@@ -1,6 +1,6 @@
 #pragma once
-// The loops behind fast_math.hpp. Included by fast_math.cpp (baseline x86-64), fast_math_avx2.cpp
-// (-mavx2 -mfma) and fast_math_avx512.cpp (-mavx512f): the anonymous namespace gives each
+// The loops behind fast_math.hpp. Included by fast_math.cpp (baseline x86-64) and fast_math_isa.cpp,
+// built once with -mavx2 -mfma and once with -mavx512f: the anonymous namespace gives each
 // translation unit its own copy, so the linker never merges a vector build into the baseline one
 // (which a shared inline or template function would allow).
 //

@@ -1,6 +1,6 @@
 #pragma once
 // The loops of flat_adam.hpp, compiled once per build (flat_adam.cpp for the baseline,
-// flat_adam_avx2.cpp, flat_adam_avx512.cpp); cpu_isa() picks one. Their multiply-adds are written
+// flat_adam_isa.cpp built once per ISA, avx2 and avx512); cpu_isa() picks one. Their multiply-adds are written
 // out as fmas, at the places GCC's contraction put them in the AVX-512 build that trained the
 // runs of record on a Zen 5 (the target_clones of this file before that build was split): with
 // them fused on every ISA, those runs come back from their seeds on any x86 CPU
