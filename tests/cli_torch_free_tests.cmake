@@ -24,3 +24,7 @@ foreach(case summary browser)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:spa-cli> ${case})
   set_tests_properties(cli_report_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
 endforeach()
+
+# docs/config.md against spa-cli config --fields (tests/config_docs_test.sh)
+add_test(NAME cli_config_docs
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/config_docs_test.sh $<TARGET_FILE:spa-cli> ${PROJECT_SOURCE_DIR})

@@ -1,5 +1,7 @@
 #include "flocking/flocking_config.hpp"
 
+#include "core/config_fields.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -36,22 +38,119 @@ constexpr double kPi = 3.14159265358979323846;
 
 bool positive(double x) { return std::isfinite(x) && x > 0.0; }
 bool non_negative(double x) { return std::isfinite(x) && x >= 0.0; }
+bool at_least_one(double x) { return x >= 1; }
+bool neighbour_count(double x) { return x >= 0 && x <= 1024; }
+
+// the wordings of the messages, unit by unit
+constexpr FieldCheck kPositiveUnits{positive, "a finite number > 0 (units)"};
+constexpr FieldCheck kNonNegativeUnits{non_negative, "a finite number >= 0 (units)"};
+constexpr FieldCheck kAtLeastOne{at_least_one, ">= 1"};
 
 }  // namespace
 
+// every field once: its key, unit, help and own check (core/config_fields.hpp); the checks that
+// read several fields (the target inside the map, the rays within a turn, the spawn draw, the
+// obstacle layout) and those of the auto lengths once resolved are in validate()
+template <>
+struct FieldList<FlockingConfig> {
+  template <class C, class Visit>
+  static void visit(C& c, Visit&& visit) {
+    // geometry (SPEC 1)
+    visit(Field{"num_agents", "", "n", {at_least_one, ">= 1"}}, c.num_agents);
+    visit(Field{"num_obstacles", "", "m; the first ceil(m/2) are discs, the rest squares",
+                {[](double x) { return x >= 0; }, ">= 0"}},
+          c.num_obstacles);
+    visit(Field{"neighbours", "",
+                "k: each agent observes its k nearest others (position, velocity, presence); 0: every other agent, in "
+                "index order (SPEC 3)",
+                {neighbour_count, "0 (every other agent, in index order) or a count of nearest neighbours in [1, 1024]"}},
+          c.neighbours);
+    visit(Field{"unit_px", "px", "pixels per unit", kPositive}, c.unit_px);
+    visit(Field{"map_size", "units", "G, side of the square map; auto: 36 (SPEC 1), times sqrt(n / area_scaling_from) beyond",
+                kPositiveUnits},
+          c.map_size);
+    visit(Field{"area_scaling_from", "agents", "n_0: beyond it the auto lengths grow like sqrt(n) (docs/env.md)",
+                {at_least_one, ">= 1 (agents)"}},
+          c.area_scaling_from);
+    visit(Field{"agent_radius", "units", "D_agent", kPositiveUnits}, c.agent_radius);
+    visit(Field{"agent_mass", "", "m", kPositive}, c.agent_mass);
+    visit(Field{"target_size", "units", "D_target, side of the target square", kPositiveUnits}, c.target_size);
+    visit(Field{"target_inset", "units", "distance of the target centre from its edge, in [target_size / 2, map_size / 2]",
+                kAnyValue},
+          c.target_inset);
+    visit(Field{"spawn_radius", "units", "radius of the spawn disc; auto: n/2 (1.5 at n = 3, SPEC 1)", kNonNegativeUnits},
+          c.spawn_radius);
+    visit(Field{"min_agent_spacing", "units", "minimum pairwise centre distance at spawn", kNonNegativeUnits},
+          c.min_agent_spacing);
+    visit(Field{"obstacle_size_min", "units", "lower bound of a disc's diameter / a square's side", kPositiveUnits},
+          c.obstacle_size_min);
+    visit(Field{"obstacle_size_max", "units", "upper bound of a disc's diameter / a square's side", kAnyValue},
+          c.obstacle_size_max);
+    visit(Field{"obstacle_spawn_clearance", "units", "minimum gap between an obstacle and the spawn disc", kNonNegativeUnits},
+          c.obstacle_spawn_clearance);
+    visit(Field{"obstacle_max_draws", "", "centre draws per obstacle before the whole set restarts", kAtLeastOne},
+          c.obstacle_max_draws);
+    visit(Field{"obstacle_max_restarts", "", "restarts of the whole obstacle set before reset throws", kAtLeastOne},
+          c.obstacle_max_restarts);
+    visit(Field{"spawn_max_draws", "", "redraws of the agent set (sequential: of one agent) before reset throws",
+                kAtLeastOne},
+          c.spawn_max_draws);
+    visit(Field{"spawn", "", "how the agents are placed: whole_set, sequential, or auto (whole_set up to n_0)", kAnyValue},
+          enum_ref(c.spawn, kSpawnNames));
+    // dynamics (SPEC 2)
+    visit(Field{"max_accel", "units/step^2", "a_max; F_max = agent_mass * max_accel",
+                {positive, "a finite number > 0 (units/step^2)"}},
+          c.max_accel);
+    visit(Field{"max_speed", "units/step", "v_max", {positive, "a finite number > 0 (units/step)"}}, c.max_speed);
+    visit(Field{"dt", "steps", "time step", {positive, "a finite number > 0 (steps)"}}, c.dt);
+    visit(Field{"action_mode", "",
+                "how u in [-1, 1]^d sets the force: polar_vector (default), polar (SPEC 2), polar_abs, cartesian",
+                kAnyValue},
+          enum_ref(c.action_mode, kActionModeNames));
+    // sensing (SPEC 3)
+    visit(Field{"num_rays", "", "rangefinders, symmetric about the heading", kAtLeastOne}, c.num_rays);
+    visit(Field{"ray_spacing_deg", "degrees", "angle between neighbouring rays, in [0, 360 / (num_rays - 1)]", kAnyValue},
+          c.ray_spacing_deg);
+    visit(Field{"detect_range", "units", "d_detect", kPositiveUnits}, c.detect_range);
+    visit(Field{"heading_min_speed_px", "px/step", "below this speed the heading points at the target",
+                {non_negative, "a finite number >= 0 (px/step)"}},
+          c.heading_min_speed_px);
+    visit(Field{"flock_centre", "", "others or all agents' mean centre in r_flock", kAnyValue},
+          enum_ref(c.flock_centre, kFlockCentreNames));
+    visit(Field{"pair_search", "", "auto, all_pairs or cell_grid: speed only, the same bits either way", kAnyValue},
+          enum_ref(c.pair_search, kPairSearchNames));
+    // termination (SPEC 4)
+    visit(Field{"arrival_distance", "units", "d_arr; auto: n (the paper's d_arr = n)",
+                {positive, "a finite number > 0 (units; auto: env.num_agents)"}},
+          c.arrival_distance);
+    visit(Field{"episode_steps", "steps", "T_episode", kAtLeastOne}, c.episode_steps);
+    // reward (SPEC 5); each weight is divided by map_size
+    visit(Field{"rho_trans", "", "weight of r_trans (px), times 1/map_size", kNonNegative}, c.rho_trans);
+    visit(Field{"rho_flock", "", "weight of r_flock (px), times 1/map_size", kNonNegative}, c.rho_flock);
+    visit(Field{"rho_col", "", "weight of r_col (proximity_unit), times 1/map_size", kNonNegative}, c.rho_col);
+    visit(Field{"rho_cross", "", "weight of r_cross (proximity_unit), times 1/map_size", kNonNegative}, c.rho_cross);
+    visit(Field{"rho_step", "", "weight of r_step (-1 per step), times 1/map_size", kNonNegative}, c.rho_step);
+    visit(Field{"rho_stab", "", "weight of r_stab (units/step^2), times 1/map_size", kNonNegative}, c.rho_stab);
+    visit(Field{"flock_threshold", "units", "th_f; auto: n/2 (the paper's th_f = n/2)",
+                {non_negative, "a finite number >= 0 (units; auto: env.num_agents / 2)"}},
+          c.flock_threshold);
+    visit(Field{"collision_threshold", "units", "th_col, in [0, detect_range]", kAnyValue}, c.collision_threshold);
+    visit(Field{"crossing_threshold", "units", "th_cross", kNonNegativeUnits}, c.crossing_threshold);
+    visit(Field{"proximity_unit", "", "length unit of r_col and r_cross: units (default) or px (SPEC 5 literal)",
+                kAnyValue},
+          enum_ref(c.proximity_unit, kProximityUnitNames));
+    visit(Field{"proximity_penalty", "", "when r_col and r_cross are paid: every_step or terminal_only", kAnyValue},
+          enum_ref(c.proximity_penalty, kProximityPenaltyNames));
+  }
+};
+
+std::vector<FieldRow> FlockingConfig::fields() const { return field_rows(*this, "env"); }
+
 void FlockingConfig::validate() const {
+  check_fields(*this, "env");
   // geometry
-  require(num_agents >= 1, "env.num_agents", num_agents, ">= 1");
-  require(num_obstacles >= 0, "env.num_obstacles", num_obstacles, ">= 0");
-  require(neighbours >= 0 && neighbours <= 1024, "env.neighbours", neighbours,
-          "0 (every other agent, in index order) or a count of nearest neighbours in [1, 1024]");
-  require(positive(unit_px), "env.unit_px", unit_px, "a finite number > 0");
-  require(area_scaling_from >= 1, "env.area_scaling_from", area_scaling_from, ">= 1 (agents)");
   const double map_size = resolved_map_size();
   require(positive(map_size), "env.map_size", map_size, "a finite number > 0 (units)");
-  require(positive(agent_radius), "env.agent_radius", agent_radius, "a finite number > 0 (units)");
-  require(positive(agent_mass), "env.agent_mass", agent_mass, "a finite number > 0");
-  require(positive(target_size), "env.target_size", target_size, "a finite number > 0 (units)");
   require(target_size <= map_size, "env.target_size", target_size,
           "<= env.map_size = " + std::to_string(map_size));
   require(std::isfinite(target_inset) && target_inset >= 0.5 * target_size &&
@@ -64,9 +163,6 @@ void FlockingConfig::validate() const {
           "2 * (env.spawn_radius + env.agent_radius) <= env.map_size so that the spawn disc fits in "
           "the map (auto: env.num_agents / 2 units, sqrt(n / env.area_scaling_from) times that of "
           "env.area_scaling_from agents beyond)");
-  require(non_negative(min_agent_spacing), "env.min_agent_spacing", min_agent_spacing,
-          "a finite number >= 0 (units)");
-  require(spawn_max_draws >= 1, "env.spawn_max_draws", spawn_max_draws, ">= 1");
   if (num_agents >= 2) {
     // necessary conditions first: two points of a disc are at most a diameter apart, and discs of
     // radius spacing/2 around the agents cannot cover more than the grown spawn disc
@@ -115,54 +211,30 @@ void FlockingConfig::validate() const {
         }
     }
   }
-  require(positive(obstacle_size_min), "env.obstacle_size_min", obstacle_size_min,
-          "a finite number > 0 (units)");
   require(std::isfinite(obstacle_size_max) && obstacle_size_max >= obstacle_size_min,
           "env.obstacle_size_max", obstacle_size_max,
           ">= env.obstacle_size_min = " + std::to_string(obstacle_size_min));
   require(obstacle_size_max <= map_size, "env.obstacle_size_max", obstacle_size_max,
           "<= env.map_size so that an obstacle fits in the map");
-  require(non_negative(obstacle_spawn_clearance), "env.obstacle_spawn_clearance",
-          obstacle_spawn_clearance, "a finite number >= 0 (units)");
-  require(obstacle_max_draws >= 1, "env.obstacle_max_draws", obstacle_max_draws, ">= 1");
-  require(obstacle_max_restarts >= 1, "env.obstacle_max_restarts", obstacle_max_restarts, ">= 1");
-
-  // dynamics
-  require(positive(max_accel), "env.max_accel", max_accel, "a finite number > 0 (units/step^2)");
-  require(positive(max_speed), "env.max_speed", max_speed, "a finite number > 0 (units/step)");
-  require(positive(dt), "env.dt", dt, "a finite number > 0 (steps)");
 
   // sensing
-  require(num_rays >= 1, "env.num_rays", num_rays, ">= 1");
   require(non_negative(ray_spacing_deg) && (num_rays - 1) * ray_spacing_deg <= 360.0,
           "env.ray_spacing_deg", ray_spacing_deg,
           "in [0, 360 / (env.num_rays - 1)] degrees so that the rays span at most a full turn");
-  require(positive(detect_range), "env.detect_range", detect_range, "a finite number > 0 (units)");
-  require(non_negative(heading_min_speed_px), "env.heading_min_speed_px", heading_min_speed_px,
-          "a finite number >= 0 (px/step)");
   require(flock_centre == FlockCentre::kOthers || flock_centre == FlockCentre::kAll,
           "env.flock_centre", static_cast<int>(flock_centre), "others | all");
 
   // termination
   require(positive(resolved_arrival_distance()), "env.arrival_distance",
           resolved_arrival_distance(), "a finite number > 0 (units; auto: env.num_agents)");
-  require(episode_steps >= 1, "env.episode_steps", episode_steps, ">= 1");
 
   // reward
-  require(non_negative(rho_trans), "env.rho_trans", rho_trans, "a finite number >= 0");
-  require(non_negative(rho_flock), "env.rho_flock", rho_flock, "a finite number >= 0");
-  require(non_negative(rho_col), "env.rho_col", rho_col, "a finite number >= 0");
-  require(non_negative(rho_cross), "env.rho_cross", rho_cross, "a finite number >= 0");
-  require(non_negative(rho_step), "env.rho_step", rho_step, "a finite number >= 0");
-  require(non_negative(rho_stab), "env.rho_stab", rho_stab, "a finite number >= 0");
   require(non_negative(resolved_flock_threshold()), "env.flock_threshold",
           resolved_flock_threshold(), "a finite number >= 0 (units; auto: env.num_agents / 2)");
   // readings are capped at detect_range, so a larger threshold would penalise every step
   require(non_negative(collision_threshold) && collision_threshold <= detect_range,
           "env.collision_threshold", collision_threshold,
           "in [0, env.detect_range] (units)");
-  require(non_negative(crossing_threshold), "env.crossing_threshold", crossing_threshold,
-          "a finite number >= 0 (units)");
   require(action_mode == ActionMode::kPolar || action_mode == ActionMode::kCartesian ||
               action_mode == ActionMode::kPolarAbs || action_mode == ActionMode::kPolarVector,
           "env.action_mode", static_cast<int>(action_mode),
@@ -247,98 +319,8 @@ SpawnMethod FlockingConfig::resolved_spawn() const {
   return num_agents <= area_scaling_from ? SpawnMethod::kWholeSet : SpawnMethod::kSequential;
 }
 
-void to_json(Json& j, const FlockingConfig& c) {
-  j = Json{
-      {"num_agents", c.num_agents},
-      {"num_obstacles", c.num_obstacles},
-      {"neighbours", c.neighbours},
-      {"unit_px", c.unit_px},
-      {"map_size", auto_json(c.map_size)},
-      {"area_scaling_from", c.area_scaling_from},
-      {"agent_radius", c.agent_radius},
-      {"agent_mass", c.agent_mass},
-      {"target_size", c.target_size},
-      {"target_inset", c.target_inset},
-      {"spawn_radius", auto_json(c.spawn_radius)},
-      {"min_agent_spacing", c.min_agent_spacing},
-      {"obstacle_size_min", c.obstacle_size_min},
-      {"obstacle_size_max", c.obstacle_size_max},
-      {"obstacle_spawn_clearance", c.obstacle_spawn_clearance},
-      {"obstacle_max_draws", c.obstacle_max_draws},
-      {"obstacle_max_restarts", c.obstacle_max_restarts},
-      {"spawn_max_draws", c.spawn_max_draws},
-      {"spawn", enum_name(c.spawn, kSpawnNames)},
-      {"max_accel", c.max_accel},
-      {"max_speed", c.max_speed},
-      {"dt", c.dt},
-      {"action_mode", enum_name(c.action_mode, kActionModeNames)},
-      {"num_rays", c.num_rays},
-      {"ray_spacing_deg", c.ray_spacing_deg},
-      {"detect_range", c.detect_range},
-      {"heading_min_speed_px", c.heading_min_speed_px},
-      {"flock_centre", enum_name(c.flock_centre, kFlockCentreNames)},
-      {"pair_search", enum_name(c.pair_search, kPairSearchNames)},
-      {"arrival_distance", auto_json(c.arrival_distance)},
-      {"episode_steps", c.episode_steps},
-      {"rho_trans", c.rho_trans},
-      {"rho_flock", c.rho_flock},
-      {"rho_col", c.rho_col},
-      {"rho_cross", c.rho_cross},
-      {"rho_step", c.rho_step},
-      {"rho_stab", c.rho_stab},
-      {"flock_threshold", auto_json(c.flock_threshold)},
-      {"collision_threshold", c.collision_threshold},
-      {"crossing_threshold", c.crossing_threshold},
-      {"proximity_unit", enum_name(c.proximity_unit, kProximityUnitNames)},
-      {"proximity_penalty", enum_name(c.proximity_penalty, kProximityPenaltyNames)},
-  };
-}
+void to_json(Json& j, const FlockingConfig& c) { write_fields(c, j); }
 
-void from_json(const Json& j, FlockingConfig& c) {
-  ConfigReader r(j, "env");
-  r.field("num_agents", c.num_agents)
-      .field("num_obstacles", c.num_obstacles)
-      .field("neighbours", c.neighbours)
-      .field("unit_px", c.unit_px)
-      .auto_field("map_size", c.map_size)
-      .field("area_scaling_from", c.area_scaling_from)
-      .field("agent_radius", c.agent_radius)
-      .field("agent_mass", c.agent_mass)
-      .field("target_size", c.target_size)
-      .field("target_inset", c.target_inset)
-      .auto_field("spawn_radius", c.spawn_radius)
-      .field("min_agent_spacing", c.min_agent_spacing)
-      .field("obstacle_size_min", c.obstacle_size_min)
-      .field("obstacle_size_max", c.obstacle_size_max)
-      .field("obstacle_spawn_clearance", c.obstacle_spawn_clearance)
-      .field("obstacle_max_draws", c.obstacle_max_draws)
-      .field("obstacle_max_restarts", c.obstacle_max_restarts)
-      .field("spawn_max_draws", c.spawn_max_draws)
-      .enum_field("spawn", c.spawn, kSpawnNames)
-      .field("max_accel", c.max_accel)
-      .field("max_speed", c.max_speed)
-      .field("dt", c.dt)
-      .enum_field("action_mode", c.action_mode, kActionModeNames)
-      .field("num_rays", c.num_rays)
-      .field("ray_spacing_deg", c.ray_spacing_deg)
-      .field("detect_range", c.detect_range)
-      .field("heading_min_speed_px", c.heading_min_speed_px)
-      .enum_field("flock_centre", c.flock_centre, kFlockCentreNames)
-      .enum_field("pair_search", c.pair_search, kPairSearchNames)
-      .auto_field("arrival_distance", c.arrival_distance)
-      .field("episode_steps", c.episode_steps)
-      .field("rho_trans", c.rho_trans)
-      .field("rho_flock", c.rho_flock)
-      .field("rho_col", c.rho_col)
-      .field("rho_cross", c.rho_cross)
-      .field("rho_step", c.rho_step)
-      .field("rho_stab", c.rho_stab)
-      .auto_field("flock_threshold", c.flock_threshold)
-      .field("collision_threshold", c.collision_threshold)
-      .field("crossing_threshold", c.crossing_threshold)
-      .enum_field("proximity_unit", c.proximity_unit, kProximityUnitNames)
-      .enum_field("proximity_penalty", c.proximity_penalty, kProximityPenaltyNames);
-  r.finish();
-}
+void from_json(const Json& j, FlockingConfig& c) { read_fields(j, c, "env"); }
 
 }  // namespace spa

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "core/config_fields.hpp"
 #include "core/config_io.hpp"
 
 namespace spa {
@@ -113,6 +114,9 @@ struct FlockingConfig {
   /// validate()'s last check: an area bound, then a probe reset of three fixed seeds, so that an
   /// obstacle set that cannot be placed is refused up front (exit 2), not at a reset mid-run.
   void validate_obstacle_layout() const;
+  /// The reference table's rows of section "env": every field's key, unit, check and meaning,
+  /// declared once in flocking_config.cpp (its FieldList), with this config's values.
+  std::vector<FieldRow> fields() const;
 
   /// The value of each "auto" length for this num_agents (SPEC 1, 4, 5 tie them to n; beyond
   /// area_scaling_from agents they grow like sqrt(n) instead).

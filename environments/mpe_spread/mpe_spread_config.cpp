@@ -1,5 +1,7 @@
 #include "mpe_spread/mpe_spread_config.hpp"
 
+#include "core/config_fields.hpp"
+
 #include <cmath>
 #include <optional>
 #include <string>
@@ -59,51 +61,55 @@ int MpeSpreadConfig::observation_dim() const {
   return 4 + 2 * observed_landmarks() + (other_record_size() + kCommDim) * observed_agents();
 }
 
-namespace {
 
-// every field once, with its JSON key: to_json and from_json visit this list
-template <class Config, class Visit>
-void visit_fields(Config& c, Visit&& visit) {
-  visit("num_agents", c.num_agents);
-  visit("num_landmarks", c.num_landmarks);
-  visit("local_ratio", c.local_ratio);
-  visit("max_cycles", c.max_cycles);
-  visit("terminate_on_success", c.terminate_on_success);
-  visit("collision_penalty", c.collision_penalty);
-  visit("num_agent_neighbors", c.num_agent_neighbors);
-  visit("num_landmark_neighbors", c.num_landmark_neighbors);
-  visit("others_as_set", c.others_as_set);
-  visit("dt", c.dt);
-  visit("damping", c.damping);
-  visit("agent_mass", c.agent_mass);
-  visit("sensitivity", c.sensitivity);
-  visit("agent_size", c.agent_size);
-  visit("contact_force", c.contact_force);
-  visit("contact_margin", c.contact_margin);
-  visit("max_speed", c.max_speed);
-  visit("spawn_half_size", c.spawn_half_size);
-  visit("coverage_threshold", c.coverage_threshold);
-}
+// every field once, with its JSON key, unit and meaning: JSON in and out and the reference table
+// read this list (core/config_fields.hpp); the checks, several of which read two fields or the
+// entity bound, are validate()'s
+template <>
+struct FieldList<MpeSpreadConfig> {
+  template <class C, class Visit>
+  static void visit(C& c, Visit&& visit) {
+    visit(Field{"num_agents", "", "N", kAnyValue}, c.num_agents);
+    visit(Field{"num_landmarks", "", "landmarks; auto: num_agents (MPE2 always makes N)", kAnyValue}, c.num_landmarks);
+    visit(Field{"local_ratio", "", "weight of the local (collision) reward; the global one weighs 1 - local_ratio",
+                kAnyValue},
+          c.local_ratio);
+    visit(Field{"max_cycles", "steps", "steps per episode; then it is truncated", kAnyValue}, c.max_cycles);
+    visit(Field{"terminate_on_success", "", "MPE2's: terminate on the first step at which every landmark is covered",
+                kAnyValue},
+          c.terminate_on_success);
+    visit(Field{"collision_penalty", "", "false: MPE2's curriculum stage 0 (no local reward); true: stage 1", kAnyValue},
+          c.collision_penalty);
+    visit(Field{"num_agent_neighbors", "", "0: every other agent in index order; k: the k nearest others", kAnyValue},
+          c.num_agent_neighbors);
+    visit(Field{"num_landmark_neighbors", "", "0: every landmark in index order; k: the k nearest", kAnyValue},
+          c.num_landmark_neighbors);
+    visit(Field{"others_as_set", "", "ours: the k other-agent records end with a presence flag and form a set",
+                kAnyValue},
+          c.others_as_set);
+    visit(Field{"dt", "time units", "time step", kAnyValue}, c.dt);
+    visit(Field{"damping", "", "fraction of the velocity lost each step, in [0, 1]", kAnyValue}, c.damping);
+    visit(Field{"agent_mass", "", "mass of an agent", kAnyValue}, c.agent_mass);
+    visit(Field{"sensitivity", "", "force per unit of action difference (MPE2's 5)", kAnyValue}, c.sensitivity);
+    visit(Field{"agent_size", "units", "agent radius (centres collide closer than twice this)", kAnyValue}, c.agent_size);
+    visit(Field{"contact_force", "", "contact stiffness, force per unit of (soft) penetration", kAnyValue}, c.contact_force);
+    visit(Field{"contact_margin", "units", "width of the contact's softplus", kAnyValue}, c.contact_margin);
+    visit(Field{"max_speed", "units per time unit", "speed limit after the velocity update; 0: none (MPE2's None)",
+                kAnyValue},
+          c.max_speed);
+    visit(Field{"spawn_half_size", "units", "agents and landmarks are drawn uniform in [-h, h)^2", kAnyValue},
+          c.spawn_half_size);
+    visit(Field{"coverage_threshold", "units", "a landmark is covered when some agent's centre is closer than this",
+                kAnyValue},
+          c.coverage_threshold);
+  }
+};
 
-// an "auto" field (std::optional) reads and writes through auto_field / auto_json
-Json field_json(const std::optional<int>& v) { return auto_json(v); }
-template <class T>
-Json field_json(const T& v) { return Json(v); }
-void read_field(ConfigReader& r, const char* key, std::optional<int>& v) { r.auto_field(key, v); }
-template <class T>
-void read_field(ConfigReader& r, const char* key, T& v) { r.field(key, v); }
 
-}  // namespace
+void to_json(Json& j, const MpeSpreadConfig& c) { write_fields(c, j); }
 
-void to_json(Json& j, const MpeSpreadConfig& c) {
-  j = Json::object();
-  visit_fields(c, [&j](const char* key, const auto& value) { j[key] = field_json(value); });
-}
+void from_json(const Json& j, MpeSpreadConfig& c) { read_fields(j, c, "env"); }
 
-void from_json(const Json& j, MpeSpreadConfig& c) {
-  ConfigReader r(j, "env");
-  visit_fields(c, [&r](const char* key, auto& value) { read_field(r, key, value); });
-  r.finish();
-}
+std::vector<FieldRow> MpeSpreadConfig::fields() const { return field_rows(*this, "env"); }
 
 }  // namespace spa

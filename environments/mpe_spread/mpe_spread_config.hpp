@@ -8,6 +8,7 @@
 
 #include <optional>
 
+#include "core/config_fields.hpp"
 #include "core/config_io.hpp"
 
 namespace spa {
@@ -57,6 +58,8 @@ struct MpeSpreadConfig {
   /// CAPTURE_RADIUS and benchmark_data's occupied threshold)
   double coverage_threshold = 0.1;
 
+  /// The reference table's rows of section "env" (declared in mpe_spread_config.cpp).
+  std::vector<FieldRow> fields() const;
   /// Throws std::invalid_argument naming the field, its value and what was expected.
   void validate() const;
 

@@ -2,6 +2,7 @@ add_library(spa_core
   types.cpp
   rng.cpp
   config_io.cpp
+  config_fields.cpp
   evaluator.cpp
   vec_env.cpp
   xml.cpp

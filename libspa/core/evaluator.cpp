@@ -1,5 +1,7 @@
 #include "core/evaluator.hpp"
 
+#include "core/config_fields.hpp"
+
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -10,23 +12,32 @@
 
 namespace spa {
 
+// every field once: its key, unit, help and own check (config_fields.hpp)
+template <>
+struct FieldList<EvalConfig> {
+  template <class C, class Visit>
+  static void visit(C& c, Visit&& visit) {
+    visit(Field{"episodes", "episodes", "N, episodes per evaluation", {[](double x) { return x >= 1; }, ">= 1"}},
+          c.episodes);
+    visit(Field{"seed_base", "", "episode k uses seed seed_base + k", kAnyValue}, c.seed_base);
+    visit(Field{"threads", "", "worker threads; 0 = all hardware threads",
+                {[](double x) { return x >= 0; }, ">= 0 (0 = all hardware threads)"}},
+          c.threads);
+  }
+};
+
 void EvalConfig::validate() const {
-  require(episodes >= 1, "eval.episodes", episodes, ">= 1");
-  require(threads >= 0, "eval.threads", threads, ">= 0 (0 = all hardware threads)");
+  check_fields(*this, "eval");
   // training episodes use seeds with bit 62 set; evaluation seeds stay below it
   require(seed_base + static_cast<std::uint64_t>(episodes) < (1ULL << 62), "eval.seed_base",
           seed_base, "seed_base + episodes < 2^62 (higher seeds are reserved for training)");
 }
 
-void to_json(Json& j, const EvalConfig& c) {
-  j = Json{{"episodes", c.episodes}, {"seed_base", c.seed_base}, {"threads", c.threads}};
-}
+std::vector<FieldRow> EvalConfig::fields() const { return field_rows(*this, "eval"); }
 
-void from_json(const Json& j, EvalConfig& c) {
-  ConfigReader r(j, "eval");
-  r.field("episodes", c.episodes).field("seed_base", c.seed_base).field("threads", c.threads);
-  r.finish();
-}
+void to_json(Json& j, const EvalConfig& c) { write_fields(c, j); }
+
+void from_json(const Json& j, EvalConfig& c) { read_fields(j, c, "eval"); }
 
 namespace {
 

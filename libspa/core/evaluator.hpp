@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/config_fields.hpp"
 #include "core/config_io.hpp"
 #include "core/multi_agent_env.hpp"
 #include "core/policy.hpp"
@@ -19,6 +20,8 @@ struct EvalConfig {
   int threads = 0;                            ///< worker threads; 0 = all hardware threads
 
   void validate() const;
+  /// The reference table's rows of section "eval" (declared in evaluator.cpp).
+  std::vector<FieldRow> fields() const;
 };
 
 /// JSON round trip; from_json rejects unknown keys (section name "eval").

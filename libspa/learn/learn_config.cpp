@@ -1,5 +1,7 @@
 #include "learn/learn_config.hpp"
 
+#include "core/config_fields.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -117,6 +119,143 @@ const char* mu_reference_name(MuReference v) { return enum_name(v, kMuReferenceN
 const char* network_kind_name(NetworkKind v) { return enum_name(v, kNetworkKindNames); }
 const char* noise_type_name(NoiseType v) { return enum_name(v, kNoiseTypeNames); }
 
+namespace {
+
+bool open_unit(double x) { return x > 0 && x < 1; }
+bool half_open_unit(double x) { return x >= 0 && x < 1; }
+bool unit_closed(double x) { return x >= 0 && x <= 1; }
+bool unit_upper(double x) { return x > 0 && x <= 1; }
+bool positive_number(double x) { return x > 0; }
+bool non_negative_number(double x) { return x >= 0; }
+bool finite_non_negative(double x) { return std::isfinite(x) && x >= 0; }
+bool at_least_one(double x) { return x >= 1; }
+bool angle_index(double x) { return x >= -1; }
+bool episode_count(double x) { return x >= 1 && x < 4294967296.0; }
+bool seed_range(double x) { return x < 1073741824.0; }
+bool thread_count(double x) { return x >= 1 && x <= 256; }
+
+}  // namespace
+
+// every field once: its key, unit, help and own check (core/config_fields.hpp); the checks that
+// read two fields (a preset's flags, the buffer against the batch) are in validate()
+template <>
+struct FieldList<LearnerConfig> {
+  template <class C, class Visit>
+  static void visit(C& c, Visit&& visit) {
+    visit(Field{"algo", "", "the preset: maddpg, spa-marl, its ablations, naive-spa, matd3, spa-matd3, bc or custom", kAnyValue},
+          c.algo);
+    visit(Field{"base", "", "the base learner: maddpg or matd3 (TD3's twin critics, smoothing, delay)", kAnyValue},
+          enum_ref(c.base, kBaseLearnerNames));
+    visit(Field{"critic_target", "", "maddpg: y = r + gamma Q'(o', pi'(o')); spa: the max over pi' and mu (SPEC 7)", kAnyValue},
+          enum_ref(c.critic_target, kCriticTargetNames));
+    visit(Field{"actor_loss", "", "maddpg: -Q; dac: -Q plus the masked cloning term; naive: the term unmasked", kAnyValue},
+          enum_ref(c.actor_loss, kActorLossNames));
+    visit(Field{"mu_reference", "", "own: mu's action in agent i's slot only; all: every agent's", kAnyValue},
+          enum_ref(c.mu_reference, kMuReferenceNames));
+    visit(Field{"actor_hidden", "", "hidden layer widths of each actor (tanh)", kAnyValue}, c.actor_hidden);
+    visit(Field{"critic_hidden", "", "hidden layer widths of each critic (tanh)", kAnyValue}, c.critic_hidden);
+    visit(Field{"network", "", "mlp (per-agent networks) or set (one shared actor and a permutation-invariant critic)",
+                kAnyValue},
+          enum_ref(c.network, kNetworkKindNames));
+    visit(Field{"set_encoder", "", "set: widths of the critic's per-neighbour encoder; the last is the pooled width",
+                kAnyValue},
+          c.set_encoder);
+    visit(Field{"actor_lr", "", "Adam learning rate of the actors, per update", {open_unit, "a number in (0, 1)"}},
+          c.actor_lr);
+    visit(Field{"critic_lr", "", "Adam learning rate of the critics, per update", {open_unit, "a number in (0, 1)"}},
+          c.critic_lr);
+    visit(Field{"adam_beta1", "", "Adam first-moment decay", {half_open_unit, "a number in [0, 1)"}}, c.adam_beta1);
+    visit(Field{"adam_beta2", "", "Adam second-moment decay", {half_open_unit, "a number in [0, 1)"}}, c.adam_beta2);
+    visit(Field{"adam_eps", "", "Adam denominator epsilon", {positive_number, "a positive number"}}, c.adam_eps);
+    visit(Field{"gamma", "", "discount per env step", {unit_closed, "a number in [0, 1]"}}, c.gamma);
+    visit(Field{"tau", "", "soft target update rate per update", {unit_upper, "a number in (0, 1]"}}, c.tau);
+    visit(Field{"batch_size", "transitions", "per agent mini-batch (each agent samples its own)",
+                {at_least_one, "an integer >= 1"}},
+          c.batch_size);
+    visit(Field{"buffer_capacity", "transitions", "replay capacity (all agents of one step = 1)", kAnyValue},
+          c.buffer_capacity);
+    visit(Field{"update_every", "env steps", "between two updates of every agent", {at_least_one, "an integer >= 1"}},
+          c.update_every);
+    visit(Field{"warmup_transitions", "transitions", "stored before the first update", kAnyValue}, c.warmup_transitions);
+    visit(Field{"noise_type", "", "exploration noise: gaussian or ou (Ornstein-Uhlenbeck)", kAnyValue},
+          enum_ref(c.noise_type, kNoiseTypeNames));
+    visit(Field{"noise_sigma", "normalised units", "std of the Gaussian noise (ou: of its increments) on u",
+                {non_negative_number, "a number >= 0"}},
+          c.noise_sigma);
+    visit(Field{"noise_decay", "", "sigma multiplier per training episode (1 = constant)",
+                {unit_upper, "a number in (0, 1]"}},
+          c.noise_decay);
+    visit(Field{"noise_sigma_min", "normalised units", "floor of the decayed sigma", kAnyValue}, c.noise_sigma_min);
+    visit(Field{"ou_theta", "per env step", "ou: mean reversion (DDPG's 0.15)", {unit_upper, "a number in (0, 1]"}},
+          c.ou_theta);
+    visit(Field{"angle_component", "", "the periodic action component, -1 for none; auto: the one the env declares",
+                {angle_index, "an action index, -1 for none, or \"auto\" (the env's declared one)"}},
+          c.angle_component);
+    visit(Field{"target_noise_sigma", "normalised units", "matd3: std of the noise added to pi'(o') in the critic target",
+                {finite_non_negative, "a finite number >= 0 (0 = no target-policy smoothing)"}},
+          c.target_noise_sigma);
+    visit(Field{"target_noise_clip", "normalised units", "matd3: that noise is clipped to [-c, c]",
+                {finite_non_negative, "a finite number >= 0"}},
+          c.target_noise_clip);
+    visit(Field{"policy_delay", "updates", "matd3: critic updates per actor and target-network update",
+                {at_least_one, "an integer >= 1 (critic updates per actor update; 1 = no delay)"}},
+          c.policy_delay);
+    visit(Field{"grad_clip_norm", "", "max global gradient norm per agent and network; 0 = off",
+                {non_negative_number, "a number >= 0 (0 = off)"}},
+          c.grad_clip_norm);
+    visit(Field{"preact_penalty", "", "coef x mean square of the actor's pre-tanh output; 0 = off",
+                {non_negative_number, "a number >= 0 (0 = off)"}},
+          c.preact_penalty);
+    visit(Field{"log_q_mu", "", "diagnostic: also log Q with mu's action in agent i's slot (train.csv q_mu)", kAnyValue},
+          c.log_q_mu);
+  }
+};
+
+template <>
+struct FieldList<TrainConfig> {
+  template <class C, class Visit>
+  static void visit(C& c, Visit&& visit) {
+    visit(Field{"episodes", "episodes", "E, training episodes (RL algos; BC uses bc_episodes)",
+                {episode_count, "an integer in [1, 2^32)"}},
+          c.episodes);
+    visit(Field{"env_steps", "env steps", "a budget besides E: training ends with the episode that reaches it; 0 = none",
+                {non_negative_number, "an integer >= 0 (0 = no budget in env steps)"}},
+          c.env_steps);
+    visit(Field{"seed", "", "run seed: networks, noise, sampling, episode seeds",
+                {seed_range, "an integer in [0, 2^30) (training episode seeds are 2^62 | seed << 32 | episode)"}},
+          c.seed);
+    visit(Field{"eval_every", "episodes", "training episodes between two evaluations (0 = never)",
+                {non_negative_number, "an integer >= 0 (0 = never)"}},
+          c.eval_every);
+    visit(Field{"eval_episodes", "episodes", "of each periodic evaluation", {at_least_one, "an integer >= 1"}},
+          c.eval_episodes);
+    visit(Field{"eval_seed_base", "", "periodic evaluation k uses seeds eval_seed_base + k", kAnyValue}, c.eval_seed_base);
+    visit(Field{"save_every", "episodes", "between two periodic checkpoints (0 = end only)",
+                {non_negative_number, "an integer >= 0 (0 = at the end only)"}},
+          c.save_every);
+    visit(Field{"threads", "", "evaluation threads (and LibTorch's intra-op threads, which no update uses)",
+                {thread_count, "an integer in [1, 256]"}},
+          c.threads);
+    visit(Field{"progress_window", "episodes", "in the progress line's recent means", {at_least_one, "an integer >= 1"}},
+          c.progress_window);
+    visit(Field{"bc_episodes", "episodes", "BC: episodes of mu collected into the buffer",
+                {episode_count, "an integer in [1, 2^32)"}},
+          c.bc_episodes);
+    visit(Field{"bc_iterations", "iterations", "BC: regression iterations (one batch per agent each)",
+                {non_negative_number, "an integer >= 0"}},
+          c.bc_iterations);
+    visit(Field{"bc_eval_every", "iterations", "BC: between two evaluations (0 = never)",
+                {non_negative_number, "an integer >= 0 (0 = never)"}},
+          c.bc_eval_every);
+    visit(Field{"bc_save_every", "iterations", "BC: between two periodic checkpoints (0 = end only)",
+                {non_negative_number, "an integer >= 0 (0 = at the end only)"}},
+          c.bc_save_every);
+    visit(Field{"prior", "", "the sub-optimal policy mu of SPA-MARL's targets and BC's data, one of the env's priors",
+                kAnyValue},
+          c.prior);
+  }
+};
+
 void LearnerConfig::validate() const {
   const bool known = algo == "custom" || find_preset(algo);
   require(known, "learner.algo", "\"" + algo + "\"", "one of " + algo_list());
@@ -134,103 +273,36 @@ void LearnerConfig::validate() const {
   validate_hidden(actor_hidden, "learner.actor_hidden");
   validate_hidden(critic_hidden, "learner.critic_hidden");
   validate_hidden(set_encoder, "learner.set_encoder");
-  require(actor_lr > 0 && actor_lr < 1, "learner.actor_lr", actor_lr, "a number in (0, 1)");
-  require(critic_lr > 0 && critic_lr < 1, "learner.critic_lr", critic_lr, "a number in (0, 1)");
-  require(adam_beta1 >= 0 && adam_beta1 < 1, "learner.adam_beta1", adam_beta1, "a number in [0, 1)");
-  require(adam_beta2 >= 0 && adam_beta2 < 1, "learner.adam_beta2", adam_beta2, "a number in [0, 1)");
-  require(adam_eps > 0, "learner.adam_eps", adam_eps, "a positive number");
-  require(gamma >= 0 && gamma <= 1, "learner.gamma", gamma, "a number in [0, 1]");
-  require(tau > 0 && tau <= 1, "learner.tau", tau, "a number in (0, 1]");
-  require(batch_size >= 1, "learner.batch_size", batch_size, "an integer >= 1");
+  check_fields(*this, "learner");
+  // enums set by code rather than read by name
+  require(noise_type == NoiseType::kGaussian || noise_type == NoiseType::kOu, "learner.noise_type",
+          static_cast<int>(noise_type), "gaussian | ou");
+  require(base == BaseLearner::kMaddpg || base == BaseLearner::kMatd3, "learner.base",
+          static_cast<int>(base), "maddpg | matd3");
   require(buffer_capacity >= batch_size, "learner.buffer_capacity", buffer_capacity,
           "an integer >= learner.batch_size = " + std::to_string(batch_size));
-  require(update_every >= 1, "learner.update_every", update_every, "an integer >= 1");
   require(warmup_transitions >= batch_size, "learner.warmup_transitions", warmup_transitions,
           "an integer >= learner.batch_size = " + std::to_string(batch_size) +
               " (a mini-batch needs that many stored transitions)");
   require(warmup_transitions <= buffer_capacity, "learner.warmup_transitions", warmup_transitions,
           "an integer <= learner.buffer_capacity = " + std::to_string(buffer_capacity));
-  require(noise_type == NoiseType::kGaussian || noise_type == NoiseType::kOu, "learner.noise_type",
-          static_cast<int>(noise_type), "gaussian | ou");
-  require(ou_theta > 0 && ou_theta <= 1, "learner.ou_theta", ou_theta, "a number in (0, 1]");
-  require(noise_sigma >= 0, "learner.noise_sigma", noise_sigma, "a number >= 0");
-  require(noise_decay > 0 && noise_decay <= 1, "learner.noise_decay", noise_decay,
-          "a number in (0, 1]");
   require(noise_sigma_min >= 0 && noise_sigma_min <= noise_sigma, "learner.noise_sigma_min",
           noise_sigma_min, "a number in [0, learner.noise_sigma]");
-  if (angle_component)
-    require(*angle_component >= -1, "learner.angle_component", *angle_component,
-            "an action index, -1 for none, or \"auto\" (the env's declared one)");
-  require(base == BaseLearner::kMaddpg || base == BaseLearner::kMatd3, "learner.base",
-          static_cast<int>(base), "maddpg | matd3");
-  require(std::isfinite(target_noise_sigma) && target_noise_sigma >= 0, "learner.target_noise_sigma",
-          target_noise_sigma, "a finite number >= 0 (0 = no target-policy smoothing)");
-  require(std::isfinite(target_noise_clip) && target_noise_clip >= 0, "learner.target_noise_clip",
-          target_noise_clip, "a finite number >= 0");
-  require(policy_delay >= 1, "learner.policy_delay", policy_delay,
-          "an integer >= 1 (critic updates per actor update; 1 = no delay)");
-  require(grad_clip_norm >= 0, "learner.grad_clip_norm", grad_clip_norm, "a number >= 0 (0 = off)");
-  require(preact_penalty >= 0, "learner.preact_penalty", preact_penalty, "a number >= 0 (0 = off)");
 }
 
 void TrainConfig::validate() const {
-  require(episodes >= 1 && episodes < (std::int64_t{1} << 32), "train.episodes", episodes,
-          "an integer in [1, 2^32)");
-  require(env_steps >= 0, "train.env_steps", env_steps, "an integer >= 0 (0 = no budget in env steps)");
-  require(seed < (std::uint64_t{1} << 30), "train.seed", seed,
-          "an integer in [0, 2^30) (training episode seeds are 2^62 | seed << 32 | episode)");
-  require(eval_every >= 0, "train.eval_every", eval_every, "an integer >= 0 (0 = never)");
-  require(eval_episodes >= 1, "train.eval_episodes", eval_episodes, "an integer >= 1");
+  check_fields(*this, "train");
   require(eval_seed_base + static_cast<std::uint64_t>(eval_episodes) < (std::uint64_t{1} << 62),
           "train.eval_seed_base", eval_seed_base,
           "a base with eval_seed_base + eval_episodes < 2^62 (training seeds have bit 62 set)");
-  require(save_every >= 0, "train.save_every", save_every, "an integer >= 0 (0 = at the end only)");
-  require(threads >= 1 && threads <= 256, "train.threads", threads, "an integer in [1, 256]");
-  require(progress_window >= 1, "train.progress_window", progress_window, "an integer >= 1");
-  require(bc_episodes >= 1 && bc_episodes < (std::int64_t{1} << 32), "train.bc_episodes",
-          bc_episodes, "an integer in [1, 2^32)");
-  require(bc_iterations >= 0, "train.bc_iterations", bc_iterations, "an integer >= 0");
-  require(bc_eval_every >= 0, "train.bc_eval_every", bc_eval_every, "an integer >= 0 (0 = never)");
-  require(bc_save_every >= 0, "train.bc_save_every", bc_save_every,
-          "an integer >= 0 (0 = at the end only)");
   // which names are priors depends on the env: the experiment checks train.prior against its entry
   require(!prior.empty(), "train.prior", prior, "the name of one of the env's priors");
 }
 
-void to_json(Json& j, const LearnerConfig& c) {
-  j = Json{{"algo", c.algo},
-           {"base", base_learner_name(c.base)},
-           {"critic_target", critic_target_name(c.critic_target)},
-           {"actor_loss", actor_loss_name(c.actor_loss)},
-           {"mu_reference", mu_reference_name(c.mu_reference)},
-           {"actor_hidden", c.actor_hidden},
-           {"critic_hidden", c.critic_hidden},
-           {"network", network_kind_name(c.network)},
-           {"set_encoder", c.set_encoder},
-           {"actor_lr", c.actor_lr},
-           {"critic_lr", c.critic_lr},
-           {"adam_beta1", c.adam_beta1},
-           {"adam_beta2", c.adam_beta2},
-           {"adam_eps", c.adam_eps},
-           {"gamma", c.gamma},
-           {"tau", c.tau},
-           {"batch_size", c.batch_size},
-           {"buffer_capacity", c.buffer_capacity},
-           {"update_every", c.update_every},
-           {"warmup_transitions", c.warmup_transitions},
-           {"noise_type", noise_type_name(c.noise_type)},
-           {"noise_sigma", c.noise_sigma},
-           {"noise_decay", c.noise_decay},
-           {"noise_sigma_min", c.noise_sigma_min},
-           {"ou_theta", c.ou_theta},
-           {"angle_component", auto_json(c.angle_component)},
-           {"target_noise_sigma", c.target_noise_sigma},
-           {"target_noise_clip", c.target_noise_clip},
-           {"policy_delay", c.policy_delay},
-           {"grad_clip_norm", c.grad_clip_norm},
-           {"preact_penalty", c.preact_penalty},
-           {"log_q_mu", c.log_q_mu}};
-}
+std::vector<FieldRow> LearnerConfig::fields() const { return field_rows(*this, "learner"); }
+std::vector<FieldRow> TrainConfig::fields() const { return field_rows(*this, "train"); }
+
+void to_json(Json& j, const LearnerConfig& c) { write_fields(c, j); }
 
 void from_json(const Json& j, LearnerConfig& c) {
   ConfigReader r(j, "learner");
@@ -242,74 +314,12 @@ void from_json(const Json& j, LearnerConfig& c) {
                                   algo_list());
     apply_algo_preset(c.algo, c);
   }
-  r.enum_field("base", c.base, kBaseLearnerNames)
-      .enum_field("critic_target", c.critic_target, kCriticTargetNames)
-      .enum_field("actor_loss", c.actor_loss, kActorLossNames)
-      .enum_field("mu_reference", c.mu_reference, kMuReferenceNames)
-      .field("actor_hidden", c.actor_hidden)
-      .field("critic_hidden", c.critic_hidden)
-      .enum_field("network", c.network, kNetworkKindNames)
-      .field("set_encoder", c.set_encoder)
-      .field("actor_lr", c.actor_lr)
-      .field("critic_lr", c.critic_lr)
-      .field("adam_beta1", c.adam_beta1)
-      .field("adam_beta2", c.adam_beta2)
-      .field("adam_eps", c.adam_eps)
-      .field("gamma", c.gamma)
-      .field("tau", c.tau)
-      .field("batch_size", c.batch_size)
-      .field("buffer_capacity", c.buffer_capacity)
-      .field("update_every", c.update_every)
-      .field("warmup_transitions", c.warmup_transitions)
-      .enum_field("noise_type", c.noise_type, kNoiseTypeNames)
-      .field("noise_sigma", c.noise_sigma)
-      .field("noise_decay", c.noise_decay)
-      .field("noise_sigma_min", c.noise_sigma_min)
-      .field("ou_theta", c.ou_theta)
-      .auto_field("angle_component", c.angle_component)
-      .field("target_noise_sigma", c.target_noise_sigma)
-      .field("target_noise_clip", c.target_noise_clip)
-      .field("policy_delay", c.policy_delay)
-      .field("grad_clip_norm", c.grad_clip_norm)
-      .field("preact_penalty", c.preact_penalty)
-      .field("log_q_mu", c.log_q_mu);
+  FieldList<LearnerConfig>::visit(c, [&r](const Field& f, auto&& v) { detail::read_field(r, f.key, v); });
   r.finish();
 }
 
-void to_json(Json& j, const TrainConfig& c) {
-  j = Json{{"episodes", c.episodes},
-           {"env_steps", c.env_steps},
-           {"seed", c.seed},
-           {"eval_every", c.eval_every},
-           {"eval_episodes", c.eval_episodes},
-           {"eval_seed_base", c.eval_seed_base},
-           {"save_every", c.save_every},
-           {"threads", c.threads},
-           {"progress_window", c.progress_window},
-           {"bc_episodes", c.bc_episodes},
-           {"bc_iterations", c.bc_iterations},
-           {"bc_eval_every", c.bc_eval_every},
-           {"bc_save_every", c.bc_save_every},
-           {"prior", c.prior}};
-}
+void to_json(Json& j, const TrainConfig& c) { write_fields(c, j); }
 
-void from_json(const Json& j, TrainConfig& c) {
-  ConfigReader r(j, "train");
-  r.field("episodes", c.episodes)
-      .field("env_steps", c.env_steps)
-      .field("seed", c.seed)
-      .field("eval_every", c.eval_every)
-      .field("eval_episodes", c.eval_episodes)
-      .field("eval_seed_base", c.eval_seed_base)
-      .field("save_every", c.save_every)
-      .field("threads", c.threads)
-      .field("progress_window", c.progress_window)
-      .field("bc_episodes", c.bc_episodes)
-      .field("bc_iterations", c.bc_iterations)
-      .field("bc_eval_every", c.bc_eval_every)
-      .field("bc_save_every", c.bc_save_every)
-      .field("prior", c.prior);
-  r.finish();
-}
+void from_json(const Json& j, TrainConfig& c) { read_fields(j, c, "train"); }
 
 }  // namespace spa

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/config_fields.hpp"
 #include "core/config_io.hpp"
 
 namespace spa {
@@ -113,6 +114,9 @@ struct LearnerConfig {
 
   /// Throws std::invalid_argument naming "learner.<field>", its value and what was expected.
   void validate() const;
+  /// The reference table's rows of section "learner" (its fields' keys, units, checks and help
+  /// are declared once, in learn_config.cpp; this config's values as the defaults).
+  std::vector<FieldRow> fields() const;
 };
 
 struct TrainConfig {
@@ -141,6 +145,8 @@ struct TrainConfig {
 
   /// Throws std::invalid_argument naming "train.<field>", its value and what was expected.
   void validate() const;
+  /// The reference table's rows of section "train" (declared in learn_config.cpp).
+  std::vector<FieldRow> fields() const;
 };
 
 /// The algos apply_algo_preset accepts, in documentation order.

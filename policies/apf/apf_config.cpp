@@ -1,32 +1,57 @@
 #include "apf/apf_config.hpp"
 
+#include "core/config_fields.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
 
 namespace spa {
 
+namespace {
+
+bool at_least_1e6(double x) { return std::isfinite(x) && x >= 1e-6; }
+
+}  // namespace
+
+// every field once: its key, unit, help and own check (config_fields.hpp)
+template <>
+struct FieldList<ApfConfig> {
+  template <class C, class Visit>
+  static void visit(C& c, Visit&& visit) {
+    visit(Field{"arrival_distance", "units", "d_arr: the navigation force saturates beyond it; auto: env.arrival_distance (n)",
+                kPositive},
+          c.arrival_distance);
+    visit(Field{"beta_nav", "", "beta_nav; auto: 1 / apf.arrival_distance (the paper's)", kNonNegative}, c.beta_nav);
+    visit(Field{"flock_safe_distance", "units", "d_fs", kPositive}, c.flock_safe_distance);
+    visit(Field{"beta_flock", "", "beta_flock (the paper: 0.1 / d_fs)", kNonNegative}, c.beta_flock);
+    visit(Field{"collision_safe_distance", "units", "d_col", kPositive}, c.collision_safe_distance);
+    visit(Field{"beta_col", "", "beta_col", kNonNegative}, c.beta_col);
+    // the per-ray bound 1 - delta_k >= 0 depends on the env's ray angles: ApfPolicy checks it
+    visit(Field{"collision_delta_per_30deg", "", "delta_k = this * (ray angle from heading) / 30 deg", kNonNegative},
+          c.collision_delta_per_30deg);
+    visit(Field{"crossing_safe_distance", "units", "d_cross", kPositive}, c.crossing_safe_distance);
+    visit(Field{"beta_cross", "", "beta_cross", kNonNegative}, c.beta_cross);
+    visit(Field{"force_scale", "units/step^2", "acceleration per APF force unit", kPositive}, c.force_scale);
+    // below 1e-6 units the capped 1/d^3 of seven rays could overflow to inf
+    visit(Field{"repulsion_min_distance", "units",
+                "the collision and crossing forces take a distance below this as this (a reading 0 gives a huge but "
+                "finite force); not in the paper",
+                {at_least_1e6, "a finite number >= 1e-6"}},
+          c.repulsion_min_distance);
+  }
+};
+
 void ApfConfig::validate() const {
-  if (arrival_distance) require_positive(*arrival_distance, "apf.arrival_distance");
-  if (beta_nav) require_non_negative(*beta_nav, "apf.beta_nav");
-  require_positive(flock_safe_distance, "apf.flock_safe_distance");
-  require_non_negative(beta_flock, "apf.beta_flock");
-  require_positive(collision_safe_distance, "apf.collision_safe_distance");
-  require_non_negative(beta_col, "apf.beta_col");
-  // the per-ray bound 1 - delta_k >= 0 depends on the env's ray angles: ApfPolicy checks it
-  require_non_negative(collision_delta_per_30deg, "apf.collision_delta_per_30deg");
-  require_positive(crossing_safe_distance, "apf.crossing_safe_distance");
-  require_non_negative(beta_cross, "apf.beta_cross");
-  require_positive(force_scale, "apf.force_scale");
-  // below 1e-6 units the capped 1/d^3 of seven rays could overflow to inf
-  require(std::isfinite(repulsion_min_distance) && repulsion_min_distance >= 1e-6,
-          "apf.repulsion_min_distance", repulsion_min_distance, "a finite number >= 1e-6");
+  check_fields(*this, "apf");
   // at or above a safe distance the capped repulsion 1/d - 1/d_safe would turn attractive
   const double min_safe = std::min(collision_safe_distance, crossing_safe_distance);
   require(repulsion_min_distance < min_safe, "apf.repulsion_min_distance", repulsion_min_distance,
           "a number < min(apf.collision_safe_distance, apf.crossing_safe_distance) = " +
               std::to_string(min_safe));
 }
+
+std::vector<FieldRow> ApfConfig::fields() const { return field_rows(*this, "apf"); }
 
 ApfConfig ApfConfig::resolved(double env_arrival_distance) const {
   ApfConfig c = *this;
@@ -35,36 +60,8 @@ ApfConfig ApfConfig::resolved(double env_arrival_distance) const {
   return c;
 }
 
-void to_json(Json& j, const ApfConfig& c) {
-  j = Json{
-      {"arrival_distance", auto_json(c.arrival_distance)},
-      {"beta_nav", auto_json(c.beta_nav)},
-      {"flock_safe_distance", c.flock_safe_distance},
-      {"beta_flock", c.beta_flock},
-      {"collision_safe_distance", c.collision_safe_distance},
-      {"beta_col", c.beta_col},
-      {"collision_delta_per_30deg", c.collision_delta_per_30deg},
-      {"crossing_safe_distance", c.crossing_safe_distance},
-      {"beta_cross", c.beta_cross},
-      {"force_scale", c.force_scale},
-      {"repulsion_min_distance", c.repulsion_min_distance},
-  };
-}
+void to_json(Json& j, const ApfConfig& c) { write_fields(c, j); }
 
-void from_json(const Json& j, ApfConfig& c) {
-  ConfigReader r(j, "apf");
-  r.auto_field("arrival_distance", c.arrival_distance)
-      .auto_field("beta_nav", c.beta_nav)
-      .field("flock_safe_distance", c.flock_safe_distance)
-      .field("beta_flock", c.beta_flock)
-      .field("collision_safe_distance", c.collision_safe_distance)
-      .field("beta_col", c.beta_col)
-      .field("collision_delta_per_30deg", c.collision_delta_per_30deg)
-      .field("crossing_safe_distance", c.crossing_safe_distance)
-      .field("beta_cross", c.beta_cross)
-      .field("force_scale", c.force_scale)
-      .field("repulsion_min_distance", c.repulsion_min_distance);
-  r.finish();
-}
+void from_json(const Json& j, ApfConfig& c) { read_fields(j, c, "apf"); }
 
 }  // namespace spa

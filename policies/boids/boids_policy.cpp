@@ -1,20 +1,33 @@
 #include "boids/boids_policy.hpp"
 
+#include "core/config_fields.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
 namespace spa {
 
-void BoidsConfig::validate() const {
-  require_positive(separation_distance, "boids.separation_distance");
-  require_non_negative(w_separation, "boids.w_separation");
-  require_non_negative(w_cohesion, "boids.w_cohesion");
-  require_non_negative(w_alignment, "boids.w_alignment");
-  require_non_negative(cruise_speed, "boids.cruise_speed");
-  require_non_negative(w_seek, "boids.w_seek");
-  if (arrival_distance) require_positive(*arrival_distance, "boids.arrival_distance");
-  require_non_negative(w_avoidance, "boids.w_avoidance");
-}
+// every field once: its key, unit, help and own check (core/config_fields.hpp)
+template <>
+struct FieldList<BoidsConfig> {
+  template <class C, class Visit>
+  static void visit(C& c, Visit&& visit) {
+    visit(Field{"separation_distance", "units", "others closer than this push apart (th_cross)", kPositive},
+          c.separation_distance);
+    visit(Field{"w_separation", "", "per other: w (d_sep - d) / d_sep, away from it", kNonNegative}, c.w_separation);
+    visit(Field{"w_cohesion", "", "times the offset (units) to the others' mean position", kNonNegative}, c.w_cohesion);
+    visit(Field{"w_alignment", "", "times (v* - v), units/step", kNonNegative}, c.w_alignment);
+    visit(Field{"cruise_speed", "units/step", "|v*| far from the target (v_max)", kNonNegative}, c.cruise_speed);
+    visit(Field{"w_seek", "", "a constant pull towards the target", kNonNegative}, c.w_seek);
+    visit(Field{"arrival_distance", "units", "v* slows linearly inside it; auto: the env's d_arr", kPositive},
+          c.arrival_distance);
+    visit(Field{"w_avoidance", "", "times the APF collision term", kNonNegative}, c.w_avoidance);
+  }
+};
+
+void BoidsConfig::validate() const { check_fields(*this, "boids"); }
+
+std::vector<FieldRow> BoidsConfig::fields() const { return field_rows(*this, "boids"); }
 
 BoidsConfig BoidsConfig::resolved(double env_arrival_distance) const {
   BoidsConfig c = *this;
@@ -22,25 +35,9 @@ BoidsConfig BoidsConfig::resolved(double env_arrival_distance) const {
   return c;
 }
 
-void to_json(Json& j, const BoidsConfig& c) {
-  j = Json{{"separation_distance", c.separation_distance}, {"w_separation", c.w_separation},
-           {"w_cohesion", c.w_cohesion},   {"w_alignment", c.w_alignment},
-           {"cruise_speed", c.cruise_speed}, {"w_seek", c.w_seek},
-           {"arrival_distance", auto_json(c.arrival_distance)}, {"w_avoidance", c.w_avoidance}};
-}
+void to_json(Json& j, const BoidsConfig& c) { write_fields(c, j); }
 
-void from_json(const Json& j, BoidsConfig& c) {
-  ConfigReader r(j, "boids");
-  r.field("separation_distance", c.separation_distance)
-      .field("w_separation", c.w_separation)
-      .field("w_cohesion", c.w_cohesion)
-      .field("w_alignment", c.w_alignment)
-      .field("cruise_speed", c.cruise_speed)
-      .field("w_seek", c.w_seek)
-      .auto_field("arrival_distance", c.arrival_distance)
-      .field("w_avoidance", c.w_avoidance);
-  r.finish();
-}
+void from_json(const Json& j, BoidsConfig& c) { read_fields(j, c, "boids"); }
 
 BoidsPolicy::BoidsPolicy(const BoidsConfig& boids, const ApfConfig& apf, const FlockingConfig& env)
     : boids_(boids.resolved(env.resolved_arrival_distance())), apf_(apf, env) {

@@ -13,25 +13,30 @@
 #include <string>
 
 #include "apf/apf_policy.hpp"
+#include "core/config_fields.hpp"
 #include "core/config_io.hpp"
 #include "core/policy.hpp"
 
 namespace spa {
 
+/// The defaults; each field's unit, check and meaning are declared with it in boids_policy.cpp
+/// (its FieldList), which JSON, validation and the reference table (docs/config.md) read.
 struct BoidsConfig {
-  double separation_distance = 1.0;  ///< units: others closer than this push apart (th_cross)
-  double w_separation = 2.0;         ///< per other: w (d_sep - d) / d_sep, away from it
-  double w_cohesion = 0.1;           ///< times the offset (units) to the others' mean position
-  double w_alignment = 1.0;          ///< times (v* - v), units/step
-  double cruise_speed = 0.5;         ///< |v*| far from the target, units/step (v_max)
-  double w_seek = 0.5;               ///< a constant pull towards the target
-  std::optional<double> arrival_distance;  ///< units: v* slows linearly inside it; auto: env's d_arr
-  double w_avoidance = 1.0;          ///< times the APF collision term
+  double separation_distance = 1.0;        // d_sep
+  double w_separation = 2.0;
+  double w_cohesion = 0.1;
+  double w_alignment = 1.0;
+  double cruise_speed = 0.5;               // |v*|
+  double w_seek = 0.5;
+  std::optional<double> arrival_distance;  // auto: the env's d_arr
+  double w_avoidance = 1.0;
 
   /// Throws std::invalid_argument naming the field, its value and what was expected.
   void validate() const;
   /// A copy with every "auto" replaced by its value, for the env's d_arr (units).
   BoidsConfig resolved(double env_arrival_distance) const;
+  /// The reference table's rows of section "boids" (this config's values as the defaults).
+  std::vector<FieldRow> fields() const;
 };
 
 /// JSON round trip; from_json rejects unknown keys and wrong types (section name "boids").

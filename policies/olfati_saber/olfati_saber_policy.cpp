@@ -1,5 +1,7 @@
 #include "olfati_saber/olfati_saber_policy.hpp"
 
+#include "core/config_fields.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -11,50 +13,46 @@ constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
 
+namespace {
+
+bool unit_interval(double x) { return std::isfinite(x) && x >= 0.0 && x < 1.0; }
+bool above_one(double x) { return std::isfinite(x) && x > 1.0; }
+
+}  // namespace
+
+// every field once: its key, unit, help and own check (core/config_fields.hpp)
+template <>
+struct FieldList<OlfatiSaberConfig> {
+  template <class C, class Visit>
+  static void visit(C& c, Visit&& visit) {
+    visit(Field{"epsilon", "", "eps of the sigma-norm", kPositive}, c.epsilon);
+    visit(Field{"a", "", "a of phi (attraction), 0 < a <= b", kPositive}, c.a);
+    visit(Field{"b", "", "b of phi (repulsion), >= a", kAnyValue}, c.b);
+    visit(Field{"h_alpha", "", "bump parameter of the alpha interactions", {unit_interval, "in [0, 1)"}}, c.h_alpha);
+    visit(Field{"h_beta", "", "bump parameter of the beta interactions", {unit_interval, "in [0, 1)"}}, c.h_beta);
+    visit(Field{"desired_distance", "units", "d: the lattice spacing (above th_cross = 1)", kPositive}, c.desired_distance);
+    visit(Field{"range_ratio", "", "r = range_ratio * d, the interaction range",
+                {above_one, "a finite number > 1 (the range must exceed the spacing)"}},
+          c.range_ratio);
+    visit(Field{"obstacle_distance", "units", "d': the distance kept from obstacles", kPositive}, c.obstacle_distance);
+    visit(Field{"c1_alpha", "", "gain of the alpha (agent) gradient term", kNonNegative}, c.c1_alpha);
+    visit(Field{"c1_beta", "", "gain of the beta (obstacle) gradient term", kNonNegative}, c.c1_beta);
+    visit(Field{"c2_beta", "", "gain of the beta (obstacle) velocity term", kNonNegative}, c.c2_beta);
+    visit(Field{"c1_gamma", "", "gain of the gamma (target) position term", kNonNegative}, c.c1_gamma);
+    visit(Field{"c2_gamma", "", "gain of the gamma (target) velocity term", kNonNegative}, c.c2_gamma);
+  }
+};
+
 void OlfatiSaberConfig::validate() const {
-  require_positive(epsilon, "olfati_saber.epsilon");
-  require_positive(a, "olfati_saber.a");
+  check_fields(*this, "olfati_saber");
   require(std::isfinite(b) && b >= a, "olfati_saber.b", b, "a finite number >= olfati_saber.a");
-  require(std::isfinite(h_alpha) && h_alpha >= 0.0 && h_alpha < 1.0, "olfati_saber.h_alpha", h_alpha, "in [0, 1)");
-  require(std::isfinite(h_beta) && h_beta >= 0.0 && h_beta < 1.0, "olfati_saber.h_beta", h_beta, "in [0, 1)");
-  require_positive(desired_distance, "olfati_saber.desired_distance");
-  require(std::isfinite(range_ratio) && range_ratio > 1.0, "olfati_saber.range_ratio", range_ratio,
-          "a finite number > 1 (the range must exceed the spacing)");
-  require_positive(obstacle_distance, "olfati_saber.obstacle_distance");
-  require_non_negative(c1_alpha, "olfati_saber.c1_alpha");
-  require_non_negative(c1_beta, "olfati_saber.c1_beta");
-  require_non_negative(c2_beta, "olfati_saber.c2_beta");
-  require_non_negative(c1_gamma, "olfati_saber.c1_gamma");
-  require_non_negative(c2_gamma, "olfati_saber.c2_gamma");
 }
 
-void to_json(Json& j, const OlfatiSaberConfig& c) {
-  j = Json{{"epsilon", c.epsilon},   {"a", c.a},
-           {"b", c.b},               {"h_alpha", c.h_alpha},
-           {"h_beta", c.h_beta},     {"desired_distance", c.desired_distance},
-           {"range_ratio", c.range_ratio}, {"obstacle_distance", c.obstacle_distance},
-           {"c1_alpha", c.c1_alpha}, {"c1_beta", c.c1_beta},
-           {"c2_beta", c.c2_beta},   {"c1_gamma", c.c1_gamma},
-           {"c2_gamma", c.c2_gamma}};
-}
+std::vector<FieldRow> OlfatiSaberConfig::fields() const { return field_rows(*this, "olfati_saber"); }
 
-void from_json(const Json& j, OlfatiSaberConfig& c) {
-  ConfigReader r(j, "olfati_saber");
-  r.field("epsilon", c.epsilon)
-      .field("a", c.a)
-      .field("b", c.b)
-      .field("h_alpha", c.h_alpha)
-      .field("h_beta", c.h_beta)
-      .field("desired_distance", c.desired_distance)
-      .field("range_ratio", c.range_ratio)
-      .field("obstacle_distance", c.obstacle_distance)
-      .field("c1_alpha", c.c1_alpha)
-      .field("c1_beta", c.c1_beta)
-      .field("c2_beta", c.c2_beta)
-      .field("c1_gamma", c.c1_gamma)
-      .field("c2_gamma", c.c2_gamma);
-  r.finish();
-}
+void to_json(Json& j, const OlfatiSaberConfig& c) { write_fields(c, j); }
+
+void from_json(const Json& j, OlfatiSaberConfig& c) { read_fields(j, c, "olfati_saber"); }
 
 namespace olfati_saber {
 

@@ -26,20 +26,24 @@
 #include <vector>
 
 #include "apf/apf_policy.hpp"
+#include "core/config_fields.hpp"
 #include "core/config_io.hpp"
 #include "core/policy.hpp"
 
 namespace spa {
 
+/// The defaults; each field's unit, check and meaning are declared with it in
+/// olfati_saber_policy.cpp (its FieldList), which JSON, validation and the reference table
+/// (docs/config.md) read.
 struct OlfatiSaberConfig {
-  double epsilon = 0.1;          ///< eps of the sigma-norm
-  double a = 5.0;                ///< a of phi (attraction), 0 < a <= b
-  double b = 5.0;                ///< b of phi (repulsion)
-  double h_alpha = 0.2;          ///< bump parameter of the alpha interactions
-  double h_beta = 0.9;           ///< bump parameter of the beta interactions
-  double desired_distance = 1.2; ///< d, units: the lattice spacing (above th_cross = 1)
-  double range_ratio = 1.2;      ///< r = range_ratio * d, the interaction range
-  double obstacle_distance = 1.0;  ///< d', units: the distance kept from obstacles
+  double epsilon = 0.1;
+  double a = 5.0;
+  double b = 5.0;
+  double h_alpha = 0.2;
+  double h_beta = 0.9;
+  double desired_distance = 1.2;   // d
+  double range_ratio = 1.2;
+  double obstacle_distance = 1.0;  // d'
   double c1_alpha = 0.2;
   double c1_beta = 1.0;
   double c2_beta = 0.5;
@@ -48,6 +52,8 @@ struct OlfatiSaberConfig {
 
   /// Throws std::invalid_argument naming the field, its value and what was expected.
   void validate() const;
+  /// The reference table's rows of section "olfati_saber" (this config's values as the defaults).
+  std::vector<FieldRow> fields() const;
 };
 
 /// JSON round trip; from_json rejects unknown keys and wrong types (section "olfati_saber").

@@ -1,5 +1,7 @@
 #include "spread/spread_policies.hpp"
 
+#include "core/config_fields.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -8,18 +10,25 @@
 
 namespace spa {
 
-void SpreadControllerConfig::validate() const {
-  require(std::isfinite(pole) && pole >= 0.0 && pole < 1.0, "spread.pole", pole,
-          "a number in [0, 1) (0: deadbeat; towards 1: slower)");
-}
+// every field once: its key, unit, help and own check (core/config_fields.hpp)
+template <>
+struct FieldList<SpreadControllerConfig> {
+  template <class C, class Visit>
+  static void visit(C& c, Visit&& visit) {
+    visit(Field{"pole", "", "closed-loop pole of both axes: smaller is faster",
+                {[](double x) { return std::isfinite(x) && x >= 0.0 && x < 1.0; },
+                 "a number in [0, 1) (0: deadbeat; towards 1: slower)"}},
+          c.pole);
+  }
+};
 
-void to_json(Json& j, const SpreadControllerConfig& c) { j = Json{{"pole", c.pole}}; }
+void SpreadControllerConfig::validate() const { check_fields(*this, "spread"); }
 
-void from_json(const Json& j, SpreadControllerConfig& c) {
-  ConfigReader r(j, "spread");
-  r.field("pole", c.pole);
-  r.finish();
-}
+std::vector<FieldRow> SpreadControllerConfig::fields() const { return field_rows(*this, "spread"); }
+
+void to_json(Json& j, const SpreadControllerConfig& c) { write_fields(c, j); }
+
+void from_json(const Json& j, SpreadControllerConfig& c) { read_fields(j, c, "spread"); }
 
 void spread_force_to_action(double fx, double fy, double sensitivity, double* action) {
   // a component w = f / sensitivity in [-1, 1] is asked as u_plus = w, u_minus = -w: then

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/config_fields.hpp"
 #include "core/config_io.hpp"
 #include "core/policy.hpp"
 #include "mpe_spread/mpe_spread_config.hpp"
@@ -24,10 +25,12 @@ namespace spa {
 /// the target in two steps, unsaturated); the force is scaled back, direction kept, so that no
 /// component exceeds what the action box can ask for (sensitivity).
 struct SpreadControllerConfig {
-  double pole = 0.3;  ///< closed-loop pole of both axes, in [0, 1): smaller is faster
+  double pole = 0.3;  // declared with its check and meaning in spread_policies.cpp
 
   /// Throws std::invalid_argument naming the field, its value and what was expected.
   void validate() const;
+  /// The reference table's rows of section "spread".
+  std::vector<FieldRow> fields() const;
 };
 
 /// JSON round trip; from_json rejects unknown keys and wrong types (section name "spread").

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/config_fields.hpp"
 #include "core/config_io.hpp"
 #include "core/multi_agent_env.hpp"
 #include "core/policy.hpp"
@@ -46,6 +47,10 @@ class EnvSections {
   virtual void restore_n_rules() {}
   /// Checks across this env's sections and the learner's (std::invalid_argument).
   virtual void check_learner(const LearnerConfig& learner) const { (void)learner; }
+
+  /// The reference table's rows of every owned section (spa-cli config --fields,
+  /// docs/config.md), these values as the defaults; empty where the env declares none.
+  virtual std::vector<FieldRow> field_rows() const { return {}; }
 
   virtual int num_agents() const = 0;
   virtual std::unique_ptr<MultiAgentEnv> make_env() const = 0;

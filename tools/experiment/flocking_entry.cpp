@@ -84,6 +84,13 @@ void FlockingSections::restore_n_rules() {
   if (!apf.arrival_distance) restore(apf.beta_nav, rules.apf.beta_nav);
 }
 
+std::vector<FieldRow> FlockingSections::field_rows() const {
+  std::vector<FieldRow> rows;
+  for (auto section : {env.fields(), apf.fields(), boids.fields(), olfati_saber.fields()})
+    for (auto& r : section) rows.push_back(std::move(r));
+  return rows;
+}
+
 std::unique_ptr<MultiAgentEnv> FlockingSections::make_env() const {
   return std::make_unique<FlockingEnv>(env);
 }

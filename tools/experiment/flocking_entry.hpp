@@ -32,6 +32,7 @@ struct FlockingSections final : EnvSections {
   /// hold the rule's value at the recorded n.
   void restore_n_rules() override;
   void check_learner(const LearnerConfig& learner) const override;
+  std::vector<FieldRow> field_rows() const override;
   int num_agents() const override { return env.num_agents; }
   std::unique_ptr<MultiAgentEnv> make_env() const override;
   std::unique_ptr<Policy> make_policy(const std::string& name) const override;

@@ -45,6 +45,11 @@ struct MpeSpreadSections final : EnvSections {
           "network reads each agent's k nearest others as a set; set env.num_agent_neighbors = k and "
           "env.others_as_set = true");
   }
+  std::vector<FieldRow> field_rows() const override {
+    std::vector<FieldRow> rows = env.fields();
+    for (auto& r : spread.fields()) rows.push_back(std::move(r));
+    return rows;
+  }
   int num_agents() const override { return env.num_agents; }
   std::unique_ptr<MultiAgentEnv> make_env() const override { return std::make_unique<MpeSpreadEnv>(env); }
   std::unique_ptr<Policy> make_policy(const std::string& name) const override {

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "core/config_fields.hpp"
 
 namespace spa::cli {
 
@@ -14,10 +15,22 @@ namespace {
 
 struct ConfigOptions {
   bool print_defaults = false;
+  bool fields = false;
   ConfigFlags config;
 };
 
 void run_config(const ConfigOptions& opt) {
+  if (opt.print_defaults && opt.fields)
+    throw std::invalid_argument("config: --print-defaults and --fields exclude each other");
+  if (opt.fields) {
+    // every field of the env's sections, then eval, learner and train, with the env's defaults
+    const ExperimentConfig defaults(opt.config.env.empty() ? std::string(default_env_name()) : opt.config.env);
+    std::vector<FieldRow> rows = defaults.sections().field_rows();
+    for (auto section : {defaults.eval.fields(), defaults.learner.fields(), defaults.train.fields()})
+      for (auto& r : section) rows.push_back(std::move(r));
+    std::printf("%s", field_table_markdown(rows).c_str());
+    return;
+  }
   if (opt.print_defaults) {
     // the env's defaults: its sections, and the generic ones with its entry's patch
     const ExperimentConfig defaults(opt.config.env.empty() ? std::string(default_env_name()) : opt.config.env);
@@ -36,6 +49,9 @@ void setup_config(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "config", "print the default configuration, or validate and print a resolved one");
   cmd->add_flag("--print-defaults", opt->print_defaults, "print every section's defaults as JSON (with --env NAME: that env's)");
+  cmd->add_flag("--fields", opt->fields,
+                "print every field as a Markdown table: name, default, unit, allowed values, meaning (with --env NAME: "
+                "that env's; docs/config.md)");
   add_config_flags(*cmd, opt->config);
   cmd->callback([opt]() { run_config(*opt); });
 }
