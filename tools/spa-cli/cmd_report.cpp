@@ -305,7 +305,21 @@ std::string text_table(const std::vector<AlgoResult>& algos, const std::optional
   return t;
 }
 
-Report build_report(const fs::path& dir, const ReportOptions& opt) {
+/// What the page is made of: the sweep read back from its manifest and results.json.
+struct SweepReadback {
+  fs::path dir;
+  fs::path manifest_file;
+  SweepManifest m;
+  ReportEnv e;
+  std::vector<std::string> names;  ///< the env's metrics, in its table's order
+  std::vector<AlgoResult> algos;   ///< the learners, in the sweep's order
+  std::optional<EvalMetrics> apf;  ///< the reference policy
+  std::vector<RunResult> runs;
+  std::string best;                ///< the learner of the highest success; empty: none evaluated
+  double best_success = -1.0;
+};
+
+SweepReadback read_sweep(const fs::path& dir, const ReportOptions& opt) {
   const fs::path manifest_file = dir / "sweep.json", results_file = dir / "results.json";
   if (!fs::is_regular_file(manifest_file)) {
     if (fs::is_regular_file(RunDir(dir).config()))
@@ -319,19 +333,24 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
     throw std::invalid_argument("report: '" + results_file.string() +
                                 "' is missing; aggregate the sweep first (spa-cli sweep --out " + dir.string() +
                                 " --aggregate-only)");
-  const SweepManifest m = read_manifest(manifest_file);
+  SweepReadback d;
+  d.dir = dir;
+  d.manifest_file = manifest_file;
+  d.m = read_manifest(manifest_file);
+  const SweepManifest& m = d.m;
   const Json results = read_json_file(results_file);
-  const ReportEnv e = report_env(m);
+  d.e = report_env(m);
+  const ReportEnv& e = d.e;
   const std::string sweep_env = load_experiment(m.config).env_name();
   if (!opt.env.empty() && opt.env != sweep_env) {
     env_entry(opt.env);  // an unknown name first, naming the envs
     throw std::invalid_argument("report --env " + opt.env + ": '" + dir.string() + "' is a sweep of env " + sweep_env);
   }
-  const std::vector<std::string> names = load_experiment(m.config).entry().episode_spec().metric_names();
+  d.names = load_experiment(m.config).entry().episode_spec().metric_names();
+  const std::vector<std::string>& names = d.names;
 
-  // --- read back -------------------------------------------------------------------------
-  std::vector<AlgoResult> algos;
-  std::optional<EvalMetrics> apf;
+  std::vector<AlgoResult>& algos = d.algos;
+  std::optional<EvalMetrics>& apf = d.apf;
   for (const auto& [algo, a] : results.at("algorithms").items()) {
     AlgoResult r;
     r.algo = algo;
@@ -348,7 +367,7 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
       if (a.algo == name) ordered.push_back(a);
   algos = ordered;
 
-  std::vector<RunResult> runs;
+  std::vector<RunResult>& runs = d.runs;
   for (const auto& a : algos)
     for (const auto& name : a.runs) {
       const Json& j = results.at("runs").at(name);
@@ -372,14 +391,24 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
       runs.push_back(std::move(r));
     }
 
-  // --- the summary sentence ---------------------------------------------------------------
-  std::string best;
-  double best_success = -1.0;
   for (const auto& a : algos)
-    if (a.pooled && a.pooled->at(e.success).mean > best_success) {
-      best_success = a.pooled->at(e.success).mean;
-      best = a.algo;
+    if (a.pooled && a.pooled->at(e.success).mean > d.best_success) {
+      d.best_success = a.pooled->at(e.success).mean;
+      d.best = a.algo;
     }
+  return d;
+}
+
+/// The one sentence under the table: the best learner's success, and how its seeds compare with
+/// the reference policy.
+std::string summary_sentence(const SweepReadback& d) {
+  const auto& m = d.m;
+  const auto& e = d.e;
+  const auto& algos = d.algos;
+  const auto& apf = d.apf;
+  const auto& runs = d.runs;
+  const auto& best = d.best;
+  const auto& best_success = d.best_success;
   std::string summary;
   if (!best.empty()) {
     int above = 0, seeds = 0;
@@ -414,16 +443,17 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
     summary = "No run of this sweep has a final evaluation yet.";
   }
 
-  // --- the page ---------------------------------------------------------------------------
-  std::string h;
-  h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
-  h += "<title>Sweep report: " + esc(dir.filename().string()) + "</title>\n";
-  h += "<style>" + std::string(kStyle) + "</style>\n</head>\n<body>\n";
-  h += "<h1>Sweep report: " + esc(dir.filename().string()) + " (" + esc(join(m.algos, ", ")) + ", env " +
-       esc(load_experiment(m.config).env_name()) + ")</h1>\n";
-  h += "<p class=\"summary\" id=\"summary\">" + esc(summary) + "</p>\n";
+  return summary;
+}
 
-  // Table 1
+/// Table 1: a row per learner and the reference policy, the best per column in bold.
+std::string table1_section(const SweepReadback& d) {
+  const auto& m = d.m;
+  const auto& e = d.e;
+  const auto& names = d.names;
+  const auto& algos = d.algos;
+  const auto& apf = d.apf;
+  std::string h;
   h += "<h2 id=\"table1\">Results (the paper's Table 1 layout)</h2>\n";
   h += fmt::format("<p class=\"note\">Each learner: mean &plusmn; standard error over its seeds of the per-seed "
                    "means, each over {} evaluation episodes (seeds {}..). The {} is deterministic and "
@@ -457,7 +487,14 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
   for (const auto& n : names) h += "<td>" + (apf ? cell(*apf, n) : std::string("&ndash;")) + "</td>";
   h += "</tr>\n</table>\n";
 
-  // per seed
+  return h;
+}
+
+/// Every run's final evaluation.
+std::string seeds_section(const SweepReadback& d) {
+  const auto& names = d.names;
+  const auto& runs = d.runs;
+  std::string h;
   h += "<h2 id=\"seeds\">Every seed</h2>\n<table id=\"seeds-data\">\n<tr><th>run</th><th>seed</th>";
   for (const auto& n : names) h += "<th>" + esc(n) + "</th>";
   h += "</tr>\n";
@@ -468,7 +505,15 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
   }
   h += "</table>\n<p class=\"note\">Here &plusmn; is the standard error over that run's evaluation episodes.</p>\n";
 
-  // budgets and wall time
+  return h;
+}
+
+/// Episodes, env steps, updates and wall times per run.
+std::string budgets_section(const SweepReadback& d) {
+  const auto& dir = d.dir;
+  const auto& m = d.m;
+  const auto& runs = d.runs;
+  std::string h;
   const auto train_wall = child_wall_times(dir, "train");
   const auto eval_wall = child_wall_times(dir, "evaluate");
   const std::vector<SweepMember> members = sweep_members(m);
@@ -491,7 +536,15 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
   if (train_wall.empty())
     h += "<p class=\"note\">No wall times: this directory has no logs/sweep.log.</p>\n";
 
-  // curves
+  return h;
+}
+
+/// The convergence figures, fifth-root and linear success axes.
+std::string curves_section(const SweepReadback& d) {
+  const auto& e = d.e;
+  const auto& apf = d.apf;
+  const auto& runs = d.runs;
+  std::string h;
   h += "<h2 id=\"curves\">Convergence</h2>\n";
   std::vector<RunCurve> curves_in;
   for (const auto& r : runs)
@@ -504,14 +557,14 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
     h += "<figure id=\"convergence-linear\">" + convergence_svg(curves, apf, true, e) + "</figure>\n";
   }
 
-  // trajectories
-  h += "<h2 id=\"trajectories\">Trajectories</h2>\n";
-  h += best.empty()   ? "<p>No trained run to draw.</p>\n"
-       : !e.flocking ? "<p>Not drawn: the trajectory figure draws the flocking env, and this sweep's env is " +
-                           esc(load_experiment(m.config).env_name()) + ".</p>\n"
-                     : trajectory_section(dir, runs, best, opt.trajectory_seed);
+  return h;
+}
 
-  // configuration
+/// What each algorithm's runs change against its preset's defaults.
+std::string config_section(const SweepReadback& d) {
+  const auto& m = d.m;
+  const auto& algos = d.algos;
+  std::string h;
   h += "<h2 id=\"config\">Configuration against the defaults</h2>\n<p class=\"note\">What each algorithm's "
        "runs change against the defaults of its preset (<code>spa-cli config --set learner.algo=ALGO</code>); "
        "budget and seeds are above.</p>\n<table id=\"config-data\">\n<tr><th>algorithm</th><th>differences</th></tr>\n";
@@ -527,7 +580,16 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
   }
   h += "</table>\n";
 
-  // commands
+  return h;
+}
+
+/// The sweep's command, this page's, and each run's training command.
+std::string commands_section(const SweepReadback& d, const ReportOptions& opt) {
+  const auto& dir = d.dir;
+  const auto& manifest_file = d.manifest_file;
+  const auto& m = d.m;
+  const auto& runs = d.runs;
+  std::string h;
   h += "<h2 id=\"commands\">How it was made</h2>\n<p>The sweep (its manifest, sweep.json, written " +
        esc(read_json_file(manifest_file).value("written", std::string("at an unrecorded time"))) + " by <code>" +
        esc(m.spa_cli) + "</code>):</p>\n<pre>" + esc(sweep_command(m, dir)) + "</pre>\n<p>This page:</p>\n<pre>" +
@@ -537,8 +599,37 @@ Report build_report(const fs::path& dir, const ReportOptions& opt) {
     if (!r.command.empty()) run_commands += esc(r.name) + ": " + esc(r.command) + "\n";
   if (!run_commands.empty())
     h += "<details><summary>Each run's training command</summary><pre>" + run_commands + "</pre></details>\n";
+  return h;
+}
+
+Report build_report(const fs::path& dir, const ReportOptions& opt) {
+  const SweepReadback d = read_sweep(dir, opt);
+  const std::string summary = summary_sentence(d);
+  const auto& m = d.m;
+  const auto& e = d.e;
+  std::string h;
+  h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
+  h += "<title>Sweep report: " + esc(dir.filename().string()) + "</title>\n";
+  h += "<style>" + std::string(kStyle) + "</style>\n</head>\n<body>\n";
+  h += "<h1>Sweep report: " + esc(dir.filename().string()) + " (" + esc(join(m.algos, ", ")) + ", env " +
+       esc(load_experiment(m.config).env_name()) + ")</h1>\n";
+  h += "<p class=\"summary\" id=\"summary\">" + esc(summary) + "</p>\n";
+
+  h += table1_section(d);
+  h += seeds_section(d);
+  h += budgets_section(d);
+  h += curves_section(d);
+  // trajectories
+  h += "<h2 id=\"trajectories\">Trajectories</h2>\n";
+  h += d.best.empty()   ? "<p>No trained run to draw.</p>\n"
+       : !e.flocking ? "<p>Not drawn: the trajectory figure draws the flocking env, and this sweep's env is " +
+                           esc(load_experiment(m.config).env_name()) + ".</p>\n"
+                     : trajectory_section(dir, d.runs, d.best, opt.trajectory_seed);
+
+  h += config_section(d);
+  h += commands_section(d, opt);
   h += "</body>\n</html>\n";
-  return {h, text_table(algos, apf, names, e), summary};
+  return {h, text_table(d.algos, d.apf, d.names, e), summary};
 }
 
 void run_report(const ReportOptions& opt) {
