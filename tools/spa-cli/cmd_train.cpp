@@ -358,92 +358,77 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
   return members;
 }
 
-void run_train(const TrainOptions& opt) {
-  // first: a Ctrl-C during set-up then stops the run at its first step, with a checkpoint
-  const std::atomic<bool>* stop = install_interrupt_handlers();
-  // a bad SPA_ISA is a usage error before anything is written (TrainingRun logs the choice)
-  cpu_isa();
-  const bool resuming = !opt.resume.empty();
-  std::vector<Member> members = resuming ? resumed_members(opt) : fresh_members(opt);
-  if (resuming && std::all_of(members.begin(), members.end(), [](const Member& m) { return m.completed; })) {
-    // nothing left to train: said, and nothing is touched (no re-evaluation, no rewritten file)
-    for (const auto& m : members)
-      spdlog::info("{} is complete ({} episodes, budget train.episodes = {}); nothing to resume: give --episodes "
-                   "above {} (or --env-steps) to train it further",
-                   m.dir.string(), m.done_episodes, m.cfg.train.episodes, m.cfg.train.episodes);
-    return;
+// a fresh run's files, written under its lock: config.json, command.txt and (in a pack) pack.json
+void write_run_files(const std::vector<Member>& members, bool pack, const std::string& command_line) {
+  Json pack_json;
+  if (pack) {
+    pack_json["seeds"] = Json::array();
+    pack_json["runs"] = Json::array();
+    for (const auto& m : members) {
+      pack_json["seeds"].push_back(m.cfg.train.seed);
+      pack_json["runs"].push_back(m.dir.filename().string());
+    }
   }
-  const bool pack = members.size() > 1 || fs::exists(RunDir(members.front().dir).pack());
-
-  // every env and mu from its member's config; envs are copied by the trainers
-  std::vector<std::unique_ptr<MultiAgentEnv>> envs;
-  std::vector<std::unique_ptr<Policy>> mus;
   for (const auto& m : members) {
-    envs.push_back(make_env(m.cfg));
-    mus.push_back(make_policy(m.cfg.train.prior, m.cfg));
+    // --force: checked again under the lock (the directory may have changed since), then only
+    // the old run's own files go, and the lock file we hold stays (removing it would let a third
+    // process lock a new one beside ours)
+    require_replaceable_run(m.dir, "--force");
+    remove_run_files(m.dir);
+    write_file_atomic(RunDir(m.dir).config(), to_json(m.cfg).dump(2) + "\n");
+    write_file_atomic(RunDir(m.dir).command(), command_line + "\n");
+    if (pack) write_file_atomic(RunDir(m.dir).pack(), pack_json.dump(2) + "\n");
   }
+}
 
-  // one process per run directory: a second train or --resume of it exits 2 naming the holder
-  std::vector<RunLock> locks;
-  for (const auto& m : members) locks.emplace_back(m.dir);
-
-  if (!resuming) {
-    Json pack_json;
+// Each run logs into its own log.txt; in a pack through its own logger (Member::log), its seed on
+// every line, and the console lines carry the logger's name: s<seed>, or the algorithm for the
+// pack's own lines (a default logger of that name over the same sinks while the pack trains).
+// Undone when it goes out of scope.
+class RunLoggers {
+ public:
+  RunLoggers(std::vector<Member>& members, bool pack) : pack_(pack), previous_(spdlog::default_logger()) {
+    console_ = previous_;
     if (pack) {
-      pack_json["seeds"] = Json::array();
-      pack_json["runs"] = Json::array();
-      for (const auto& m : members) {
-        pack_json["seeds"].push_back(m.cfg.train.seed);
-        pack_json["runs"].push_back(m.dir.filename().string());
+      console_ = std::make_shared<spdlog::logger>(members.front().cfg.learner.algo, previous_->sinks().begin(),
+                                                  previous_->sinks().end());
+      console_->set_level(previous_->level());
+      spdlog::set_default_logger(console_);
+      for (auto& sink : console_->sinks()) sink->set_pattern("[%H:%M:%S] [%^%l%$] [%n] %v");
+    }
+    for (auto& m : members) {
+      files_.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(RunDir(m.dir).log().string()));
+      files_.back()->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%l] %v");
+      if (pack) {
+        std::vector<spdlog::sink_ptr> sinks = console_->sinks();
+        sinks.push_back(files_.back());
+        m.log = std::make_shared<spdlog::logger>("s" + std::to_string(m.cfg.train.seed), sinks.begin(), sinks.end());
+        m.log->set_level(console_->level());
       }
     }
-    for (const auto& m : members) {
-      // --force: checked again under the lock (the directory may have changed since), then only
-      // the old run's own files go, and the lock file we hold stays (removing it would let a third
-      // process lock a new one beside ours)
-      require_replaceable_run(m.dir, "--force");
-      remove_run_files(m.dir);
-      write_file_atomic(RunDir(m.dir).config(), to_json(m.cfg).dump(2) + "\n");
-      write_file_atomic(RunDir(m.dir).command(), opt.command_line + "\n");
-      if (pack) write_file_atomic(RunDir(m.dir).pack(), pack_json.dump(2) + "\n");
-    }
+    if (!pack) console_->sinks().push_back(files_.front());
   }
-  // each run logs into its own log.txt; in a pack through its own logger, its seed on every line
-  // a pack's console lines carry the logger's name: s<seed>, or the algorithm for the pack's own
-  // lines (a default logger of that name over the same sinks while the pack trains)
-  const auto previous = spdlog::default_logger();
-  auto console = previous;
-  if (pack) {
-    console = std::make_shared<spdlog::logger>(members.front().cfg.learner.algo, previous->sinks().begin(),
-                                               previous->sinks().end());
-    console->set_level(previous->level());
-    spdlog::set_default_logger(console);
+  ~RunLoggers() {
+    if (!pack_) spdlog::default_logger()->sinks().pop_back();
+    spdlog::set_default_logger(previous_);
   }
-  struct DefaultLoggerGuard {
-    std::shared_ptr<spdlog::logger> previous;
-    ~DefaultLoggerGuard() { spdlog::set_default_logger(previous); }
-  } default_guard{previous};
-  if (pack)
-    for (auto& sink : console->sinks()) sink->set_pattern("[%H:%M:%S] [%^%l%$] [%n] %v");
-  std::vector<std::shared_ptr<spdlog::sinks::basic_file_sink_mt>> files;
-  for (auto& m : members) {
-    files.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(RunDir(m.dir).log().string()));
-    files.back()->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%l] %v");
-    if (pack) {
-      std::vector<spdlog::sink_ptr> sinks = console->sinks();
-      sinks.push_back(files.back());
-      m.log = std::make_shared<spdlog::logger>("s" + std::to_string(m.cfg.train.seed), sinks.begin(), sinks.end());
-      m.log->set_level(console->level());
-    }
-  }
-  if (!pack) console->sinks().push_back(files.front());
-  struct SinkGuard {
-    bool active;
-    ~SinkGuard() {
-      if (active) spdlog::default_logger()->sinks().pop_back();
-    }
-  } guard{!pack};
+  RunLoggers(const RunLoggers&) = delete;
+  RunLoggers& operator=(const RunLoggers&) = delete;
 
+  const std::shared_ptr<spdlog::logger>& console() const { return console_; }
+
+ private:
+  bool pack_;
+  std::shared_ptr<spdlog::logger> previous_, console_;
+  std::vector<std::shared_ptr<spdlog::sinks::basic_file_sink_mt>> files_;
+};
+
+// a trainer per member, started fresh (from --init-from's networks where given) or resumed
+std::vector<std::unique_ptr<Trainer>> make_trainers(const TrainOptions& opt, const std::vector<Member>& members,
+                                                    const std::vector<std::unique_ptr<MultiAgentEnv>>& envs,
+                                                    const std::vector<std::unique_ptr<Policy>>& mus,
+                                                    const std::shared_ptr<spdlog::logger>& console) {
+  const bool resuming = !opt.resume.empty();
   std::vector<std::unique_ptr<Trainer>> trainers;
   for (std::size_t k = 0; k < members.size(); ++k) {
     const Member& m = members[k];
@@ -468,26 +453,30 @@ void run_train(const TrainOptions& opt) {
         log->warn("{} has no checkpoint yet; starting the run over from episode 0", m.dir.string());
     }
   }
-  if (pack) console->info("a pack of {} seeds in lock-step, one process", members.size());
+  return trainers;
+}
 
-  ProgressReporter progress(success_metric_name(members.front().cfg.entry().episode_spec()));
-  std::vector<TrainResult> results;
-  if (!pack) {
-    results.push_back(trainers.front()->run([&progress](const TrainProgress& p) { progress(p); }, stop));
-  } else {
-    PackProgress combined(members.size());
-    std::vector<Trainer*> runs;
-    for (auto& t : trainers) runs.push_back(t.get());
-    results = Trainer::run_pack(
-        runs,
-        [&](std::size_t k, const TrainProgress& p) {
-          std::string seeds_line;
-          const TrainProgress c = combined.combined(k, p, seeds_line);
-          progress(c, "  seeds' success" + seeds_line);
-        },
-        stop);
-  }
+// one run, or a pack in lock-step, with the progress line
+std::vector<TrainResult> train_members(const std::vector<std::unique_ptr<Trainer>>& trainers,
+                                       ProgressReporter& progress, bool pack, const std::atomic<bool>* stop) {
+  if (!pack) return {trainers.front()->run([&progress](const TrainProgress& p) { progress(p); }, stop)};
+  PackProgress combined(trainers.size());
+  std::vector<Trainer*> runs;
+  for (auto& t : trainers) runs.push_back(t.get());
+  return Trainer::run_pack(
+      runs,
+      [&](std::size_t k, const TrainProgress& p) {
+        std::string seeds_line;
+        const TrainProgress c = combined.combined(k, p, seeds_line);
+        progress(c, "  seeds' success" + seeds_line);
+      },
+      stop);
+}
 
+// each completed run's last evaluation and budget; an interrupted or faulted one throws, naming
+// its run directory
+void report_results(const std::vector<Member>& members, const std::vector<TrainResult>& results, bool pack,
+                    ProgressReporter& progress) {
   std::string faults, interrupted;
   for (std::size_t k = 0; k < members.size(); ++k) {
     const Member& m = members[k];
@@ -518,6 +507,44 @@ void run_train(const TrainOptions& opt) {
     for (const auto& m : members) dirs += (dirs.empty() ? "" : " ") + shell_quote(m.dir.string());
     spdlog::info("evaluate each with: for r in {}; do spa-cli evaluate --run \"$r\"; done", dirs);
   }
+}
+
+void run_train(const TrainOptions& opt) {
+  // first: a Ctrl-C during set-up then stops the run at its first step, with a checkpoint
+  const std::atomic<bool>* stop = install_interrupt_handlers();
+  // a bad SPA_ISA is a usage error before anything is written (TrainingRun logs the choice)
+  cpu_isa();
+  const bool resuming = !opt.resume.empty();
+  std::vector<Member> members = resuming ? resumed_members(opt) : fresh_members(opt);
+  if (resuming && std::all_of(members.begin(), members.end(), [](const Member& m) { return m.completed; })) {
+    // nothing left to train: said, and nothing is touched (no re-evaluation, no rewritten file)
+    for (const auto& m : members)
+      spdlog::info("{} is complete ({} episodes, budget train.episodes = {}); nothing to resume: give --episodes "
+                   "above {} (or --env-steps) to train it further",
+                   m.dir.string(), m.done_episodes, m.cfg.train.episodes, m.cfg.train.episodes);
+    return;
+  }
+  const bool pack = members.size() > 1 || fs::exists(RunDir(members.front().dir).pack());
+
+  // every env and mu from its member's config; envs are copied by the trainers
+  std::vector<std::unique_ptr<MultiAgentEnv>> envs;
+  std::vector<std::unique_ptr<Policy>> mus;
+  for (const auto& m : members) {
+    envs.push_back(make_env(m.cfg));
+    mus.push_back(make_policy(m.cfg.train.prior, m.cfg));
+  }
+
+  // one process per run directory: a second train or --resume of it exits 2 naming the holder
+  std::vector<RunLock> locks;
+  for (const auto& m : members) locks.emplace_back(m.dir);
+  if (!resuming) write_run_files(members, pack, opt.command_line);
+
+  const RunLoggers loggers(members, pack);
+  const auto trainers = make_trainers(opt, members, envs, mus, loggers.console());
+  if (pack) loggers.console()->info("a pack of {} seeds in lock-step, one process", members.size());
+  ProgressReporter progress(success_metric_name(members.front().cfg.entry().episode_spec()));
+  const std::vector<TrainResult> results = train_members(trainers, progress, pack, stop);
+  report_results(members, results, pack, progress);
 }
 
 std::string quote_command(int argc, char** argv) {
