@@ -223,7 +223,6 @@ void Learner::update_critics(Rng* noise_rng, UpdateStats& stats) {
 }
 
 void Learner::update_actors(UpdateStats& stats) {
-  MiniBatch& mb = batch_in_;
   const std::int64_t n = n_, B = batch_, A = act_dim_;
   const bool dac = cfg_.actor_loss == ActorLoss::kDac;
   const bool clone = cfg_.actor_loss != ActorLoss::kMaddpg;
@@ -231,9 +230,43 @@ void Learner::update_actors(UpdateStats& stats) {
   // backward below reads only half 0's rows it changes no gradient
   const bool mu_half = evaluates_q_mu();
 
-  // --- actor: pi_i(o_i) [n, B, A] ---
-  const nn::Tensor3& pi = actor_.forward(mb.actor_in, actor_tape_);
+  // --- actor: pi_i(o_i) [n, B, A], then Q_pi (and Q_mu) through the first critic ---
+  const nn::Tensor3& pi = actor_.forward(batch_in_.actor_in, actor_tape_);
+  put_actor_critic_input(pi, mu_half);
+  Critic& critic = critics_[0];  // matd3's actor reads the first critic, as TD3's does
+  const nn::Tensor3& q = critic.net.forward(batch_in_.actor_q_in, critic.actor_tape);  // [n, halves B, 1]
+  const QSums sums = read_q(q, clone, dac, mu_half);
 
+  // --- actor loss: -mean_b Q_pi + alpha_i mean_b[ |pi_i - mu|^2 mask ] + c mean(pre^2) ---
+  // dL/da_i of the first term, through the critic: backward of dL/dQ_pi = -1/B on half 0
+  const nn::Tensor3& g_in = *critic.net.backward(critic.actor_tape, grad_q_pi_,
+                                                 /*param_grads=*/false, /*input_grad=*/true);
+  const ActorLossSums loss = actor_pre_grad(pi, g_in, clone);
+  actor_.backward(actor_tape_, grad_actor_pre_, /*param_grads=*/true, /*input_grad=*/false,
+                  /*grad_is_pre=*/true);
+  auto& p = actor_.params();
+  p.average_shared_grads(n);
+  const int agents = static_cast<int>(p.groups());
+  stats.actor_grad_norm = cfg_.grad_clip_norm > 0
+                              ? clip_grad_norm_per_agent(p.grads(), p.segments(), agents, cfg_.grad_clip_norm)
+                              : mean_grad_norm_per_agent(p.grads(), p.segments(), agents);
+  actor_adam_.step(p.values(), p.grads());
+
+  const double per_agent = 1.0 / static_cast<double>(n);
+  double alpha_mean = 0.0;
+  for (double a : trace_.alpha) alpha_mean += a * per_agent;
+  stats.q_mean = sums.q / static_cast<double>(n * B);
+  stats.q_mu_mean = mu_half ? sums.q_mu / static_cast<double>(n * B)
+                            : std::numeric_limits<double>::quiet_NaN();
+  stats.alpha = alpha_mean;
+  stats.clone_fraction = sums.mask / static_cast<double>(n * B);
+  stats.actor_loss = -stats.q_mean + loss.clone * per_agent +
+                     cfg_.preact_penalty * loss.preact / static_cast<double>(n * B * A);
+}
+
+void Learner::put_actor_critic_input(const nn::Tensor3& pi, bool mu_half) {
+  MiniBatch& mb = batch_in_;
+  const std::int64_t n = n_, B = batch_, A = act_dim_;
   // critic inputs [n, halves B, D]: (o, a) from the buffer; half 0 puts pi_i(o_i) in agent i's
   // slot (Q_pi); the DAC half puts mu there (Q_mu), or mu(o_j) in every slot (mu_reference all)
   nn::Tensor3& q_in = mb.actor_q_in;
@@ -248,44 +281,46 @@ void Learner::update_actors(UpdateStats& stats) {
         mb.put_mu_of_every_agent(q_in, i, B + b, b);
     }
   }
-  Critic& critic = critics_[0];  // matd3's actor reads the first critic, as TD3's does
-  const nn::Tensor3& q = critic.net.forward(q_in, critic.actor_tape);  // [n, halves B, 1]
+}
 
+Learner::QSums Learner::read_q(const nn::Tensor3& q, bool clone, bool dac, bool mu_half) {
+  const std::int64_t n = n_, B = batch_;
   // alpha_i = mean_b |Q_pi|, a number (detached: no gradient flows through it);
   // the DAC mask clones only where the critic rates mu's action above the actor's
   trace_.q_pi.resize(n * B);
   trace_.q_mu.assign(mu_half ? n * B : 0, 0.0f);
   trace_.mask.resize(n * B);
   trace_.alpha.assign(n, 0.0);
-  double q_sum = 0.0, q_mu_sum = 0.0, mask_sum = 0.0;
+  QSums sums;
   for (std::int64_t i = 0; i < n; ++i) {
     double abs_sum = 0.0;
     for (std::int64_t b = 0; b < B; ++b) {
       const float q_pi = q.at(i, b, 0);
       trace_.q_pi[i * B + b] = q_pi;
       abs_sum += std::fabs(q_pi);
-      q_sum += q_pi;
+      sums.q += q_pi;
       float m = clone ? 1.0f : 0.0f;
       if (mu_half) {
         const float q_mu = q.at(i, B + b, 0);
         trace_.q_mu[i * B + b] = q_mu;
-        q_mu_sum += q_mu;
+        sums.q_mu += q_mu;
         if (dac) m = q_mu > q_pi ? 1.0f : 0.0f;
       }
       trace_.mask[i * B + b] = m;
-      mask_sum += m;
+      sums.mask += m;
     }
     if (clone) trace_.alpha[i] = abs_sum / static_cast<double>(B);
   }
+  return sums;
+}
 
-  // --- actor loss: -mean_b Q_pi + alpha_i mean_b[ |pi_i - mu|^2 mask ] + c mean(pre^2) ---
-  // dL/da_i of the first term, through the critic: backward of dL/dQ_pi = -1/B on half 0
-  const nn::Tensor3& g_in = *critic.net.backward(critic.actor_tape, grad_q_pi_,
-                                                 /*param_grads=*/false, /*input_grad=*/true);
+Learner::ActorLossSums Learner::actor_pre_grad(const nn::Tensor3& pi, const nn::Tensor3& g_in, bool clone) {
+  const MiniBatch& mb = batch_in_;
+  const std::int64_t n = n_, B = batch_, A = act_dim_;
   const nn::Tensor3& pre = actor_tape_.out_pre;
   const double inv_b = 1.0 / static_cast<double>(B);
   const double preact_scale = 2.0 * cfg_.preact_penalty / static_cast<double>(B * A);
-  double clone_sum = 0.0, preact_sum = 0.0;
+  ActorLossSums sums;
   for (std::int64_t i = 0; i < n; ++i) {
     for (std::int64_t b = 0; b < B; ++b) {
       const double alpha_m = trace_.alpha[i] * trace_.mask[i * B + b];
@@ -295,35 +330,16 @@ void Learner::update_actors(UpdateStats& stats) {
         if (clone) {
           // the distance in the box; the angle's difference wraps modulo 2 (d/dpi of it is 1)
           const double diff = box_difference(u, mb.mu_own.at(i, b, c), c == cfg_.angle_component);
-          clone_sum += alpha_m * diff * diff * inv_b;
+          sums.clone += alpha_m * diff * diff * inv_b;
           g += alpha_m * 2.0 * diff * inv_b;
         }
-        preact_sum += z * z;
+        sums.preact += z * z;
         // through the output tanh, plus the optional pre-tanh penalty
         grad_actor_pre_.at(i, b, c) = static_cast<float>(g * (1.0 - u * u) + preact_scale * z);
       }
     }
   }
-  actor_.backward(actor_tape_, grad_actor_pre_, /*param_grads=*/true, /*input_grad=*/false,
-                  /*grad_is_pre=*/true);
-  auto& p = actor_.params();
-  p.average_shared_grads(n);
-  const int agents = static_cast<int>(p.groups());
-  stats.actor_grad_norm = cfg_.grad_clip_norm > 0
-                              ? clip_grad_norm_per_agent(p.grads(), p.segments(), agents, cfg_.grad_clip_norm)
-                              : mean_grad_norm_per_agent(p.grads(), p.segments(), agents);
-  actor_adam_.step(p.values(), p.grads());
-
-  const double per_agent = 1.0 / static_cast<double>(n);
-  double alpha_mean = 0.0;
-  for (double a : trace_.alpha) alpha_mean += a * per_agent;
-  stats.q_mean = q_sum / static_cast<double>(n * B);
-  stats.q_mu_mean = mu_half ? q_mu_sum / static_cast<double>(n * B)
-                            : std::numeric_limits<double>::quiet_NaN();
-  stats.alpha = alpha_mean;
-  stats.clone_fraction = mask_sum / static_cast<double>(n * B);
-  stats.actor_loss = -stats.q_mean + clone_sum * per_agent +
-                     cfg_.preact_penalty * preact_sum / static_cast<double>(n * B * A);
+  return sums;
 }
 
 void Learner::act(const AgentArray& observations, AgentArray& actions) {

@@ -116,6 +116,17 @@ class Learner {
   void update_critics(Rng* noise_rng, UpdateStats& stats);
   const float* smooth_target_actions(const nn::Tensor3& next_actions, Rng& rng);
   void update_actors(UpdateStats& stats);
+  // update_actors' three passes: the critic's input with pi (and mu) in each agent's own slot;
+  // Q_pi, Q_mu, the DAC mask and alpha read off the critic into trace_; dL/d(pre-tanh output)
+  struct QSums {
+    double q = 0.0, q_mu = 0.0, mask = 0.0;
+  };
+  struct ActorLossSums {
+    double clone = 0.0, preact = 0.0;
+  };
+  void put_actor_critic_input(const nn::Tensor3& pi, bool mu_half);
+  QSums read_q(const nn::Tensor3& q, bool clone, bool dac, bool mu_half);
+  ActorLossSums actor_pre_grad(const nn::Tensor3& pi, const nn::Tensor3& g_in, bool clone);
   /// Each network under its checkpoint name, with its optimiser (null for target networks).
   std::vector<std::tuple<std::string, nn::Mlp*, FlatAdam*>> named_networks();
 
