@@ -286,10 +286,10 @@ std::vector<torch::Tensor> parameters_of(torch::nn::Sequential& a, torch::nn::Se
 }  // namespace
 
 ReferenceSetLearner::ReferenceSetLearner(Learner& fast, ReferenceOptions options)
-    : cfg_(fast.config()), options_(options), n_(static_cast<int>(fast.mini_batch().n)),
+    : cfg_(fast.config()), options_(options), n_(static_cast<int>(fast.mini_batch().agents)),
       obs_dim_(static_cast<int>(fast.actor().shape().in)),
       act_dim_(static_cast<int>(fast.actor().shape().out)),
-      k_(static_cast<int>(fast.mini_batch().k)), S_(static_cast<int>(fast.mini_batch().S)),
+      k_(static_cast<int>(fast.mini_batch().records)), S_(static_cast<int>(fast.mini_batch().record_size)),
       offset_(static_cast<int>(fast.mini_batch().set_offset)) {
   if (!fast.shared_networks())
     throw std::invalid_argument("ReferenceSetLearner: the learner's network is not the set network");

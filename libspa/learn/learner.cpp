@@ -56,7 +56,7 @@ bool shared(const LearnerConfig& c) { return c.network == NetworkKind::kSet; }
 nn::MlpShape critic_shape(const LearnerConfig& c, std::int64_t n, const MiniBatch& mb) {
   nn::MlpShape s = mlp(shared(c) ? 1 : n, mb.critic_dim(), c.critic_hidden, 1, false);
   if (mb.set_layout())
-    s.set = {mb.k, mb.S + mb.A, mb.S - 1, {c.set_encoder.begin(), c.set_encoder.end()}};
+    s.set = {mb.records, mb.record_size + mb.act_dim, mb.record_size - 1, {c.set_encoder.begin(), c.set_encoder.end()}};
   return s;
 }
 
@@ -116,7 +116,7 @@ UpdateStats Learner::update(const ReplayBuffer& buffer, const std::vector<std::i
     throw std::invalid_argument("Learner::update: expected " + std::to_string(n_ * batch_) +
                                 " indices, got " + std::to_string(indices.size()));
   if (buffer.num_agents() != n_ || buffer.obs_dim() != obs_dim_ || buffer.act_dim() != act_dim_ ||
-      (batch_in_.set_layout() && buffer.neighbours() != batch_in_.k))
+      (batch_in_.set_layout() && buffer.neighbours() != batch_in_.records))
     throw std::invalid_argument("Learner::update: buffer shapes differ from the learner's");
   UpdateStats stats;
   batch_in_.gather(buffer, indices);

@@ -6,11 +6,12 @@
 
 namespace spa {
 
-MiniBatch::MiniBatch(std::int64_t n_, std::int64_t O_, std::int64_t A_, std::int64_t B_,
+MiniBatch::MiniBatch(std::int64_t n_agents, std::int64_t obs, std::int64_t act, std::int64_t batch_size,
                      std::int64_t next_halves, std::int64_t actor_halves, bool mu_of_every_agent,
                      Slice neighbour_set)
-    : n(n_), O(O_), A(A_), B(B_), k(neighbour_set.members),
-      S(neighbour_set.members > 0 ? neighbour_set.member_size() : 0), set_offset(neighbour_set.offset) {
+    : agents(n_agents), obs_dim(obs), act_dim(act), batch(batch_size), records(neighbour_set.members),
+      record_size(neighbour_set.members > 0 ? neighbour_set.member_size() : 0), set_offset(neighbour_set.offset) {
+  const auto [n, O, A, B, k, S] = dims();
   const std::int64_t D = set_layout() ? O + A + k * (S + A) : n * (O + A);
   critic_in.resize(n, B, D);
   actor_in.resize(n, B, O);
@@ -32,6 +33,7 @@ MiniBatch::MiniBatch(std::int64_t n_, std::int64_t O_, std::int64_t A_, std::int
 }
 
 void MiniBatch::gather(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices) {
+  const auto [n, O, A, B, k, S] = dims();
   if (set_layout() && buffer.neighbours() != k)
     throw std::invalid_argument("MiniBatch: the set critic reads " + std::to_string(k) +
                                 " neighbour ids per agent, the buffer keeps " +
@@ -55,6 +57,7 @@ void MiniBatch::gather(const ReplayBuffer& buffer, const std::vector<std::int64_
 
 void MiniBatch::gather_mlp_row(const ReplayBuffer& buffer, std::int64_t i, std::int64_t b,
                                std::int64_t t) {
+  const auto [n, O, A, B, k, S] = dims();
   nn::set_columns(critic_in, i, b, 0, buffer.obs(t), n * O);
   nn::set_columns(critic_in, i, b, n * O, buffer.actions(t), n * A);
   nn::set_columns(actor_in, i, b, 0, buffer.obs(t) + i * O, O);
@@ -66,6 +69,7 @@ void MiniBatch::gather_mlp_row(const ReplayBuffer& buffer, std::int64_t i, std::
 
 void MiniBatch::gather_set_row(const ReplayBuffer& buffer, std::int64_t i, std::int64_t b,
                                std::int64_t t) {
+  const auto [n, O, A, B, k, S] = dims();
   zeros_.resize(static_cast<std::size_t>(std::max(O, A)), 0.0f);
   // a critic row of agent i from its observation row o_i, its ids and the agents' actions
   // (null: zeros, for the learner to fill)
@@ -98,6 +102,7 @@ void MiniBatch::gather_set_row(const ReplayBuffer& buffer, std::int64_t i, std::
 
 void MiniBatch::put_action(nn::Tensor3& dst, std::int64_t i, std::int64_t row, std::int64_t j,
                            const float* a) const {
+  const auto [n, O, A, B, k, S] = dims();
   if (!set_layout()) {
     nn::set_columns(dst, i, row, n * O + j * A, a, A);
     return;
@@ -112,6 +117,7 @@ void MiniBatch::put_action(nn::Tensor3& dst, std::int64_t i, std::int64_t row, s
 }
 
 void MiniBatch::put_next_actions(const float* a, nn::Tensor3& next_in) const {
+  const auto [n, O, A, B, k, S] = dims();
   const std::int64_t R = next_in.rows;
   for (std::int64_t i = 0; i < n; ++i)
     for (std::int64_t row = 0; row < R; ++row) {
@@ -132,6 +138,7 @@ void MiniBatch::put_next_actions(const float* a, nn::Tensor3& next_in) const {
 
 void MiniBatch::put_mu_of_every_agent(nn::Tensor3& dst, std::int64_t i, std::int64_t row,
                                       std::int64_t b) const {
+  const auto [n, O, A, B, k, S] = dims();
   if (!set_layout()) {
     nn::set_columns(dst, i, row, n * O, mu_all.row(i, b), n * A);
     return;

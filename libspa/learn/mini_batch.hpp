@@ -31,10 +31,12 @@ struct MiniBatch {
   /// Fills every field from the buffer; indices [n * B], agent i's sample b at i * B + b.
   void gather(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices);
 
-  bool set_layout() const { return k > 0; }
+  bool set_layout() const { return records > 0; }
   std::int64_t critic_dim() const { return critic_in.cols; }
   /// Where agent i's own action sits in its critic rows.
-  std::int64_t own_action_col(std::int64_t i) const { return set_layout() ? O : n * O + i * A; }
+  std::int64_t own_action_col(std::int64_t i) const {
+    return set_layout() ? obs_dim : agents * obs_dim + i * act_dim;
+  }
   /// Writes agent j's action `a` [A] into row `row` of agent i's critic input `dst` (a tensor
   /// laid out like critic_in; its row b = row mod B is sample b of o). Set layout: into the own
   /// slot for j = i, into each record holding j otherwise (none: nothing written).
@@ -46,8 +48,9 @@ struct MiniBatch {
   /// mu(o_j) of every agent j that agent i's row `row` (sample b) holds (mu_reference = all).
   void put_mu_of_every_agent(nn::Tensor3& dst, std::int64_t i, std::int64_t row, std::int64_t b) const;
 
-  std::int64_t n, O, A, B;
-  std::int64_t k = 0, S = 0, set_offset = 0;  ///< set layout: records, their width, their offset in o
+  std::int64_t agents, obs_dim, act_dim, batch;  ///< n, O, A, B of the layouts above
+  /// set layout: k records of S values each (presence flag last), at set_offset in o; 0 for mlp
+  std::int64_t records = 0, record_size = 0, set_offset = 0;
   nn::Tensor3 critic_in;        ///< [n, B, D]          (o, a) from the buffer
   nn::Tensor3 actor_in;         ///< [n, B, O]          o_i
   /// mlp: [n_j, n B, O], group j: o'_j of every agent's samples (row i B + b);
@@ -64,7 +67,12 @@ struct MiniBatch {
   std::vector<std::int8_t> ids, next_ids;  ///< set layout: [n B k] neighbour ids of o_i, o'_i
 
  private:
-  std::int64_t record_col(std::int64_t s) const { return O + A + s * (S + A); }
+  // the sizes under the layouts' letters, for the formulas of mini_batch.cpp
+  struct Dims {
+    std::int64_t n, O, A, B, k, S;
+  };
+  Dims dims() const { return {agents, obs_dim, act_dim, batch, records, record_size}; }
+  std::int64_t record_col(std::int64_t s) const { return obs_dim + act_dim + s * (record_size + act_dim); }
   // the layout's part of agent i's sample b (transition t): observations and actions
   void gather_mlp_row(const ReplayBuffer& buffer, std::int64_t i, std::int64_t b, std::int64_t t);
   void gather_set_row(const ReplayBuffer& buffer, std::int64_t i, std::int64_t b, std::int64_t t);
