@@ -290,84 +290,74 @@ std::map<std::string, double> python_reference(const std::string& script, int up
   return out;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  int episodes = 2000, updates = 3000, rounds = 3;
-  bool skip_python = false, skip_training = false, skip_isas = false, update_only = false;
-  for (int k = 1; k < argc; ++k) {
-    const std::string a = argv[k];
-    if (a == "--episodes" && k + 1 < argc) episodes = std::stoi(argv[++k]);
-    else if (a == "--updates" && k + 1 < argc) updates = std::stoi(argv[++k]);
-    else if (a == "--skip-python") skip_python = true;
-    else if (a == "--skip-training") skip_training = true;
-    else if (a == "--skip-isas") skip_isas = true;
-    else if (a == "--update-only") update_only = true;
-    else if (a == "--rounds" && k + 1 < argc) rounds = std::max(1, std::stoi(argv[++k]));
-  }
-  const double rss_at_start = peak_rss_mb();
-  torch::set_num_threads(1);
-  if (update_only) {
-    spa::Rng rng(1);
-    spa::ReplayBuffer buffer(10000, kN, kObs, kAct);
-    fill_random(buffer, 10000, rng);
-    for (const char* algo : {"maddpg", "spa-marl"}) {
-      spa::LearnerConfig cfg;
-      spa::apply_algo_preset(algo, cfg);
-      spa::Rng init(2), sample(3);
-      spa::Learner learner(cfg, kN, kObs, kAct, init);
-      std::printf("update_us %s %.3f\n", algo, median_us(updates, [&] { learner.update(buffer, sample); }));
-    }
-    return 0;
-  }
-  std::printf("spa::learn benchmark (1 thread, 3 agents, obs 15, act 2, MLP 3x64, batch 32), "
-              "kernels %s\n\n", spa::cpu_isa_summary().c_str());
-
-  // --- peak resident memory with a full buffer (first: ru_maxrss is a lifetime peak) ---
-  {
-    spa::LearnerConfig cfg;
-    spa::Rng init(2), sample(3);
-    spa::Learner learner(cfg, kN, kObs, kAct, init);
-    spa::ReplayBuffer full(cfg.buffer_capacity, kN, kObs, kAct);
-    spa::Rng fill_rng(9);
-    fill_random(full, cfg.buffer_capacity, fill_rng);
-    for (int k = 0; k < 100; ++k) learner.update(full, sample);
-    // a checkpoint of it streams from the buffer: no second copy in memory
-    const auto path = std::filesystem::temp_directory_path() / "spa_learn_benchmark.ckpt";
-    {
-      spa::CheckpointWriter w(path);
-      learner.save(w);
-      for (const auto& f : full.fields()) w.put(f.name, f.data, f.bytes);
-      w.commit();
-    }
-    std::printf("peak RSS before anything else: %.1f MiB\n", rss_at_start);
-    std::printf("full buffer (%d transitions, %.1f MiB of per-row storage) + learner + checkpoint "
-                "write (%.1f MiB): peak RSS %.1f MiB\n",
-                cfg.buffer_capacity, full.bytes_at_capacity() / 1048576.0,
-                std::filesystem::file_size(path) / 1048576.0, peak_rss_mb());
-    std::filesystem::remove(path);
-    // a pack of three: two more learners and full buffers beside the first
-    std::vector<std::unique_ptr<spa::Learner>> more;
-    std::vector<std::unique_ptr<spa::ReplayBuffer>> buffers;
-    for (int k = 0; k < 2; ++k) {
-      spa::Rng init_k(10 + k), fill_k(20 + k);
-      more.push_back(std::make_unique<spa::Learner>(cfg, kN, kObs, kAct, init_k));
-      buffers.push_back(std::make_unique<spa::ReplayBuffer>(cfg.buffer_capacity, kN, kObs, kAct));
-      fill_random(*buffers.back(), cfg.buffer_capacity, fill_k);
-      for (int u = 0; u < 100; ++u) more.back()->update(*buffers.back(), sample);
-    }
-    std::printf("a pack of 3 seeds, each with a full buffer and its learner: peak RSS %.1f MiB\n",
-                peak_rss_mb());
-  }
-
-  // --- updates ---
+// --update-only: the two update figures alone, one line each, for scripts
+void update_only_figures(int updates) {
   spa::Rng rng(1);
   spa::ReplayBuffer buffer(10000, kN, kObs, kAct);
   fill_random(buffer, 10000, rng);
+  for (const char* algo : {"maddpg", "spa-marl"}) {
+    spa::LearnerConfig cfg;
+    spa::apply_algo_preset(algo, cfg);
+    spa::Rng init(2), sample(3);
+    spa::Learner learner(cfg, kN, kObs, kAct, init);
+    std::printf("update_us %s %.3f\n", algo, median_us(updates, [&] { learner.update(buffer, sample); }));
+  }
+}
+
+// peak resident memory with a full buffer (first: ru_maxrss is a lifetime peak), then a pack's
+void memory_figures(double rss_at_start) {
+  spa::LearnerConfig cfg;
+  spa::Rng init(2), sample(3);
+  spa::Learner learner(cfg, kN, kObs, kAct, init);
+  spa::ReplayBuffer full(cfg.buffer_capacity, kN, kObs, kAct);
+  spa::Rng fill_rng(9);
+  fill_random(full, cfg.buffer_capacity, fill_rng);
+  for (int k = 0; k < 100; ++k) learner.update(full, sample);
+  // a checkpoint of it streams from the buffer: no second copy in memory
+  const auto path = std::filesystem::temp_directory_path() / "spa_learn_benchmark.ckpt";
+  {
+    spa::CheckpointWriter w(path);
+    learner.save(w);
+    for (const auto& f : full.fields()) w.put(f.name, f.data, f.bytes);
+    w.commit();
+  }
+  std::printf("peak RSS before anything else: %.1f MiB\n", rss_at_start);
+  std::printf("full buffer (%d transitions, %.1f MiB of per-row storage) + learner + checkpoint "
+              "write (%.1f MiB): peak RSS %.1f MiB\n",
+              cfg.buffer_capacity, full.bytes_at_capacity() / 1048576.0,
+              std::filesystem::file_size(path) / 1048576.0, peak_rss_mb());
+  std::filesystem::remove(path);
+  // a pack of three: two more learners and full buffers beside the first
+  std::vector<std::unique_ptr<spa::Learner>> more;
+  std::vector<std::unique_ptr<spa::ReplayBuffer>> buffers;
+  for (int k = 0; k < 2; ++k) {
+    spa::Rng init_k(10 + k), fill_k(20 + k);
+    more.push_back(std::make_unique<spa::Learner>(cfg, kN, kObs, kAct, init_k));
+    buffers.push_back(std::make_unique<spa::ReplayBuffer>(cfg.buffer_capacity, kN, kObs, kAct));
+    fill_random(*buffers.back(), cfg.buffer_capacity, fill_k);
+    for (int u = 0; u < 100; ++u) more.back()->update(*buffers.back(), sample);
+  }
+  std::printf("a pack of 3 seeds, each with a full buffer and its learner: peak RSS %.1f MiB\n",
+              peak_rss_mb());
+}
+
+// The ratios against the baselines, measured in rounds (below); one round's figures.
+struct Round {
+  double fast = 0, base = 0, py = 0, fast_around_py = 0;
+};
+
+// each algorithm's update alone (us) and per seed-update in packs of K = 1, 3, 6 (packed_us)
+struct UpdateCosts {
   std::map<std::string, double> us;
+  std::map<std::pair<std::string, int>, double> packed_us;
+};
+
+UpdateCosts update_costs(const spa::ReplayBuffer& buffer, int updates) {
+  UpdateCosts costs;
+  auto& us = costs.us;
+  auto& packed_us = costs.packed_us;
   // K learners, each with its own buffer and sampling stream, updated in turn as a pack does;
   // the figure is per seed-update (one update of all 3 agents of one seed)
-  std::map<std::pair<std::string, int>, double> packed_us;
   std::vector<std::unique_ptr<spa::ReplayBuffer>> seed_buffers;
   for (int k = 0; k < 6; ++k) {
     spa::Rng fill(100 + k);
@@ -395,6 +385,11 @@ int main(int argc, char** argv) {
       }) / K;
     }
   }
+  return costs;
+}
+
+std::map<std::string, std::vector<Round>> baseline_rounds(spa::ReplayBuffer& buffer, int updates, int rounds,
+                                                          bool skip_python) {
   // The ratios against the baselines. A VM's speed drifts (2x over minutes on the Zen 3 of
   // 2026-12-17), so a ratio of two figures taken a minute apart says as much of the drift as of
   // the code: the update and its per-agent LibTorch baseline (the same update as
@@ -402,9 +397,6 @@ int main(int argc, char** argv) {
   // each timing both back to back, and the Python reference once a round, between two timings
   // of the update. A round's ratio is of figures taken seconds apart; the table gives the
   // median round's ratio and the range over the rounds.
-  struct Round {
-    double fast = 0, base = 0, py = 0, fast_around_py = 0;
-  };
   std::map<std::string, std::vector<Round>> rounds_of;
   const std::string script = std::string(SPA_SOURCE_DIR) + "/benchmarks/python/reference_update.py";
   bool python = !skip_python;
@@ -461,6 +453,13 @@ int main(int argc, char** argv) {
       for (const char* algo : compared) rounds_of[algo].push_back(now[algo]);
     }
   }
+  return rounds_of;
+}
+
+void print_update_table(const UpdateCosts& costs, const std::map<std::string, std::vector<Round>>& rounds_of,
+                        int rounds) {
+  auto us = costs.us;
+  auto packed_us = costs.packed_us;
   // median and range over the rounds of f(round)
   struct Spread {
     double median = 0, lo = 0, hi = 0;
@@ -502,80 +501,118 @@ int main(int argc, char** argv) {
   for (const char* algo : {"maddpg", "spa-marl", "matd3", "spa-matd3"})
     std::printf("%-10s %10.1f %10.1f %10.1f\n", algo, packed_us[{algo, 1}], packed_us[{algo, 3}],
                 packed_us[{algo, 6}]);
+}
 
-  // --- acting latency at batch 1 ---
-  {
-    spa::LearnerConfig cfg;
-    std::vector<std::unique_ptr<spa::Learner>> learners;
-    for (int k = 0; k < 6; ++k) {
-      spa::Rng init(2 + k);
-      learners.push_back(std::make_unique<spa::Learner>(cfg, kN, kObs, kAct, init));
-    }
-    spa::AgentArray obs = spa::AgentArray::Random(kN, kObs), actions;
-    std::printf("\nactor forward, all 3 agents at batch 1, us per seed:");
-    for (int K : {1, 3, 6}) {
-      const double act_us = median_us(5000, [&] {
-        for (int k = 0; k < K; ++k) learners[k]->act(obs, actions);
-      }) / K;
-      std::printf("  K = %d: %.2f", K, act_us);
-    }
-    std::printf("\n");
+// the update of each algorithm, its per-agent LibTorch and Python baselines, and packs of K seeds
+void update_figures(int updates, int rounds, bool skip_python) {
+  spa::Rng rng(1);
+  spa::ReplayBuffer buffer(10000, kN, kObs, kAct);
+  fill_random(buffer, 10000, rng);
+  const UpdateCosts costs = update_costs(buffer, updates);
+  const auto rounds_of = baseline_rounds(buffer, updates, rounds, skip_python);
+  print_update_table(costs, rounds_of, rounds);
+}
+
+// acting latency at batch 1, per seed of a pack
+void acting_figures() {
+  spa::LearnerConfig cfg;
+  std::vector<std::unique_ptr<spa::Learner>> learners;
+  for (int k = 0; k < 6; ++k) {
+    spa::Rng init(2 + k);
+    learners.push_back(std::make_unique<spa::Learner>(cfg, kN, kObs, kAct, init));
   }
-
-  // --- end-to-end training on the flocking env, mu = APF: one run, three in a row, a pack ---
-  if (!skip_training) {
-    spa::FlockingConfig env_cfg;
-    spa::FlockingEnv env(env_cfg);
-    spa::ApfPolicy apf(spa::ApfConfig{}, env_cfg);
-    spa::LearnerConfig lc;
-    const auto root = std::filesystem::temp_directory_path() / "spa_learn_benchmark_run";
-    std::filesystem::remove_all(root);
-    auto trainer_for = [&](std::uint64_t seed, const std::string& name) {
-      spa::TrainConfig tc;
-      tc.episodes = episodes;
-      tc.seed = seed;
-      const auto dir = root / name;
-      std::filesystem::create_directories(dir);
-      return std::make_unique<spa::Trainer>(lc, tc, env, apf, dir);
-    };
-    std::int64_t steps = 0, n_updates = 0;
-    auto t0 = Clock::now();
-    for (std::uint64_t seed : {0, 1, 2}) {
-      const auto r = trainer_for(seed, "alone" + std::to_string(seed))->run();
-      if (seed == 0) {
-        const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-        std::printf("\ntraining spa-marl, default config, %d episodes, seed 0: %.1f s wall, %.1f "
-                    "episodes/s, %lld env steps, %lld updates (%.1f us per env step)\n",
-                    episodes, wall, episodes / wall, static_cast<long long>(r.env_steps),
-                    static_cast<long long>(r.updates), wall * 1e6 / static_cast<double>(r.env_steps));
-      }
-      steps += r.env_steps;
-      n_updates += r.updates;
-    }
-    const double sequential = std::chrono::duration<double>(Clock::now() - t0).count();
-    std::vector<std::unique_ptr<spa::Trainer>> pack;
-    std::vector<spa::Trainer*> runs;
-    for (std::uint64_t seed : {0, 1, 2}) {
-      pack.push_back(trainer_for(seed, "pack" + std::to_string(seed)));
-      runs.push_back(pack.back().get());
-    }
-    t0 = Clock::now();
-    spa::Trainer::run_pack(runs);
-    const double packed = std::chrono::duration<double>(Clock::now() - t0).count();
-    std::printf("seeds 0, 1, 2 (%lld env steps, %lld updates in all): one after another %.1f s, as a "
-                "pack %.1f s (%.2fx)\n",
-                static_cast<long long>(steps), static_cast<long long>(n_updates), sequential, packed,
-                sequential / packed);
-    for (std::uint64_t seed : {0, 1, 2}) {
-      const auto a = root / ("alone" + std::to_string(seed)) / "metrics" / "train.csv";
-      const auto b = root / ("pack" + std::to_string(seed)) / "metrics" / "train.csv";
-      if (std::filesystem::file_size(a) != std::filesystem::file_size(b))
-        std::printf("  seed %llu: the packed train.csv differs from the run alone\n",
-                    static_cast<unsigned long long>(seed));
-    }
-    std::filesystem::remove_all(root);
+  spa::AgentArray obs = spa::AgentArray::Random(kN, kObs), actions;
+  std::printf("\nactor forward, all 3 agents at batch 1, us per seed:");
+  for (int K : {1, 3, 6}) {
+    const double act_us = median_us(5000, [&] {
+      for (int k = 0; k < K; ++k) learners[k]->act(obs, actions);
+    }) / K;
+    std::printf("  K = %d: %.2f", K, act_us);
   }
+  std::printf("\n");
+}
 
+// end-to-end training on the flocking env, mu = APF: one run, three in a row, a pack
+void training_figures(int episodes) {
+  spa::FlockingConfig env_cfg;
+  spa::FlockingEnv env(env_cfg);
+  spa::ApfPolicy apf(spa::ApfConfig{}, env_cfg);
+  spa::LearnerConfig lc;
+  const auto root = std::filesystem::temp_directory_path() / "spa_learn_benchmark_run";
+  std::filesystem::remove_all(root);
+  auto trainer_for = [&](std::uint64_t seed, const std::string& name) {
+    spa::TrainConfig tc;
+    tc.episodes = episodes;
+    tc.seed = seed;
+    const auto dir = root / name;
+    std::filesystem::create_directories(dir);
+    return std::make_unique<spa::Trainer>(lc, tc, env, apf, dir);
+  };
+  std::int64_t steps = 0, n_updates = 0;
+  auto t0 = Clock::now();
+  for (std::uint64_t seed : {0, 1, 2}) {
+    const auto r = trainer_for(seed, "alone" + std::to_string(seed))->run();
+    if (seed == 0) {
+      const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+      std::printf("\ntraining spa-marl, default config, %d episodes, seed 0: %.1f s wall, %.1f "
+                  "episodes/s, %lld env steps, %lld updates (%.1f us per env step)\n",
+                  episodes, wall, episodes / wall, static_cast<long long>(r.env_steps),
+                  static_cast<long long>(r.updates), wall * 1e6 / static_cast<double>(r.env_steps));
+    }
+    steps += r.env_steps;
+    n_updates += r.updates;
+  }
+  const double sequential = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::vector<std::unique_ptr<spa::Trainer>> pack;
+  std::vector<spa::Trainer*> runs;
+  for (std::uint64_t seed : {0, 1, 2}) {
+    pack.push_back(trainer_for(seed, "pack" + std::to_string(seed)));
+    runs.push_back(pack.back().get());
+  }
+  t0 = Clock::now();
+  spa::Trainer::run_pack(runs);
+  const double packed = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::printf("seeds 0, 1, 2 (%lld env steps, %lld updates in all): one after another %.1f s, as a "
+              "pack %.1f s (%.2fx)\n",
+              static_cast<long long>(steps), static_cast<long long>(n_updates), sequential, packed,
+              sequential / packed);
+  for (std::uint64_t seed : {0, 1, 2}) {
+    const auto a = root / ("alone" + std::to_string(seed)) / "metrics" / "train.csv";
+    const auto b = root / ("pack" + std::to_string(seed)) / "metrics" / "train.csv";
+    if (std::filesystem::file_size(a) != std::filesystem::file_size(b))
+      std::printf("  seed %llu: the packed train.csv differs from the run alone\n",
+                  static_cast<unsigned long long>(seed));
+  }
+  std::filesystem::remove_all(root);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int episodes = 2000, updates = 3000, rounds = 3;
+  bool skip_python = false, skip_training = false, skip_isas = false, update_only = false;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--episodes" && k + 1 < argc) episodes = std::stoi(argv[++k]);
+    else if (a == "--updates" && k + 1 < argc) updates = std::stoi(argv[++k]);
+    else if (a == "--skip-python") skip_python = true;
+    else if (a == "--skip-training") skip_training = true;
+    else if (a == "--skip-isas") skip_isas = true;
+    else if (a == "--update-only") update_only = true;
+    else if (a == "--rounds" && k + 1 < argc) rounds = std::max(1, std::stoi(argv[++k]));
+  }
+  const double rss_at_start = peak_rss_mb();
+  torch::set_num_threads(1);
+  if (update_only) {
+    update_only_figures(updates);
+    return 0;
+  }
+  std::printf("spa::learn benchmark (1 thread, 3 agents, obs 15, act 2, MLP 3x64, batch 32), "
+              "kernels %s\n\n", spa::cpu_isa_summary().c_str());
+  memory_figures(rss_at_start);
+  update_figures(updates, rounds, skip_python);
+  acting_figures();
+  if (!skip_training) training_figures(episodes);
   if (!skip_isas) isa_table(updates);
   return 0;
 }
