@@ -45,8 +45,8 @@ const LearnerConfig& validated(const LearnerConfig& cfg) {
   return cfg;
 }
 
-nn::MlpShape mlp(std::int64_t n, std::int64_t in, const std::vector<int>& hidden,
-                 std::int64_t out, bool tanh_output) {
+nn::MlpShape mlp_shape(std::int64_t n, std::int64_t in, const std::vector<int>& hidden,
+                       std::int64_t out, bool tanh_output) {
   return {n, in, {hidden.begin(), hidden.end()}, out, tanh_output, {}};
 }
 
@@ -54,7 +54,7 @@ bool shared(const LearnerConfig& c) { return c.network == NetworkKind::kSet; }
 
 // the critic over a row of the mini-batch's layout; set: its records pooled by an encoder
 nn::MlpShape critic_shape(const LearnerConfig& c, std::int64_t n, const MiniBatch& mb) {
-  nn::MlpShape s = mlp(shared(c) ? 1 : n, mb.critic_dim(), c.critic_hidden, 1, false);
+  nn::MlpShape s = mlp_shape(shared(c) ? 1 : n, mb.critic_dim(), c.critic_hidden, 1, false);
   if (mb.set_layout())
     s.set = {mb.records, mb.record_size + mb.act_dim, mb.record_size - 1, {c.set_encoder.begin(), c.set_encoder.end()}};
   return s;
@@ -78,7 +78,7 @@ Learner::Learner(const LearnerConfig& cfg, int num_agents, int obs_dim, int act_
                  Rng& init_rng, const Slice& neighbour_set)
     : cfg_(validated(cfg)), n_(num_agents), obs_dim_(obs_dim), act_dim_(act_dim),
       batch_(cfg.batch_size),
-      actor_(mlp(shared(cfg) ? 1 : n_, obs_dim, cfg.actor_hidden, act_dim, true)),
+      actor_(mlp_shape(shared(cfg) ? 1 : n_, obs_dim, cfg.actor_hidden, act_dim, true)),
       target_actor_(actor_), actor_adam_(actor_.params().size(), adam(cfg, cfg.actor_lr)),
       batch_in_(n_, obs_dim, act_dim, batch_, cfg.critic_target == CriticTarget::kSpa ? 2 : 1,
                 evaluates_q_mu() ? 2 : 1,
