@@ -26,10 +26,14 @@
 #include "learn/learner.hpp"
 #include "learn/replay_buffer.hpp"
 #include "learn/trained_policy.hpp"
+#include "nn/cpu_isa.hpp"
 #include "swarm_support.hpp"
 #include "timing.hpp"
 
 namespace {
+
+// the most agents a replay buffer with neighbour ids holds (they are int8: ReplayBuffer)
+constexpr int kMaxSetAgents = 127;
 
 using spa::bench::Clock;
 using spa::bench::median_us;
@@ -60,12 +64,14 @@ int main(int argc, char** argv) {
   }
   std::unique_ptr<spa::Policy> actor;
   if (!run.empty()) actor = spa::load_trained_policy(run);
-  std::printf("the cost of a swarm: env.neighbours = 4, pair_search = cell_grid, one thread; policy: %s; "
-              "%d evaluation episodes\n\n",
+  std::printf("the cost of a swarm: env.neighbours = 4, pair_search = cell_grid, one thread, kernels %s; "
+              "policy: %s; %d evaluation episodes\n\n",
+              spa::cpu_isa_summary().c_str(),
               run.empty() ? "APF reading the 4 nearest" : ("the shared actor of " + run).c_str(), eval_episodes);
   std::printf("%4s %9s %9s %12s %11s %11s %9s %11s %14s %14s\n", "n", "step us", "reset us", "step/agent us",
               "eval s", "episode ms", "steps/ep", "success", "maddpg set us", "spa-marl set us");
   std::map<std::string, std::vector<double>> cost;
+  std::vector<double> update_ns;  // the n with a set-network update figure
   for (const int n : ns) {
     spa::FlockingConfig ec;
     ec.num_agents = n;
@@ -89,39 +95,52 @@ int main(int argc, char** argv) {
     for (const auto& ep : result.episodes) env_steps += ep.length;
     const double success = result.metrics.at("success_rate").mean;
 
-    // one update of the set network, batch 32, for all n agents
-    spa::ReplayBuffer buffer(2000, n, obs, act, 4);
-    spa::Rng play(13);
-    fill_played(buffer, env, 2000, play);
+    // one update of the set network, batch 32, for all n agents; the replay buffer keeps the
+    // neighbour ids as int8, so the set network trains up to kMaxSetAgents agents (it flies any n)
     double set_us[2] = {0, 0};
-    int k = 0;
-    for (const char* algo : {"maddpg", "spa-marl"}) {
-      spa::LearnerConfig cfg;
-      spa::apply_algo_preset(algo, cfg);
-      cfg.network = spa::NetworkKind::kSet;
-      spa::Rng init(2), sample(3);
-      spa::Learner learner(cfg, n, obs, act, init, env.observation_spec().set_slice());
-      set_us[k++] = median_us(updates, [&] { learner.update(buffer, sample); });
+    if (n <= kMaxSetAgents) {
+      spa::ReplayBuffer buffer(2000, n, obs, act, 4);
+      spa::Rng play(13);
+      fill_played(buffer, env, 2000, play);
+      int k = 0;
+      for (const char* algo : {"maddpg", "spa-marl"}) {
+        spa::LearnerConfig cfg;
+        spa::apply_algo_preset(algo, cfg);
+        cfg.network = spa::NetworkKind::kSet;
+        spa::Rng init(2), sample(3);
+        spa::Learner learner(cfg, n, obs, act, init, env.observation_spec().set_slice());
+        set_us[k++] = median_us(updates, [&] { learner.update(buffer, sample); });
+      }
+      update_ns.push_back(n);
+      cost["maddpg set"].push_back(set_us[0]);
+      cost["spa-marl set"].push_back(set_us[1]);
     }
     cost["step"].push_back(sr.step_us);
     cost["reset"].push_back(sr.reset_us);
     cost["eval"].push_back(eval_s);
-    cost["maddpg set"].push_back(set_us[0]);
-    cost["spa-marl set"].push_back(set_us[1]);
-    std::printf("%4d %9.1f %9.1f %12.3f %11.1f %11.2f %9.1f %11.3f %14.0f %14.0f\n", n, sr.step_us,
-                sr.reset_us, sr.step_us / n, eval_s, eval_s / eval_episodes * 1e3,
-                env_steps / eval_episodes, success, set_us[0], set_us[1]);
+    std::printf("%4d %9.1f %9.1f %12.3f %11.1f %11.2f %9.1f %11.3f", n, sr.step_us, sr.reset_us, sr.step_us / n,
+                eval_s, eval_s / eval_episodes * 1e3, env_steps / eval_episodes, success);
+    if (n <= kMaxSetAgents) std::printf(" %14.0f %14.0f\n", set_us[0], set_us[1]);
+    else std::printf(" %14s %14s\n", "n/a", "n/a");
     std::fflush(stdout);
   }
   const std::vector<double> x(ns.begin(), ns.end());
   std::printf("\nfitted exponent k of cost = c n^k over n = %d..%d:\n", ns.front(), ns.back());
-  for (const char* col : {"step", "reset", "eval", "maddpg set", "spa-marl set"})
+  for (const char* col : {"step", "reset", "eval"})
     std::printf("  %-13s k = %.2f   (n = %d / n = %d: %.1fx)\n", col, fitted_exponent(x, cost[col]), ns.back(),
                 ns.front(), cost[col].back() / cost[col].front());
-  std::printf("per agent, n = %d against n = %d: step %.2fx, the set network's update: maddpg %.2fx, spa-marl %.2fx\n",
-              ns.back(), ns.front(), cost["step"].back() / ns.back() / (cost["step"].front() / ns.front()),
-              cost["maddpg set"].back() / ns.back() / (cost["maddpg set"].front() / ns.front()),
-              cost["spa-marl set"].back() / ns.back() / (cost["spa-marl set"].front() / ns.front()));
+  std::printf("per agent, n = %d against n = %d: step %.2fx\n", ns.back(), ns.front(),
+              cost["step"].back() / ns.back() / (cost["step"].front() / ns.front()));
+  if (update_ns.size() >= 2) {
+    const double lo = update_ns.front(), hi = update_ns.back();
+    for (const char* col : {"maddpg set", "spa-marl set"})
+      std::printf("  %-13s k = %.2f over n = %.0f..%.0f; per agent at %.0f against %.0f: %.2fx\n", col,
+                  fitted_exponent(update_ns, cost[col]), lo, hi, hi, lo,
+                  cost[col].back() / hi / (cost[col].front() / lo));
+  }
+  if (update_ns.size() < ns.size())
+    std::printf("no set-network update beyond %d agents: the replay buffer keeps neighbour ids as int8\n",
+                kMaxSetAgents);
   std::printf("an evaluation of %d episodes at n = %d: %.1f s (goal: under 300 s for 2 500 episodes)\n", eval_episodes,
               ns.back(), cost["eval"].back());
   return 0;
