@@ -118,6 +118,42 @@ TEST_CASE("experiment: a run's n-rules follow another env.num_agents, its own ch
   CHECK(flocking(kept).apf.arrival_distance.has_value());
 }
 
+TEST_CASE("experiment: config.json stores the n-rules as rules, their values beside", "[experiment]") {
+  // a run at n = 6 whose spawn radius was chosen by hand
+  const spa::ExperimentConfig run = spa::load_experiment(std::nullopt, {"env.num_agents=6", "env.spawn_radius=4"});
+  const spa::Json doc = spa::run_document(run);
+  // the rules as "auto", the values they had beside; a number given by hand stays a number
+  CHECK(doc.at("env").at("arrival_distance") == "auto");
+  CHECK(doc.at("env").at("map_size") == "auto");
+  CHECK(doc.at("env").at("spawn") == "auto");
+  CHECK(doc.at("apf").at("beta_nav") == "auto");
+  CHECK(doc.at("env").at("spawn_radius") == 4.0);
+  CHECK(doc.at("resolved").at("env").at("arrival_distance") == 6.0);
+  CHECK(doc.at("resolved").at("env").at("flock_threshold") == 3.0);
+  CHECK(doc.at("resolved").at("env").at("map_size") == 36.0);
+  CHECK(doc.at("resolved").at("env").at("spawn") == "whole_set");
+  CHECK(doc.at("resolved").at("apf").at("beta_nav") == Approx(1.0 / 6.0));
+  CHECK_FALSE(doc.at("resolved").at("env").contains("spawn_radius"));
+  // read back for flying: the rules stay rules, so at n = 12 they take 12's values
+  const spa::ExperimentConfig back = spa::run_config_from_json(doc);
+  CHECK_FALSE(flocking(back).env.arrival_distance.has_value());
+  CHECK(*flocking(back).env.spawn_radius == 4.0);
+  const auto at12 = spa::load_experiment(std::nullopt, {"env.num_agents=12"}, {}, back);
+  CHECK(*flocking(at12).env.arrival_distance == 12.0);
+  CHECK(*flocking(at12).env.spawn_radius == 4.0);
+  // and a run whose lengths all follow n, at 48: the sqrt(n) arena and the sequential spawn
+  const auto rules6 = spa::run_config_from_json(spa::run_document(spa::load_experiment(std::nullopt, {"env.num_agents=6"})));
+  const auto at48 = spa::load_experiment(std::nullopt, {"env.num_agents=48"}, {}, rules6);
+  CHECK(*flocking(at48).env.map_size == Approx(36.0 * std::sqrt(2.0)));
+  CHECK(flocking(at48).env.spawn == spa::SpawnMethod::kSequential);
+  // at the run's own n every value is the run's, and the document reads as it always did
+  CHECK(spa::to_json(spa::resolved(back)) == spa::to_json(run));
+  CHECK(spa::to_json(spa::experiment_from_json(doc)) == spa::to_json(run));
+  // a config.json of before (the numbers recorded) reads the same way, its rules restored
+  const spa::ExperimentConfig old = spa::run_config_from_json(spa::to_json(run));
+  CHECK(spa::to_json(old) == spa::to_json(back));
+}
+
 TEST_CASE("experiment: mpe-spread's document, defaults, policies and n-rule", "[experiment]") {
   const spa::ExperimentConfig c("mpe-spread");
   CHECK(c.env_name() == "mpe-spread");

@@ -57,6 +57,13 @@ ExperimentConfig& ExperimentConfig::operator=(const ExperimentConfig& other) {
 
 ExperimentConfig::~ExperimentConfig() = default;
 
+namespace {
+
+// run_document's object of resolved values, beside the sections
+const char* const kResolvedKey = "resolved";
+
+}  // namespace
+
 Json to_json(const ExperimentConfig& c) {
   Json j;
   c.sections().write(j);
@@ -87,7 +94,8 @@ void apply_patch(const Json& patch, ExperimentConfig& c) {
   std::string unknown;
   for (const auto& item : patch.items()) {
     const std::string& section = item.key();
-    if (section == "env_name") continue;
+    // a run's config.json (run_document) carries its resolved values for a reader: never applied
+    if (section == "env_name" || section == kResolvedKey) continue;
     if (std::find(owned.begin(), owned.end(), section) != owned.end() || is_generic(section)) continue;
     const std::string owner = other_env_with(section, c.env_name());
     if (!owner.empty()) refuse_other_env(section, owner, c);
@@ -200,6 +208,27 @@ ExperimentConfig resolved(ExperimentConfig c) {
 ExperimentConfig with_n_rules_restored(ExperimentConfig run) {
   run.sections().restore_n_rules();
   return run;
+}
+
+Json run_document(const ExperimentConfig& run) {
+  Json doc = to_json(with_n_rules_restored(run));
+  const Json values = to_json(resolved(run));
+  Json res = Json::object();
+  for (const auto& [section, fields] : doc.items()) {
+    if (!fields.is_object()) continue;
+    for (const auto& [key, value] : fields.items())
+      if (value == "auto" && values.at(section).at(key) != "auto") res[section][key] = values.at(section).at(key);
+  }
+  doc[kResolvedKey] = res;
+  return doc;
+}
+
+ExperimentConfig run_config_from_json(const Json& doc) {
+  if (!doc.is_object() || !doc.contains(kResolvedKey)) return with_n_rules_restored(experiment_from_json(doc));
+  ExperimentConfig c(env_name_of(doc));
+  apply_patch(doc, c);
+  validate(c);
+  return c;
 }
 
 ExperimentConfig experiment_from_json(const Json& doc) {

@@ -97,6 +97,16 @@ ExperimentConfig resolved(ExperimentConfig c);
 /// at the same n resolves them to the same values.
 ExperimentConfig with_n_rules_restored(ExperimentConfig run);
 
+/// A run's config.json from its (resolved) config: the fields that follow the number of agents
+/// as "auto", the rule itself (so that the run flown at another n scales them with nothing to
+/// undo), and beside the sections a "resolved" object holding the value each of those had in
+/// this run, for a reader (never read back).
+Json run_document(const ExperimentConfig& run);
+/// A run's config.json read back for flying it, not resolved (the caller resolves it at the n it
+/// flies): a document with "resolved" (written from 2026-12-24 on) keeps its rules as written; an
+/// older one, which recorded the numbers, has them restored (with_n_rules_restored).
+ExperimentConfig run_config_from_json(const Json& doc);
+
 /// Parses a document holding every section (config.json of a run); validates and resolves.
 ExperimentConfig experiment_from_json(const Json& doc);
 

@@ -591,7 +591,7 @@ PYBIND11_MODULE(_core, m) {
   m.def("run_config", [](const std::string& config_json) {
     Config out;
     try {
-      out.c = spa::with_n_rules_restored(spa::experiment_from_json(Json::parse(config_json)));
+      out.c = spa::run_config_from_json(Json::parse(config_json));
     } catch (const nlohmann::json::exception& e) {
       throw std::invalid_argument(std::string("a run's config.json: ") + e.what());
     }

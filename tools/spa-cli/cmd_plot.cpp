@@ -114,7 +114,7 @@ void label_by_config(std::vector<RunCurve>& runs) {
     by_algo[runs[k].algo].push_back(k);
     if (!fs::is_regular_file(RunDir(runs[k].dir).config())) continue;
     // the fields that follow n compared as their rule ("auto"), so that only n itself differs
-    Json doc = to_json(with_n_rules_restored(experiment_from_json(read_json_file(RunDir(runs[k].dir).config()))));
+    Json doc = to_json(run_config_from_json(read_json_file(RunDir(runs[k].dir).config())));
     for (const char* key : {"seed", "threads", "save_every", "bc_save_every"}) doc["train"].erase(key);
     doc["eval"].erase("threads");
     flatten(doc, "", configs[k]);

@@ -375,7 +375,7 @@ void write_run_files(const std::vector<Member>& members, bool pack, const std::s
     // process lock a new one beside ours)
     require_replaceable_run(m.dir, "--force");
     remove_run_files(m.dir);
-    write_file_atomic(RunDir(m.dir).config(), to_json(m.cfg).dump(2) + "\n");
+    write_file_atomic(RunDir(m.dir).config(), run_document(m.cfg).dump(2) + "\n");
     write_file_atomic(RunDir(m.dir).command(), command_line + "\n");
     if (pack) write_file_atomic(RunDir(m.dir).pack(), pack_json.dump(2) + "\n");
   }

@@ -118,7 +118,7 @@ LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags) {
     // the run's own config is the base, so the env matches the one it was trained on
     // the fields that followed n in the run follow a --set env.num_agents here
     loaded.config = load_experiment(
-        flags, with_n_rules_restored(experiment_from_json(read_json_file(RunDir(run).config()))), true);
+        flags, run_config_from_json(read_json_file(RunDir(run).config())), true);
 #ifdef SPA_HAVE_LEARN
     const auto env = make_env(loaded.config);
     loaded.policy = load_trained_policy(checkpoint_path(source), env.get());
