@@ -32,8 +32,8 @@
 
 namespace {
 
-// the most agents a replay buffer with neighbour ids holds (they are int8: ReplayBuffer)
-constexpr int kMaxSetAgents = 127;
+// the most agents the set network trains with: its replay buffer keeps neighbour ids in a byte
+constexpr int kMaxSetAgents = spa::ReplayBuffer::kMaxAgentsWithNeighbours;
 
 using spa::bench::Clock;
 using spa::bench::median_us;

@@ -191,17 +191,21 @@ bool place_obstacles(const FlockingModel& m, Rng& rng, FlockingState& s) {
   return true;
 }
 
+// row i of positions: a point uniform by area in the disc, from two uniforms (radius, angle)
+void draw_point_in_disc(Rng& rng, const Eigen::Vector2d& centre, double radius, Eigen::ArrayX2d& positions,
+                        Eigen::Index i) {
+  const double r = radius * std::sqrt(rng.uniform());
+  const double a = 2.0 * kPi * rng.uniform();
+  positions(i, 0) = centre.x() + r * std::cos(a);
+  positions(i, 1) = centre.y() + r * std::sin(a);
+}
+
 }  // namespace
 
 bool draw_agent_set(Rng& rng, const Eigen::Vector2d& centre, double radius, double min_spacing2,
                     Eigen::ArrayX2d& positions) {
   const auto n = positions.rows();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double r = radius * std::sqrt(rng.uniform());
-    const double a = 2.0 * kPi * rng.uniform();
-    positions(i, 0) = centre.x() + r * std::cos(a);
-    positions(i, 1) = centre.y() + r * std::sin(a);
-  }
+  for (Eigen::Index i = 0; i < n; ++i) draw_point_in_disc(rng, centre, radius, positions, i);
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = i + 1; j < n; ++j)
       if ((positions.row(i) - positions.row(j)).matrix().squaredNorm() < min_spacing2) return false;
@@ -214,11 +218,7 @@ bool place_agents_sequentially(Rng& rng, const Eigen::Vector2d& centre, double r
   for (Eigen::Index i = 0; i < n; ++i) {
     bool spaced = false;
     for (int draw = 0; draw < max_draws && !spaced; ++draw) {
-      // the same two uniforms per point, in the same order, as draw_agent_set
-      const double r = radius * std::sqrt(rng.uniform());
-      const double a = 2.0 * kPi * rng.uniform();
-      positions(i, 0) = centre.x() + r * std::cos(a);
-      positions(i, 1) = centre.y() + r * std::sin(a);
+      draw_point_in_disc(rng, centre, radius, positions, i);
       spaced = true;
       for (Eigen::Index j = 0; j < i && spaced; ++j)
         spaced = (positions.row(i) - positions.row(j)).matrix().squaredNorm() >= min_spacing2;

@@ -88,20 +88,8 @@ ProtoWriter float_value(const std::string& name, const std::vector<std::int64_t>
 }  // namespace
 
 std::string actor_onnx_model(const ActorWeights& w, const std::vector<std::pair<std::string, std::string>>& metadata) {
-  std::vector<std::int64_t> widths = {w.obs_dim};
-  widths.insert(widths.end(), w.hidden.begin(), w.hidden.end());
-  widths.push_back(w.act_dim);
+  const std::vector<std::int64_t> widths = checked_actor_widths(w, "export_actor_onnx");
   const std::int64_t g = w.num_agents;
-  std::int64_t total = 0;
-  bool positive = g >= 1 && (!w.shared || g == 1);
-  for (std::size_t k = 0; k + 1 < widths.size(); ++k) total += g * (widths[k] + 1) * widths[k + 1];
-  for (auto x : widths) positive = positive && x >= 1;
-  if (!positive || total != static_cast<std::int64_t>(w.params.size()))
-    throw std::invalid_argument("export_actor_onnx: " + std::to_string(w.params.size()) + " parameters for agents " +
-                                std::to_string(g) + ", obs_dim " + std::to_string(w.obs_dim) + ", act_dim " +
-                                std::to_string(w.act_dim) + (w.shared ? " (shared)" : "") +
-                                ": expected all sizes >= 1 (agents 1 when shared) and " + std::to_string(total) +
-                                " parameters");
 
   ProtoWriter graph;
   // GraphProto: node = 1, name = 2, initializer = 5, doc_string = 10, input = 11, output = 12

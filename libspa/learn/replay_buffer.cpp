@@ -34,11 +34,10 @@ ReplayBuffer::ReplayBuffer(std::int64_t capacity, int num_agents, int obs_dim, i
                                 ", agents " + std::to_string(num_agents) + ", obs_dim " +
                                 std::to_string(obs_dim) + ", act_dim " + std::to_string(act_dim) +
                                 ": expected all >= 1");
-  // ids are kept in a byte: agent indices up to 127
-  if (neighbours < 0 || (neighbours > 0 && num_agents > 127))
-    throw std::invalid_argument("ReplayBuffer: neighbours " + std::to_string(neighbours) +
-                                " for " + std::to_string(num_agents) +
-                                " agents: expected >= 0, and at most 127 agents with neighbours");
+  if (neighbours < 0 || (neighbours > 0 && num_agents > kMaxAgentsWithNeighbours))
+    throw std::invalid_argument("ReplayBuffer: neighbours " + std::to_string(neighbours) + " for " +
+                                std::to_string(num_agents) + " agents: expected >= 0, and at most " +
+                                std::to_string(kMaxAgentsWithNeighbours) + " agents with neighbours");
   // new T[] without () leaves the pages untouched until written
   if (capacity > (std::int64_t{1} << 29))
     throw std::invalid_argument("ReplayBuffer: capacity " + std::to_string(capacity) +

@@ -29,6 +29,9 @@ namespace spa {
 
 class ReplayBuffer {
  public:
+  /// The most agents a buffer keeping neighbour ids holds: the ids are kept in a byte.
+  static constexpr int kMaxAgentsWithNeighbours = 127;
+
   /// capacity in transitions; shapes per agent. Storage is reserved, not touched: resident
   /// memory grows as the buffer fills. Throws std::invalid_argument on non-positive sizes.
   /// neighbours: records per agent of the observations' neighbour set to keep ids of (0: none).

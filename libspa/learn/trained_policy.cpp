@@ -93,19 +93,25 @@ std::unique_ptr<ActorPolicy> load_trained_policy(const std::filesystem::path& ch
   return std::make_unique<ActorPolicy>(std::move(w), shape.value("name", std::string("trained")));
 }
 
-void export_actor_torch(const ActorWeights& w, const std::filesystem::path& out) {
+std::vector<std::int64_t> checked_actor_widths(const ActorWeights& w, const char* who) {
   std::vector<std::int64_t> widths = {w.obs_dim};
   widths.insert(widths.end(), w.hidden.begin(), w.hidden.end());
   widths.push_back(w.act_dim);
   std::int64_t total = 0;
   for (std::size_t k = 0; k + 1 < widths.size(); ++k) total += w.num_agents * (widths[k] + 1) * widths[k + 1];
-  bool positive = w.num_agents >= 1;
+  bool positive = w.num_agents >= 1 && (!w.shared || w.num_agents == 1);
   for (auto x : widths) positive = positive && x >= 1;
   if (!positive || total != static_cast<std::int64_t>(w.params.size()))
-    throw std::invalid_argument("export_actor_torch: " + std::to_string(w.params.size()) +
-                                " parameters for agents " + std::to_string(w.num_agents) + ", obs_dim " +
-                                std::to_string(w.obs_dim) + ", act_dim " + std::to_string(w.act_dim) +
-                                ": expected all sizes >= 1 and " + std::to_string(total) + " parameters");
+    throw std::invalid_argument(std::string(who) + ": " + std::to_string(w.params.size()) + " parameters for agents " +
+                                std::to_string(w.num_agents) + ", obs_dim " + std::to_string(w.obs_dim) +
+                                ", act_dim " + std::to_string(w.act_dim) + (w.shared ? " (shared)" : "") +
+                                ": expected all sizes >= 1 (agents 1 when shared) and " + std::to_string(total) +
+                                " parameters");
+  return widths;
+}
+
+void export_actor_torch(const ActorWeights& w, const std::filesystem::path& out) {
+  const std::vector<std::int64_t> widths = checked_actor_widths(w, "export_actor_torch");
 
   // nn::Mlp's flat layout, layer by layer: weights [n, in, out] (used as x @ W), then biases
   // [n, out]; nn.Linear keeps W^T [out, in]. Each tensor is cloned into its own storage, since

@@ -2,6 +2,7 @@
 // A trained policy for evaluation: the actors of a checkpoint behind spa::Policy. Deterministic
 // (no exploration noise), acting under torch::InferenceMode. No torch in this header.
 
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -24,6 +25,12 @@ struct ActorWeights {
   /// network, and the policy acts for any number of agents.
   bool shared = false;
 };
+
+/// The actors' layer widths (obs_dim, hidden..., act_dim), once their shapes and parameter
+/// count are checked: std::invalid_argument "<who>: N parameters for agents ...: expected ..."
+/// when a size is < 1, a shared actor has more than one agent, or params do not fit. The exports
+/// (export_actor_torch, export_actor_onnx) read the flat array layer by layer with them.
+std::vector<std::int64_t> checked_actor_widths(const ActorWeights& weights, const char* who);
 
 class ActorPolicy final : public Policy {
  public:

@@ -205,6 +205,19 @@ ExperimentConfig resolved(ExperimentConfig c) {
   return c;
 }
 
+namespace {
+
+// a whole document (every section, or a run's config.json) on the env it names, validated, its
+// "auto" fields as written
+ExperimentConfig parsed_unresolved(const Json& doc) {
+  ExperimentConfig c(env_name_of(doc));
+  apply_patch(doc, c);
+  validate(c);
+  return c;
+}
+
+}  // namespace
+
 ExperimentConfig with_n_rules_restored(ExperimentConfig run) {
   run.sections().restore_n_rules();
   return run;
@@ -225,18 +238,10 @@ Json run_document(const ExperimentConfig& run) {
 
 ExperimentConfig run_config_from_json(const Json& doc) {
   if (!doc.is_object() || !doc.contains(kResolvedKey)) return with_n_rules_restored(experiment_from_json(doc));
-  ExperimentConfig c(env_name_of(doc));
-  apply_patch(doc, c);
-  validate(c);
-  return c;
+  return parsed_unresolved(doc);
 }
 
-ExperimentConfig experiment_from_json(const Json& doc) {
-  ExperimentConfig c(env_name_of(doc));
-  apply_patch(doc, c);
-  validate(c);
-  return resolved(std::move(c));
-}
+ExperimentConfig experiment_from_json(const Json& doc) { return resolved(parsed_unresolved(doc)); }
 
 ExperimentConfig load_experiment(const std::optional<std::filesystem::path>& config_file,
                                  const std::vector<std::string>& overrides,
