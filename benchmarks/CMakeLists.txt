@@ -9,7 +9,7 @@ add_executable(eval_benchmark eval_benchmark.cpp)
 target_link_libraries(eval_benchmark PRIVATE spa::core spa::env spa::apf spa_options)
 
 # --- spa::learn (issue 4): update cost, acting latency, training speed, memory ---
-if(SPA_BUILD_LEARN)
+if(SPA_HAVE_TORCH)
   # the per-agent LibTorch baseline is the tests' autograd statement of the update; x86 only (its
   # FMA-peak loops are SSE, AVX2 and AVX-512 intrinsics)
   if(SPA_X86)
@@ -25,16 +25,16 @@ if(SPA_BUILD_LEARN)
     add_executable(learn_benchmark learn_benchmark.cpp ${PROJECT_SOURCE_DIR}/tests/reference_update.cpp
       $<TARGET_OBJECTS:portable_gemm_fma256> $<TARGET_OBJECTS:portable_gemm_fma128>)
     target_include_directories(learn_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-    target_link_libraries(learn_benchmark PRIVATE spa::learn spa::env spa::apf spa_options)
+    target_link_libraries(learn_benchmark PRIVATE spa::learn spa::learn_torch spa::env spa::apf spa_options)
     target_compile_definitions(learn_benchmark PRIVATE SPA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    target_precompile_headers(learn_benchmark REUSE_FROM spa_learn)
+    target_precompile_headers(learn_benchmark REUSE_FROM spa_learn_torch)
     target_compile_options(learn_benchmark PRIVATE -fPIC)  # the PCH was built -fPIC
   endif()
 
   # --- issue 13: env, APF and update cost against the number of agents ---
   add_executable(scaling_benchmark scaling_benchmark.cpp)
-  target_link_libraries(scaling_benchmark PRIVATE spa::learn spa::env spa::apf spa_options)
-  target_precompile_headers(scaling_benchmark REUSE_FROM spa_learn)
+  target_link_libraries(scaling_benchmark PRIVATE spa::learn spa::learn_torch spa::env spa::apf spa_options)
+  target_precompile_headers(scaling_benchmark REUSE_FROM spa_learn_torch)
   target_compile_options(scaling_benchmark PRIVATE -fPIC)
 
   # --- issue 35: the cost of a swarm, n = 12 to 192 (torch-free: the learners run on spa::nn) ---

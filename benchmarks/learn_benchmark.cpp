@@ -34,6 +34,7 @@
 #include "flocking/flocking_env.hpp"
 #include "nn/cpu_isa.hpp"
 #include "learn/learner.hpp"
+#include "learn_torch/torch_backend.hpp"
 #include "portable_gemm.hpp"
 #include "reference_update.hpp"
 #include "nn/small_gemm.hpp"
@@ -344,6 +345,7 @@ void memory_figures(double rss_at_start) {
 // The ratios against the baselines, measured in rounds (below); one round's figures.
 struct Round {
   double fast = 0, base = 0, py = 0, fast_around_py = 0;
+  double torch = 0;  // the same learner under learner.backend = torch (batched torch::nn, autograd)
 };
 
 // each algorithm's update alone (us) and per seed-update in packs of K = 1, 3, 6 (packed_us)
@@ -408,10 +410,11 @@ std::map<std::string, std::vector<Round>> baseline_rounds(spa::ReplayBuffer& buf
   {
     // per algorithm: the learner, its baseline (a copy of its networks) and their samplers
     struct Compared {
-      std::unique_ptr<spa::Learner> fast;
+      std::unique_ptr<spa::Learner> fast, torch_backend;
       std::unique_ptr<spa::ReferenceLearner> reference;
-      spa::Rng fast_sample{3}, base_sample{3};
+      spa::Rng fast_sample{3}, base_sample{3}, torch_sample{3};
     };
+    spa::register_torch_backend();
     std::map<std::string, Compared> compared_of;
     const char* compared[] = {"maddpg", "spa-marl"};
     for (const char* algo : compared) {
@@ -421,6 +424,9 @@ std::map<std::string, std::vector<Round>> baseline_rounds(spa::ReplayBuffer& buf
       Compared& c = compared_of[algo];
       c.fast = std::make_unique<spa::Learner>(cfg, kN, kObs, kAct, init);
       c.reference = std::make_unique<spa::ReferenceLearner>(*c.fast);
+      cfg.backend = spa::Backend::kTorch;
+      spa::Rng torch_init(2);
+      c.torch_backend = std::make_unique<spa::Learner>(cfg, kN, kObs, kAct, torch_init);
     }
     const int fast_reps = std::max(100, updates / rounds), base_reps = std::max(100, updates / 4 / rounds);
     auto time_fast = [&](const std::string& algo) {
@@ -438,6 +444,7 @@ std::map<std::string, std::vector<Round>> baseline_rounds(spa::ReplayBuffer& buf
           buffer.sample_indices(c.base_sample, B, idx);
           c.reference->update(buffer, idx);
         });
+        now[algo].torch = median_us(base_reps, [&] { c.torch_backend->update(buffer, c.torch_sample); });
       }
       if (python) {
         std::map<std::string, double> before;
@@ -495,6 +502,21 @@ void print_update_table(const UpdateCosts& costs, const std::map<std::string, st
                   py_ratio.hi);
     else
       std::printf(" %13s %22s\n", "-", "-");
+  }
+  // learner.backend = torch: the same learner with its networks as batched torch::nn modules
+  // (one baddbmm per layer for the 3 agents), autograd and torch::optim::Adam; timed in the
+  // rounds above, beside the per-agent baseline and the native update
+  std::printf("\n%-10s %12s %22s %22s   (learner.backend = torch, same rounds)\n", "update", "torch us",
+              "per-agent / torch", "torch / native");
+  for (const char* algo : {"maddpg", "spa-marl"}) {
+    const auto it = rounds_of.find(algo);
+    if (it == rounds_of.end()) continue;
+    const auto& rs = it->second;
+    const Spread torch_us = spread(rs, [](const Round& r) { return r.torch; });
+    const Spread vs_base = spread(rs, [](const Round& r) { return r.base / r.torch; });
+    const Spread vs_native = spread(rs, [](const Round& r) { return r.torch / r.fast; });
+    std::printf("%-10s %12.1f %7.2fx (%5.2f-%5.2f) %7.2fx (%5.2f-%5.2f)\n", algo, torch_us.median, vs_base.median,
+                vs_base.lo, vs_base.hi, vs_native.median, vs_native.lo, vs_native.hi);
   }
   std::printf("\nper seed-update, K seeds updated in turn in one process (a pack), us:\n");
   std::printf("%-10s %10s %10s %10s\n", "", "K = 1", "K = 3", "K = 6");

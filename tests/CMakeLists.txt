@@ -46,7 +46,9 @@ endif()
 
 # --- spa-cli without the learners, then spa::learn and the CLI's training ---
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli_torch_free_tests.cmake)
-if(SPA_BUILD_LEARN)
+# the learners' unit tests check them against LibTorch's autograd, and the CLI's training tests
+# export state dicts: they need the torch build
+if(SPA_HAVE_TORCH)
   include(${CMAKE_CURRENT_SOURCE_DIR}/learn_tests.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/sweep_tests.cmake)

@@ -184,6 +184,60 @@ case "$case_name" in
     # and what needs none works
     expect 0 "success_rate" "$cli" evaluate --policy apf --episodes 5
     ;;
+  torch_backend)
+    # learner.backend = torch trains; its run evaluates, resumes and exports under either backend
+    # and --init-froms a native run; a checkpoint that does not fit is refused by tensor
+    expect 0 "done in" "$cli" train --algo spa-marl --episodes 30 --seed 1 --runs-dir runs --name t \
+      --set learner.backend=torch --set learner.warmup_transitions=64 --set learner.batch_size=64
+    grep -q '"backend": "torch"' runs/t/config.json || fail "config.json lacks learner.backend"
+    expect 0 "success_rate" "$cli" evaluate --run runs/t --episodes 5 --out ev
+    expect 0 "done in" "$cli" train --resume runs/t --episodes 40 --set learner.backend=native
+    expect 0 "done in" "$cli" train --algo spa-marl --episodes 20 --seed 2 --runs-dir runs --name n \
+      --init-from runs/t --set learner.warmup_transitions=64 --set learner.batch_size=64
+    expect 0 "wrote" "$cli" export --run runs/t --out a.pt
+    expect 2 "learner.backend.*native" "$cli" train --algo spa-marl --episodes 3 --runs-dir runs --name bad \
+      --set learner.backend=cuda
+    expect 2 "learner.network.*attention" "$cli" train --algo spa-marl --episodes 3 --runs-dir runs --name bad \
+      --set learner.network=transformer
+    expect 2 "--set learner.actor_hidden" "$cli" train --resume runs/t --set learner.actor_hidden=[8]
+    expect 2 "learner.actor.*layer0.weight.*shape" "$cli" train --algo spa-marl --episodes 3 --runs-dir runs \
+      --name bad --init-from runs/t --set learner.backend=torch --set learner.actor_hidden=[8,8]
+    [ ! -e runs/bad ] || fail "a refused run left a directory"
+    ;;
+  attention)
+    # the attention critic: torch only (the native backend refuses it naming the one that has it),
+    # the set network's actor (flies any n), refused without a neighbour set
+    expect 0 "done in" "$cli" train --algo spa-marl --episodes 30 --seed 1 --runs-dir runs --name a \
+      --set learner.backend=torch --set learner.network=attention --set env.neighbours=4 \
+      --set env.num_agents=6 --set learner.warmup_transitions=64 --set learner.batch_size=32
+    expect 0 "success_rate" "$cli" evaluate --run runs/a --episodes 5 --set env.num_agents=9 --out ev
+    expect 2 "learner.network = attention.*set learner.backend = torch" "$cli" train --algo spa-marl \
+      --episodes 3 --runs-dir runs --name bad --set learner.network=attention --set env.neighbours=4
+    expect 2 "learner.network = attention with env.neighbours = 0" "$cli" train --algo spa-marl \
+      --episodes 3 --runs-dir runs --name bad --set learner.network=attention --set learner.backend=torch
+    expect 2 "learner.attention_heads" "$cli" train --algo spa-marl --episodes 3 --runs-dir runs --name bad \
+      --set learner.network=attention --set learner.backend=torch --set env.neighbours=4 \
+      --set learner.attention_heads=5
+    [ ! -e runs/bad ] || fail "a refused run left a directory"
+    ;;
+  no_torch)
+    # a build with the learners and without LibTorch (SPA_WITH_TORCH=OFF): the native backend
+    # trains, evaluates, resumes and exports ONNX; the torch backend, the attention critic and
+    # the state-dict export are refused with exit 2, nothing written
+    expect 0 "done in" "$cli" train --algo spa-marl --episodes 30 --seed 1 --runs-dir runs --name nat \
+      --set learner.warmup_transitions=64 --set learner.batch_size=64
+    expect 0 "success_rate" "$cli" evaluate --run runs/nat --episodes 5 --out ev
+    expect 0 "done in" "$cli" train --resume runs/nat --episodes 40
+    expect 0 "wrote" "$cli" export --run runs/nat --format onnx --out a.onnx
+    expect 2 "learner.backend = torch: this build has no LibTorch" "$cli" train --algo spa-marl --episodes 3 \
+      --runs-dir runs --name t --set learner.backend=torch
+    expect 2 "learner.backend = torch: this build has no LibTorch" "$cli" train --resume runs/nat --episodes 50 \
+      --set learner.backend=torch
+    expect 2 "learner.network.*set learner.backend = torch" "$cli" train --algo spa-marl --episodes 3 \
+      --runs-dir runs --name t --set learner.network=attention --set env.neighbours=4
+    expect 2 "built without LibTorch" "$cli" export --run runs/nat --out a.pt
+    [ ! -e runs/t ] && [ ! -e a.pt ] || fail "a refused command wrote something"
+    ;;
   bad_policy)
     expect 2 "policy" "$cli" evaluate --policy dqn --out o
     [ ! -e o ] || fail "output directory was created" ;;

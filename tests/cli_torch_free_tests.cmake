@@ -5,6 +5,8 @@ set(SPA_CLI_TORCH_FREE_CASES
   bad_episodes bad_unknown_key bad_negative_radius bad_missing_file bad_set_key bad_policy bad_flag)
 if(NOT SPA_BUILD_LEARN)
   list(APPEND SPA_CLI_TORCH_FREE_CASES no_learner)
+elseif(NOT SPA_HAVE_TORCH)
+  list(APPEND SPA_CLI_TORCH_FREE_CASES no_torch)
 endif()
 foreach(case ${SPA_CLI_TORCH_FREE_CASES})
   add_test(NAME cli_${case}

@@ -12,15 +12,18 @@ spa_add_test(NAME learn_test
     mlp_test.cpp
     learner_test.cpp
     reference_update.cpp
+    network_backend_test.cpp
+    torch_modules_test.cpp
+    torch_backend_test.cpp
     behaviour_cloning_test.cpp
     trained_policy_test.cpp
     onnx_export_test.cpp
     trainer_state_test.cpp
     trainer_test.cpp
     learning_test.cpp
-  LIBS spa::learn)
-# the torch precompiled header of spa_learn, parsed once for both targets
-target_precompile_headers(learn_test REUSE_FROM spa_learn)
+  LIBS spa::learn spa::learn_torch)
+# the torch precompiled header of spa_learn_torch, parsed once for both targets
+target_precompile_headers(learn_test REUSE_FROM spa_learn_torch)
 # an executable compiles as -fPIE, the library as -fPIC; GCC uses a PCH only under the same
 # setting, and -fPIC code links into a PIE just as well
 target_compile_options(learn_test PRIVATE -fPIC)

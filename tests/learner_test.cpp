@@ -7,6 +7,7 @@
 
 #include "learn/action_box.hpp"
 #include "learn/learner.hpp"
+#include "learn_torch/torch_backend.hpp"
 #include "nn_torch.hpp"
 #include "reference_update.hpp"
 
@@ -354,7 +355,7 @@ const std::vector<std::string> kRlPresets = spa::rl_preset_names();
 namespace {
 
 // agent a's share of a flat array laid out like net's values, in its unbatched Sequential's order
-torch::Tensor agent_flat(spa::nn::Mlp& net, const torch::Tensor& flat, int a) {
+torch::Tensor agent_flat(spa::nn::Network& net, const torch::Tensor& flat, int a) {
   return spa::test::agent_flat(net, flat.data_ptr<float>(), a);
 }
 
@@ -599,7 +600,7 @@ void check_set_against_reference(LearnerConfig cfg) {
   spa::Rng sample(9), noise(13), reference_noise(13);
   std::vector<std::int64_t> idx;
   const bool twin = L.twin_critics();
-  auto flat = [](spa::nn::Mlp& net, bool grads) {
+  auto flat = [](spa::nn::Network& net, bool grads) {
     return spa::test::all_flat(net, grads ? net.params().grads() : net.params().values(), 0);
   };
   auto params_of = [](std::vector<torch::nn::Sequential*> parts) {
@@ -673,4 +674,137 @@ TEST_CASE("learner: the set network needs a neighbour set", "[learner][set]") {
   spa::Rng rng(1);
   CHECK_THROWS_WITH(spa::Learner(cfg, 3, 15, 2, rng),
                     Catch::Contains("learner.network = set") && Catch::Contains("env.neighbours"));
+}
+
+// --- learner.backend: the same learner under the native runtime and under torch::nn + autograd ---
+
+namespace {
+
+// ||a - b|| / ||b|| over two networks' values (or gradients)
+double relative_difference(spa::nn::Network& a, spa::nn::Network& b, bool grads) {
+  const float* x = grads ? a.params().grads() : a.params().values();
+  const float* y = grads ? b.params().grads() : b.params().values();
+  double d = 0.0, norm = 0.0;
+  for (std::int64_t k = 0; k < a.params().size(); ++k) {
+    d += (static_cast<double>(x[k]) - y[k]) * (static_cast<double>(x[k]) - y[k]);
+    norm += static_cast<double>(y[k]) * y[k];
+  }
+  return std::sqrt(d / std::max(norm, 1e-30));
+}
+
+// both learners from the same initial parameters (the same draws) and the same mini-batches and
+// noise, 20 updates: every network, target network and last gradient within 1e-5 relative
+void check_backends_agree(LearnerConfig cfg, bool set) {
+  spa::register_torch_backend();
+  const int n = set ? kSetAgents : 3, O = set ? kSetObs : 4, A = 2;
+  if (set) {
+    cfg.network = spa::NetworkKind::kSet;
+    cfg.set_encoder = {8, 6};
+  }
+  cfg.actor_hidden = {16, 16};
+  cfg.critic_hidden = {16, 16};
+  cfg.batch_size = 8;
+  cfg.warmup_transitions = 8;
+  cfg.buffer_capacity = 64;
+  cfg.tau = 0.05;
+  cfg.angle_component = 1;
+  const spa::Slice slice = set ? kSetSlice : spa::Slice{};
+  spa::Rng init_native(21), init_torch(21);
+  cfg.backend = spa::Backend::kNative;
+  spa::Learner N(cfg, n, O, A, init_native, slice);
+  cfg.backend = spa::Backend::kTorch;
+  spa::Learner T(cfg, n, O, A, init_torch, slice);
+  auto buffer = set ? random_set_buffer(64, 5) : random_buffer(n, O, A, 64, 5);
+  spa::Rng sample(9), noise_native(13), noise_torch(13);
+  std::vector<std::int64_t> idx;
+  auto networks = [](spa::Learner& L) {
+    std::vector<spa::nn::Network*> nets = {&L.actor(), &L.target_actor(), &L.critic(), &L.target_critic()};
+    if (L.twin_critics()) nets.insert(nets.end(), {&L.critic2(), &L.target_critic2()});
+    return nets;
+  };
+  const auto nn_ = networks(N), tn = networks(T);
+  for (std::size_t k = 0; k < nn_.size(); ++k) CHECK(relative_difference(*tn[k], *nn_[k], false) == 0.0);
+  double worst = 0.0;
+  for (int step = 0; step < 20; ++step) {
+    INFO("update " << step);
+    buffer.sample_indices(sample, cfg.batch_size, idx);
+    const auto sn = N.update(buffer, idx, &noise_native);
+    const auto st = T.update(buffer, idx, &noise_torch);
+    CHECK(st.actor_updated == sn.actor_updated);
+    CHECK(st.critic_loss == Approx(sn.critic_loss).epsilon(1e-4));
+    CHECK(st.actor_loss == Approx(sn.actor_loss).epsilon(1e-4).margin(1e-6));
+    for (std::size_t k = 0; k < nn_.size(); ++k) {
+      INFO("network " << k);
+      const double d = relative_difference(*tn[k], *nn_[k], false);
+      worst = std::max(worst, d);
+      CHECK(d < 1e-5);
+    }
+    CHECK(relative_difference(T.critic(), N.critic(), true) < 1e-4);
+  }
+  CHECK(T.actor_adam().steps() == N.actor_adam().steps());
+  WARN("largest relative difference of a network over 20 updates: " << worst);
+}
+
+}  // namespace
+
+TEST_CASE("learner: the native and the torch backend agree over 20 updates", "[learner][torch]") {
+  for (bool set : {false, true})
+    for (const std::string& algo : kRlPresets) {
+      INFO(algo << (set ? ", set network" : ", mlp"));
+      LearnerConfig cfg;
+      spa::apply_algo_preset(algo, cfg);
+      check_backends_agree(cfg, set);
+    }
+  SECTION("mu_reference all, pre-tanh penalty and gradient clipping") {
+    LearnerConfig cfg;
+    cfg.mu_reference = spa::MuReference::kAll;
+    cfg.preact_penalty = 0.01;
+    cfg.grad_clip_norm = 0.05;
+    check_backends_agree(cfg, false);
+    check_backends_agree(cfg, true);
+  }
+}
+
+TEST_CASE("learner: the attention critic is the torch backend's, size-free in n", "[learner][torch]") {
+  spa::register_torch_backend();
+  LearnerConfig cfg;
+  cfg.network = spa::NetworkKind::kAttention;
+  cfg.set_encoder = {8};
+  cfg.attention_heads = 2;
+  cfg.batch_size = 8;
+  cfg.warmup_transitions = 8;
+  cfg.buffer_capacity = 64;
+  // the native backend has none, and validate() names the backend that has
+  CHECK_THROWS_WITH(cfg.validate(), Catch::Contains("learner.network") && Catch::Contains("learner.backend = torch"));
+  cfg.backend = spa::Backend::kTorch;
+  cfg.validate();
+  spa::Rng init(4);
+  spa::Learner L(cfg, kSetAgents, kSetObs, 2, init, kSetSlice);
+  CHECK(L.shared_networks());
+  CHECK(L.critic().params().groups() == 1);
+  CHECK_NOTHROW(L.critic().params().tensor("attention.query.weight"));
+  auto buffer = random_set_buffer(64, 5);
+  spa::Rng sample(9);
+  const std::vector<float> before(L.critic().params().values(), L.critic().params().values() + L.critic().params().size());
+  for (int step = 0; step < 3; ++step) {
+    const auto stats = L.update(buffer, sample);
+    CHECK(std::isfinite(stats.critic_loss));
+    CHECK(std::isfinite(stats.actor_loss));
+  }
+  // the critic learnt: every tensor moved (the key's bias only by rounding: softmax cancels its
+  // exact gradient, and a shift of every key changes no weight)
+  const auto& p = L.critic().params();
+  for (const auto& t : p.tensors()) {
+    INFO(t.name);
+    bool moved = false;
+    for (std::int64_t k = t.offset; k < t.offset + t.rows * t.cols; ++k) moved = moved || p.values()[k] != before[k];
+    if (t.name != "attention.key.bias") CHECK(moved);
+  }
+  // its parameters do not depend on n
+  spa::Rng init2(4);
+  spa::Learner big(cfg, 9, kSetObs, 2, init2, kSetSlice);
+  CHECK(big.critic().params().size() == L.critic().params().size());
+  // heads must divide the encoding
+  cfg.attention_heads = 3;
+  CHECK_THROWS_WITH(cfg.validate(), Catch::Contains("learner.attention_heads"));
 }

@@ -9,13 +9,14 @@
 #include <string>
 
 #include "nn/mlp.hpp"
+#include "nn/network.hpp"
 
 namespace spa::test {
 
-inline torch::Tensor values(nn::Mlp& net) {
+inline torch::Tensor values(nn::Network& net) {
   return torch::from_blob(net.params().values(), {net.params().size()});
 }
-inline torch::Tensor grads(nn::Mlp& net) {
+inline torch::Tensor grads(nn::Network& net) {
   return torch::from_blob(net.params().grads(), {net.params().size()});
 }
 /// Tensor `name` of `data` (the values, or an array laid out like them) as [groups, rows, cols].
@@ -24,10 +25,10 @@ inline torch::Tensor tensor_view(const nn::Parameters& p, const std::string& nam
   return torch::from_blob(const_cast<float*>(data) + t.offset, {p.groups(), t.rows, t.cols});
 }
 /// Layer k's weight [groups, in, out] and bias [groups, 1, out], views of the values.
-inline torch::Tensor weight(nn::Mlp& net, int k) {
+inline torch::Tensor weight(nn::Network& net, int k) {
   return tensor_view(net.params(), "layer" + std::to_string(k) + ".weight", net.params().values());
 }
-inline torch::Tensor bias(nn::Mlp& net, int k) {
+inline torch::Tensor bias(nn::Network& net, int k) {
   return tensor_view(net.params(), "layer" + std::to_string(k) + ".bias", net.params().values());
 }
 
@@ -43,7 +44,7 @@ inline torch::Tensor to_torch(const nn::Tensor3& x) {
 
 /// Group `g` of `net` as Linear and Tanh layers (the output Tanh only when `output_tanh` and the
 /// network has one), with copies of its parameters.
-inline torch::nn::Sequential unbatched_agent(nn::Mlp& net, std::int64_t g, bool output_tanh = true) {
+inline torch::nn::Sequential unbatched_agent(nn::Network& net, std::int64_t g, bool output_tanh = true) {
   torch::NoGradGuard no_grad;
   torch::nn::Sequential seq;
   for (int k = 0; k < net.num_layers(); ++k) {
@@ -60,7 +61,7 @@ inline torch::nn::Sequential unbatched_agent(nn::Mlp& net, std::int64_t g, bool 
 
 /// Group g's share of `data` (laid out like net's values) in the order of unbatched_agent's
 /// parameters(): per layer W^T flattened, then b.
-inline torch::Tensor agent_flat(nn::Mlp& net, const float* data, std::int64_t g) {
+inline torch::Tensor agent_flat(nn::Network& net, const float* data, std::int64_t g) {
   std::vector<torch::Tensor> parts;
   for (int k = 0; k < net.num_layers(); ++k) {
     const std::string layer = "layer" + std::to_string(k);
@@ -73,7 +74,7 @@ inline torch::Tensor agent_flat(nn::Mlp& net, const float* data, std::int64_t g)
 /// Group g of the layers `prefix`layer0 .. layer<count - 1> of `net` as Linear and Tanh layers,
 /// a Tanh after each but the last, and after the last when `tanh_last` (a set input's encoder
 /// is "encoder.", the MLP proper "").
-inline torch::nn::Sequential unbatched_stack(nn::Mlp& net, std::int64_t g, const std::string& prefix,
+inline torch::nn::Sequential unbatched_stack(nn::Network& net, std::int64_t g, const std::string& prefix,
                                              int count, bool tanh_last) {
   torch::NoGradGuard no_grad;
   torch::nn::Sequential seq;
@@ -92,7 +93,7 @@ inline torch::nn::Sequential unbatched_stack(nn::Mlp& net, std::int64_t g, const
 /// Group g's share of `data` (laid out like net's values) for every tensor in registration
 /// order (a set input's encoder first): each weight transposed and flattened, each bias
 /// flattened, as the torch modules' parameters() list them.
-inline torch::Tensor all_flat(nn::Mlp& net, const float* data, std::int64_t g) {
+inline torch::Tensor all_flat(nn::Network& net, const float* data, std::int64_t g) {
   std::vector<torch::Tensor> parts;
   for (const auto& t : net.params().tensors()) {
     const auto v = tensor_view(net.params(), t.name, data)[g];

@@ -24,11 +24,11 @@ torch::optim::AdamOptions adam_options(const LearnerConfig& cfg, double lr) {
   return torch::optim::AdamOptions(lr).betas({cfg.adam_beta1, cfg.adam_beta2}).eps(cfg.adam_eps);
 }
 
-torch::nn::Sequential without_output_tanh(nn::Mlp& net, int agent) {
+torch::nn::Sequential without_output_tanh(nn::Network& net, int agent) {
   return test::unbatched_agent(net, agent, /*output_tanh=*/false);
 }
 
-torch::nn::Sequential unbatched_agent(nn::Mlp& net, int agent) {
+torch::nn::Sequential unbatched_agent(nn::Network& net, int agent) {
   return test::unbatched_agent(net, agent);
 }
 
@@ -296,7 +296,7 @@ ReferenceSetLearner::ReferenceSetLearner(Learner& fast, ReferenceOptions options
   auto& s = nets_;
   s.actor_pre = without_output_tanh(fast.actor(), 0);
   s.target_actor_pre = without_output_tanh(fast.target_actor(), 0);
-  auto split = [](nn::Mlp& net, torch::nn::Sequential& encoder, torch::nn::Sequential& head) {
+  auto split = [](nn::Network& net, torch::nn::Sequential& encoder, torch::nn::Sequential& head) {
     encoder = test::unbatched_stack(net, 0, "encoder.", static_cast<int>(net.shape().set.encoder.size()), true);
     head = test::unbatched_stack(net, 0, "", static_cast<int>(net.num_layers()), false);
   };

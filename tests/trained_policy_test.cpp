@@ -8,6 +8,7 @@
 
 #include "learn/learner.hpp"
 #include "learn/trained_policy.hpp"
+#include "learn_torch/torch_backend.hpp"
 
 TEST_CASE("trained policy: acts like the actors, clones are independent", "[trained_policy]") {
   spa::LearnerConfig cfg;

@@ -8,9 +8,10 @@ if(NOT SPA_BUILD_LEARN)
   return()
 endif()
 
-# spa::learn: the only target that includes torch. Its public headers for the CLI
-# (learn_config.hpp, trainer.hpp, trained_policy.hpp) do not include torch.
+# spa::learn: the learners, their training loops, checkpoints and the trained-actor policy,
+# torch-free (the native backend; spa::learn_torch adds the torch one).
 add_library(spa_learn
+  network_backend.cpp
   replay_buffer.cpp
   checkpoint_file.cpp
   mini_batch.cpp
@@ -27,9 +28,4 @@ add_library(spa_learn
 )
 add_library(spa::learn ALIAS spa_learn)
 spa_export_library(spa_learn learn ${PROJECT_SOURCE_DIR}/libspa)
-target_link_libraries(spa_learn PUBLIC spa::core spa::nn spa::learn_config ${TORCH_LIBRARIES} PRIVATE $<BUILD_INTERFACE:spa_options>)
-# torch/torch.h costs ~20 s per translation unit; parse it once
-target_precompile_headers(spa_learn PRIVATE <torch/torch.h>)
-# the torch-free sources skip the precompiled header
-set_source_files_properties(mini_batch.cpp learner.cpp learner_checkpoint.cpp behaviour_cloning.cpp
-  replay_buffer.cpp checkpoint_file.cpp trainer_state.cpp onnx_export.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+target_link_libraries(spa_learn PUBLIC spa::core spa::nn spa::learn_config PRIVATE $<BUILD_INTERFACE:spa_options>)

@@ -77,8 +77,8 @@ class BcPipeline final : public TrainingRun {
     return it < tc_.bc_iterations;
   }
 
-  nn::Mlp& actor() const override { return cloner_->actor(); }
-  std::vector<nn::Mlp*> networks() const override { return {&cloner_->actor()}; }
+  nn::Network& actor() const override { return cloner_->actor(); }
+  std::vector<nn::Network*> networks() const override { return {&cloner_->actor()}; }
   void save_model(CheckpointWriter& out) const override { cloner_->save(out); }
   void load_model(const CheckpointReader& in) override { cloner_->load(in); }
   void load_weights(const CheckpointReader&) override {

@@ -5,13 +5,15 @@
 // would pull the actor across the box for two nearby headings either side of +-pi).
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "learn/checkpoint_file.hpp"
 #include "learn/learn_config.hpp"
 #include "learn/replay_buffer.hpp"
+#include "learn/network_backend.hpp"
 #include "nn/flat_adam.hpp"
-#include "nn/mlp.hpp"
+#include "nn/network.hpp"
 
 namespace spa {
 
@@ -25,8 +27,8 @@ class BehaviourCloning {
   double update(const ReplayBuffer& buffer, Rng& sample_rng);
   double update(const ReplayBuffer& buffer, const std::vector<std::int64_t>& indices);
 
-  nn::Mlp& actor() { return actor_; }
-  FlatAdam& adam() { return adam_; }
+  nn::Network& actor() { return *actor_; }
+  Optimizer& adam() { return *adam_; }
 
   void save(CheckpointWriter& out) const;
   void load(const CheckpointReader& in);
@@ -34,11 +36,11 @@ class BehaviourCloning {
  private:
   LearnerConfig cfg_;
   std::int64_t n_, obs_dim_, act_dim_, batch_;
-  nn::Mlp actor_;
-  FlatAdam adam_;
+  std::unique_ptr<nn::Network> actor_;  // made by learner.backend's runtime
+  std::unique_ptr<Optimizer> adam_;
   nn::Tensor3 actor_in_, grad_out_, mu_;
   std::vector<std::int64_t> indices_;
-  nn::MlpTape tape_;
+  std::unique_ptr<nn::Tape> tape_;
 };
 
 }  // namespace spa

@@ -232,7 +232,7 @@ void load_tensors(const CheckpointReader& in, const std::string& prefix,
 }
 
 void save_network(CheckpointWriter& out, const std::string& prefix, const nn::Parameters& params,
-                  const FlatAdam& adam) {
+                  const Optimizer& adam) {
   save_tensors(out, prefix, params, params.values());
   save_tensors(out, prefix + "_adam.m", params, adam.first_moment().data());
   save_tensors(out, prefix + "_adam.v", params, adam.second_moment().data());
@@ -241,7 +241,7 @@ void save_network(CheckpointWriter& out, const std::string& prefix, const nn::Pa
 }
 
 void load_network(const CheckpointReader& in, const std::string& prefix, nn::Parameters& params,
-                  FlatAdam& adam) {
+                  Optimizer& adam) {
   load_tensors(in, prefix, params, params.values());
   load_tensors(in, prefix + "_adam.m", params, adam.first_moment().data());
   load_tensors(in, prefix + "_adam.v", params, adam.second_moment().data());

@@ -90,8 +90,8 @@ void load_tensors(const CheckpointReader& in, const std::string& prefix,
 /// A network's values under `prefix` and its Adam state under "<prefix>_adam" (.m, .v: tensors
 /// named like the network's; .steps).
 void save_network(CheckpointWriter& out, const std::string& prefix, const nn::Parameters& params,
-                  const FlatAdam& adam);
+                  const Optimizer& adam);
 void load_network(const CheckpointReader& in, const std::string& prefix, nn::Parameters& params,
-                  FlatAdam& adam);
+                  Optimizer& adam);
 
 }  // namespace spa

@@ -22,7 +22,9 @@ const std::initializer_list<std::pair<const char*, MuReference>> kMuReferenceNam
     {"own", MuReference::kOwn}, {"all", MuReference::kAll}};
 
 const std::initializer_list<std::pair<const char*, NetworkKind>> kNetworkKindNames = {
-    {"mlp", NetworkKind::kMlp}, {"set", NetworkKind::kSet}};
+    {"mlp", NetworkKind::kMlp}, {"set", NetworkKind::kSet}, {"attention", NetworkKind::kAttention}};
+const std::initializer_list<std::pair<const char*, Backend>> kBackendNames = {
+    {"native", Backend::kNative}, {"torch", Backend::kTorch}};
 
 const std::initializer_list<std::pair<const char*, NoiseType>> kNoiseTypeNames = {
     {"gaussian", NoiseType::kGaussian}, {"ou", NoiseType::kOu}};
@@ -117,6 +119,7 @@ const char* critic_target_name(CriticTarget v) { return enum_name(v, kCriticTarg
 const char* actor_loss_name(ActorLoss v) { return enum_name(v, kActorLossNames); }
 const char* mu_reference_name(MuReference v) { return enum_name(v, kMuReferenceNames); }
 const char* network_kind_name(NetworkKind v) { return enum_name(v, kNetworkKindNames); }
+const char* backend_name(Backend v) { return enum_name(v, kBackendNames); }
 const char* noise_type_name(NoiseType v) { return enum_name(v, kNoiseTypeNames); }
 
 namespace {
@@ -154,12 +157,19 @@ struct FieldList<LearnerConfig> {
           enum_ref(c.mu_reference, kMuReferenceNames));
     visit(Field{"actor_hidden", "", "hidden layer widths of each actor (tanh)", kAnyValue}, c.actor_hidden);
     visit(Field{"critic_hidden", "", "hidden layer widths of each critic (tanh)", kAnyValue}, c.critic_hidden);
-    visit(Field{"network", "", "mlp (per-agent networks) or set (one shared actor and a permutation-invariant critic)",
+    visit(Field{"network", "", "mlp (per-agent networks), set (one shared actor and a permutation-invariant critic) "
+                "or attention (the set network's critic pooling by attention heads; torch backend)",
                 kAnyValue},
           enum_ref(c.network, kNetworkKindNames));
-    visit(Field{"set_encoder", "", "set: widths of the critic's per-neighbour encoder; the last is the pooled width",
+    visit(Field{"set_encoder", "", "set, attention: widths of the critic's per-neighbour encoder; the last is the pooled width",
                 kAnyValue},
           c.set_encoder);
+    visit(Field{"attention_heads", "", "attention: heads, each over set_encoder.back() / heads dimensions",
+                {at_least_one, "an integer >= 1"}},
+          c.attention_heads);
+    visit(Field{"backend", "", "native (this library's layers, the default) or torch (torch::nn, autograd, torch::optim::Adam)",
+                kAnyValue},
+          enum_ref(c.backend, kBackendNames));
     visit(Field{"actor_lr", "", "Adam learning rate of the actors, per update", {open_unit, "a number in (0, 1)"}},
           c.actor_lr);
     visit(Field{"critic_lr", "", "Adam learning rate of the critics, per update", {open_unit, "a number in (0, 1)"}},
@@ -233,7 +243,7 @@ struct FieldList<TrainConfig> {
     visit(Field{"save_every", "episodes", "between two periodic checkpoints (0 = end only)",
                 {non_negative_number, "an integer >= 0 (0 = at the end only)"}},
           c.save_every);
-    visit(Field{"threads", "", "evaluation threads (and LibTorch's intra-op threads, which no update uses)",
+    visit(Field{"threads", "", "evaluation threads (and the torch backend's intra-op threads)",
                 {thread_count, "an integer in [1, 256]"}},
           c.threads);
     visit(Field{"progress_window", "episodes", "in the progress line's recent means", {at_least_one, "an integer >= 1"}},
@@ -288,6 +298,14 @@ void LearnerConfig::validate() const {
           "an integer <= learner.buffer_capacity = " + std::to_string(buffer_capacity));
   require(noise_sigma_min >= 0 && noise_sigma_min <= noise_sigma, "learner.noise_sigma_min",
           noise_sigma_min, "a number in [0, learner.noise_sigma]");
+  // the attention critic is a torch::nn network only
+  require(network != NetworkKind::kAttention || backend == Backend::kTorch, "learner.network",
+          network_kind_name(network),
+          std::string("mlp or set under learner.backend = ") + backend_name(backend) +
+              " (the attention network is the torch backend's: set learner.backend = torch)");
+  require(network != NetworkKind::kAttention || set_encoder.back() % attention_heads == 0,
+          "learner.attention_heads", attention_heads,
+          "a divisor of learner.set_encoder's last width " + std::to_string(set_encoder.back()));
 }
 
 void TrainConfig::validate() const {

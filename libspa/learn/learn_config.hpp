@@ -45,6 +45,15 @@ enum class NetworkKind {
          ///< (o_i, a_i) and, through a permutation-invariant encoder (a per-neighbour MLP, mean
          ///< pooled over the neighbours present), each neighbour's record in o_i with that
          ///< neighbour's action: a network whose size does not depend on n (needs env.neighbours)
+  kAttention,  ///< as kSet, but the critic attends over the neighbour records (MAAC, Iqbal and
+               ///< Sha 2019): per head, a query from (o_i, a_i)'s encoding against each record's
+               ///< key; a torch::nn network (learner.backend = torch)
+};
+
+/// Which runtime runs the networks: the learner, its losses and its update are the same code.
+enum class Backend {
+  kNative,  ///< libspa/nn's layers with their own backward passes and FlatAdam (the default)
+  kTorch,   ///< torch::nn modules, autograd and torch::optim::Adam (libspa/learn_torch)
 };
 
 /// The exploration noise added to the actor's action in training.
@@ -66,10 +75,13 @@ struct LearnerConfig {
 
   std::vector<int> actor_hidden = {64, 64, 64};   ///< hidden layer widths of each actor (tanh)
   std::vector<int> critic_hidden = {64, 64, 64};  ///< hidden layer widths of each critic (tanh)
-  NetworkKind network = NetworkKind::kMlp;        ///< `mlp` or `set` (see NetworkKind)
-  /// set: widths of the critic's per-neighbour encoder (tanh after every layer); the last is
-  /// the width of the pooled neighbour summary the critic's MLP reads beside (o_i, a_i)
+  NetworkKind network = NetworkKind::kMlp;        ///< `mlp`, `set` or `attention` (see NetworkKind)
+  /// set, attention: widths of the critic's per-neighbour encoder (tanh after every layer); the
+  /// last is the width of the pooled neighbour summary the critic's MLP reads beside (o_i, a_i)
   std::vector<int> set_encoder = {64};
+  /// attention: heads; each attends in set_encoder.back() / heads dimensions (MAAC uses 4)
+  int attention_heads = 4;
+  Backend backend = Backend::kNative;             ///< `native` or `torch` (see Backend)
 
   double actor_lr = 1e-3;    ///< Adam learning rate of the actors, per update
   double critic_lr = 1e-3;   ///< Adam learning rate of the critics, per update
@@ -132,7 +144,7 @@ struct TrainConfig {
   /// default base (1e9) and, being < 2^62, from every training seed (bit 62 set).
   std::uint64_t eval_seed_base = 2'000'000'000ULL;
   int save_every = 10000;          ///< training episodes between two periodic checkpoints (0 = end only)
-  int threads = 1;                 ///< evaluation threads (and LibTorch's intra-op threads, which no update uses)
+  int threads = 1;                 ///< evaluation threads (and the torch backend's intra-op threads)
   int progress_window = 100;       ///< episodes in the progress callback's recent means
   int bc_episodes = 8000;          ///< BC: episodes of mu collected into the buffer
   std::int64_t bc_iterations = 1000000;  ///< BC: regression iterations (one batch per agent each)
@@ -180,5 +192,8 @@ const char* actor_loss_name(ActorLoss v);
 const char* mu_reference_name(MuReference v);
 const char* noise_type_name(NoiseType v);
 const char* network_kind_name(NetworkKind v);
+const char* backend_name(Backend v);
+/// One actor and one critic for every agent (learner.network set or attention).
+inline bool shared_networks(const LearnerConfig& c) { return c.network != NetworkKind::kMlp; }
 
 }  // namespace spa

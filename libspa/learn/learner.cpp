@@ -50,20 +50,22 @@ nn::MlpShape mlp_shape(std::int64_t n, std::int64_t in, const std::vector<int>& 
   return {n, in, {hidden.begin(), hidden.end()}, out, tanh_output, {}};
 }
 
-bool shared(const LearnerConfig& c) { return c.network == NetworkKind::kSet; }
+bool shared(const LearnerConfig& c) { return shared_networks(c); }
 
 // the critic over a row of the mini-batch's layout; set: its records pooled by an encoder
 nn::MlpShape critic_shape(const LearnerConfig& c, std::int64_t n, const MiniBatch& mb) {
   nn::MlpShape s = mlp_shape(shared(c) ? 1 : n, mb.critic_dim(), c.critic_hidden, 1, false);
   if (mb.set_layout())
-    s.set = {mb.records, mb.record_size + mb.act_dim, mb.record_size - 1, {c.set_encoder.begin(), c.set_encoder.end()}};
+    s.set = {mb.records, mb.record_size + mb.act_dim, mb.record_size - 1, {c.set_encoder.begin(), c.set_encoder.end()},
+             c.network == NetworkKind::kAttention ? c.attention_heads : 0};
   return s;
 }
 
 Slice checked_set(const LearnerConfig& c, const Slice& neighbour_set) {
   if (shared(c) && neighbour_set.members < 1)
     throw std::invalid_argument(
-        "learner.network = set needs observations with a set of neighbour records (an "
+        std::string("learner.network = ") + network_kind_name(c.network) +
+        " needs observations with a set of neighbour records (an "
         "observation slice with members > 0): set env.neighbours = k");
   return shared(c) ? neighbour_set : Slice{};
 }
@@ -77,26 +79,32 @@ AdamOptions adam(const LearnerConfig& c, double lr) {
 Learner::Learner(const LearnerConfig& cfg, int num_agents, int obs_dim, int act_dim,
                  Rng& init_rng, const Slice& neighbour_set)
     : cfg_(validated(cfg)), n_(num_agents), obs_dim_(obs_dim), act_dim_(act_dim),
-      batch_(cfg.batch_size),
-      actor_(mlp_shape(shared(cfg) ? 1 : n_, obs_dim, cfg.actor_hidden, act_dim, true)),
-      target_actor_(actor_), actor_adam_(actor_.params().size(), adam(cfg, cfg.actor_lr)),
+      batch_(cfg.batch_size), backend_(network_backend(cfg.backend)),
+      actor_(backend_.network(mlp_shape(shared(cfg) ? 1 : n_, obs_dim, cfg.actor_hidden, act_dim, true))),
+      actor_adam_(backend_.adam(*actor_, adam(cfg, cfg.actor_lr))),
       batch_in_(n_, obs_dim, act_dim, batch_, cfg.critic_target == CriticTarget::kSpa ? 2 : 1,
                 evaluates_q_mu() ? 2 : 1,
                 evaluates_q_mu() && cfg.mu_reference == MuReference::kAll,
                 checked_set(cfg, neighbour_set)) {
   const std::int64_t n = n_, B = batch_;
-  const nn::Mlp critic(critic_shape(cfg, n, batch_in_));
-  actor_.reset_parameters(init_rng);
+  actor_->reset_parameters(init_rng);
   // matd3's second critic is drawn after the first, so maddpg's initial weights are unchanged
-  critics_.reserve(2);
   for (int k = 0; k < (twin_critics() ? 2 : 1); ++k) {
-    critics_.push_back({critic, critic, FlatAdam(critic.params().size(), adam(cfg, cfg.critic_lr)),
-                        {}, {}, {}});
-    critics_[k].net.reset_parameters(init_rng);
+    Critic c;
+    c.net = backend_.network(critic_shape(cfg, n, batch_in_));
+    c.net->reset_parameters(init_rng);
+    c.adam = backend_.adam(*c.net, adam(cfg, cfg.critic_lr));
+    c.tape = c.net->make_tape();
+    c.target_tape = c.net->make_tape();
+    c.actor_tape = c.net->make_tape();
+    critics_.push_back(std::move(c));
   }
   // target networks start as copies of the online ones
-  target_actor_ = actor_;
-  for (auto& c : critics_) c.target = c.net;
+  target_actor_ = actor_->clone();
+  for (auto& c : critics_) c.target = c.net->clone();
+  target_actor_tape_ = actor_->make_tape();
+  actor_tape_ = actor_->make_tape();
+  act_tape_ = actor_->make_tape();
   act_in_.resize(n, 1, obs_dim);
   grad_q_.resize(n, B, 1);
   grad_q_pi_.resize(n, B, 1);  // d(-mean_b Q_pi)/dQ_pi, the same for every update
@@ -135,12 +143,12 @@ UpdateStats Learner::update(const ReplayBuffer& buffer, const std::vector<std::i
   if (twin_critics()) last_actor_stats_ = stats;
 
   // --- target networks: theta' <- tau theta + (1 - tau) theta' ---
-  auto soft = [&](nn::Mlp& target, const nn::Mlp& online) {
+  auto soft = [&](nn::Network& target, const nn::Network& online) {
     soft_update(target.params().values(), online.params().values(), online.params().size(),
                 cfg_.tau);
   };
-  soft(target_actor_, actor_);
-  for (auto& c : critics_) soft(c.target, c.net);
+  soft(*target_actor_, *actor_);
+  for (auto& c : critics_) soft(*c.target, *c.net);
   return stats;
 }
 
@@ -162,13 +170,13 @@ const float* Learner::smooth_target_actions(const nn::Tensor3& next_actions, Rng
 
 void Learner::update_critics(Rng* noise_rng, UpdateStats& stats) {
   MiniBatch& mb = batch_in_;
-  const std::int64_t n = n_, B = batch_, A = act_dim_;
+  const std::int64_t n = n_, B = batch_;
   const bool spa_target = cfg_.critic_target == CriticTarget::kSpa;
   nn::Tensor3& next_in = mb.next_critic_in;  // [n, R, D]: R = B, or 2 B for SPA's two candidates
   const std::int64_t R = next_in.rows;
 
   // --- critic target: a'_j = pi'_j(o'_j) for every agent j agent i's rows hold ---
-  const nn::Tensor3& pi_next = target_actor_.forward(mb.target_actor_in, target_actor_tape_);
+  const nn::Tensor3& pi_next = target_actor_->evaluate(mb.target_actor_in, *target_actor_tape_);
   const float* next_a = pi_next.data.data();
   if (twin_critics() && cfg_.target_noise_sigma > 0) {
     if (!noise_rng)
@@ -180,10 +188,10 @@ void Learner::update_critics(Rng* noise_rng, UpdateStats& stats) {
   if (spa_target)
     for (std::int64_t i = 0; i < n; ++i)
       for (std::int64_t b = 0; b < B; ++b)
-        nn::set_columns(next_in, i, B + b, mb.own_action_col(i), mb.mu_next_own.row(i, b), A);
+        mb.put_own_action(next_in, i, B + b, mb.mu_next_own.row(i, b));
   // Q'_i [n, R, 1]; matd3: the smaller of the two target critics, row by row
   std::vector<const float*> q_next;
-  for (auto& c : critics_) q_next.push_back(c.target.forward(next_in, c.target_tape).data.data());
+  for (auto& c : critics_) q_next.push_back(c.target->evaluate(next_in, *c.target_tape).data.data());
   auto q_target = [&](std::int64_t row) {
     return q_next.size() == 2 ? std::min(q_next[0][row], q_next[1][row]) : q_next[0][row];
   };
@@ -203,7 +211,7 @@ void Learner::update_critics(Rng* noise_rng, UpdateStats& stats) {
   double loss_sum = 0.0;
   for (std::size_t k = 0; k < critics_.size(); ++k) {
     Critic& c = critics_[k];
-    const float* q = c.net.forward(mb.critic_in, c.tape).data.data();  // [n, B, 1]
+    const float* q = c.net->forward(mb.critic_in, *c.tape).data.data();  // [n, B, 1]
     if (k == 0) trace_.q.assign(q, q + n * B);
     double loss = 0.0;
     for (std::int64_t e = 0; e < n * B; ++e) {
@@ -211,12 +219,12 @@ void Learner::update_critics(Rng* noise_rng, UpdateStats& stats) {
       loss += static_cast<double>(diff) * diff;
       grad_q_.data[e] = 2.0f * diff / static_cast<float>(B);
     }
-    c.net.backward(c.tape, grad_q_, /*param_grads=*/true, /*input_grad=*/false);
-    auto& p = c.net.params();
+    c.net->backward(*c.tape, grad_q_, /*param_grads=*/true, /*input_grad=*/false);
+    auto& p = c.net->params();
     p.average_shared_grads(n);
     if (cfg_.grad_clip_norm > 0)
       clip_grad_norm_per_agent(p.grads(), p.segments(), static_cast<int>(p.groups()), cfg_.grad_clip_norm);
-    c.adam.step(p.values(), p.grads());
+    c.adam->step(p.values(), p.grads());
     loss_sum += loss / static_cast<double>(n * B);
   }
   stats.critic_loss = loss_sum / static_cast<double>(critics_.size());
@@ -231,26 +239,26 @@ void Learner::update_actors(UpdateStats& stats) {
   const bool mu_half = evaluates_q_mu();
 
   // --- actor: pi_i(o_i) [n, B, A], then Q_pi (and Q_mu) through the first critic ---
-  const nn::Tensor3& pi = actor_.forward(batch_in_.actor_in, actor_tape_);
+  const nn::Tensor3& pi = actor_->forward(batch_in_.actor_in, *actor_tape_);
   put_actor_critic_input(pi, mu_half);
   Critic& critic = critics_[0];  // matd3's actor reads the first critic, as TD3's does
-  const nn::Tensor3& q = critic.net.forward(batch_in_.actor_q_in, critic.actor_tape);  // [n, halves B, 1]
+  const nn::Tensor3& q = critic.net->forward(batch_in_.actor_q_in, *critic.actor_tape);  // [n, halves B, 1]
   const QSums sums = read_q(q, clone, dac, mu_half);
 
   // --- actor loss: -mean_b Q_pi + alpha_i mean_b[ |pi_i - mu|^2 mask ] + c mean(pre^2) ---
   // dL/da_i of the first term, through the critic: backward of dL/dQ_pi = -1/B on half 0
-  const nn::Tensor3& g_in = *critic.net.backward(critic.actor_tape, grad_q_pi_,
-                                                 /*param_grads=*/false, /*input_grad=*/true);
+  const nn::Tensor3& g_in = *critic.net->backward(*critic.actor_tape, grad_q_pi_,
+                                                  /*param_grads=*/false, /*input_grad=*/true);
   const ActorLossSums loss = actor_pre_grad(pi, g_in, clone);
-  actor_.backward(actor_tape_, grad_actor_pre_, /*param_grads=*/true, /*input_grad=*/false,
-                  /*grad_is_pre=*/true);
-  auto& p = actor_.params();
+  actor_->backward(*actor_tape_, grad_actor_pre_, /*param_grads=*/true, /*input_grad=*/false,
+                   /*grad_is_pre=*/true);
+  auto& p = actor_->params();
   p.average_shared_grads(n);
   const int agents = static_cast<int>(p.groups());
   stats.actor_grad_norm = cfg_.grad_clip_norm > 0
                               ? clip_grad_norm_per_agent(p.grads(), p.segments(), agents, cfg_.grad_clip_norm)
                               : mean_grad_norm_per_agent(p.grads(), p.segments(), agents);
-  actor_adam_.step(p.values(), p.grads());
+  actor_adam_->step(p.values(), p.grads());
 
   const double per_agent = 1.0 / static_cast<double>(n);
   double alpha_mean = 0.0;
@@ -266,17 +274,17 @@ void Learner::update_actors(UpdateStats& stats) {
 
 void Learner::put_actor_critic_input(const nn::Tensor3& pi, bool mu_half) {
   MiniBatch& mb = batch_in_;
-  const std::int64_t n = n_, B = batch_, A = act_dim_;
+  const std::int64_t n = n_, B = batch_;
   // critic inputs [n, halves B, D]: (o, a) from the buffer; half 0 puts pi_i(o_i) in agent i's
   // slot (Q_pi); the DAC half puts mu there (Q_mu), or mu(o_j) in every slot (mu_reference all)
   nn::Tensor3& q_in = mb.actor_q_in;
   for (std::int64_t i = 0; i < n; ++i) {
     for (std::int64_t half = 0; half * B < q_in.rows; ++half) nn::set_rows(q_in, i, half * B, mb.critic_in);
     for (std::int64_t b = 0; b < B; ++b) {
-      nn::set_columns(q_in, i, b, mb.own_action_col(i), pi.row(i, b), A);
+      mb.put_own_action(q_in, i, b, pi.row(i, b));
       if (!mu_half) continue;
       if (cfg_.mu_reference == MuReference::kOwn)
-        nn::set_columns(q_in, i, B + b, mb.own_action_col(i), mb.mu_own.row(i, b), A);
+        mb.put_own_action(q_in, i, B + b, mb.mu_own.row(i, b));
       else
         mb.put_mu_of_every_agent(q_in, i, B + b, b);
     }
@@ -317,7 +325,7 @@ Learner::QSums Learner::read_q(const nn::Tensor3& q, bool clone, bool dac, bool 
 Learner::ActorLossSums Learner::actor_pre_grad(const nn::Tensor3& pi, const nn::Tensor3& g_in, bool clone) {
   const MiniBatch& mb = batch_in_;
   const std::int64_t n = n_, B = batch_, A = act_dim_;
-  const nn::Tensor3& pre = actor_tape_.out_pre;
+  const nn::Tensor3& pre = actor_->pre_output(*actor_tape_);
   const double inv_b = 1.0 / static_cast<double>(B);
   const double preact_scale = 2.0 * cfg_.preact_penalty / static_cast<double>(B * A);
   ActorLossSums sums;
@@ -349,7 +357,7 @@ void Learner::act(const AgentArray& observations, AgentArray& actions) {
                                 std::to_string(obs_dim_) + "], got [" + std::to_string(observations.rows()) +
                                 ", " + std::to_string(observations.cols()) + "]");
   std::copy_n(observations.data(), n_ * obs_dim_, act_in_.data.begin());
-  const nn::Tensor3& out = actor_.forward(act_in_, act_tape_);
+  const nn::Tensor3& out = actor_->evaluate(act_in_, *act_tape_);
   actions.resize(n_, act_dim_);
   std::copy_n(out.data.begin(), n_ * act_dim_, actions.data());
 }

@@ -3,12 +3,15 @@
 // dynamic action cloning actor loss) behind the flags of LearnerConfig; or MATD3 (learner.base)
 // under the same two changes. Torch-free; the trainer is its public face.
 //
-// The networks are libspa/nn's: each network group of all agents is one nn::Mlp (an agent per
-// group; learner.network = set: one group, shared by all, the critic with a set encoder over
-// the neighbours), whose layers own their backward passes; no torch operator and no autograd run in an
-// update. All critics step before all actors (the same computation: learner.cpp says why); the
-// SPA target's two candidates and DAC's Q_pi and Q_mu are each one critic pass over 2 B rows;
-// Adam, the soft update and the clipping run over each network's flat parameters (FlatAdam).
+// The networks are nn::Network's, made by the backend learner.backend names (network_backend.hpp):
+// each network of all agents is one network of n groups (an agent per group; learner.network =
+// set or attention: one group, shared by all, the critic pooling the neighbours' records). Under
+// the native backend their layers own their backward passes and no torch operator runs; under
+// the torch backend they are torch::nn modules differentiated by autograd and stepped by
+// torch::optim::Adam. Everything else below is the same code for both. All critics step before
+// all actors (the same computation: learner.cpp says why); the SPA target's two candidates and
+// DAC's Q_pi and Q_mu are each one critic pass over 2 B rows; the soft update and the clipping
+// run over each network's flat parameters.
 // tests/reference_update.cpp states the same update plainly (per agent its own torch::nn
 // modules and Adam, autograd, a loop over the agents), and tests/learner_test.cpp checks that
 // the two give the same gradients and weights over four updates of every preset.
@@ -25,7 +28,8 @@
 #include "learn/mini_batch.hpp"
 #include "learn/replay_buffer.hpp"
 #include "nn/flat_adam.hpp"
-#include "nn/mlp.hpp"
+#include "learn/network_backend.hpp"
+#include "nn/network.hpp"
 
 namespace spa {
 
@@ -79,19 +83,19 @@ class Learner {
   /// Deterministic actions: observations [n, obs_dim] -> actions [n, act_dim] in [-1, 1].
   void act(const AgentArray& observations, AgentArray& actions);
   /// learner.network = set: one actor and one critic for every agent (networks of one group).
-  bool shared_networks() const { return cfg_.network == NetworkKind::kSet; }
+  bool shared_networks() const { return spa::shared_networks(cfg_); }
   const MiniBatch& mini_batch() const { return batch_in_; }
 
-  nn::Mlp& actor() { return actor_; }
-  nn::Mlp& target_actor() { return target_actor_; }
+  nn::Network& actor() { return *actor_; }
+  nn::Network& target_actor() { return *target_actor_; }
   /// Critic k (0; matd3 also 1) and its target network.
-  nn::Mlp& critic(int k = 0) { return critics_.at(k).net; }
-  nn::Mlp& target_critic(int k = 0) { return critics_.at(k).target; }
-  nn::Mlp& critic2() { return critic(1); }
-  nn::Mlp& target_critic2() { return target_critic(1); }
+  nn::Network& critic(int k = 0) { return *critics_.at(k).net; }
+  nn::Network& target_critic(int k = 0) { return *critics_.at(k).target; }
+  nn::Network& critic2() { return critic(1); }
+  nn::Network& target_critic2() { return target_critic(1); }
   bool twin_critics() const { return cfg_.base == BaseLearner::kMatd3; }
-  FlatAdam& actor_adam() { return actor_adam_; }
-  FlatAdam& critic_adam(int k = 0) { return critics_.at(k).adam; }
+  Optimizer& actor_adam() { return *actor_adam_; }
+  Optimizer& critic_adam(int k = 0) { return *critics_.at(k).adam; }
   const UpdateTrace& trace() const { return trace_; }
   const LearnerConfig& config() const { return cfg_; }
   /// Whether an update evaluates Q_mu (UpdateStats::q_mu_mean, UpdateTrace::q_mu): the dac
@@ -109,9 +113,9 @@ class Learner {
 
  private:
   struct Critic {
-    nn::Mlp net, target;
-    FlatAdam adam;
-    nn::MlpTape tape, target_tape, actor_tape;  // the critic step's, the target's, Q_pi's
+    std::unique_ptr<nn::Network> net, target;
+    std::unique_ptr<Optimizer> adam;
+    std::unique_ptr<nn::Tape> tape, target_tape, actor_tape;  // the critic step's, the target's, Q_pi's
   };
   void update_critics(Rng* noise_rng, UpdateStats& stats);
   const float* smooth_target_actions(const nn::Tensor3& next_actions, Rng& rng);
@@ -128,12 +132,13 @@ class Learner {
   QSums read_q(const nn::Tensor3& q, bool clone, bool dac, bool mu_half);
   ActorLossSums actor_pre_grad(const nn::Tensor3& pi, const nn::Tensor3& g_in, bool clone);
   /// Each network under its checkpoint name, with its optimiser (null for target networks).
-  std::vector<std::tuple<std::string, nn::Mlp*, FlatAdam*>> named_networks();
+  std::vector<std::tuple<std::string, nn::Network*, Optimizer*>> named_networks();
 
   LearnerConfig cfg_;
   std::int64_t n_, obs_dim_, act_dim_, batch_;
-  nn::Mlp actor_, target_actor_;
-  FlatAdam actor_adam_;
+  const NetworkBackend& backend_;
+  std::unique_ptr<nn::Network> actor_, target_actor_;
+  std::unique_ptr<Optimizer> actor_adam_;
   std::vector<Critic> critics_;  // one; matd3 two
   std::int64_t updates_ = 0;     // matd3: updates so far (the actor steps on every d-th)
   UpdateStats last_actor_stats_; // matd3: what an update without an actor step repeats
@@ -142,7 +147,7 @@ class Learner {
   nn::Tensor3 act_in_, grad_q_, grad_q_pi_, grad_actor_pre_;
   std::vector<float> next_actions_;
   std::vector<std::int64_t> indices_;
-  nn::MlpTape target_actor_tape_, actor_tape_, act_tape_;
+  std::unique_ptr<nn::Tape> target_actor_tape_, actor_tape_, act_tape_;
   UpdateTrace trace_;
 };
 

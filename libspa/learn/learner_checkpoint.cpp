@@ -8,13 +8,13 @@
 
 namespace spa {
 
-std::vector<std::tuple<std::string, nn::Mlp*, FlatAdam*>> Learner::named_networks() {
-  std::vector<std::tuple<std::string, nn::Mlp*, FlatAdam*>> nets = {
-      {"learner.actor", &actor_, &actor_adam_}, {"learner.target_actor", &target_actor_, nullptr}};
+std::vector<std::tuple<std::string, nn::Network*, Optimizer*>> Learner::named_networks() {
+  std::vector<std::tuple<std::string, nn::Network*, Optimizer*>> nets = {
+      {"learner.actor", actor_.get(), actor_adam_.get()}, {"learner.target_actor", target_actor_.get(), nullptr}};
   for (std::size_t k = 0; k < critics_.size(); ++k) {
     const std::string critic = k == 0 ? "critic" : "critic" + std::to_string(k + 1);
-    nets.emplace_back("learner." + critic, &critics_[k].net, &critics_[k].adam);
-    nets.emplace_back("learner.target_" + critic, &critics_[k].target, nullptr);
+    nets.emplace_back("learner." + critic, critics_[k].net.get(), critics_[k].adam.get());
+    nets.emplace_back("learner.target_" + critic, critics_[k].target.get(), nullptr);
   }
   return nets;
 }

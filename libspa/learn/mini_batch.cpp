@@ -100,20 +100,8 @@ void MiniBatch::gather_set_row(const ReplayBuffer& buffer, std::int64_t i, std::
     critic_row(next_critic_in, half * B + b, next + i * O, next_id, nullptr);
 }
 
-void MiniBatch::put_action(nn::Tensor3& dst, std::int64_t i, std::int64_t row, std::int64_t j,
-                           const float* a) const {
-  const auto [n, O, A, B, k, S] = dims();
-  if (!set_layout()) {
-    nn::set_columns(dst, i, row, n * O + j * A, a, A);
-    return;
-  }
-  if (j == i) {
-    nn::set_columns(dst, i, row, O, a, A);
-    return;
-  }
-  const std::int8_t* id = ids.data() + (i * B + row % B) * k;
-  for (std::int64_t s = 0; s < k; ++s)
-    if (id[s] == j) nn::set_columns(dst, i, row, record_col(s) + S, a, A);
+void MiniBatch::put_own_action(nn::Tensor3& dst, std::int64_t i, std::int64_t row, const float* a) const {
+  nn::set_columns(dst, i, row, own_action_col(i), a, act_dim);
 }
 
 void MiniBatch::put_next_actions(const float* a, nn::Tensor3& next_in) const {

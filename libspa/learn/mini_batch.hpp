@@ -1,9 +1,9 @@
 #pragma once
 // One update's mini-batches in the layouts of the learner's network passes. Each agent samples
 // its own mini-batch (Algorithm 1), so every tensor is agent-major: [n, rows, features], agent
-// i's samples in group i. The learner writes actions into a critic row by agent (put_action,
-// own_action_col), never by offset arithmetic of its own, so that it is written once for both
-// critic layouts:
+// i's samples in group i. The learner writes actions into a critic row by agent (put_own_action,
+// put_next_actions, put_mu_of_every_agent), never by offset arithmetic of its own, so that it is
+// written once for both critic layouts:
 //   mlp (SPEC 7):  (o_0 .. o_{n-1}, a_0 .. a_{n-1}), D = n (O + A);
 //   set:           (o_i, a_i, then per neighbour record s of o_i: the record (S values, its
 //                  presence flag last) and a_{j(s)}, the action of the agent in it; zeros for
@@ -37,11 +37,9 @@ struct MiniBatch {
   std::int64_t own_action_col(std::int64_t i) const {
     return set_layout() ? obs_dim : agents * obs_dim + i * act_dim;
   }
-  /// Writes agent j's action `a` [A] into row `row` of agent i's critic input `dst` (a tensor
-  /// laid out like critic_in; its row b = row mod B is sample b of o). Set layout: into the own
-  /// slot for j = i, into each record holding j otherwise (none: nothing written).
-  void put_action(nn::Tensor3& dst, std::int64_t i, std::int64_t row, std::int64_t j,
-                  const float* a) const;
+  /// Writes agent i's own action `a` [A] into row `row` of its critic input `dst` (a tensor laid
+  /// out like critic_in).
+  void put_own_action(nn::Tensor3& dst, std::int64_t i, std::int64_t row, const float* a) const;
   /// Every agent's action in every row of next_critic_in from the target actor's output on
   /// target_actor_in (the same layout: a[group, row, A]).
   void put_next_actions(const float* a, nn::Tensor3& next_in) const;

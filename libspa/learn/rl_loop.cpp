@@ -96,9 +96,9 @@ class RlLoop final : public TrainingRun {
     if (learner_->evaluates_q_mu()) t.q_mu += u.q_mu_mean;
   }
 
-  nn::Mlp& actor() const override { return learner_->actor(); }
-  std::vector<nn::Mlp*> networks() const override {
-    std::vector<nn::Mlp*> nets = {&learner_->actor(), &learner_->critic(),
+  nn::Network& actor() const override { return learner_->actor(); }
+  std::vector<nn::Network*> networks() const override {
+    std::vector<nn::Network*> nets = {&learner_->actor(), &learner_->critic(),
                                      &learner_->target_actor(), &learner_->target_critic()};
     if (learner_->twin_critics()) {
       nets.push_back(&learner_->critic2());

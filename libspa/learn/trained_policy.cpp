@@ -1,21 +1,21 @@
 #include "learn/trained_policy.hpp"
 
-#include <torch/serialize.h>
-
 #include <stdexcept>
 
 #include "core/config_io.hpp"
 #include "core/run_dir.hpp"
 #include "learn/checkpoint_file.hpp"
-#include "nn/mlp.hpp"
+#include "learn/network_backend.hpp"
 
 namespace spa {
 
+// the actor runs natively whatever runtime trained it: evaluation needs no LibTorch
 struct ActorPolicy::Impl {
-  explicit Impl(nn::MlpShape shape) : actor(std::move(shape)) {}
-  nn::Mlp actor;
+  explicit Impl(const nn::MlpShape& shape)
+      : actor(network_backend(Backend::kNative).network(shape)), tape(actor->make_tape()) {}
+  std::unique_ptr<nn::Network> actor;
   nn::Tensor3 input;  // [n, 1, obs_dim]
-  nn::MlpTape tape;
+  std::unique_ptr<nn::Tape> tape;
 };
 
 ActorPolicy::ActorPolicy(ActorWeights weights, std::string name)
@@ -27,7 +27,7 @@ ActorPolicy::ActorPolicy(ActorWeights weights, std::string name)
                                 std::to_string(w.act_dim) + ": expected all >= 1 (agents 1 when shared)");
   impl_ = std::make_unique<Impl>(
       nn::MlpShape{w.num_agents, w.obs_dim, {w.hidden.begin(), w.hidden.end()}, w.act_dim, true, {}});
-  auto& p = impl_->actor.params();
+  auto& p = impl_->actor->params();
   if (p.size() != static_cast<std::int64_t>(w.params.size()))
     throw std::invalid_argument("ActorPolicy: " + std::to_string(w.params.size()) +
                                 " parameters given, the shapes need " + std::to_string(p.size()));
@@ -50,7 +50,7 @@ void ActorPolicy::act(const AgentArray& observations, AgentArray& actions) {
   float* in = impl_->input.data.data();
   for (Eigen::Index k = 0; k < observations.size(); ++k)
     in[k] = static_cast<float>(observations.data()[k]);
-  const float* o = impl_->actor.forward(impl_->input, impl_->tape).data.data();
+  const float* o = impl_->actor->evaluate(impl_->input, *impl_->tape).data.data();
   actions.resize(n, w.act_dim);
   for (Eigen::Index k = 0; k < actions.size(); ++k) actions.data()[k] = o[k];
 }
@@ -108,47 +108,6 @@ std::vector<std::int64_t> checked_actor_widths(const ActorWeights& w, const char
                                 ": expected all sizes >= 1 (agents 1 when shared) and " + std::to_string(total) +
                                 " parameters");
   return widths;
-}
-
-void export_actor_torch(const ActorWeights& w, const std::filesystem::path& out) {
-  const std::vector<std::int64_t> widths = checked_actor_widths(w, "export_actor_torch");
-
-  // nn::Mlp's flat layout, layer by layer: weights [n, in, out] (used as x @ W), then biases
-  // [n, out]; nn.Linear keeps W^T [out, in]. Each tensor is cloned into its own storage, since
-  // the pickle writes whole storages.
-  float* p = const_cast<float*>(w.params.data());
-  c10::Dict<std::string, torch::Tensor> state;
-  std::vector<std::vector<std::pair<std::string, torch::Tensor>>> per_agent(w.num_agents);
-  std::int64_t offset = 0;
-  for (std::size_t k = 0; k + 1 < widths.size(); ++k) {
-    const std::int64_t in = widths[k], o = widths[k + 1];
-    // nn.Sequential numbers Linear k as module 2k (each is followed by its Tanh)
-    const std::string linear = "." + std::to_string(2 * k) + ".";
-    for (int a = 0; a < w.num_agents; ++a)
-      per_agent[a].emplace_back(linear + "weight", torch::from_blob(p + offset + a * in * o, {in, o})
-                                                       .t()
-                                                       .clone(at::MemoryFormat::Contiguous));
-    offset += w.num_agents * in * o;
-    for (int a = 0; a < w.num_agents; ++a)
-      per_agent[a].emplace_back(linear + "bias", torch::from_blob(p + offset + a * o, {o}).clone());
-    offset += w.num_agents * o;
-  }
-  // the order of Module.state_dict(): agent by agent, then layer by layer
-  for (int a = 0; a < w.num_agents; ++a)
-    for (auto& [suffix, t] : per_agent[a]) state.insert("agents." + std::to_string(a) + suffix, t);
-
-  c10::impl::GenericList hidden(c10::AnyType::get());
-  for (int h : w.hidden) hidden.push_back(static_cast<std::int64_t>(h));
-  c10::impl::GenericDict doc(c10::StringType::get(), c10::AnyType::get());
-  doc.insert(std::string("format"), std::string(kActorExportFormat));
-  doc.insert(std::string("num_agents"), static_cast<std::int64_t>(w.num_agents));
-  doc.insert(std::string("obs_dim"), static_cast<std::int64_t>(w.obs_dim));
-  doc.insert(std::string("act_dim"), static_cast<std::int64_t>(w.act_dim));
-  doc.insert(std::string("hidden"), hidden);
-  doc.insert(std::string("shared"), w.shared);
-  doc.insert(std::string("state_dict"), state);
-  const std::vector<char> bytes = torch::pickle_save(doc);
-  write_file_atomic(out, std::string_view(bytes.data(), bytes.size()));
 }
 
 }  // namespace spa

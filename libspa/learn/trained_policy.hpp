@@ -1,6 +1,7 @@
 #pragma once
 // A trained policy for evaluation: the actors of a checkpoint behind spa::Policy. Deterministic
-// (no exploration noise), acting under torch::InferenceMode. No torch in this header.
+// (no exploration noise), run by the native runtime whichever backend trained them: evaluation
+// needs no LibTorch. (The state-dict export is spa::learn_torch's, torch_backend.hpp.)
 
 #include <cstdint>
 #include <filesystem>
@@ -59,16 +60,7 @@ class ActorPolicy final : public Policy {
 std::unique_ptr<ActorPolicy> load_trained_policy(const std::filesystem::path& checkpoint_or_run_dir,
                                                  const MultiAgentEnv* env = nullptr);
 
-/// The format tag export_actor_torch writes; a reader that sees another one must refuse.
+/// The format tag the actor exports write (export_actor_torch, export_actor_onnx); a reader that sees another one must refuse.
 inline constexpr const char* kActorExportFormat = "spa-marl-actor/1";
-
-/// Writes the actors as a file Python's `torch.load(path)` reads (torch::pickle_save's zip
-/// format) into a dict: "format" (kActorExportFormat), "num_agents", "obs_dim", "act_dim",
-/// "hidden" (list of int), "shared" (one actor for every agent: then num_agents is 1) and "state_dict": str -> float32 tensor, the parameters of a
-/// torch.nn.ModuleList "agents" of one nn.Sequential(Linear, Tanh, ..., Linear, Tanh) per agent:
-/// "agents.{a}.{2k}.weight" [out, in] (nn.Linear's y = x W^T + b) and "agents.{a}.{2k}.bias"
-/// [out]. Written atomically. Throws std::invalid_argument when params do not match the shapes,
-/// std::runtime_error when the file cannot be written.
-void export_actor_torch(const ActorWeights& weights, const std::filesystem::path& out);
 
 }  // namespace spa

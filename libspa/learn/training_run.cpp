@@ -8,6 +8,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "learn/network_backend.hpp"
 #include "nn/cpu_isa.hpp"
 
 namespace spa {
@@ -53,7 +54,7 @@ TrainingRun::TrainingRun(const LearnerConfig& learner, const TrainConfig& train,
       // the set critic reads the neighbours' actions: the buffer keeps who they were
       buffer_(std::make_unique<ReplayBuffer>(
           learner.buffer_capacity, n_, obs_dim_, act_dim_,
-          learner.network == NetworkKind::kSet ? env.observation_spec().set_slice().members : 0)) {
+          shared_networks(learner) ? env.observation_spec().set_slice().members : 0)) {
   // three independent streams of the run seed; the subclass draws its networks from the first
   state_.explore_rng = Rng(mix64(train.seed) ^ 0x2002);
   state_.sample_rng = Rng(mix64(train.seed) ^ 0x3003);
@@ -81,6 +82,10 @@ Json TrainingRun::fingerprint() const {
   // them resumes
   if (lc_.network == NetworkKind::kMlp)
     for (const char* key : {"network", "set_encoder"}) learner_json.erase(key);
+  // the attention heads under any other network; and the backend always: it runs the same update,
+  // and a run resumes under either
+  if (lc_.network != NetworkKind::kAttention) learner_json.erase("attention_heads");
+  learner_json.erase("backend");
   // 2: the replay buffer's queue of episode-ending observations (and learner.noise_type);
   // 3: train.csv's q_mu column
   return Json{{"format", "spa-marl trainer checkpoint 3"},
@@ -94,7 +99,7 @@ Json TrainingRun::fingerprint() const {
 }
 
 void TrainingRun::start() {
-  torch::set_num_threads(tc_.threads);
+  network_backend(lc_.backend).set_threads(tc_.threads);
   if (!train_csv_) {
     std::filesystem::create_directories(dir_.metrics());
     std::filesystem::create_directories(dir_.checkpoints());
@@ -254,7 +259,7 @@ void TrainingRun::end_episode(const StepResult& r) {
 ActorWeights TrainingRun::actor_weights() const {
   const nn::Parameters& p = actor().params();
   ActorWeights w;
-  w.shared = p.groups() == 1 && lc_.network == NetworkKind::kSet;
+  w.shared = p.groups() == 1 && shared_networks(lc_);
   w.num_agents = w.shared ? 1 : n_;
   w.obs_dim = obs_dim_;
   w.act_dim = act_dim_;
@@ -304,7 +309,7 @@ void TrainingRun::numerical_fault(const std::string& what) {
 }
 
 void TrainingRun::check_parameters() {
-  for (nn::Mlp* net : networks()) {
+  for (nn::Network* net : networks()) {
     const nn::Parameters& p = net->params();
     if (!std::all_of(p.values(), p.values() + p.size(), [](float x) { return std::isfinite(x); }))
       numerical_fault("a non-finite network parameter");

@@ -25,7 +25,7 @@
 #include "learn/trained_policy.hpp"
 #include "learn/trainer_state.hpp"
 #include "learn/training_types.hpp"
-#include "nn/mlp.hpp"
+#include "nn/network.hpp"
 
 namespace spdlog {
 class logger;
@@ -60,9 +60,9 @@ class TrainingRun {
 
  protected:
   // --- the algorithm's part ---
-  virtual nn::Mlp& actor() const = 0;
+  virtual nn::Network& actor() const = 0;
   /// Every network whose parameters must stay finite.
-  virtual std::vector<nn::Mlp*> networks() const = 0;
+  virtual std::vector<nn::Network*> networks() const = 0;
   virtual void save_model(CheckpointWriter& out) const = 0;
   virtual void load_model(const CheckpointReader& in) = 0;
   /// The networks (not the optimisers) of another run's checkpoint; std::invalid_argument where

@@ -10,10 +10,6 @@
 
 namespace spa {
 
-FlatAdam::FlatAdam(std::int64_t size, AdamOptions options)
-    : options_(options), m_(static_cast<std::size_t>(size), 0.0f),
-      v_(static_cast<std::size_t>(size), 0.0f) {}
-
 namespace detail {
 
 void adam_baseline(float* params, const float* grads, float* m, float* v, std::int64_t size,

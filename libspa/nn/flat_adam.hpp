@@ -17,13 +17,22 @@ struct AdamOptions {
   double eps = 1e-8;
 };
 
-class FlatAdam {
+/// Adam over a network's flat parameters, under either runtime: its state is the same flat
+/// moments and step count (so that a checkpoint written under one runtime resumes under the
+/// other), laid out like the parameters.
+class Optimizer {
  public:
-  FlatAdam(std::int64_t size, AdamOptions options);
+  Optimizer(std::int64_t size, AdamOptions options)
+      : options_(options), m_(static_cast<std::size_t>(size), 0.0f), v_(static_cast<std::size_t>(size), 0.0f) {}
+  virtual ~Optimizer() = default;
+  Optimizer(const Optimizer&) = delete;
+  Optimizer& operator=(const Optimizer&) = delete;
 
-  /// params[k] -= lr / (1 - b1^t) * m[k] / (sqrt(v[k]) / sqrt(1 - b2^t) + eps).
-  void step(float* params, const float* grads);
+  /// One step of the network's parameters `params` from their gradients `grads` (the arrays the
+  /// optimiser was made for).
+  virtual void step(float* params, const float* grads) = 0;
 
+  const AdamOptions& options() const { return options_; }
   std::int64_t size() const { return static_cast<std::int64_t>(m_.size()); }
   std::int64_t steps() const { return steps_; }
   // checkpoint access
@@ -31,12 +40,20 @@ class FlatAdam {
   std::vector<float>& second_moment() { return v_; }
   const std::vector<float>& first_moment() const { return m_; }
   const std::vector<float>& second_moment() const { return v_; }
-  void set_steps(std::int64_t steps) { steps_ = steps; }
+  virtual void set_steps(std::int64_t steps) { steps_ = steps; }
 
- private:
+ protected:
   AdamOptions options_;
   std::vector<float> m_, v_;
   std::int64_t steps_ = 0;
+};
+
+class FlatAdam final : public Optimizer {
+ public:
+  FlatAdam(std::int64_t size, AdamOptions options) : Optimizer(size, options) {}
+
+  /// params[k] -= lr / (1 - b1^t) * m[k] / (sqrt(v[k]) / sqrt(1 - b2^t) + eps).
+  void step(float* params, const float* grads) override;
 };
 
 /// target <- target + tau (online - target), over `size` floats.

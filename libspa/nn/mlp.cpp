@@ -19,6 +19,9 @@ std::vector<Dense> build(Parameters& params, const std::string& prefix, std::int
 
 void check(const MlpShape& s) {
   const SetInput& set = s.set;
+  if (set.heads != 0)
+    throw std::invalid_argument("Mlp: a set pooled by attention (" + std::to_string(set.heads) +
+                                " heads) is a torch network; this runtime pools by mean (heads 0)");
   const bool set_ok = set.members == 0 ||
                       (set.members > 0 && set.member_in >= 1 && !set.encoder.empty() &&
                        set.presence < set.member_in && s.in >= set.members * set.member_in);
@@ -78,6 +81,12 @@ const Tensor3* backward_stack(const std::vector<Dense>& layers, Parameters& para
   return g;
 }
 
+MlpTape& mlp_tape(Tape& t) {
+  auto* tape = dynamic_cast<MlpTape*>(&t);
+  if (!tape) throw std::invalid_argument("Mlp: the tape is not an MlpTape (a tape of another network kind)");
+  return *tape;
+}
+
 }  // namespace
 
 Mlp::Mlp(MlpShape shape)
@@ -100,7 +109,8 @@ void Mlp::reset_parameters(Rng& rng) {
   }
 }
 
-const Tensor3& Mlp::forward(const Tensor3& x, MlpTape& tape) const {
+const Tensor3& Mlp::forward(const Tensor3& x, Tape& t) const {
+  MlpTape& tape = mlp_tape(t);
   if ((x.groups != shape_.groups && shape_.groups != 1) || x.cols != shape_.in)
     throw std::invalid_argument("Mlp::forward: expected [" +
                                 (shape_.groups == 1 ? std::string("groups") : std::to_string(shape_.groups)) +
@@ -130,8 +140,9 @@ const Tensor3& Mlp::forward(const Tensor3& x, MlpTape& tape) const {
   return forward_stack(layers_, params_, tape.joined, tape.out, &tape.out_pre, shape_.tanh_output);
 }
 
-const Tensor3* Mlp::backward(MlpTape& tape, const Tensor3& grad_out, bool param_grads,
+const Tensor3* Mlp::backward(Tape& t, const Tensor3& grad_out, bool param_grads,
                              bool input_grad, bool grad_is_pre) {
+  MlpTape& tape = mlp_tape(t);
   if (!tape.input || static_cast<std::int64_t>(tape.out.size()) != num_layers())
     throw std::invalid_argument("Mlp::backward: the tape holds no forward pass");
   if (!has_set())
@@ -159,6 +170,10 @@ const Tensor3* Mlp::backward(MlpTape& tape, const Tensor3& grad_out, bool param_
       set_columns(tape.grad_input, g, r, own, g_members->row(g, r * shape_.set.members), KM);
     }
   return &tape.grad_input;
+}
+
+const Tensor3& Mlp::pre_output(const Tape& t) const {
+  return mlp_tape(const_cast<Tape&>(t)).out_pre;
 }
 
 }  // namespace spa::nn

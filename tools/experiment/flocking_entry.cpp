@@ -43,10 +43,11 @@ void FlockingSections::validate() const {
 
 void FlockingSections::check_learner(const LearnerConfig& learner) const {
   // the set network pools over the observation's neighbour records
-  if (learner.network == NetworkKind::kSet && env.neighbours == 0)
+  if (shared_networks(learner) && env.neighbours == 0)
     throw std::invalid_argument(
-        "invalid learner.network = set with env.neighbours = 0: the set network reads each "
-        "agent's k nearest neighbours; set env.neighbours = k (e.g. env.neighbours=6)");
+        std::string("invalid learner.network = ") + network_kind_name(learner.network) +
+        " with env.neighbours = 0: the " + network_kind_name(learner.network) +
+        " network reads each agent's k nearest neighbours; set env.neighbours = k (e.g. env.neighbours=6)");
 }
 
 void FlockingSections::resolve() {

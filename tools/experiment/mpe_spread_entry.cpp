@@ -39,10 +39,12 @@ struct MpeSpreadSections final : EnvSections {
     if (env.num_landmarks && *env.num_landmarks == env.num_agents) env.num_landmarks.reset();
   }
   void check_learner(const LearnerConfig& learner) const override {
-    if (learner.network == NetworkKind::kSet && !(env.others_as_set && env.num_agent_neighbors > 0))
+    if (shared_networks(learner) && !(env.others_as_set && env.num_agent_neighbors > 0))
       throw std::invalid_argument(
-          "invalid learner.network = set with env.others_as_set = false or env.num_agent_neighbors = 0: the set "
-          "network reads each agent's k nearest others as a set; set env.num_agent_neighbors = k and "
+          std::string("invalid learner.network = ") + network_kind_name(learner.network) +
+          " with env.others_as_set = false or env.num_agent_neighbors = 0: the " +
+          network_kind_name(learner.network) +
+          " network reads each agent's k nearest others as a set; set env.num_agent_neighbors = k and "
           "env.others_as_set = true");
   }
   std::vector<FieldRow> field_rows() const override {

@@ -15,6 +15,9 @@
 #include "core/version.hpp"
 #include "interrupt.hpp"
 #include "spa-cli/cli.hpp"
+#ifdef SPA_HAVE_TORCH
+#include "learn_torch/torch_backend.hpp"
+#endif
 
 namespace {
 
@@ -60,6 +63,9 @@ int spa::cli::run(int argc, char** argv) {
   console->set_pattern("[%H:%M:%S] [%^%l%$] %v");
   spdlog::set_default_logger(console);
   spdlog::cfg::load_env_levels();
+#ifdef SPA_HAVE_TORCH
+  spa::register_torch_backend();  // learner.backend = torch
+#endif
 
   CLI::App app{"spa-cli: SPA-MARL flocking control and other tasks — train, evaluate, render, sweep, plot, "
                "report, export, config"};

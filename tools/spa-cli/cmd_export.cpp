@@ -16,6 +16,9 @@
 #include "learn/onnx_export.hpp"
 #include "learn/trained_policy.hpp"
 #endif
+#ifdef SPA_HAVE_TORCH
+#include "learn_torch/torch_backend.hpp"
+#endif
 #include "sweep.hpp"
 
 namespace spa::cli {
@@ -65,6 +68,11 @@ void export_actor(const ExportOptions& opt) {
   // the run's env checks the checkpoint's shapes, as evaluate does
   const ExperimentConfig config = experiment_from_json(read_json_file(RunDir(run).config()));
 #ifdef SPA_HAVE_LEARN
+#ifndef SPA_HAVE_TORCH
+  if (opt.format != "onnx")
+    throw std::invalid_argument("--format " + opt.format + ": this spa-cli was built without LibTorch "
+                                "(SPA_WITH_TORCH=OFF), which writes torch.load's format; expected --format onnx");
+#endif
   const auto env = make_env(config);
   const fs::path checkpoint = checkpoint_path(opt.source);
   const auto policy = load_trained_policy(checkpoint, env.get());
@@ -88,7 +96,9 @@ void export_actor(const ExportOptions& opt) {
                                                                      : checkpoint).filename().string()}},
                       opt.out);
   } else {
+#ifdef SPA_HAVE_TORCH
     export_actor_torch(w, opt.out);
+#endif
   }
   std::string hidden;
   for (int h : w.hidden) hidden += (hidden.empty() ? "" : ",") + std::to_string(h);

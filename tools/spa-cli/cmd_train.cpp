@@ -263,6 +263,7 @@ std::vector<Member> fresh_members(const TrainOptions& opt) {
     }
     Member m;
     m.cfg = load_experiment(flags);
+    network_backend(m.cfg.learner.backend);  // one this build has: refused before anything is written
     if (!opt.init_from.empty()) check_init_from(m.cfg, init_from_for(opt.init_from, m.cfg.train.seed));
     const std::string s = std::to_string(m.cfg.train.seed);
     std::string name;
@@ -298,7 +299,12 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
   if (!opt.config.preset.empty()) refused.push_back("--preset");
   if (!opt.config.config_file.empty()) refused.push_back("--config");
   if (!opt.config.env_config_file.empty()) refused.push_back("--env-config");
-  if (!opt.config.overrides.empty()) refused.push_back("--set");
+  // the runtime may change: both run the same update from the same checkpoint
+  std::string backend;
+  for (const auto& o : opt.config.overrides) {
+    if (o.rfind("learner.backend=", 0) == 0) backend = o.substr(std::string("learner.backend=").size());
+    else refused.push_back("--set " + o);
+  }
   if (!opt.seed.empty()) refused.push_back("--seed");
   if (!opt.seeds.empty()) refused.push_back("--seeds");
   if (!opt.init_from.empty()) refused.push_back("--init-from");
@@ -308,7 +314,8 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
   if (!refused.empty())
     throw std::invalid_argument("--resume continues a run with its own config.json; " + join(refused, ", ") +
                                 (refused.size() == 1 ? " is" : " are") +
-                                " not allowed with it (only --episodes, --env-steps and --threads may change)");
+                                " not allowed with it (only --episodes, --env-steps, --threads and "
+                                "--set learner.backend=native|torch may change)");
   std::vector<fs::path> dirs = {dir};
   if (fs::exists(RunDir(dir).pack())) {
     // a pack is resumed whole, from any of its members
@@ -352,7 +359,15 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
     if (opt.episodes_flag->count() > 0) m.cfg.train.episodes = opt.episodes;
     if (opt.env_steps_flag->count() > 0) m.cfg.train.env_steps = opt.env_steps;
     if (opt.threads_flag->count() > 0) m.cfg.train.threads = opt.threads;
+    if (!backend.empty()) {
+      Json learner;
+      to_json(learner, m.cfg.learner);
+      learner["backend"] = backend;
+      from_json(learner, m.cfg.learner);
+      m.cfg.learner.validate();
+    }
     m.cfg.train.validate();
+    network_backend(m.cfg.learner.backend);  // one this build has: refused before anything is touched
     members.push_back(std::move(m));
   }
   return members;

@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 
 void no_learner(const std::string& what) {
   throw std::invalid_argument(what + " needs the learners, and this spa-cli was built without them "
-                              "(SPA_BUILD_LEARN=OFF: no LibTorch); evaluate --policy, render --policy, "
+                              "(SPA_BUILD_LEARN=OFF); evaluate --policy, render --policy, "
                               "config, plot, sweep --aggregate-only and export --marl-eval work here");
 }
 
