@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "learn/behaviour_cloning.hpp"
+#include "learn_torch/torch_backend.hpp"
 #include "learn_test_support.hpp"
 #include "nn_torch.hpp"
 
@@ -88,4 +89,35 @@ TEST_CASE("behaviour cloning: under the set network one actor fits every agent's
   const std::vector<std::int64_t> idx3 = {0, 3, 5, 7, 0, 3, 5, 7, 0, 3, 5, 7}, idx1 = {0, 3, 5, 7};
   for (int step = 0; step < 3; ++step) CHECK(set_bc.update(three, idx3) == Approx(single.update(one, idx1)));
   CHECK(torch::allclose(spa::test::values(set_bc.actor()), spa::test::values(single.actor()), 1e-5, 1e-6));
+}
+
+TEST_CASE("behaviour cloning: the native and the torch backend agree over 20 updates", "[behaviour_cloning][torch]") {
+  spa::register_torch_backend();
+  const int n = 3, O = 4, A = 2;
+  spa::ReplayBuffer buffer(64, n, O, A);
+  spa::Rng data(6);
+  for (int t = 0; t < 64; ++t) {
+    spa::AgentArray o(n, O), a(n, A);
+    for (Eigen::Index e = 0; e < o.size(); ++e) o.data()[e] = data.uniform(-1, 1);
+    for (Eigen::Index e = 0; e < a.size(); ++e) a.data()[e] = data.uniform(-1, 1);
+    buffer.add(o, a, Eigen::ArrayXd::Zero(n), o, a, a, false, false);
+  }
+  for (auto network : {spa::NetworkKind::kMlp, spa::NetworkKind::kSet}) {
+    spa::LearnerConfig cfg;
+    spa::apply_algo_preset("bc", cfg);
+    cfg.network = network;
+    cfg.angle_component = 1;
+    cfg.actor_hidden = {16, 16};
+    cfg.batch_size = 8;
+    cfg.warmup_transitions = 8;
+    cfg.buffer_capacity = 64;
+    spa::Rng init_native(1), init_torch(1), sample_native(2), sample_torch(2);
+    spa::BehaviourCloning native(cfg, n, O, A, init_native);
+    cfg.backend = spa::Backend::kTorch;
+    spa::BehaviourCloning torch_bc(cfg, n, O, A, init_torch);
+    for (int step = 0; step < 20; ++step)
+      CHECK(torch_bc.update(buffer, sample_torch) == Approx(native.update(buffer, sample_native)).epsilon(1e-5));
+    const auto a = spa::test::values(native.actor()), b = spa::test::values(torch_bc.actor());
+    CHECK(((a - b).norm() / a.norm()).item<double>() < 1e-5);
+  }
 }
