@@ -8,6 +8,10 @@ if(SPA_HAVE_PYTHON)
   if(TARGET spa-cli AND SPA_BUILD_LEARN)
     list(APPEND env "SPA_CLI=$<TARGET_FILE:spa-cli>")
   endif()
+  # a spa-cli without LibTorch (SPA_WITH_TORCH=OFF) trains, but writes no state dict
+  if(SPA_HAVE_TORCH)
+    list(APPEND env "SPA_CLI_HAS_TORCH=1")
+  endif()
   if(SPA_SANITIZE)
     # the interpreter is not instrumented: the sanitizer runtime must be loaded first, with
     # libstdc++ beside it (else ASan cannot find the __cxa_throw it intercepts, and every C++

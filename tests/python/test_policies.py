@@ -110,6 +110,8 @@ def test_trained_policy_as_torch_module(trained_run):
 
 
 def test_spa_cli_export_loads_as_the_same_module(cli, tmp_path, trained_run):
+    if os.environ.get("SPA_CLI_HAS_TORCH") != "1":
+        pytest.skip("this spa-cli has no LibTorch (SPA_WITH_TORCH=OFF): it writes no torch.load file")
     pytest.importorskip("torch", reason="Python PyTorch (python3-torch) is not installed")
     import torch
     from spa_marl.torch_actor import FlockActor
