@@ -17,7 +17,9 @@ METRICS = ["success_rate", "collision_rate", "crossing_rate", "reward", "flock_d
            "time_steps", "force"]
 COLOURS = {"apf": "#555555", "apf-k0": "#555555", "apf-k4": "#9467bd", "spa-marl": "#d62728",
            "maddpg": "#1f77b4",
-           "spa-matd3": "#ff7f0e", "matd3": "#2ca02c"}
+           "spa-matd3": "#ff7f0e", "matd3": "#2ca02c",
+           # the attention critic beside the set network (docs/scaling.md, "The attention critic")
+           "attention": "#17becf", "set10k": "#e377c2", "set30k": "#d62728"}
 
 
 def read_sweeps(pairs):
