@@ -37,6 +37,8 @@ if(SPA_HAVE_TORCH)
   target_precompile_headers(scaling_benchmark REUSE_FROM spa_learn_torch)
   target_compile_options(scaling_benchmark PRIVATE -fPIC)
 
+endif()
+if(SPA_BUILD_LEARN)
   # --- issue 35: the cost of a swarm, n = 12 to 192 (torch-free: the learners run on spa::nn) ---
   add_executable(swarm_benchmark swarm_benchmark.cpp)
   target_link_libraries(swarm_benchmark PRIVATE spa::learn spa::env spa::apf spa_options)

@@ -236,7 +236,9 @@ case "$case_name" in
     expect 2 "learner.network.*set learner.backend = torch" "$cli" train --algo spa-marl --episodes 3 \
       --runs-dir runs --name t --set learner.network=attention --set env.neighbours=4
     expect 2 "built without LibTorch" "$cli" export --run runs/nat --out a.pt
-    [ ! -e runs/t ] && [ ! -e a.pt ] || fail "a refused command wrote something"
+    expect 2 "learner.backend = torch: this build has no LibTorch" "$cli" sweep --algos spa-marl --seeds 0 \
+      --episodes 3 --out sw --set learner.backend=torch
+    [ ! -e runs/t ] && [ ! -e a.pt ] && [ ! -e sw ] || fail "a refused command wrote something"
     ;;
   bad_policy)
     expect 2 "policy" "$cli" evaluate --policy dqn --out o

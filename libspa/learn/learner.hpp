@@ -27,8 +27,8 @@
 #include "learn/learn_config.hpp"
 #include "learn/mini_batch.hpp"
 #include "learn/replay_buffer.hpp"
-#include "nn/flat_adam.hpp"
 #include "learn/network_backend.hpp"
+#include "nn/flat_adam.hpp"
 #include "nn/network.hpp"
 
 namespace spa {

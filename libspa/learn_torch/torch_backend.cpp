@@ -40,9 +40,25 @@ void to_host(const torch::Tensor& t, nn::Tensor3& host) {
   std::memcpy(host.data.data(), c.data_ptr<float>(), sizeof(float) * static_cast<std::size_t>(host.size()));
 }
 
+// the shapes a torch network can be made of (nn::Mlp checks its own): std::invalid_argument
+const nn::MlpShape& checked(const nn::MlpShape& s) {
+  const nn::SetInput& set = s.set;
+  const bool set_ok = set.members == 0 ||
+                      (set.members > 0 && set.member_in >= 1 && !set.encoder.empty() && set.presence < set.member_in &&
+                       s.in >= set.members * set.member_in &&
+                       (set.heads == 0 || (s.in > set.members * set.member_in && set.encoder.back() % set.heads == 0)));
+  if (s.groups < 1 || s.in < 1 || s.out < 1 || set.heads < 0 || !set_ok)
+    throw std::invalid_argument("torch network: groups, in and out must be >= 1, a set input must fit the row and "
+                                "attention heads divide its encoding; got groups " + std::to_string(s.groups) +
+                                ", in " + std::to_string(s.in) + ", out " + std::to_string(s.out) + ", set of " +
+                                std::to_string(set.members) + " x " + std::to_string(set.member_in) + ", heads " +
+                                std::to_string(set.heads));
+  return s;
+}
+
 class TorchNetwork final : public nn::Network {
  public:
-  explicit TorchNetwork(nn::MlpShape shape) : shape_(std::move(shape)), params_(shape_.groups) {
+  explicit TorchNetwork(const nn::MlpShape& shape) : shape_(checked(shape)), params_(shape_.groups) {
     // the tensors first (the views are taken once the flat arrays have their final size)
     for (const auto& spec : torch_nn::layer_specs(shape_)) dense_.emplace_back(params_, spec.name, spec.in, spec.out);
     if (shape_.set.members == 0)
@@ -57,6 +73,10 @@ class TorchNetwork final : public nn::Network {
       parameters_.push_back(p);
     }
   }
+
+  // the modules view this network's own arrays: a copy would share them
+  TorchNetwork(const TorchNetwork&) = delete;
+  TorchNetwork& operator=(const TorchNetwork&) = delete;
 
   std::unique_ptr<Network> clone() const override {
     auto copy = std::make_unique<TorchNetwork>(shape_);
@@ -82,6 +102,11 @@ class TorchNetwork final : public nn::Network {
     if (!param_grads && !input_grad) return nullptr;
     const torch::Tensor& y = grad_is_pre ? tape.pre : tape.out;
     const std::int64_t G = y.size(0), R = y.size(1), rows = grad_out.rows;
+    if (grad_out.groups != G || rows > R || grad_out.cols != y.size(2))
+      throw std::invalid_argument("torch network: backward of [" + std::to_string(grad_out.groups) + ", " +
+                                  std::to_string(rows) + ", " + std::to_string(grad_out.cols) +
+                                  "] after a forward of [" + std::to_string(G) + ", " + std::to_string(R) + ", " +
+                                  std::to_string(y.size(2)) + "]");
     // the rows beyond grad_out's have no loss: a zero gradient
     torch::Tensor g = torch::from_blob(const_cast<float*>(grad_out.data.data()), {grad_out.groups, rows, grad_out.cols});
     if (rows < R) g = torch::cat({g, torch::zeros({G, R - rows, y.size(2)})}, 1);
@@ -163,6 +188,12 @@ class TorchAdam final : public Optimizer {
     torch::NoGradGuard no_grad;
     adam_.step();
     ++steps_;
+    // Adam must have stepped the moments this Optimizer owns (a checkpoint writes them), not a
+    // state of its own under another key
+    if (steps_ == 1 && (adam_.state().size() != 1 || static_cast<torch::optim::AdamParamState&>(
+                                                         *adam_.state().begin()->second).exp_avg().data_ptr() != m_.data()))
+      throw std::runtime_error("torch::optim::Adam keeps its state under another key than LibTorch 1.13's: "
+                               "this LibTorch is not supported by the torch backend");
   }
   void set_steps(std::int64_t steps) override {
     steps_ = steps;

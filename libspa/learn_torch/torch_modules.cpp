@@ -134,8 +134,8 @@ torch::Tensor AttentionNet::forward(const torch::Tensor& x) {
   const torch::Tensor scores = ((q * k).sum(4) / std::sqrt(static_cast<double>(d)))
                                    .masked_fill(present.logical_not(), -1e9);  // [G, R, K, H]
   // absent records weigh nothing, and a row with none present sums to zero
-  last_weights = torch::softmax(scores, 2) * set.mask;
-  const torch::Tensor summary = (last_weights.unsqueeze(4) * v).sum(2).reshape({G, R, E});
+  const torch::Tensor weights = torch::softmax(scores, 2) * set.mask;
+  const torch::Tensor summary = (weights.unsqueeze(4) * v).sum(2).reshape({G, R, E});
   return mlp->forward(torch::cat({set.own, summary}, 2));
 }
 

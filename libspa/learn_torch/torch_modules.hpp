@@ -83,8 +83,6 @@ struct SetNet : NetworkModule {
 struct AttentionNet : NetworkModule {
   AttentionNet(nn::Parameters& params, const nn::MlpShape& shape);
   torch::Tensor forward(const torch::Tensor& x) override;
-  /// The last forward's attention weights [G, R, K, H] (absent records 0), for tests.
-  torch::Tensor last_weights;
   nn::MlpShape shape;
   TanhStack encoder{nullptr}, own_encoder{nullptr}, mlp{nullptr};
   GroupedLinear query{nullptr}, key{nullptr}, value{nullptr};

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "core/rng.hpp"
 #include "nn/parameters.hpp"

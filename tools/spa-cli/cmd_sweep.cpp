@@ -15,6 +15,9 @@
 #include "core/run_dir.hpp"
 #include "core/run_paths.hpp"
 #include "learn/learn_config.hpp"
+#ifdef SPA_HAVE_LEARN
+#include "learn/network_backend.hpp"
+#endif
 #include "sweep.hpp"
 
 namespace spa::cli {
@@ -102,7 +105,12 @@ SweepManifest manifest_from_options(const SweepOptions& opt) {
 /// Every child's flags, resolved once here so that a bad key or value is a usage error before
 /// anything is written, not a failure of each child.
 void validate_children(const SweepManifest& m, int threads) {
-  for (const auto& member : sweep_members(m)) member_config(m, member, threads);
+  for (const auto& member : sweep_members(m)) {
+    [[maybe_unused]] const ExperimentConfig cfg = member_config(m, member, threads);
+#ifdef SPA_HAVE_LEARN
+    network_backend(cfg.learner.backend);  // one this build has, as train checks
+#endif
+  }
   ConfigFlags apf = m.config;
   apf.overrides.push_back("eval.episodes=" + std::to_string(m.eval_episodes));
   load_experiment(apf);

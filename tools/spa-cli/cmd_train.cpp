@@ -360,11 +360,16 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
     if (opt.env_steps_flag->count() > 0) m.cfg.train.env_steps = opt.env_steps;
     if (opt.threads_flag->count() > 0) m.cfg.train.threads = opt.threads;
     if (!backend.empty()) {
+      const Backend was = m.cfg.learner.backend;
       Json learner;
       to_json(learner, m.cfg.learner);
       learner["backend"] = backend;
       from_json(learner, m.cfg.learner);
       m.cfg.learner.validate();
+      // config.json keeps how the run was made; the log says where it went on
+      if (m.cfg.learner.backend != was)
+        spdlog::info("{}: resumed under learner.backend = {} (config.json: {})", d.filename().string(),
+                     backend_name(m.cfg.learner.backend), backend_name(was));
     }
     m.cfg.train.validate();
     network_backend(m.cfg.learner.backend);  // one this build has: refused before anything is touched
