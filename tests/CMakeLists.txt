@@ -52,5 +52,19 @@ if(SPA_HAVE_TORCH)
   include(${CMAKE_CURRENT_SOURCE_DIR}/learn_tests.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/sweep_tests.cmake)
+elseif(SPA_BUILD_LEARN)
+  # the learners without LibTorch (the sanitizer build): the test files of learn_test that need
+  # no torch, so the native learner, its buffer, checkpoints and trainer run under the sanitizers
+  spa_add_test(NAME learn_native_test
+    SOURCES
+      learn_config_test.cpp
+      replay_buffer_test.cpp
+      checkpoint_file_test.cpp
+      action_box_test.cpp
+      onnx_export_test.cpp
+      trainer_state_test.cpp
+      trainer_test.cpp
+      learning_test.cpp
+    LIBS spa::learn)
 endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/python_tests.cmake)
