@@ -55,6 +55,8 @@ if(SPA_HAVE_TORCH)
 elseif(SPA_BUILD_LEARN)
   # the learners without LibTorch (the sanitizer build): the test files of learn_test that need
   # no torch, so the native learner, its buffer, checkpoints and trainer run under the sanitizers
+  # (not learning_test: a learning budget, not a memory check, a minute under ASan; learn_test
+  # runs it)
   spa_add_test(NAME learn_native_test
     SOURCES
       learn_config_test.cpp
@@ -64,7 +66,6 @@ elseif(SPA_BUILD_LEARN)
       onnx_export_test.cpp
       trainer_state_test.cpp
       trainer_test.cpp
-      learning_test.cpp
     LIBS spa::learn)
 endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/python_tests.cmake)

@@ -27,7 +27,13 @@ if(SPA_HAVE_PYTHON)
              COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/run_pytest.py
                      ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${name}.py
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
-    set_tests_properties(python_${name} PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "${env}")
+    set(test_env "${env}")
+    if(SPA_SANITIZE AND name STREQUAL "readme")
+      # the README's example trains 2 000 episodes: a minute under ASan for no memory check the
+      # other cases lack; the build without the sanitizers runs it
+      list(FILTER test_env EXCLUDE REGEX "^SPA_CLI=")
+    endif()
+    set_tests_properties(python_${name} PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "${test_env}")
   endforeach()
   if(NOT SPA_SANITIZE)
     add_test(NAME python_install
