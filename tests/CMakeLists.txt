@@ -60,6 +60,8 @@ elseif(SPA_BUILD_LEARN)
   spa_add_test(NAME learn_native_test
     SOURCES
       learn_config_test.cpp
+      algorithm_registry_test.cpp
+      ppo_rollout_test.cpp
       replay_buffer_test.cpp
       checkpoint_file_test.cpp
       action_box_test.cpp

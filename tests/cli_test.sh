@@ -149,7 +149,7 @@ case "$case_name" in
     expect 2 "learner.actor.layer0.weight" "$cli" train --algo spa-marl --episodes 5 --name bad \
       --runs-dir runs --set env.num_agents=6 --set env.neighbours=3 --set learner.network=set \
       --init-from runs/whole
-    expect 2 "do not depend on env.num_agents" "$cli" train --algo maddpg --episodes 5 --name bad \
+    expect 2 "do not depend on the number of agents" "$cli" train --algo maddpg --episodes 5 --name bad \
       --runs-dir runs --set env.num_agents=6 --init-from runs/whole
     expect 2 "no checkpoint" "$cli" train --algo spa-marl --name bad --runs-dir runs --init-from runs/none
     expect 2 "env.neighbours" "$cli" train --algo spa-marl --name bad --runs-dir runs --set learner.network=set
@@ -320,9 +320,12 @@ case "$case_name" in
   train_*)
     # every --algo trains from the built-in defaults (budget cut down) and its run evaluates
     algo="${case_name#train_}"
+    small=(--set learner.warmup_transitions=100 --set train.bc_episodes=4 --set train.bc_iterations=300
+           --set train.bc_eval_every=100)
+    # the PPO family: short rollouts of a few envs, so that 6 episodes take several updates
+    case "$algo" in mappo|ippo) small=(--set ppo.num_envs=2 --set ppo.rollout_steps=40) ;; esac
     expect 0 "done" "$cli" train --algo "$algo" --episodes 6 --name r --runs-dir runs \
-      --set learner.warmup_transitions=100 --set train.eval_every=3 --set train.eval_episodes=4 \
-      --set train.bc_episodes=4 --set train.bc_iterations=300 --set train.bc_eval_every=100
+      --set train.eval_every=3 --set train.eval_episodes=4 "${small[@]}"
     for f in config.json command.txt log.txt metrics/train.csv metrics/eval.csv \
              checkpoints/latest.ckpt results.json; do
       [ -s "runs/r/$f" ] || fail "runs/r/$f missing or empty"
@@ -334,6 +337,51 @@ case "$case_name" in
     [ -s runs/r/eval/metrics.json ] || fail "no RUN/eval/metrics.json"
     expect 0 "wrote" "$cli" render --run runs/r --seed 1 --out ep.svg
     ;;
+  ppo)
+    # MAPPO and IPPO on both envs: train (the registry's columns), evaluate, resume to the same
+    # bytes, export ONNX; the set network; the refusals, each with nothing written
+    ppo=(--set ppo.num_envs=8 --set ppo.rollout_steps=25 --set ppo.epochs=2 --set train.eval_every=20
+         --set train.eval_episodes=5)
+    expect 0 "coverage_rate" "$cli" train --env mpe-spread --algo mappo --env-steps 1000 --seed 1 --name m \
+      --runs-dir runs "${ppo[@]}"
+    head -1 runs/m/metrics/train.csv | grep -q "policy_loss,value_loss,entropy,approx_kl" || fail "train.csv lacks PPO's columns"
+    grep -q '"num_envs": 8' runs/m/config.json || fail "config.json lacks the ppo section"
+    expect 0 "coverage_rate" "$cli" train --resume runs/m --env-steps 2000
+    expect 0 "coverage_rate" "$cli" train --env mpe-spread --algo mappo --env-steps 2000 --seed 1 --name m2 \
+      --runs-dir runs "${ppo[@]}"
+    cmp runs/m/metrics/train.csv runs/m2/metrics/train.csv || fail "resumed and uninterrupted PPO runs differ"
+    cmp runs/m/checkpoints/latest.ckpt runs/m2/checkpoints/latest.ckpt || fail "their checkpoints differ"
+    expect 0 "coverage_rate" "$cli" evaluate --run runs/m --episodes 10 --out ev
+    expect 0 "wrote" "$cli" export --run runs/m --format onnx --out m.onnx
+    expect 0 "success_rate" "$cli" train --algo ippo --env-steps 2000 --seed 2 --name i --runs-dir runs "${ppo[@]}"
+    expect 0 "success_rate" "$cli" train --algo mappo --env-steps 2000 --seed 2 --name s --runs-dir runs "${ppo[@]}" \
+      --set env.num_agents=6 --set env.neighbours=3 --set learner.network=set
+    expect 0 "success_rate" "$cli" evaluate --run runs/s --episodes 5 --set env.num_agents=9 --out ev9
+    # a field the algorithm does not read, set explicitly: one warning line naming it
+    expect 0 "mappo does not read learner.tau, train.prior" "$cli" train --algo mappo --env-steps 400 --name w \
+      --runs-dir runs "${ppo[@]}" --set learner.tau=0.01 --set train.prior=boids
+    expect 0 "maddpg does not read ppo.epochs" "$cli" train --algo maddpg --episodes 2 --name w2 --runs-dir runs \
+      --set ppo.epochs=3 --set train.eval_every=0
+    # refusals
+    expect 2 "invalid learner.algo = \"ppo\": expected one of maddpg.*mappo \| ippo" "$cli" train --algo ppo \
+      --episodes 3 --runs-dir runs --name bad
+    expect 2 "ppo.minibatches = 7: expected a divisor of ppo.num_envs x ppo.rollout_steps = 200" "$cli" train \
+      --algo mappo --runs-dir runs --name bad "${ppo[@]}" --set ppo.minibatches=7
+    expect 2 "invalid ppo.gae_lambda = -0.5" "$cli" train --algo ippo --runs-dir runs --name bad --set ppo.gae_lambda=-0.5
+    expect 2 "invalid ppo.clip = 0" "$cli" train --algo ippo --runs-dir runs --name bad --set ppo.clip=0
+    expect 2 "ppo.lr_decay.*--env-steps" "$cli" train --algo mappo --runs-dir runs --name bad --set ppo.lr_decay=true
+    expect 2 "learner.algo = ippo \(the ppo family\), and maddpg of the ddpg family starts only" "$cli" train --algo maddpg \
+      --episodes 3 --runs-dir runs --name bad --init-from runs/i
+    [ ! -e runs/bad ] || fail "a refused run left a directory"
+    before="$(md5sum < runs/i/metrics/train.csv)"
+    expect 2 "--set ppo.epochs" "$cli" train --resume runs/i --set ppo.epochs=3
+    [ "$(md5sum < runs/i/metrics/train.csv)" = "$before" ] || fail "a refused resume wrote"
+    # in a sweep and its report beside a DDPG algorithm
+    expect 0 "done" "$cli" sweep --env mpe-spread --algos ippo,maddpg --seeds 0 --episodes 64 --eval-episodes 10 \
+      --out sw "${ppo[@]}" --set learner.warmup_transitions=100
+    [ -s sw/runs/ippo-s0/results.json ] || fail "the sweep did not train ippo"
+    expect 0 "wrote" "$cli" report sw --out rep
+    grep -q "ippo" rep/index.html || fail "the report lacks ippo" ;;
   resume_flags)
     # --resume says what it cannot do: a finished run, a smaller budget, flags it cannot honour
     small=(--set learner.warmup_transitions=100 --set train.eval_every=10 --set train.eval_episodes=4)

@@ -3,7 +3,7 @@
 set(SPA_CLI_CASES
   priors more_agents neighbours_budget set_network plot mpe_spread_train resume_flags
   pack_train matd3_resume train_maddpg train_spa-marl train_spa-marl-actor train_spa-marl-critic
-  train_naive-spa train_matd3 train_spa-matd3 train_bc torch_backend attention)
+  train_naive-spa train_matd3 train_spa-matd3 train_bc train_mappo train_ippo ppo torch_backend attention)
 foreach(case ${SPA_CLI_CASES})
   add_test(NAME cli_${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:spa-cli> ${case})

@@ -5,6 +5,7 @@
 spa_add_test(NAME learn_test
   SOURCES
     learn_config_test.cpp
+    algorithm_registry_test.cpp
     replay_buffer_test.cpp
     checkpoint_file_test.cpp
     flat_adam_test.cpp
@@ -12,6 +13,9 @@ spa_add_test(NAME learn_test
     mlp_test.cpp
     learner_test.cpp
     reference_update.cpp
+    ppo_rollout_test.cpp
+    ppo_learner_test.cpp
+    reference_ppo_update.cpp
     network_backend_test.cpp
     torch_modules_test.cpp
     torch_backend_test.cpp

@@ -725,3 +725,102 @@ TEST_CASE("trainer: train.env_steps ends training with the episode that reaches 
   tc.env_steps = -1;
   CHECK_THROWS_WITH(tc.validate(), Catch::Contains("train.env_steps"));
 }
+
+// --- the PPO family: rollouts of B envs, checkpoints between them ---------------------------
+
+namespace {
+
+spa::PpoConfig tiny_ppo() {
+  spa::PpoConfig p;
+  p.num_envs = 3;
+  p.rollout_steps = 8;
+  p.epochs = 2;
+  p.minibatches = 2;
+  p.actor_hidden = {16};
+  p.critic_hidden = {16};
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("trainer: mappo and ippo run, write their columns, and resume to the same bytes", "[trainer][ppo]") {
+  spa::test::PointFlockEnv env;
+  spa::test::SteerToTarget mu;
+  for (const char* algo : {"mappo", "ippo"}) {
+    INFO(algo);
+    const auto lc = tiny_learner(algo);
+    const auto straight = fresh_dir(std::string("ppo_straight_") + algo);
+    const auto r = spa::Trainer(lc, tiny_train(16), env, mu, straight, tiny_ppo()).run();
+    CHECK(r.status == spa::TrainStatus::kCompleted);
+    CHECK(r.episodes >= 16);
+    CHECK(r.updates >= 1);
+    CHECK(r.env_steps == r.updates * 3 * 8);  // whole rollouts only
+    const auto header = slurp(straight / "metrics" / "train.csv").substr(0, 200);
+    CHECK_THAT(header, Catch::Contains("return_2,updates,policy_loss,value_loss,entropy,approx_kl,clip_fraction,"
+                                       "explained_variance,log_std_mean,log_std_max"));
+    CHECK(lines(straight / "metrics" / "train.csv") == r.episodes + 1);
+    // stopped at 8 episodes, resumed to 16: the same files
+    const auto split = fresh_dir(std::string("ppo_split_") + algo);
+    spa::Trainer(lc, tiny_train(8), env, mu, split, tiny_ppo()).run();
+    {
+      spa::Trainer resumed(lc, tiny_train(16), env, mu, split, tiny_ppo());
+      resumed.resume(split);
+      resumed.run();
+    }
+    check_same_outputs(straight, split);
+  }
+}
+
+TEST_CASE("trainer: a stop mid-rollout ends the rollout, checkpoints, and resuming is exact", "[trainer][ppo]") {
+  spa::test::SteerToTarget mu;
+  spa::test::PointFlockEnv env;
+  const auto lc = tiny_learner("mappo");
+  const auto straight = fresh_dir("ppo_stop_straight");
+  spa::Trainer(lc, tiny_train(12), env, mu, straight, tiny_ppo()).run();
+  std::atomic<bool> stop{false};
+  StopAtStep stopping(&stop, 13);  // in the second rollout of the first env
+  const auto dir = fresh_dir("ppo_stop_split");
+  const auto r = spa::Trainer(lc, tiny_train(12), stopping, mu, dir, tiny_ppo()).run({}, &stop);
+  CHECK(r.status == spa::TrainStatus::kInterrupted);
+  CHECK(r.env_steps == 2 * 3 * 8);  // the rollout in progress was finished, and its update made
+  spa::Trainer resumed(lc, tiny_train(12), env, mu, dir, tiny_ppo());
+  resumed.resume(dir);
+  CHECK(resumed.run().status == spa::TrainStatus::kCompleted);
+  check_same_outputs(straight, dir);
+}
+
+TEST_CASE("trainer: the same seed gives the same PPO run whatever the thread count", "[trainer][ppo]") {
+  spa::test::PointFlockEnv env;
+  spa::test::SteerToTarget mu;
+  const auto lc = tiny_learner("ippo");
+  auto one = tiny_train(10), two = tiny_train(10);
+  two.threads = 2;
+  const auto a = fresh_dir("ppo_threads_1"), b = fresh_dir("ppo_threads_2");
+  spa::Trainer(lc, one, env, mu, a, tiny_ppo()).run();
+  spa::Trainer(lc, two, env, mu, b, tiny_ppo()).run();
+  CHECK(slurp(a / "metrics" / "train.csv") == slurp(b / "metrics" / "train.csv"));
+  CHECK(slurp(a / "metrics" / "eval.csv") == slurp(b / "metrics" / "eval.csv"));
+}
+
+TEST_CASE("trainer: another family's checkpoint is refused by resume and --init-from", "[trainer][ppo]") {
+  spa::test::PointFlockEnv env;
+  spa::test::SteerToTarget mu;
+  const auto ddpg = fresh_dir("family_ddpg"), ppo = fresh_dir("family_ppo");
+  spa::Trainer(tiny_learner("maddpg"), tiny_train(3), env, mu, ddpg).run();
+  spa::Trainer(tiny_learner("mappo"), tiny_train(3), env, mu, ppo, tiny_ppo()).run();
+  spa::Trainer t(tiny_learner("mappo"), tiny_train(6), env, mu, ppo, tiny_ppo());
+  CHECK_THROWS_WITH(t.resume(ddpg), Catch::Contains("learner.algo = maddpg (the ddpg family)") &&
+                                        Catch::Contains("mappo (the ppo family)"));
+  spa::Trainer u(tiny_learner("maddpg"), tiny_train(6), env, mu, ddpg);
+  CHECK_THROWS_WITH(u.resume(ppo), Catch::Contains("the ppo family"));
+  const spa::LearnerConfig lc = tiny_learner("mappo");
+  const spa::TrainConfig tc = tiny_train(3);
+  const spa::PpoConfig pc = tiny_ppo();
+  CHECK_THROWS_WITH(spa::check_init_from({lc, tc, pc, env, mu}, ddpg / "checkpoints" / "latest.ckpt"),
+                    Catch::Contains("maddpg (the ddpg family)"));
+  CHECK_NOTHROW(spa::check_init_from({lc, tc, pc, env, mu}, ppo / "checkpoints" / "latest.ckpt"));
+  // lr decay needs a budget in env steps
+  auto decaying = tiny_ppo();
+  decaying.lr_decay = true;
+  CHECK_THROWS_WITH(spa::Trainer(lc, tc, env, mu, fresh_dir("decay"), decaying), Catch::Contains("ppo.lr_decay"));
+}

@@ -1,5 +1,6 @@
 #include "core/vec_env.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -120,6 +121,52 @@ VecEnv::VecEnv(const MultiAgentEnv& prototype, int num_envs, int threads, Autore
   start_seed_.assign(b, 0);
   starts_.assign(b, 0);
   waiting_.assign(b, 0);
+  records_ = prototype.observation_spec().set_slice().members;
+}
+
+void VecEnv::write_ids(int i, std::int32_t* ids) const {
+  if (!ids || records_ == 0) return;
+  thread_local std::vector<int> observed;
+  envs_[static_cast<std::size_t>(i)]->observed_neighbours(observed);
+  const std::size_t per_env = static_cast<std::size_t>(num_agents()) * static_cast<std::size_t>(records_);
+  std::int32_t* dst = ids + static_cast<std::size_t>(i) * per_env;
+  if (observed.size() != per_env)
+    throw std::logic_error("VecEnv: env " + std::to_string(i) + " reports " + std::to_string(observed.size()) +
+                           " neighbour ids, its observation has " + std::to_string(per_env));
+  std::copy(observed.begin(), observed.end(), dst);
+}
+
+void VecEnv::replay(int i, std::uint64_t seed, const std::vector<double>& actions) {
+  const auto ui = static_cast<std::size_t>(i);
+  const std::size_t per_step = static_cast<std::size_t>(num_agents()) * static_cast<std::size_t>(act_dim());
+  if (ui >= envs_.size() || actions.size() % per_step != 0)
+    throw std::invalid_argument("VecEnv::replay: env " + std::to_string(i) + " of " + std::to_string(num_envs()) +
+                                ", " + std::to_string(actions.size()) + " action values (expected a multiple of " +
+                                std::to_string(per_step) + ")");
+  start_episode(i, seed);
+  AgentArray& act = actions_[ui];
+  for (std::size_t at = 0; at < actions.size(); at += per_step) {
+    std::copy_n(actions.begin() + static_cast<std::ptrdiff_t>(at), per_step, act.data());
+    const StepResult& r = envs_[ui]->step(act);
+    obs_[ui] = &r.observations;
+    if (r.terminated || r.truncated)
+      throw std::logic_error("VecEnv::replay: env " + std::to_string(i) + "'s episode of seed " + std::to_string(seed) +
+                             " ends at step " + std::to_string(r.t) + " of the replay");
+  }
+}
+
+void VecEnv::set_next_seed(std::uint64_t seed) {
+  next_seed_ = seed;
+  has_reset_ = true;
+}
+
+template <class T>
+void VecEnv::observe(const VecEnvOutputs<T>& out) const {
+  for (int i = 0; i < num_envs(); ++i) {
+    if (!obs_[static_cast<std::size_t>(i)]) throw std::logic_error("VecEnv::observe before every env was reset");
+    write_obs(i, out.obs);
+    write_ids(i, out.neighbour_ids);
+  }
 }
 
 template <class T>
@@ -142,6 +189,7 @@ void VecEnv::reset(std::uint64_t seed, const VecEnvOutputs<T>& out) {
     for (int i = begin; i < end; ++i) {
       start_episode(i, seed + static_cast<std::uint64_t>(i));
       write_obs(i, out.obs);
+      write_ids(i, out.neighbour_ids);
       if (out.seed) out.seed[i] = episode_seed_[static_cast<std::size_t>(i)];
     }
   });
@@ -164,6 +212,7 @@ void VecEnv::reset(const bool* mask, std::optional<std::uint64_t> seed, const Ve
     for (int i = begin; i < end; ++i) {
       if (mask[i]) start_episode(i, start_seed_[static_cast<std::size_t>(i)]);
       write_obs(i, out.obs);
+      write_ids(i, out.neighbour_ids);
       if (out.seed) out.seed[i] = episode_seed_[static_cast<std::size_t>(i)];
     }
   });
@@ -224,6 +273,7 @@ void VecEnv::step(const double* actions, const VecEnvOutputs<T>& out) {
         start_episode(i, start_seed_[ui]);  // the action is ignored
         write_start(i, out);
         write_obs(i, out.obs);
+        write_ids(i, out.neighbour_ids);
         continue;
       }
       AgentArray& act = actions_[ui];
@@ -249,6 +299,7 @@ void VecEnv::step(const double* actions, const VecEnvOutputs<T>& out) {
       if (mode_ != AutoresetMode::kSameStep) {
         waiting_[ui] = ended;
         write_obs(i, out.obs);
+        write_ids(i, out.neighbour_ids);
         continue;
       }
       starts_[ui] = ended;
@@ -257,7 +308,18 @@ void VecEnv::step(const double* actions, const VecEnvOutputs<T>& out) {
         if (ended) write_obs(i, out.final_obs);
         else std::fill(dst, dst + static_cast<std::size_t>(n) * d, T(0));
       }
-      if (!ended) write_obs(i, out.obs);
+      if (out.final_neighbour_ids && records_ > 0) {
+        if (ended) {
+          write_ids(i, out.final_neighbour_ids);
+        } else {
+          std::int32_t* dst = out.final_neighbour_ids + ui * static_cast<std::size_t>(n) * records_;
+          std::fill(dst, dst + static_cast<std::size_t>(n) * records_, -1);
+        }
+      }
+      if (!ended) {
+        write_obs(i, out.obs);
+        write_ids(i, out.neighbour_ids);
+      }
     }
   });
   if (mode_ != AutoresetMode::kSameStep) return;
@@ -275,6 +337,7 @@ void VecEnv::step(const double* actions, const VecEnvOutputs<T>& out) {
       if (!starts_[static_cast<std::size_t>(i)]) continue;
       start_episode(i, start_seed_[static_cast<std::size_t>(i)]);
       write_obs(i, out.obs);
+      write_ids(i, out.neighbour_ids);
     }
   });
 }
@@ -285,5 +348,7 @@ template void VecEnv::reset<float>(const bool*, std::optional<std::uint64_t>, co
 template void VecEnv::reset<double>(const bool*, std::optional<std::uint64_t>, const VecEnvOutputs<double>&);
 template void VecEnv::step<float>(const double*, const VecEnvOutputs<float>&);
 template void VecEnv::step<double>(const double*, const VecEnvOutputs<double>&);
+template void VecEnv::observe<float>(const VecEnvOutputs<float>&) const;
+template void VecEnv::observe<double>(const VecEnvOutputs<double>&) const;
 
 }  // namespace spa

@@ -82,6 +82,13 @@ struct VecEnvOutputs {
   std::int8_t* outcome = nullptr;  ///< [B], the env's outcome code of the step (before a same-step reset)
   std::int32_t* length = nullptr;  ///< [B], steps of the episode the step belonged to
   std::uint64_t* seed = nullptr;   ///< [B], seed of the episode the step belonged to
+  /// [B, n, k] beside obs: who fills each of the k records of the observation's set of
+  /// neighbours (MultiAgentEnv::observed_neighbours; -1 for padding). Only for an env whose
+  /// observation has such a set (k = its members).
+  std::int32_t* neighbour_ids = nullptr;
+  /// [B, n, k] beside final_obs (same_step only): the ids of the last observation of an episode
+  /// that ended in this step, else -1
+  std::int32_t* final_neighbour_ids = nullptr;
 };
 
 class VecEnv {
@@ -119,6 +126,22 @@ class VecEnv {
   template <class T>
   void reset(const bool* mask, std::optional<std::uint64_t> seed, const VecEnvOutputs<T>& out);
 
+  /// Puts environment i in the middle of an episode again: reset(seed), then its steps with
+  /// `actions` ([steps, n, act_dim] laid end to end), none of which may end the episode
+  /// (std::logic_error otherwise); every environment must be replayed (or reset) this way
+  /// before the first step. How an on-policy trainer resumes its rollout envs without an
+  /// env-specific snapshot.
+  void replay(int i, std::uint64_t seed, const std::vector<double>& actions);
+  /// After replay() of every env: the seed the next episode that starts without one takes.
+  void set_next_seed(std::uint64_t seed);
+  /// The seed of env i's current episode.
+  std::uint64_t episode_seed(int i) const { return episode_seed_[static_cast<std::size_t>(i)]; }
+  /// Writes every env's current observation (and out.neighbour_ids) without stepping.
+  template <class T>
+  void observe(const VecEnvOutputs<T>& out) const;
+  /// k, the records of the observation's set of neighbours (0: none).
+  int neighbour_records() const { return records_; }
+
   /// actions [B, n, act_dim], C-contiguous. Every action is checked to be finite before any
   /// environment moves (std::invalid_argument naming the environment, agent and component, and
   /// nothing changes); so is, under disabled, that no env that ended is stepped
@@ -131,6 +154,7 @@ class VecEnv {
   void write_obs(int i, T* obs) const;
   template <class T>
   void write_start(int i, const VecEnvOutputs<T>& out) const;
+  void write_ids(int i, std::int32_t* ids) const;
   void start_episode(int i, std::uint64_t seed);
 
   std::vector<std::unique_ptr<MultiAgentEnv>> envs_;
@@ -143,6 +167,7 @@ class VecEnv {
   AutoresetMode mode_;
   std::uint64_t next_seed_ = 0;
   bool has_reset_ = false;
+  int records_ = 0;
   ChunkPool pool_;
 };
 
@@ -152,5 +177,7 @@ extern template void VecEnv::reset<float>(const bool*, std::optional<std::uint64
 extern template void VecEnv::reset<double>(const bool*, std::optional<std::uint64_t>, const VecEnvOutputs<double>&);
 extern template void VecEnv::step<float>(const double*, const VecEnvOutputs<float>&);
 extern template void VecEnv::step<double>(const double*, const VecEnvOutputs<double>&);
+extern template void VecEnv::observe<float>(const VecEnvOutputs<float>&) const;
+extern template void VecEnv::observe<double>(const VecEnvOutputs<double>&) const;
 
 }  // namespace spa

@@ -1,6 +1,6 @@
 # spa::learn_config: the learner's and trainer's config sections, torch-free, so that builds
 # without LibTorch (the sanitizer build, the Python package there) read the same documents.
-add_library(spa_learn_config STATIC learn_config.cpp)
+add_library(spa_learn_config STATIC learn_config.cpp algorithm_registry.cpp ppo_config.cpp)
 add_library(spa::learn_config ALIAS spa_learn_config)
 spa_export_library(spa_learn_config learn_config ${PROJECT_SOURCE_DIR}/libspa)
 target_link_libraries(spa_learn_config PUBLIC spa::core PRIVATE $<BUILD_INTERFACE:spa_options>)
@@ -22,8 +22,12 @@ add_library(spa_learn
   onnx_export.cpp
   trainer_state.cpp
   training_run.cpp
+  off_policy_run.cpp
   rl_loop.cpp
   bc_pipeline.cpp
+  ppo_rollout.cpp
+  ppo_learner.cpp
+  ppo_run.cpp
   trainer.cpp
 )
 add_library(spa::learn ALIAS spa_learn)

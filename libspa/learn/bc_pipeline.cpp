@@ -10,7 +10,7 @@
 #include <stdexcept>
 
 #include "learn/behaviour_cloning.hpp"
-#include "learn/training_run.hpp"
+#include "learn/off_policy_run.hpp"
 
 namespace spa {
 
@@ -18,14 +18,12 @@ namespace {
 
 constexpr std::int64_t kFitProgressEvery = 1000;
 
-class BcPipeline final : public TrainingRun {
+class BcPipeline final : public OffPolicyRun {
  public:
-  BcPipeline(const LearnerConfig& lc, const TrainConfig& tc, const MultiAgentEnv& env,
-             const Policy& mu, std::filesystem::path run_dir)
-      : TrainingRun(lc, tc, env, mu, std::move(run_dir)) {
+  BcPipeline(const TrainingInputs& in, std::filesystem::path run_dir) : OffPolicyRun(in, std::move(run_dir)) {
     state_.phase = TrainPhase::kCollect;
-    Rng init_rng(mix64(tc.seed) ^ 0x1001);
-    cloner_ = std::make_unique<BehaviourCloning>(lc, n_, obs_dim_, act_dim_, init_rng);
+    Rng init_rng(mix64(in.train.seed) ^ 0x1001);
+    cloner_ = std::make_unique<BehaviourCloning>(in.learner, n_, obs_dim_, act_dim_, init_rng);
   }
 
   /// One env step of the collection, or one fit iteration; false once both are done.
@@ -79,8 +77,8 @@ class BcPipeline final : public TrainingRun {
 
   nn::Network& actor() const override { return cloner_->actor(); }
   std::vector<nn::Network*> networks() const override { return {&cloner_->actor()}; }
-  void save_model(CheckpointWriter& out) const override { cloner_->save(out); }
-  void load_model(const CheckpointReader& in) override { cloner_->load(in); }
+  void save_networks(CheckpointWriter& out) const override { cloner_->save(out); }
+  void load_networks(const CheckpointReader& in) override { cloner_->load(in); }
   void load_weights(const CheckpointReader&) override {
     throw std::invalid_argument("--init-from starts the RL algorithms' networks; bc fits its "
                                 "actors to mu's data from scratch");
@@ -101,10 +99,8 @@ class BcPipeline final : public TrainingRun {
 
 }  // namespace
 
-std::unique_ptr<TrainingRun> make_bc_pipeline(const LearnerConfig& learner,
-                                              const TrainConfig& train, const MultiAgentEnv& env,
-                                              const Policy& mu, std::filesystem::path run_dir) {
-  return std::make_unique<BcPipeline>(learner, train, env, mu, std::move(run_dir));
+std::unique_ptr<TrainingRun> make_bc_pipeline(const TrainingInputs& inputs, std::filesystem::path run_dir) {
+  return std::make_unique<BcPipeline>(inputs, std::move(run_dir));
 }
 
 }  // namespace spa

@@ -29,36 +29,28 @@ const std::initializer_list<std::pair<const char*, Backend>> kBackendNames = {
 const std::initializer_list<std::pair<const char*, NoiseType>> kNoiseTypeNames = {
     {"gaussian", NoiseType::kGaussian}, {"ou", NoiseType::kOu}};
 
+// the flags a DDPG-family preset fixes, from the registry's names of them
 struct Preset {
-  const char* name;
   BaseLearner base;
   CriticTarget critic_target;
   ActorLoss actor_loss;
 };
 
-// bc keeps the flags of spa-marl: they are unused by behaviour cloning
-const Preset kPresets[] = {
-    {"maddpg", BaseLearner::kMaddpg, CriticTarget::kMaddpg, ActorLoss::kMaddpg},
-    {"spa-marl", BaseLearner::kMaddpg, CriticTarget::kSpa, ActorLoss::kDac},
-    {"spa-marl-actor", BaseLearner::kMaddpg, CriticTarget::kMaddpg, ActorLoss::kDac},
-    {"spa-marl-critic", BaseLearner::kMaddpg, CriticTarget::kSpa, ActorLoss::kMaddpg},
-    {"naive-spa", BaseLearner::kMaddpg, CriticTarget::kSpa, ActorLoss::kNaive},
-    {"matd3", BaseLearner::kMatd3, CriticTarget::kMaddpg, ActorLoss::kMaddpg},
-    {"spa-matd3", BaseLearner::kMatd3, CriticTarget::kSpa, ActorLoss::kDac},
-    {"bc", BaseLearner::kMaddpg, CriticTarget::kSpa, ActorLoss::kDac},
-};
-
-const Preset* find_preset(const std::string& algo) {
-  for (const auto& p : kPresets)
-    if (algo == p.name) return &p;
-  return nullptr;
+template <class E>
+E enum_from_name(const char* name, std::initializer_list<std::pair<const char*, E>> names) {
+  for (const auto& [n, v] : names)
+    if (std::string(n) == name) return v;
+  throw std::logic_error(std::string("the algorithm registry names an unknown flag value '") + name + "'");
 }
 
-std::string algo_list() {
-  std::string out;
-  for (const auto& name : algo_names()) out += (out.empty() ? "" : " | ") + name;
-  return out;
+std::optional<Preset> preset_of(const AlgorithmEntry& e) {
+  if (!e.ddpg) return std::nullopt;
+  return Preset{enum_from_name(e.ddpg->base, kBaseLearnerNames),
+                enum_from_name(e.ddpg->critic_target, kCriticTargetNames),
+                enum_from_name(e.ddpg->actor_loss, kActorLossNames)};
 }
+
+std::string algo_list() { return join_names(algorithm_names()); }
 
 std::string widths(const std::vector<int>& v) {
   std::ostringstream s;
@@ -68,51 +60,43 @@ std::string widths(const std::vector<int>& v) {
   return s.str();
 }
 
+}  // namespace
+
 void validate_hidden(const std::vector<int>& hidden, const char* field) {
   bool ok = !hidden.empty();
   for (int w : hidden) ok = ok && w > 0 && w <= 4096;
   require(ok, field, widths(hidden), "a non-empty list of widths in [1, 4096]");
 }
 
-}  // namespace
-
-const std::vector<std::string>& algo_names() {
-  // the presets in their table's order, then custom (the flags as given)
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> out;
-    for (const auto& p : kPresets) out.emplace_back(p.name);
-    out.emplace_back("custom");
-    return out;
-  }();
-  return names;
+std::string join_names(const std::vector<std::string>& names, const char* separator) {
+  std::string out;
+  for (const auto& name : names) out += (out.empty() ? "" : separator) + name;
+  return out;
 }
 
 std::vector<std::string> rl_preset_names() {
+  // the DDPG family's presets (custom fixes no flags, and is no preset)
   std::vector<std::string> out;
-  for (const auto& p : kPresets) {
-    LearnerConfig c;
-    c.algo = p.name;
-    if (!is_behaviour_cloning(c)) out.emplace_back(p.name);
-  }
+  for (const auto& e : algorithms())
+    if (e.family == "ddpg" && e.ddpg) out.push_back(e.name);
   return out;
 }
 
 void apply_algo_preset(const std::string& algo, LearnerConfig& cfg) {
-  if (algo == "custom") {
-    cfg.algo = algo;
-    return;
-  }
-  const Preset* p = find_preset(algo);
-  if (!p)
-    throw std::invalid_argument("invalid learner.algo = \"" + algo + "\": expected one of " +
-                                algo_list());
+  const AlgorithmEntry& e = algorithm_entry(algo);  // names the registry's algorithms otherwise
   cfg.algo = algo;
-  cfg.base = p->base;
-  cfg.critic_target = p->critic_target;
-  cfg.actor_loss = p->actor_loss;
+  if (const auto p = preset_of(e)) {
+    cfg.base = p->base;
+    cfg.critic_target = p->critic_target;
+    cfg.actor_loss = p->actor_loss;
+  }
 }
 
-bool is_behaviour_cloning(const LearnerConfig& cfg) { return cfg.algo == "bc"; }
+bool is_behaviour_cloning(const LearnerConfig& cfg) { return run_kind(cfg) == RunKind::kBehaviourCloning; }
+
+RunKind run_kind(const LearnerConfig& cfg) {
+  return has_algorithm(cfg.algo) ? algorithm_entry(cfg.algo).kind : RunKind::kOffPolicy;
+}
 
 const char* base_learner_name(BaseLearner v) { return enum_name(v, kBaseLearnerNames); }
 const char* critic_target_name(CriticTarget v) { return enum_name(v, kCriticTargetNames); }
@@ -145,7 +129,7 @@ template <>
 struct FieldList<LearnerConfig> {
   template <class C, class Visit>
   static void visit(C& c, Visit&& visit) {
-    visit(Field{"algo", "", "the preset: maddpg, spa-marl, its ablations, naive-spa, matd3, spa-matd3, bc or custom", kAnyValue},
+    visit(Field{"algo", "", "the algorithm, a name of the registry (spa-cli train --help lists them)", kAnyValue},
           c.algo);
     visit(Field{"base", "", "the base learner: maddpg or matd3 (TD3's twin critics, smoothing, delay)", kAnyValue},
           enum_ref(c.base, kBaseLearnerNames));
@@ -267,9 +251,9 @@ struct FieldList<TrainConfig> {
 };
 
 void LearnerConfig::validate() const {
-  const bool known = algo == "custom" || find_preset(algo);
-  require(known, "learner.algo", "\"" + algo + "\"", "one of " + algo_list());
-  if (const Preset* p = find_preset(algo); p && algo != "bc") {
+  require(has_algorithm(algo), "learner.algo", "\"" + algo + "\"", "one of " + algo_list());
+  const AlgorithmEntry& entry = algorithm_entry(algo);
+  if (const auto p = preset_of(entry); p && entry.family == "ddpg") {
     const std::string why = std::string("what learner.algo = ") + algo +
                             " implies (set learner.algo = custom to combine the flags freely)";
     require(base == p->base, "learner.base", base_learner_name(base),
@@ -326,12 +310,7 @@ void from_json(const Json& j, LearnerConfig& c) {
   ConfigReader r(j, "learner");
   r.field("algo", c.algo);
   // a preset supplies the flags the JSON leaves out; flags it names are read over it
-  if (j.contains("algo") && c.algo != "custom") {
-    if (!find_preset(c.algo))
-      throw std::invalid_argument("invalid learner.algo = \"" + c.algo + "\": expected one of " +
-                                  algo_list());
-    apply_algo_preset(c.algo, c);
-  }
+  if (j.contains("algo") && c.algo != "custom") apply_algo_preset(c.algo, c);
   FieldList<LearnerConfig>::visit(c, [&r](const Field& f, auto&& v) { detail::read_field(r, f.key, v); });
   r.finish();
 }

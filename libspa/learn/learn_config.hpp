@@ -9,6 +9,7 @@
 
 #include "core/config_fields.hpp"
 #include "core/config_io.hpp"
+#include "learn/algorithm_registry.hpp"
 
 namespace spa {
 
@@ -64,9 +65,10 @@ enum class NoiseType {
 };
 
 struct LearnerConfig {
-  /// Preset that fixes base / critic_target / actor_loss: maddpg | spa-marl | spa-marl-actor |
-  /// spa-marl-critic | naive-spa | matd3 | spa-matd3 | bc | custom (custom: the flags are taken
-  /// as given).
+  /// The algorithm: a name of the registry (algorithm_registry.hpp): maddpg | spa-marl |
+  /// spa-marl-actor | spa-marl-critic | naive-spa | matd3 | spa-matd3 | bc | mappo | ippo |
+  /// custom; a DDPG-family preset fixes base / critic_target / actor_loss (custom: the flags are
+  /// taken as given).
   std::string algo = "spa-marl";
   BaseLearner base = BaseLearner::kMaddpg;          ///< see BaseLearner
   CriticTarget critic_target = CriticTarget::kSpa;  ///< see CriticTarget
@@ -161,22 +163,27 @@ struct TrainConfig {
   std::vector<FieldRow> fields() const;
 };
 
-/// The algos apply_algo_preset accepts, in documentation order.
-const std::vector<std::string>& algo_names();
-/// The presets that train by RL (every one but bc), in the table's order: what the learner's
-/// tests check against the autograd reference, so that a new preset cannot escape them.
+/// The DDPG family's presets (the registry's, algorithm_registry.hpp), in the table's order:
+/// what the learner's tests check against the autograd reference, so that a new preset cannot
+/// escape them.
 std::vector<std::string> rl_preset_names();
 
-/// Sets cfg.algo and the flags the preset implies (SPEC 7 mapping, base maddpg):
+/// Sets cfg.algo, and the flags the registry's entry fixes (SPEC 7 mapping, base maddpg):
 ///   maddpg: maddpg/maddpg; spa-marl: spa/dac; spa-marl-actor: maddpg/dac;
 ///   spa-marl-critic: spa/maddpg; naive-spa: spa/naive (SPA-MARL with the
-///   mask removed); bc: flags unused; custom: unchanged. Base matd3: matd3: maddpg/maddpg;
-///   spa-matd3: spa/dac.
-/// Throws std::invalid_argument listing the valid algos.
+///   mask removed); bc: spa/dac, unused; custom and the PPO family: unchanged. Base matd3:
+///   matd3: maddpg/maddpg; spa-matd3: spa/dac.
+/// Throws std::invalid_argument listing the registry's algorithms.
 void apply_algo_preset(const std::string& algo, LearnerConfig& cfg);
 
+/// The kind of run that trains cfg.algo (the registry's; off-policy for a name it lacks).
+RunKind run_kind(const LearnerConfig& cfg);
 /// True for the algos trained by behaviour cloning instead of the RL loop.
 bool is_behaviour_cloning(const LearnerConfig& cfg);
+/// Hidden layer widths: a non-empty list in [1, 4096]; std::invalid_argument naming `field`.
+void validate_hidden(const std::vector<int>& hidden, const char* field);
+/// names joined by separator (" | " in messages).
+std::string join_names(const std::vector<std::string>& names, const char* separator = " | ");
 
 /// JSON round trip; from_json rejects unknown keys and wrong types (sections "learner", "train").
 /// Reading a preset `algo` also sets the flags it implies unless the JSON names them too (then

@@ -12,20 +12,18 @@
 
 #include "learn/action_box.hpp"
 #include "learn/learner.hpp"
-#include "learn/training_run.hpp"
+#include "learn/off_policy_run.hpp"
 
 namespace spa {
 
 namespace {
 
-class RlLoop final : public TrainingRun {
+class RlLoop final : public OffPolicyRun {
  public:
-  RlLoop(const LearnerConfig& lc, const TrainConfig& tc, const MultiAgentEnv& env, const Policy& mu,
-         std::filesystem::path run_dir)
-      : TrainingRun(lc, tc, env, mu, std::move(run_dir)) {
-    Rng init_rng(mix64(tc.seed) ^ 0x1001);
-    learner_ = std::make_unique<Learner>(lc, n_, obs_dim_, act_dim_, init_rng,
-                                         env.observation_spec().set_slice());
+  RlLoop(const TrainingInputs& in, std::filesystem::path run_dir) : OffPolicyRun(in, std::move(run_dir)) {
+    Rng init_rng(mix64(in.train.seed) ^ 0x1001);
+    learner_ = std::make_unique<Learner>(in.learner, n_, obs_dim_, act_dim_, init_rng,
+                                         in.env.observation_spec().set_slice());
   }
 
   /// One env step of Algorithm 1; false once the budget is spent.
@@ -106,8 +104,8 @@ class RlLoop final : public TrainingRun {
     }
     return nets;
   }
-  void save_model(CheckpointWriter& out) const override { learner_->save(out); }
-  void load_model(const CheckpointReader& in) override { learner_->load(in); }
+  void save_networks(CheckpointWriter& out) const override { learner_->save(out); }
+  void load_networks(const CheckpointReader& in) override { learner_->load(in); }
   void load_weights(const CheckpointReader& in) override { learner_->load_weights(in); }
   bool logs_q_mu() const override { return learner_->evaluates_q_mu(); }
   TrainPhase starting_phase(TrainPhase) const override { return TrainPhase::kTrain; }
@@ -119,10 +117,8 @@ class RlLoop final : public TrainingRun {
 
 }  // namespace
 
-std::unique_ptr<TrainingRun> make_rl_loop(const LearnerConfig& learner, const TrainConfig& train,
-                                          const MultiAgentEnv& env, const Policy& mu,
-                                          std::filesystem::path run_dir) {
-  return std::make_unique<RlLoop>(learner, train, env, mu, std::move(run_dir));
+std::unique_ptr<TrainingRun> make_rl_loop(const TrainingInputs& inputs, std::filesystem::path run_dir) {
+  return std::make_unique<RlLoop>(inputs, std::move(run_dir));
 }
 
 }  // namespace spa

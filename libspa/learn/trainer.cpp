@@ -2,6 +2,8 @@
 
 #include "learn/trainer.hpp"
 
+#include "learn/learner.hpp"
+#include "learn/ppo_learner.hpp"
 #include "learn/training_run.hpp"
 #include "nn/cpu_isa.hpp"
 
@@ -16,10 +18,11 @@ struct Trainer::Impl {
 };
 
 Trainer::Trainer(const LearnerConfig& learner, const TrainConfig& train, const MultiAgentEnv& env,
-                 const Policy& mu, std::filesystem::path run_dir)
+                 const Policy& mu, std::filesystem::path run_dir, const PpoConfig& ppo)
     : impl_(std::make_unique<Impl>()) {
   learner.validate();
   train.validate();
+  ppo.validate();
   if (!std::filesystem::is_directory(run_dir))
     throw std::invalid_argument("run directory '" + run_dir.string() + "' does not exist");
   const int n = env.num_agents();
@@ -53,9 +56,59 @@ Trainer::Trainer(const LearnerConfig& learner, const TrainConfig& train, const M
     throw std::invalid_argument("invalid learner.angle_component = " +
                                 std::to_string(*resolved.angle_component) +
                                 ": expected -1 or an action index < " + std::to_string(act_dim));
-  impl_->run = is_behaviour_cloning(resolved)
-                   ? make_bc_pipeline(resolved, train, env, mu, std::move(run_dir))
-                   : make_rl_loop(resolved, train, env, mu, std::move(run_dir));
+  validate_with_train(ppo, train.env_steps, run_kind(resolved) == RunKind::kOnPolicy);
+  impl_->run = make_training_run(TrainingInputs{resolved, train, ppo, env, mu}, std::move(run_dir));
+}
+
+std::unique_ptr<TrainingRun> make_training_run(const TrainingInputs& inputs, std::filesystem::path run_dir) {
+  const AlgorithmEntry& entry = algorithm_entry(inputs.learner.algo);
+  if (entry.make_run) return entry.make_run(inputs, std::move(run_dir));
+  switch (entry.kind) {
+    case RunKind::kOffPolicy: return make_rl_loop(inputs, std::move(run_dir));
+    case RunKind::kBehaviourCloning: return make_bc_pipeline(inputs, std::move(run_dir));
+    case RunKind::kOnPolicy: return make_ppo_run(inputs, std::move(run_dir));
+  }
+  throw std::logic_error("make_training_run: an unknown kind of run");
+}
+
+void check_init_from(const TrainingInputs& in, const std::filesystem::path& checkpoint) {
+  const AlgorithmEntry& entry = algorithm_entry(in.learner.algo);
+  if (entry.kind == RunKind::kBehaviourCloning)
+    throw std::invalid_argument("--init-from starts an RL algorithm's networks; learner.algo = " + in.learner.algo +
+                                " fits its actors to mu's data from scratch");
+  const CheckpointReader reader(checkpoint);
+  if (!(reader.flags() & kResumable))
+    throw std::invalid_argument("it is a policy snapshot without the networks' records; use checkpoints/latest.ckpt");
+  // another family's networks are refused as such, not as a missing tensor
+  try {
+    const Json saved = Json::parse(reader.get_text("fingerprint"));
+    const std::string theirs = saved.at("learner").at("algo").get<std::string>();
+    const std::string family = has_algorithm(theirs) ? algorithm_entry(theirs).family : "unknown";
+    if (family != entry.family)
+      throw std::invalid_argument("it is a checkpoint of learner.algo = " + theirs + " (the " + family + " family), and " +
+                                  in.learner.algo + " of the " + entry.family +
+                                  " family starts only from its own family's networks");
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("its fingerprint record is unreadable: ") + e.what());
+  }
+  const int n = in.env.num_agents(), obs = in.env.observation_spec().dim(), act = in.env.action_spec().dim();
+  Rng rng(0);
+  try {
+    if (entry.make_run) {
+      // an outside family: its own run, built in memory (nothing is written before start())
+      make_training_run(in, checkpoint.parent_path())->init_from(checkpoint);
+    } else if (entry.kind == RunKind::kOnPolicy) {
+      PpoLearner probe(in.ppo, in.learner, entry.value_input, n, obs, act, rng, in.env.observation_spec().set_slice());
+      probe.load_weights(reader);
+    } else {
+      Learner probe(in.learner, n, obs, act, rng, in.env.observation_spec().set_slice());
+      probe.load_weights(reader);
+    }
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("its networks do not fit this run's (") + e.what() +
+                                "); the shapes follow the env's observation and action sizes, the network kind "
+                                "and the hidden widths, and only the set network's do not depend on the number of agents");
+  }
 }
 
 Trainer::~Trainer() = default;

@@ -1,5 +1,7 @@
 #pragma once
-// Training: the RL loop of Algorithm 1 (rl_loop.cpp) or the BC pipeline (bc_pipeline.cpp), with
+// Training: the run the algorithm registry names for learner.algo (the DDPG family's RL loop of
+// Algorithm 1, rl_loop.cpp; the BC pipeline, bc_pipeline.cpp; the PPO family's rollouts,
+// ppo_run.cpp; or an outside family's), with
 // the run-directory outputs of core/run_dir.hpp (metrics/train.csv, metrics/eval.csv,
 // checkpoints/, results.json). No torch in this header: the CLI includes it.
 
@@ -16,6 +18,7 @@
 #include "core/multi_agent_env.hpp"
 #include "core/policy.hpp"
 #include "learn/learn_config.hpp"
+#include "learn/ppo_config.hpp"
 #include "learn/trained_policy.hpp"
 #include "learn/trainer_state.hpp"
 #include "learn/training_types.hpp"
@@ -29,13 +32,19 @@ namespace spa {
 /// run_dir / "checkpoints" / "latest.ckpt".
 std::filesystem::path latest_checkpoint(const std::filesystem::path& run_dir);
 
+/// The networks of `checkpoint` loaded into a model of inputs' algorithm built in memory, so that
+/// --init-from is refused before any file is written: std::invalid_argument saying why (bc, a
+/// policy snapshot, another family's checkpoint, a tensor of another shape).
+void check_init_from(const TrainingInputs& inputs, const std::filesystem::path& checkpoint);
+
 class Trainer {
  public:
-  /// Validates both configs (std::invalid_argument) and checks that run_dir exists. Copies of
+  /// Validates the configs (std::invalid_argument) and checks that run_dir exists. Copies of
   /// the env prototype and mu are taken; mu is any Policy (the APF controller in the paper). The
-  /// networks are sized from the env's specs.
+  /// networks are sized from the env's specs. learner.algo picks the algorithm from the registry
+  /// (algorithm_registry.hpp); ppo is the PPO family's section (read by mappo and ippo only).
   Trainer(const LearnerConfig& learner, const TrainConfig& train, const MultiAgentEnv& env,
-          const Policy& mu, std::filesystem::path run_dir);
+          const Policy& mu, std::filesystem::path run_dir, const PpoConfig& ppo = PpoConfig{});
   ~Trainer();
   Trainer(const Trainer&) = delete;
   Trainer& operator=(const Trainer&) = delete;

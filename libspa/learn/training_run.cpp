@@ -19,17 +19,11 @@ std::uint64_t training_episode_seed(std::uint64_t run_seed, std::int64_t episode
 
 namespace {
 
-constexpr double kSaturated = 0.99;      // |u0| above this counts as a saturated thrust output
-
-double mean_or_nan(double sum, std::int64_t count) {
-  return count > 0 ? sum / static_cast<double>(count) : std::numeric_limits<double>::quiet_NaN();
-}
-
+// train.csv's columns every run has; the algorithm's follow
 std::string train_csv_header(int n) {
   std::string h = "episode,seed,outcome,length";
   for (int i = 0; i < n; ++i) h += ",return_" + std::to_string(i);
-  return h + ",updates,critic_loss,actor_loss,alpha,clone_fraction,thrust_abs_mean,"
-             "thrust_saturation,noise_sigma,actor_grad_norm,q_pi,q_mu\n";
+  return h + ",";
 }
 
 std::string eval_csv_header(const EpisodeSpec& spec) {
@@ -40,37 +34,27 @@ std::string eval_csv_header(const EpisodeSpec& spec) {
 
 }  // namespace
 
-TrainingRun::TrainingRun(const LearnerConfig& learner, const TrainConfig& train,
-                         const MultiAgentEnv& env, const Policy& mu, std::filesystem::path run_dir)
+TrainingRun::TrainingRun(const TrainingInputs& in, std::filesystem::path run_dir)
     : log_(spdlog::default_logger()),
-      lc_(learner),
-      tc_(train),
-      env_(env.clone()),
-      mu_(mu.clone()),
+      lc_(in.learner),
+      tc_(in.train),
+      pc_(in.ppo),
+      env_(in.env.clone()),
+      mu_(in.mu.clone()),
       dir_(std::move(run_dir)),
-      n_(env.num_agents()),
-      obs_dim_(env.observation_spec().dim()),
-      act_dim_(env.action_spec().dim()),
-      // the set critic reads the neighbours' actions: the buffer keeps who they were
-      buffer_(std::make_unique<ReplayBuffer>(
-          learner.buffer_capacity, n_, obs_dim_, act_dim_,
-          shared_networks(learner) ? env.observation_spec().set_slice().members : 0)) {
-  // three independent streams of the run seed; the subclass draws its networks from the first
-  state_.explore_rng = Rng(mix64(train.seed) ^ 0x2002);
-  state_.sample_rng = Rng(mix64(train.seed) ^ 0x3003);
+      n_(in.env.num_agents()),
+      obs_dim_(in.env.observation_spec().dim()),
+      act_dim_(in.env.action_spec().dim()) {
+  // independent streams of the run seed; the subclass draws its networks from 0x1001's
+  state_.explore_rng = Rng(mix64(in.train.seed) ^ 0x2002);
+  state_.sample_rng = Rng(mix64(in.train.seed) ^ 0x3003);
 }
 
 TrainingRun::~TrainingRun() = default;
 
 // --- setup and resume ------------------------------------------------------------------------
 
-Json TrainingRun::fingerprint() const {
-  Json train;
-  to_json(train, tc_);
-  // budget and bookkeeping may change between a run and its resumption
-  for (const char* key : {"episodes", "env_steps", "bc_iterations", "threads", "save_every",
-                          "bc_save_every", "progress_window"})
-    train.erase(key);
+void TrainingRun::fingerprint_algorithm(Json& fp) const {
   Json learner_json;
   to_json(learner_json, lc_);
   // matd3's fields change nothing under maddpg: left out there, so that a checkpoint of a
@@ -86,16 +70,27 @@ Json TrainingRun::fingerprint() const {
   // and a run resumes under either
   if (lc_.network != NetworkKind::kAttention) learner_json.erase("attention_heads");
   learner_json.erase("backend");
+  fp["learner"] = learner_json;
+}
+
+Json TrainingRun::fingerprint() const {
+  Json train;
+  to_json(train, tc_);
+  // budget and bookkeeping may change between a run and its resumption
+  for (const char* key : {"episodes", "env_steps", "bc_iterations", "threads", "save_every",
+                          "bc_save_every", "progress_window"})
+    train.erase(key);
   // 2: the replay buffer's queue of episode-ending observations (and learner.noise_type);
   // 3: train.csv's q_mu column
-  return Json{{"format", "spa-marl trainer checkpoint 3"},
-              {"learner", learner_json},
-              {"train", train},
-              {"num_agents", n_},
-              {"obs_dim", obs_dim_},
-              {"act_dim", act_dim_},
-              {"max_episode_steps", env_->max_episode_steps()},
-              {"mu", mu_->name()}};
+  Json fp{{"format", "spa-marl trainer checkpoint 3"}};
+  fingerprint_algorithm(fp);
+  fp["train"] = train;
+  fp["num_agents"] = n_;
+  fp["obs_dim"] = obs_dim_;
+  fp["act_dim"] = act_dim_;
+  fp["max_episode_steps"] = env_->max_episode_steps();
+  fp["mu"] = mu_->name();
+  return fp;
 }
 
 void TrainingRun::start() {
@@ -104,7 +99,7 @@ void TrainingRun::start() {
     std::filesystem::create_directories(dir_.metrics());
     std::filesystem::create_directories(dir_.checkpoints());
     // the lengths are -1 in a fresh state (new files) and the checkpoint's after resume()
-    train_csv_ = std::make_unique<CsvAppender>(dir_.train_csv(), train_csv_header(n_),
+    train_csv_ = std::make_unique<CsvAppender>(dir_.train_csv(), train_csv_header(n_) + train_columns() + "\n",
                                                state_.train_csv_bytes);
     eval_csv_ = std::make_unique<CsvAppender>(dir_.eval_csv(), eval_csv_header(env_->episode_spec()),
                                               state_.eval_csv_bytes);
@@ -114,8 +109,9 @@ void TrainingRun::start() {
   iterations_at_start_ = state_.iteration;
   state_.phase = starting_phase(state_.phase);
   // the kernels' build changes speed only (every build gives the same bits); SPA_ISA forces one
-  log_->info("training {} ({} agents, obs {}, act {}) from episode {}, kernels {}", lc_.algo, n_,
-             obs_dim_, act_dim_, state_.episode, cpu_isa_summary());
+  log_->info("training {} ({} agents, obs {}, act {}; network {}, backend {}) from episode {}, kernels {}",
+             lc_.algo, n_, obs_dim_, act_dim_, network_kind_name(lc_.network), backend_name(lc_.backend),
+             state_.episode, cpu_isa_summary());
 }
 
 void TrainingRun::resume(const std::filesystem::path& path) {
@@ -132,6 +128,16 @@ void TrainingRun::resume(const std::filesystem::path& path) {
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(where + "bad fingerprint record: " + e.what());
   }
+  // another family's checkpoint says so, not as a list of the fields the families do not share
+  if (saved.contains("learner") && saved["learner"].contains("algo") && saved["learner"]["algo"].is_string()) {
+    const std::string theirs = saved["learner"]["algo"].get<std::string>();
+    const std::string their_family = has_algorithm(theirs) ? algorithm_entry(theirs).family : "unknown";
+    const std::string our_family = algorithm_entry(lc_.algo).family;
+    if (their_family != our_family)
+      throw std::invalid_argument(where + "it is a checkpoint of learner.algo = " + theirs + " (the " + their_family +
+                                  " family), and this run is " + lc_.algo + " (the " + our_family +
+                                  " family): a run resumes only under its own algorithm");
+  }
   std::string differences;
   for (const auto& d : json_differences(saved, fingerprint(), "in the checkpoint"))
     differences += (differences.empty() ? "" : "; ") + d;
@@ -146,34 +152,16 @@ void TrainingRun::resume(const std::filesystem::path& path) {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(where + "bad state record: " + e.what());
   }
-  load_model(in);
-  buffer_->restore_layout(state.buffer_layout);
-  for (const auto& f : buffer_->fields()) in.get(f.name, f.data, f.bytes);
+  load_model(in, state);
   state_ = std::move(state);
-  if (state_.in_episode) {
-    // the env at the checkpoint: the episode's seed and its actions so far
-    obs_ = env_->reset(training_episode_seed(tc_.seed, state_.episode));
-    const auto per_step = static_cast<std::size_t>(n_ * act_dim_);
-    AgentArray a(n_, act_dim_);
-    for (std::size_t at = 0; at < state_.episode_actions.size(); at += per_step) {
-      std::copy_n(state_.episode_actions.begin() + static_cast<std::ptrdiff_t>(at), per_step, a.data());
-      obs_ = env_->step(a).observations;
-    }
-    if (state_.obs.size() != static_cast<std::size_t>(obs_.size()) ||
-        !std::equal(state_.obs.begin(), state_.obs.end(), obs_.data()))
-      throw std::invalid_argument(where + "replaying the episode in progress does not reproduce "
-                                  "its observations (is the env deterministic and configured "
-                                  "as before?)");
-    mu_->act(obs_, mu_obs_);
-    if (buffer_->neighbours() > 0) env_->observed_neighbours(ids_);
-  }
+  restore_episodes(where);
   last_checkpoint_ = path;
   log_->info("resumed from {} at episode {}, {} env steps, {} iterations", path.string(),
              state_.episode, state_.env_steps, state_.iteration);
 }
 
 void TrainingRun::init_from(const std::filesystem::path& path) {
-  if (state_.episode > 0 || state_.iteration > 0 || buffer_->size() > 0)
+  if (state_.episode > 0 || state_.iteration > 0 || state_.env_steps > 0)
     throw std::logic_error("TrainingRun::init_from: the run has started already");
   CheckpointReader in(path);
   if (!(in.flags() & kResumable))
@@ -187,76 +175,27 @@ void TrainingRun::init_from(const std::filesystem::path& path) {
   log_->info("networks from {}", path.string());
 }
 
-// --- playing episodes ------------------------------------------------------------------------
+// --- episodes' rows ------------------------------------------------------------------------
 
-void TrainingRun::begin_episode() {
-  obs_ = env_->reset(training_episode_seed(tc_.seed, state_.episode));
-  mu_->act(obs_, mu_obs_);
-  if (buffer_->neighbours() > 0) env_->observed_neighbours(ids_);
-  state_.tally = EpisodeTally{};
-  state_.tally.returns.assign(n_, 0.0);
-  state_.episode_actions.clear();
-  // Algorithm 1: "initialise a random process N" with every episode
-  state_.ou_state.assign(static_cast<std::size_t>(n_ * act_dim_), 0.0);
-  state_.in_episode = true;
-}
-
-void TrainingRun::tally_thrust(const AgentArray& deterministic) {
-  EpisodeTally& t = state_.tally;
-  for (int i = 0; i < n_; ++i) {
-    const double u0 = std::fabs(deterministic(i, 0));
-    t.thrust_abs += u0;
-    t.thrust_saturated += u0 > kSaturated ? 1.0 : 0.0;
-    ++t.thrust_count;
-  }
-}
-
-const StepResult& TrainingRun::step(const AgentArray& action) {
-  const StepResult& r = env_->step(action);
-  mu_->act(r.observations, mu_next_);
-  if (buffer_->neighbours() > 0) env_->observed_neighbours(next_ids_);
-  buffer_->add(obs_, action, r.rewards, r.observations, mu_obs_, mu_next_, r.terminated,
-               r.truncated, &ids_, &next_ids_);
-  state_.episode_actions.insert(state_.episode_actions.end(), action.data(),
-                                action.data() + action.size());
-  for (int i = 0; i < n_; ++i) state_.tally.returns[i] += r.rewards[i];
-  ++state_.env_steps;
-  obs_ = r.observations;
-  mu_obs_ = mu_next_;
-  ids_.swap(next_ids_);
-  return r;
-}
-
-void TrainingRun::end_episode(const StepResult& r) {
-  const EpisodeTally& t = state_.tally;
-  std::string row = std::to_string(state_.episode) + "," +
-                    std::to_string(training_episode_seed(tc_.seed, state_.episode)) + "," +
-                    env_->episode_spec().outcome_name(r.outcome) + "," + std::to_string(r.t);
+void TrainingRun::append_train_row(std::uint64_t seed, int outcome, int length, const std::vector<double>& returns,
+                                   const std::string& values) {
+  std::string row = std::to_string(state_.episode) + "," + std::to_string(seed) + "," +
+                    env_->episode_spec().outcome_name(outcome) + "," + std::to_string(length);
   double mean_return = 0.0;
-  for (double ret : t.returns) {
+  for (double ret : returns) {
     row += "," + format_number(ret);
     mean_return += ret / n_;
   }
-  const auto per_update = [&](double sum) { return "," + format_number(mean_or_nan(sum, t.updates)); };
-  row += "," + std::to_string(t.updates) + per_update(t.critic_loss) + per_update(t.actor_loss) +
-         per_update(t.alpha) + per_update(t.clone_fraction) + "," +
-         format_number(mean_or_nan(t.thrust_abs, t.thrust_count)) + "," +
-         format_number(mean_or_nan(t.thrust_saturated, t.thrust_count)) + "," +
-         format_number(sigma_) + per_update(t.actor_grad_norm) + per_update(t.q_pi) + "," +
-         format_number(logs_q_mu() ? mean_or_nan(t.q_mu, t.updates)
-                                   : std::numeric_limits<double>::quiet_NaN()) +
-         "\n";
-  train_csv_->append(row);
-  state_.recent.emplace_back(r.outcome == env_->episode_spec().success_outcome, mean_return);
+  train_csv_->append(row + values);
+  state_.recent.emplace_back(outcome == env_->episode_spec().success_outcome, mean_return);
   while (static_cast<int>(state_.recent.size()) > tc_.progress_window) state_.recent.pop_front();
   ++state_.episode;
-  state_.in_episode = false;
-  state_.episode_actions.clear();
 }
 
 // --- evaluation and outputs ------------------------------------------------------------------
 
 ActorWeights TrainingRun::actor_weights() const {
+  // the DDPG family's and BC's actor: a tanh MLP of learner.actor_hidden
   const nn::Parameters& p = actor().params();
   ActorWeights w;
   w.shared = p.groups() == 1 && shared_networks(lc_);
@@ -318,10 +257,7 @@ void TrainingRun::check_parameters() {
 
 std::filesystem::path TrainingRun::save_checkpoint(const std::string& file, bool resumable) {
   check_parameters();
-  // the snapshot fields of the state
-  state_.obs = state_.in_episode ? std::vector<double>(obs_.data(), obs_.data() + obs_.size())
-                                 : std::vector<double>();
-  state_.buffer_layout = buffer_->layout();
+  prepare_state();
   state_.train_csv_bytes = train_csv_->bytes();
   state_.eval_csv_bytes = eval_csv_->bytes();
   const auto path = dir_.checkpoint(file);
@@ -337,10 +273,7 @@ std::filesystem::path TrainingRun::save_checkpoint(const std::string& file, bool
                               {"hidden", w.hidden}}
                              .dump());
   out.put("policy.actor", w.params.data(), w.params.size() * sizeof(float));
-  if (resumable) {
-    save_model(out);
-    for (const auto& f : buffer_->fields()) out.put(f.name, f.data, f.bytes);
-  }
+  if (resumable) save_model(out);
   out.commit();
   log_->debug("checkpoint {}", path.string());
   return path;
@@ -370,7 +303,6 @@ void TrainingRun::write_results(const std::string& status, const std::string& er
 }
 
 TrainProgress TrainingRun::progress() const {
-  const EpisodeTally& t = state_.tally;
   TrainProgress p;
   p.phase = state_.phase;
   p.episode = state_.episode;
@@ -389,13 +321,10 @@ TrainProgress TrainingRun::progress() const {
     p.recent_success_rate += success ? 1.0 / state_.recent.size() : 0.0;
     p.recent_mean_reward += ret / state_.recent.size();
   }
-  p.critic_loss = mean_or_nan(t.critic_loss, t.updates);
-  p.actor_loss = mean_or_nan(t.actor_loss, t.updates);
-  p.alpha = mean_or_nan(t.alpha, t.updates);
-  p.clone_fraction = mean_or_nan(t.clone_fraction, t.updates);
-  p.noise_sigma = sigma_;
+  p.env_steps_total = tc_.env_steps;
   p.has_eval = state_.has_eval;
   p.last_eval = state_.last_eval;
+  fill_progress(p);
   return p;
 }
 

@@ -1,15 +1,18 @@
 #pragma once
-// What the RL loop (rl_loop.cpp) and the BC pipeline (bc_pipeline.cpp) share: the run's configs,
-// env and mu, its state, replay buffer and files, playing an episode, periodic evaluations,
-// checkpoints (write and resume) and results.json. A subclass is one algorithm's unit of work,
-// advance(); Trainer (trainer.cpp) drives it alone or in a pack. Internal to spa::learn.
+// A training run, whatever trains it: the run's configs, env and mu, its state and files,
+// periodic evaluations, checkpoints (write and resume) and results.json. A subclass is one kind
+// of run's unit of work, advance(), and owns what its algorithm holds (networks, a replay buffer
+// or rollouts); Trainer (trainer.cpp) drives it alone or in a pack, and the algorithm registry
+// (algorithm_registry.hpp) says which subclass trains which name (make_training_run):
+//   OffPolicyRun (off_policy_run.hpp): one env, episodes one at a time, a replay buffer; the RL
+//     loop of the DDPG family (rl_loop.cpp) and the BC pipeline (bc_pipeline.cpp) on it;
+//   the PPO family's on-policy run (ppo_run.cpp): rollouts of T steps from B envs of VecEnv.
 //
-// Determinism: every random number comes from three spa::Rng streams derived from train.seed
-// (network initialisation, exploration noise, mini-batch sampling) and every episode from its
-// seed, so a run is a function of its configs. A checkpoint holds everything that evolves: the
-// networks, target networks and Adam moments (the subclass's), the replay buffer and the
-// TrainerState (both Rng states, counters, the recent-episode window, the metrics files'
-// lengths, and inside an episode that episode's actions, which resuming replays).
+// Determinism: every random number comes from spa::Rng streams derived from train.seed
+// (network initialisation, exploration, sampling) and every episode from its seed, so a run is a
+// function of its configs. A checkpoint holds everything that evolves: what the subclass writes
+// (networks, optimiser states, its buffer) and the TrainerState (the Rng states, counters, the
+// recent-episode window, the metrics files' lengths, the episodes in progress).
 
 #include <chrono>
 #include <cstdint>
@@ -19,9 +22,10 @@
 #include <vector>
 
 #include "core/run_dir.hpp"
+#include "learn/algorithm_registry.hpp"
 #include "learn/checkpoint_file.hpp"
-#include "learn/replay_buffer.hpp"
 #include "learn/learn_config.hpp"
+#include "learn/ppo_config.hpp"
 #include "learn/trained_policy.hpp"
 #include "learn/trainer_state.hpp"
 #include "learn/training_types.hpp"
@@ -36,16 +40,15 @@ namespace spa {
 class TrainingRun {
  public:
   /// The configs are valid and the shapes checked (Trainer's constructor does both).
-  TrainingRun(const LearnerConfig& learner, const TrainConfig& train, const MultiAgentEnv& env,
-              const Policy& mu, std::filesystem::path run_dir);
+  TrainingRun(const TrainingInputs& in, std::filesystem::path run_dir);
   virtual ~TrainingRun();
   TrainingRun(const TrainingRun&) = delete;
   TrainingRun& operator=(const TrainingRun&) = delete;
 
   /// Opens the metrics files (fresh, or cut back to the checkpoint's lengths) and the clock.
   void start();
-  /// One unit of work (an env step, a BC fit iteration) with what ends an episode or an
-  /// iteration; false once the budget is spent, then without doing anything.
+  /// One unit of work (an env step, a rollout and its update, a BC fit iteration) with what ends
+  /// an episode or an iteration; false once the budget is spent, then without doing anything.
   virtual bool advance(const ProgressCallback& report) = 0;
   /// Completed: checkpoint, then a final evaluation unless the last one saw these parameters;
   /// interrupted: checkpoint. Then results.json.
@@ -60,16 +63,25 @@ class TrainingRun {
 
  protected:
   // --- the algorithm's part ---
+  /// The deterministic actors as plain weights (evaluations, policy snapshots, the exports).
+  /// Default: the tanh MLP actor() with learner.actor_hidden, one group when shared.
+  virtual ActorWeights actor_weights() const;
   virtual nn::Network& actor() const = 0;
   /// Every network whose parameters must stay finite.
   virtual std::vector<nn::Network*> networks() const = 0;
+  /// What a checkpoint holds besides the trainer's state and the policy records; save_model
+  /// writes it after them (resumable checkpoints only), load_model reads it back with the
+  /// checkpoint's state (not yet this run's).
   virtual void save_model(CheckpointWriter& out) const = 0;
-  virtual void load_model(const CheckpointReader& in) = 0;
+  virtual void load_model(const CheckpointReader& in, const TrainerState& state) = 0;
+  /// After resume() has restored the state: put the env(s) back where the checkpoint left them
+  /// (`where` prefixes a message that refuses it).
+  virtual void restore_episodes(const std::string& /*where*/) {}
+  /// Before a checkpoint's state.json is written: the state fields only the subclass knows.
+  virtual void prepare_state() {}
   /// The networks (not the optimisers) of another run's checkpoint; std::invalid_argument where
   /// the algorithm cannot start from one.
   virtual void load_weights(const CheckpointReader& in) = 0;
-  /// Whether train.csv's q_mu column holds a value.
-  virtual bool logs_q_mu() const = 0;
   /// The phase a (re)started run is in, from the phase it was left in.
   virtual TrainPhase starting_phase(TrainPhase left_in) const = 0;
   /// TrainProgress's totals.
@@ -78,19 +90,20 @@ class TrainingRun {
   /// Where periodic evaluations are counted (episodes or iterations), and whether there are any.
   virtual std::int64_t eval_position() const { return state_.episode; }
   virtual bool evaluates() const { return tc_.eval_every > 0; }
+  /// train.csv's columns after the returns ("updates,critic_loss,..."), without a leading comma.
+  virtual std::string train_columns() const = 0;
+  /// The fingerprint's "learner" object (and any other object the algorithm adds to fp):
+  /// everything a resumed run must share with the run it continues.
+  virtual void fingerprint_algorithm(Json& fp) const;
+  /// The algorithm's fields of the progress callback (losses, ...).
+  virtual void fill_progress(TrainProgress& /*p*/) const {}
 
-  // --- playing episodes ---
-  /// o = reset(the episode's seed), mu(o); the tally, the action record and N start afresh.
-  void begin_episode();
-  /// Adds the deterministic actions' thrust |u0| to the tally.
-  void tally_thrust(const AgentArray& deterministic);
-  /// o' = env(a); stores (o, a, r, o', mu(o), mu(o')); then o = o'. The result is the env's,
-  /// valid until its next step.
-  const StepResult& step(const AgentArray& action);
-  /// train.csv's row of the episode that ended with r; the episode counter moves on.
-  void end_episode(const StepResult& r);
-
-  // --- outputs ---
+  // --- for the subclasses ---
+  /// train.csv's row of an episode that ended (seed, outcome code, length, per-agent returns,
+  /// then `values`: the algorithm's columns, each with its leading comma, and the line's end);
+  /// the episode counter and the recent-episode window move on.
+  void append_train_row(std::uint64_t seed, int outcome, int length, const std::vector<double>& returns,
+                        const std::string& values);
   void periodic_eval(std::int64_t at);
   /// checkpoints/<kind>_<at>.ckpt (a policy snapshot), then latest.ckpt.
   void save_snapshot(const char* kind, std::int64_t at);
@@ -102,15 +115,12 @@ class TrainingRun {
   std::shared_ptr<spdlog::logger> log_;
   LearnerConfig lc_;
   TrainConfig tc_;
+  PpoConfig pc_;
   std::unique_ptr<MultiAgentEnv> env_;
   std::unique_ptr<Policy> mu_;
   RunDir dir_;
   int n_ = 0, obs_dim_ = 0, act_dim_ = 0;
-  std::unique_ptr<ReplayBuffer> buffer_;
-  std::vector<int> ids_, next_ids_;  // neighbour ids of obs_ and of the next observation (set critic)
   TrainerState state_;
-  double sigma_ = 0.0;  ///< the exploration sigma of the episode in progress
-  AgentArray obs_, mu_obs_, mu_next_;  ///< o, mu(o), and mu(o') while a step is stored
 
  private:
   Json fingerprint() const;
@@ -119,7 +129,6 @@ class TrainingRun {
   void save_latest() { last_checkpoint_ = save_checkpoint("latest.ckpt", true); }
   /// "completed", "interrupted" or "numerical_fault" (then with the error).
   void write_results(const std::string& status, const std::string& error = "");
-  ActorWeights actor_weights() const;
 
   std::unique_ptr<CsvAppender> train_csv_, eval_csv_;
   std::filesystem::path last_checkpoint_;
@@ -127,12 +136,15 @@ class TrainingRun {
   std::int64_t episodes_at_start_ = 0, iterations_at_start_ = 0;
 };
 
-/// The two algorithms' runs (rl_loop.cpp, bc_pipeline.cpp).
-std::unique_ptr<TrainingRun> make_rl_loop(const LearnerConfig& learner, const TrainConfig& train,
-                                          const MultiAgentEnv& env, const Policy& mu,
-                                          std::filesystem::path run_dir);
-std::unique_ptr<TrainingRun> make_bc_pipeline(const LearnerConfig& learner,
-                                              const TrainConfig& train, const MultiAgentEnv& env,
-                                              const Policy& mu, std::filesystem::path run_dir);
+/// The run that trains inputs.learner.algo: the registry's kind of run for a built-in family
+/// (off-policy: the RL loop; behaviour cloning: the BC pipeline; on-policy: the PPO run), an
+/// outside family's own make_run otherwise.
+std::unique_ptr<TrainingRun> make_training_run(const TrainingInputs& inputs, std::filesystem::path run_dir);
+
+/// The built-in kinds' runs (rl_loop.cpp, bc_pipeline.cpp, ppo_run.cpp).
+std::unique_ptr<TrainingRun> make_rl_loop(const TrainingInputs& inputs, std::filesystem::path run_dir);
+std::unique_ptr<TrainingRun> make_bc_pipeline(const TrainingInputs& inputs, std::filesystem::path run_dir);
+std::unique_ptr<TrainingRun> make_ppo_run(const TrainingInputs& inputs, std::filesystem::path run_dir);
+
 
 }  // namespace spa

@@ -27,16 +27,17 @@ struct TrainProgress {
   std::int64_t iteration = 0;         ///< BC fit iterations done
   std::int64_t iterations_total = 0;  ///< train.bc_iterations (0 for RL)
   std::int64_t env_steps = 0;         ///< env steps taken in training episodes
+  std::int64_t env_steps_total = 0;   ///< train.env_steps (0: no budget in env steps)
   std::int64_t updates = 0;           ///< updates of every agent (RL)
   double episodes_per_s = 0.0;        ///< since this run() started, wall clock
   double iterations_per_s = 0.0;      ///< BC fit, since this run() started
   double recent_success_rate = 0.0;   ///< over the last train.progress_window episodes
   double recent_mean_reward = 0.0;    ///< over those episodes, of the mean-over-agents return
-  double critic_loss = 0.0;           ///< mean over the last episode's updates (NaN if none)
-  double actor_loss = 0.0;            ///< same; BC fit: the regression loss
+  double critic_loss = 0.0;           ///< mean over the last episode's updates (NaN if none); ppo: the value loss
+  double actor_loss = 0.0;            ///< same; BC fit: the regression loss; ppo: the surrogate's loss
   double alpha = 0.0;                 ///< same, mean alpha_i
   double clone_fraction = 0.0;        ///< same, fraction of samples under the DAC mask
-  double noise_sigma = 0.0;           ///< exploration sigma of the last episode
+  double noise_sigma = 0.0;           ///< exploration sigma of the last episode (ppo: exp of the mean log-std)
   bool has_eval = false;              ///< whether last_eval holds an evaluation
   EvalMetrics last_eval;              ///< the latest periodic evaluation
 };

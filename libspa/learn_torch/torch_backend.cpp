@@ -195,6 +195,10 @@ class TorchAdam final : public Optimizer {
       throw std::runtime_error("torch::optim::Adam keeps its state under another key than LibTorch 1.13's: "
                                "this LibTorch is not supported by the torch backend");
   }
+  void set_lr(double lr) override {
+    Optimizer::set_lr(lr);
+    for (auto& group : adam_.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+  }
   void set_steps(std::int64_t steps) override {
     steps_ = steps;
     for (auto& [key, state] : adam_.state()) static_cast<torch::optim::AdamParamState&>(*state).step(steps);

@@ -41,6 +41,8 @@ class Optimizer {
   const std::vector<float>& first_moment() const { return m_; }
   const std::vector<float>& second_moment() const { return v_; }
   virtual void set_steps(std::int64_t steps) { steps_ = steps; }
+  /// The learning rate of the steps to come (a schedule's; the moments are unchanged).
+  virtual void set_lr(double lr) { options_.lr = lr; }
 
  protected:
   AdamOptions options_;

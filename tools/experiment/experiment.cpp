@@ -6,7 +6,7 @@ namespace spa {
 
 namespace {
 
-const char* const kGenericSections[] = {"eval", "learner", "train"};
+const char* const kGenericSections[] = {"eval", "learner", "ppo", "train"};
 
 bool is_generic(const std::string& section) {
   return std::find(std::begin(kGenericSections), std::end(kGenericSections), section) !=
@@ -46,6 +46,7 @@ ExperimentConfig::ExperimentConfig(const std::string& env_name)
 ExperimentConfig::ExperimentConfig(const ExperimentConfig& other)
     : eval(other.eval),
       learner(other.learner),
+      ppo(other.ppo),
       train(other.train),
       env_name_(other.env_name_),
       sections_(other.sections_->clone()) {}
@@ -70,6 +71,7 @@ Json to_json(const ExperimentConfig& c) {
   j["env_name"] = c.env_name();
   j["eval"] = c.eval;
   j["learner"] = c.learner;
+  j["ppo"] = c.ppo;
   j["train"] = c.train;
   return j;
 }
@@ -107,7 +109,7 @@ void apply_patch(const Json& patch, ExperimentConfig& c) {
                                   std::string s;
                                   for (const auto& o : owned) s += o + ", ";
                                   return s;
-                                }() + "eval, learner, train)");
+                                }() + "eval, learner, ppo, train)");
   // each from_json assigns only the keys it finds, so the rest keep their current values
   for (const auto& section : owned) {
     if (!patch.contains(section)) continue;
@@ -131,6 +133,7 @@ void apply_patch(const Json& patch, ExperimentConfig& c) {
   ConfigReader r(patch, "");
   if (const Json* s = r.section("eval")) from_json(*s, c.eval);
   if (const Json* s = r.section("learner")) from_json(*s, c.learner);
+  if (const Json* s = r.section("ppo")) from_json(*s, c.ppo);
   if (const Json* s = r.section("train")) from_json(*s, c.train);
 }
 
@@ -138,7 +141,9 @@ void validate(const ExperimentConfig& c) {
   c.sections().validate();
   c.eval.validate();
   c.learner.validate();
+  c.ppo.validate();
   c.train.validate();
+  validate_with_train(c.ppo, c.train.env_steps, run_kind(c.learner) == RunKind::kOnPolicy);
   const auto& priors = c.entry().priors;
   if (std::find(priors.begin(), priors.end(), c.train.prior) == priors.end()) {
     std::string allowed;

@@ -1,7 +1,7 @@
 #pragma once
 // The whole configuration of one experiment as one JSON document: "env_name" (the registry's
 // entry, docs/envs.md), that env's sections (flocking's env, apf, boids, olfati_saber), and the
-// generic ones: eval, learner, train. Shared by spa-cli and the Python package; torch-free. This
+// generic ones: eval, learner, ppo, train. Shared by spa-cli and the Python package; torch-free. This
 // layer sits above environments/ and policies/: it reaches them only through the registry.
 
 #include <filesystem>
@@ -14,6 +14,7 @@
 #include "core/policy.hpp"
 #include "experiment/env_registry.hpp"
 #include "learn/learn_config.hpp"
+#include "learn/ppo_config.hpp"
 
 namespace spa {
 
@@ -38,6 +39,7 @@ class ExperimentConfig {
 
   EvalConfig eval;
   LearnerConfig learner;
+  PpoConfig ppo;  ///< the PPO family's section (learn/ppo_config.hpp)
   TrainConfig train;
 
  private:

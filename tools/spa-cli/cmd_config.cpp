@@ -23,10 +23,10 @@ void run_config(const ConfigOptions& opt) {
   if (opt.print_defaults && opt.fields)
     throw std::invalid_argument("config: --print-defaults and --fields exclude each other");
   if (opt.fields) {
-    // every field of the env's sections, then eval, learner and train, with the env's defaults
+    // every field of the env's sections, then eval, learner, ppo and train, with the env's defaults
     const ExperimentConfig defaults(opt.config.env.empty() ? std::string(default_env_name()) : opt.config.env);
     std::vector<FieldRow> rows = defaults.sections().field_rows();
-    for (auto section : {defaults.eval.fields(), defaults.learner.fields(), defaults.train.fields()})
+    for (auto section : {defaults.eval.fields(), defaults.learner.fields(), defaults.ppo.fields(), defaults.train.fields()})
       for (auto& r : section) rows.push_back(std::move(r));
     std::printf("%s", field_table_markdown(rows).c_str());
     return;

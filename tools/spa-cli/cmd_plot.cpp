@@ -241,12 +241,12 @@ void run_plot(const PlotOptions& opt) {
                                   linear ? success_label : success_label + " (fifth-root scale)",
                                   lowercase(success_label),
                                   AxisTransform{linear ? AxisScale::kLinear : AxisScale::kFifthRoot, 1.0},
-                                  algo_names());
+                                  algorithm_names());
   success.y_min = 0.0;  // a rate: the whole [0, 1], so that figures of different runs compare
   success.y_max = 1.0;
   LineChart reward = curve_chart(curves, return_metric, metric_label(return_metric) + " (symlog scale)",
                                  lowercase(metric_label(return_metric)),
-                                 AxisTransform{AxisScale::kSymlog, opt.reward_linthresh}, algo_names());
+                                 AxisTransform{AxisScale::kSymlog, opt.reward_linthresh}, algorithm_names());
   std::string subtitle = "line: mean over seeds; band: " + spread_description(spread);
   if (opt.apf_line == "auto") {
     if (const auto ref = reference_metrics(inputs, selection.runs, entry)) {

@@ -220,11 +220,11 @@ std::string convergence_svg(const std::vector<AlgoCurves>& curves, const std::op
   LineChart success = curve_chart(curves, e.success, linear_success ? sl : sl + " (fifth-root scale)",
                                   lowercase(sl),
                                   AxisTransform{linear_success ? AxisScale::kLinear : AxisScale::kFifthRoot, 1.0},
-                                  algo_names());
+                                  algorithm_names());
   success.y_min = 0.0;
   success.y_max = 1.0;
   LineChart reward = curve_chart(curves, e.ret, metric_label(e.ret) + " (symlog scale)", lowercase(metric_label(e.ret)),
-                                 AxisTransform{AxisScale::kSymlog, 1.0}, algo_names());
+                                 AxisTransform{AxisScale::kSymlog, 1.0}, algorithm_names());
   if (apf) {
     success.references.push_back({e.label, apf->at(e.success).mean, ""});
     reward.references.push_back({e.label, apf->at(e.ret).mean, ""});

@@ -56,8 +56,8 @@ SweepManifest manifest_from_options(const SweepOptions& opt) {
   SweepManifest m;
   if (opt.algos.empty()) throw std::invalid_argument("--algos is required: a comma-separated list of algorithms");
   for (const auto& a : opt.algos) {
-    if (std::find(algo_names().begin(), algo_names().end(), a) == algo_names().end())
-      throw std::invalid_argument("invalid --algos entry '" + a + "': expected one of " + join(algo_names(), ", "));
+    if (!has_algorithm(a))
+      throw std::invalid_argument("invalid --algos entry '" + a + "': expected one of " + join(algorithm_names(), ", "));
     if (std::find(m.algos.begin(), m.algos.end(), a) != m.algos.end())
       throw std::invalid_argument("--algos names '" + a + "' twice");
     m.algos.push_back(a);
@@ -203,6 +203,7 @@ void run_sweep(const SweepOptions& opt) {
   require(opt.threads_per_run >= 1, "--threads-per-run", opt.threads_per_run, ">= 1");
   if (opt.jobs_given) require(opt.jobs >= 1, "--jobs", opt.jobs, ">= 1");
   const SweepManifest m = manifest_from_options(opt);
+  for (const auto& algo : m.algos) warn_unread_fields(algo, opt.config);
   validate_children(m, opt.threads_per_run);
   const fs::path dir(opt.out);
   check_manifest(dir, m, opt.force);
@@ -228,7 +229,7 @@ void setup_sweep(CLI::App& app) {
   auto opt = std::make_shared<SweepOptions>();
   auto* cmd = app.add_subcommand("sweep", "train and evaluate every (algorithm, seed), pool the results over seeds");
   std::vector<CLI::Option*> plan;
-  plan.push_back(cmd->add_option("--algos", opt->algos, "comma-separated algorithms, from: " + join(algo_names(), ","))
+  plan.push_back(cmd->add_option("--algos", opt->algos, "comma-separated algorithms, from: " + join(algorithm_names(), ","))
                      ->delimiter(','));
   plan.push_back(cmd->add_option("--seeds", opt->seeds, "comma-separated run seeds, e.g. 0,1,2")->delimiter(','));
   plan.push_back(cmd->add_option("--episodes", opt->episodes,

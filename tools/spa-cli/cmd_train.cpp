@@ -74,20 +74,30 @@ class ProgressReporter {
   void operator()(const TrainProgress& p, const std::string& extra = "") {
     const auto now = std::chrono::steady_clock::now();
     const bool fit = p.phase == TrainPhase::kFit;
-    const double done = fit ? double(p.iteration) : double(p.episode);
-    const double total = fit ? double(p.iterations_total) : double(p.episodes_total);
+    // a budget in env steps that ends training before the episodes do: the bar counts steps
+    const bool by_steps = !fit && p.env_steps_total > 0 && p.episodes_total > 0 &&
+                          double(p.env_steps) / double(p.env_steps_total) > double(p.episode) / double(p.episodes_total);
+    const double done = fit ? double(p.iteration) : by_steps ? double(p.env_steps) : double(p.episode);
+    const double total = fit ? double(p.iterations_total) : by_steps ? double(p.env_steps_total) : double(p.episodes_total);
     const double rate = fit ? p.iterations_per_s : p.episodes_per_s;
     const bool finished = done >= total;
     const double since = std::chrono::duration<double>(now - last_).count();
     if (bar_ ? since < 0.2 && !finished : since < 10.0 && !finished) return;
     last_ = now;
     const double frac = total > 0 ? std::min(1.0, done / total) : 0.0;
-    const std::string eta = fit ? format_duration(rate > 0 ? (total - done) / rate : NAN) : training_eta(p, now, finished);
+    const std::string eta = fit ? format_duration(rate > 0 ? (total - done) / rate : NAN) : training_eta(p, now, finished, done, total);
     char stats[256];
     if (fit)
       std::snprintf(stats, sizeof stats, "%s %lld/%lld it  %.0f it/s  ETA %s  loss %.4g",
                     phase_name(p.phase), static_cast<long long>(p.iteration),
                     static_cast<long long>(p.iterations_total), rate, eta.c_str(), p.actor_loss);
+    else if (by_steps)
+      std::snprintf(stats, sizeof stats,
+                    "%s %lld/%lld steps (%lld ep)  %.1f ep/s  ETA %s  success %.2f  reward %.2f%s",
+                    phase_name(p.phase), static_cast<long long>(p.env_steps),
+                    static_cast<long long>(p.env_steps_total), static_cast<long long>(p.episode), rate, eta.c_str(),
+                    p.recent_success_rate, p.recent_mean_reward,
+                    p.has_eval ? ("  eval success " + fmt::format("{:.2f}", p.last_eval.at(success_metric_).mean)).c_str() : "");
     else
       std::snprintf(stats, sizeof stats,
                     "%s %lld/%lld ep  %.1f ep/s  ETA %s  success %.2f  reward %.2f%s",
@@ -115,23 +125,24 @@ class ProgressReporter {
   /// An RL run's remaining time at the rate since its updates began: the episodes before them
   /// (the warm-up, no update) run many times faster, and an ETA from them is far too short.
   /// "estimating" until a second of updates has passed.
-  std::string training_eta(const TrainProgress& p, std::chrono::steady_clock::time_point now, bool finished) {
+  std::string training_eta(const TrainProgress& p, std::chrono::steady_clock::time_point now, bool finished,
+                           double done, double total) {
     if (finished) return format_duration(0.0);
     if (p.updates > 0 && !updating_) {
       updating_ = true;
       updates_from_ = now;
-      updates_from_episode_ = p.episode;
+      updates_from_done_ = done;
     }
     const double seconds = updating_ ? std::chrono::duration<double>(now - updates_from_).count() : 0.0;
-    const double episodes = static_cast<double>(p.episode - updates_from_episode_);
-    if (!updating_ || seconds < 1.0 || episodes <= 0.0) return "estimating";
-    return format_duration(static_cast<double>(p.episodes_total - p.episode) * seconds / episodes);
+    const double progressed = done - updates_from_done_;
+    if (!updating_ || seconds < 1.0 || progressed <= 0.0) return "estimating";
+    return format_duration((total - done) * seconds / progressed);
   }
 
   bool bar_;
   bool updating_ = false;
   std::chrono::steady_clock::time_point updates_from_{};
-  std::int64_t updates_from_episode_ = 0;
+  double updates_from_done_ = 0;  // episodes (or env steps) done when the updates began
   std::string success_metric_;
   std::chrono::steady_clock::time_point last_{};
 };
@@ -204,25 +215,13 @@ fs::path init_from_checkpoint(const std::string& source) {
 /// --init-from's networks must fit this run's: loaded into a learner built in memory with the
 /// run's config, before any directory is made, so that a mismatch leaves nothing behind.
 void check_init_from(const ExperimentConfig& cfg, const std::string& source) {
-  if (is_behaviour_cloning(cfg.learner))
-    throw std::invalid_argument("--init-from starts an RL algorithm's networks; learner.algo = " +
-                                cfg.learner.algo + " fits its actors to mu's data from scratch");
   const fs::path path = init_from_checkpoint(source);
   const auto env = make_env(cfg);
-  Rng rng(0);
-  Learner probe(cfg.learner, env->num_agents(), env->observation_spec().dim(), env->action_spec().dim(),
-                rng, env->observation_spec().set_slice());
+  const auto mu = make_policy(cfg.train.prior, cfg);
   try {
-    const CheckpointReader in(path);
-    if (!(in.flags() & kResumable))
-      throw std::invalid_argument("it is a policy snapshot without the networks' records; use "
-                                  "checkpoints/latest.ckpt");
-    probe.load_weights(in);
+    spa::check_init_from(TrainingInputs{cfg.learner, cfg.train, cfg.ppo, *env, *mu}, path);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument("--init-from " + source + ": its networks do not fit this run's (" +
-                                e.what() + "); the shapes follow env.neighbours, the action mode, "
-                                "learner.network and the hidden widths, and only the set network's "
-                                "do not depend on env.num_agents");
+    throw std::invalid_argument("--init-from " + source + ": " + e.what());
   }
 }
 
@@ -263,6 +262,7 @@ std::vector<Member> fresh_members(const TrainOptions& opt) {
     }
     Member m;
     m.cfg = load_experiment(flags);
+    if (members.empty()) warn_unread_fields(m.cfg.learner.algo, opt.config);
     network_backend(m.cfg.learner.backend);  // one this build has: refused before anything is written
     if (!opt.init_from.empty()) check_init_from(m.cfg, init_from_for(opt.init_from, m.cfg.train.seed));
     const std::string s = std::to_string(m.cfg.train.seed);
@@ -457,11 +457,17 @@ std::vector<std::unique_ptr<Trainer>> make_trainers(const TrainOptions& opt, con
     if (is_behaviour_cloning(m.cfg.learner))
       log->info("algo bc (behaviour cloning of the prior {}: {} of its episodes, then {} fit iterations), seed {}",
                 m.cfg.train.prior, m.cfg.train.bc_episodes, m.cfg.train.bc_iterations, m.cfg.train.seed);
+    else if (run_kind(m.cfg.learner) == RunKind::kOnPolicy)
+      log->info("algo {} ({}; {} envs x {} steps a rollout, {} epochs x {} minibatches), {} episodes{}, seed {}",
+                m.cfg.learner.algo, algorithm_entry(m.cfg.learner.algo).summary, m.cfg.ppo.num_envs,
+                m.cfg.ppo.rollout_steps, m.cfg.ppo.epochs, m.cfg.ppo.minibatches, m.cfg.train.episodes,
+                m.cfg.train.env_steps > 0 ? " or " + std::to_string(m.cfg.train.env_steps) + " env steps" : std::string(),
+                m.cfg.train.seed);
     else
       log->info("algo {} (critic target {}, actor loss {}), {} episodes, seed {}, prior {}", m.cfg.learner.algo,
                 critic_target_name(m.cfg.learner.critic_target), actor_loss_name(m.cfg.learner.actor_loss),
                 m.cfg.train.episodes, m.cfg.train.seed, m.cfg.train.prior);
-    trainers.push_back(std::make_unique<Trainer>(m.cfg.learner, m.cfg.train, *envs[k], *mus[k], m.dir));
+    trainers.push_back(std::make_unique<Trainer>(m.cfg.learner, m.cfg.train, *envs[k], *mus[k], m.dir, m.cfg.ppo));
     if (m.log) trainers.back()->set_logger(m.log);
     if (!resuming && !opt.init_from.empty())
       trainers.back()->init_from(init_from_checkpoint(init_from_for(opt.init_from, m.cfg.train.seed)));
@@ -577,7 +583,7 @@ void setup_train(CLI::App& app, int argc, char** argv) {
   auto opt = std::make_shared<TrainOptions>();
   opt->command_line = quote_command(argc, argv);
   auto* cmd = app.add_subcommand("train", "train MADDPG, SPA-MARL, an ablation or BC into a run directory");
-  opt->algo_flag = cmd->add_option("--algo", opt->algo, "algorithm preset: " + join(algo_names(), " | "))->capture_default_str();
+  opt->algo_flag = cmd->add_option("--algo", opt->algo, "algorithm preset: " + join(algorithm_names(), " | "))->capture_default_str();
   cmd->add_option("--prior", opt->prior,
                   "the sub-optimal policy mu of SPA-MARL's targets and BC's data, one of the env's priors: " +
                       [] {

@@ -1,5 +1,7 @@
 #include "common.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 
 #include "core/run_dir.hpp"
@@ -76,6 +78,27 @@ ExperimentConfig load_experiment(const ConfigFlags& flags, ExperimentConfig base
   if (!flags.config_file.empty()) file = flags.config_file;
   if (!flags.env_config_file.empty()) env_file = flags.env_config_file;
   return load_experiment(file, flags.overrides, env_file, std::move(base), flags.preset, flags.env, base_is_run);
+}
+
+std::vector<std::string> explicit_keys(const ConfigFlags& flags) {
+  std::vector<std::string> keys;
+  for (const auto& o : flags.overrides) keys.push_back(o.substr(0, o.find('=')));
+  if (!flags.config_file.empty()) {
+    const Json doc = read_json_file(flags.config_file);
+    if (doc.is_object())
+      for (const auto& section : doc.items())
+        if (section.value().is_object())
+          for (const auto& field : section.value().items()) keys.push_back(section.key() + "." + field.key());
+  }
+  return keys;
+}
+
+void warn_unread_fields(const std::string& algo, const ConfigFlags& flags) {
+  if (!has_algorithm(algo)) return;
+  const auto unread = unread_fields(algorithm_entry(algo), explicit_keys(flags));
+  if (!unread.empty())
+    spdlog::warn("{} does not read {} (set explicitly; the {} family has no use for {})", algo, join(unread, ", "),
+                 algorithm_entry(algo).family, unread.size() == 1 ? "it" : "them");
 }
 
 std::string policy_help() {

@@ -58,6 +58,12 @@ const CLI::Validator& path_flag();
 /// The experiment the flags describe over `base` (the defaults of --env's env, or a run's config:
 /// then base_is_run, and an --env naming another env is refused).
 ExperimentConfig load_experiment(const ConfigFlags& flags, ExperimentConfig base = {}, bool base_is_run = false);
+/// The "section.key" of every field the flags set explicitly: each --set, and every key of the
+/// --config file's sections.
+std::vector<std::string> explicit_keys(const ConfigFlags& flags);
+/// One warning line naming the fields set explicitly that `algo` never reads (the registry's
+/// AlgorithmEntry::unread), so that none is silently ignored; nothing when there is none.
+void warn_unread_fields(const std::string& algo, const ConfigFlags& flags);
 /// --policy's help: every env's built-in policies.
 std::string policy_help();
 
