@@ -31,6 +31,14 @@ if(SPA_HAVE_TORCH)
     target_compile_options(learn_benchmark PRIVATE -fPIC)  # the PCH was built -fPIC
   endif()
 
+  # --- issue 45: the PPO update against Python PyTorch's, and the whole MAPPO loop's env steps/s ---
+  add_executable(ppo_benchmark ppo_benchmark.cpp ${PROJECT_SOURCE_DIR}/tests/reference_ppo_update.cpp)
+  target_include_directories(ppo_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(ppo_benchmark PRIVATE spa::learn spa::learn_torch spa::experiment spa_options)
+  target_compile_definitions(ppo_benchmark PRIVATE SPA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_precompile_headers(ppo_benchmark REUSE_FROM spa_learn_torch)
+  target_compile_options(ppo_benchmark PRIVATE -fPIC)
+
   # --- issue 13: env, APF and update cost against the number of agents ---
   add_executable(scaling_benchmark scaling_benchmark.cpp)
   target_link_libraries(scaling_benchmark PRIVATE spa::learn spa::learn_torch spa::env spa::apf spa_options)

@@ -54,7 +54,7 @@ add_test(NAME cli_docs_match_help
                  ${PROJECT_SOURCE_DIR}/docs/cli.md)
 
 # cmake --install, the CMake package and examples/custom_env built against it (tests/install_test.sh)
-foreach(case layout unwritable example)
+foreach(case layout unwritable example algorithm)
   add_test(NAME install_${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${case})
   set_tests_properties(install_${case} PROPERTIES TIMEOUT 600)

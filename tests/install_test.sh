@@ -4,6 +4,8 @@
 #   example:    installs into a scratch prefix, builds examples/custom_env against it with
 #               find_package(spa) (outside both trees), trains SPA-MARL and MADDPG a few hundred
 #               episodes on its rendezvous env and evaluates them and its controller
+#   algorithm:  the same with examples/custom_algorithm, a learner family registered from
+#               outside: trained, resumed, evaluated and exported on both built-in envs
 #   layout:     what the prefix holds: spa-cli (whose --version names the commit), headers,
 #               libraries, the package files, the Python package
 #   unwritable: an install prefix that cannot be made fails naming it
@@ -65,6 +67,36 @@ case "$case_name" in
     expect 2 "no config key 'apf'" "$cli" evaluate --env rendezvous --policy local-centroid --set apf.k_att=1
     # the built-in envs are still there
     expect 0 "success_rate" "$cli" evaluate --policy apf --episodes 10 --out "$work/apf"
+    ;;
+  algorithm)
+    # examples/custom_algorithm: a learner family registered from outside, against the prefix only
+    install_prefix
+    launcher=()
+    if command -v ccache > /dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+    cp -r "$src/examples/custom_algorithm" "$work/custom_algorithm"
+    cmake -S "$work/custom_algorithm" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+          -DCMAKE_PREFIX_PATH="$prefix" "${launcher[@]}" > "$work/configure.log" 2>&1 ||
+      fail "configuring the example: $(tail -20 "$work/configure.log")"
+    cmake --build "$work/build" -j 2 > "$work/build.log" 2>&1 || fail "building the example: $(tail -30 "$work/build.log")"
+    cli="$work/build/es-cli"
+    expect 0 "es" "$cli" train --help
+    expect 0 "coverage_rate" "$cli" train --env mpe-spread --algo es --episodes 40 --name es --runs-dir "$work/runs" \
+      --set train.eval_every=20 --set train.eval_episodes=5
+    head -1 "$work/runs/es/metrics/train.csv" | grep -q "accepted,return_before,return_candidate" ||
+      fail "train.csv lacks the family's columns"
+    expect 0 "coverage_rate" "$cli" train --resume "$work/runs/es" --episodes 60
+    expect 0 "coverage_rate" "$cli" train --env mpe-spread --algo es --episodes 60 --name es2 --runs-dir "$work/runs" \
+      --set train.eval_every=20 --set train.eval_episodes=5
+    cmp "$work/runs/es/metrics/train.csv" "$work/runs/es2/metrics/train.csv" || fail "the resumed run differs"
+    expect 0 "coverage_rate" "$cli" evaluate --run "$work/runs/es" --episodes 20 --out "$work/ev"
+    expect 0 "wrote" "$cli" export --run "$work/runs/es" --format onnx --out "$work/es.onnx"
+    expect 0 "success_rate" "$cli" train --algo es --episodes 10 --name fl --runs-dir "$work/runs" --set train.eval_every=5 \
+      --set train.eval_episodes=3
+    expect 0 "es does not read learner.tau" "$cli" train --algo es --episodes 2 --name w --runs-dir "$work/runs" \
+      --set learner.tau=0.1 --set train.eval_every=0
+    # another family's networks are refused by name
+    expect 2 "learner.algo = es \(the es family\)" "$cli" train --algo maddpg --episodes 2 --name bad \
+      --runs-dir "$work/runs" --init-from "$work/runs/fl"
     ;;
   *) fail "unknown case" ;;
 esac

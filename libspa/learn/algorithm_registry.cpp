@@ -127,6 +127,7 @@ const char* run_kind_name(RunKind kind) {
     case RunKind::kOffPolicy: return "off-policy";
     case RunKind::kOnPolicy: return "on-policy";
     case RunKind::kBehaviourCloning: return "behaviour-cloning";
+    case RunKind::kCustom: return "custom";
   }
   return "?";
 }

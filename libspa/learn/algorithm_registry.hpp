@@ -29,9 +29,10 @@ enum class RunKind {
   kOffPolicy,         ///< one env, a replay buffer, an update every few steps (the DDPG family)
   kOnPolicy,          ///< rollouts of T steps from B envs, then epochs over them (the PPO family)
   kBehaviourCloning,  ///< mu's episodes collected into a buffer, then a regression fit (bc)
+  kCustom,            ///< an outside family's own (its make_run says what it holds)
 };
 
-/// "off-policy", "on-policy", "behaviour-cloning".
+/// "off-policy", "on-policy", "behaviour-cloning", "custom".
 const char* run_kind_name(RunKind kind);
 
 /// The DDPG family's three flags a preset fixes (learn_config.hpp's enums, as their names).

@@ -158,6 +158,9 @@ struct FieldList<LearnerConfig> {
           c.actor_lr);
     visit(Field{"critic_lr", "", "Adam learning rate of the critics, per update", {open_unit, "a number in (0, 1)"}},
           c.critic_lr);
+    visit(Field{"lr_decay_to", "", "the learning rates fall linearly to this fraction of themselves over the budget; 1 = constant",
+                {unit_upper, "a number in (0, 1] (1 = constant)"}},
+          c.lr_decay_to);
     visit(Field{"adam_beta1", "", "Adam first-moment decay", {half_open_unit, "a number in [0, 1)"}}, c.adam_beta1);
     visit(Field{"adam_beta2", "", "Adam second-moment decay", {half_open_unit, "a number in [0, 1)"}}, c.adam_beta2);
     visit(Field{"adam_eps", "", "Adam denominator epsilon", {positive_number, "a positive number"}}, c.adam_eps);

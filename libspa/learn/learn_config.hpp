@@ -87,6 +87,10 @@ struct LearnerConfig {
 
   double actor_lr = 1e-3;    ///< Adam learning rate of the actors, per update
   double critic_lr = 1e-3;   ///< Adam learning rate of the critics, per update
+  /// The learning rates' linear decay over the budget: actor_lr and critic_lr fall linearly to
+  /// this fraction of themselves at the end of train.episodes (or train.env_steps when that is
+  /// set and ends first); 1 = constant (SPEC 7)
+  double lr_decay_to = 1.0;
   double adam_beta1 = 0.9;   ///< Adam first-moment decay, dimensionless
   double adam_beta2 = 0.999; ///< Adam second-moment decay, dimensionless
   double adam_eps = 1e-8;    ///< Adam denominator epsilon, dimensionless

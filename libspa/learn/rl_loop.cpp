@@ -7,6 +7,7 @@
 // Which update (the critic target, the actor loss, twin critics) is the Learner's: learner.hpp,
 // and its readable statement reference_update.cpp.
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -74,8 +75,21 @@ class RlLoop final : public OffPolicyRun {
     }
   }
 
+  /// learner.lr_decay_to: the budget's fraction done, episodes or env steps (whichever ends it
+  /// first), sets both learning rates; a constant rate touches nothing.
+  void decay_learning_rates() {
+    if (lc_.lr_decay_to == 1.0) return;
+    double done = static_cast<double>(state_.episode) / static_cast<double>(tc_.episodes);
+    if (tc_.env_steps > 0)
+      done = std::max(done, static_cast<double>(state_.env_steps) / static_cast<double>(tc_.env_steps));
+    const double scale = 1.0 - (1.0 - lc_.lr_decay_to) * std::min(1.0, done);
+    learner_->actor_adam().set_lr(lc_.actor_lr * scale);
+    for (int k = 0; k < (learner_->twin_critics() ? 2 : 1); ++k) learner_->critic_adam(k).set_lr(lc_.critic_lr * scale);
+  }
+
   /// One update of every agent, each from its own mini-batch.
   void update() {
+    decay_learning_rates();
     const UpdateStats u = learner_->update(*buffer_, state_.sample_rng);
     // a non-finite loss poisons every later update: stop, keeping the last good checkpoint
     if (!std::isfinite(u.critic_loss) || !std::isfinite(u.actor_loss))

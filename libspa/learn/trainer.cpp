@@ -67,6 +67,7 @@ std::unique_ptr<TrainingRun> make_training_run(const TrainingInputs& inputs, std
     case RunKind::kOffPolicy: return make_rl_loop(inputs, std::move(run_dir));
     case RunKind::kBehaviourCloning: return make_bc_pipeline(inputs, std::move(run_dir));
     case RunKind::kOnPolicy: return make_ppo_run(inputs, std::move(run_dir));
+    case RunKind::kCustom: break;  // an outside family's: register_algorithm requires its make_run
   }
   throw std::logic_error("make_training_run: an unknown kind of run");
 }

@@ -70,6 +70,9 @@ void TrainingRun::fingerprint_algorithm(Json& fp) const {
   // and a run resumes under either
   if (lc_.network != NetworkKind::kAttention) learner_json.erase("attention_heads");
   learner_json.erase("backend");
+  // a constant learning rate (the default, and every run before the decay existed) leaves the
+  // field out, so that those checkpoints resume
+  if (lc_.lr_decay_to == 1.0) learner_json.erase("lr_decay_to");
   fp["learner"] = learner_json;
 }
 
