@@ -1,7 +1,7 @@
 # The Python package's pytest files, one ctest entry each, run against the build tree's
 # spa_marl (and spa-cli where this build has it: the cases that compare with spa-cli, or need a
 # trained run, skip without it). Skipped with the reason where the package could not be built.
-set(SPA_PYTHON_TESTS env vec_env conformance policies readme mpe_spread autoreset)
+set(SPA_PYTHON_TESTS env vec_env conformance policies readme mpe_spread autoreset ppo_runs)
 if(SPA_HAVE_PYTHON)
   set(env "PYTHONPATH=${PROJECT_BINARY_DIR}/python;OMP_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1")
   # a spa-cli without learners cannot train the runs those cases need: they skip as without one
