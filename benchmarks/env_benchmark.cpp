@@ -1,5 +1,5 @@
 // Measures the flocking env on one thread: steps/s and us/step (3 agents, observations and
-// rewards included, random actions from a pre-generated table), resets/s, and FlockingVecEnv's
+// rewards included, random actions from a pre-generated table), resets/s, and core's VecEnv over
 // env-steps/s at B = 1024 (auto-resets included) against one FlockingEnv stepped and reset in a
 // loop, the same work without the batching; then the step against n (3 to 96 agents, every
 // other agent or the 4 nearest observed) with each pair search, env.pair_search = all_pairs and
@@ -15,7 +15,7 @@
 
 #include "core/rng.hpp"
 #include "flocking/flocking_env.hpp"
-#include "flocking/flocking_vec_env.hpp"
+#include "core/vec_env.hpp"
 #include "timing.hpp"
 
 namespace {
@@ -92,11 +92,11 @@ int main(int argc, char** argv) {
   const std::size_t block = static_cast<std::size_t>(kB) * n * act_dim;
   std::vector<double> flat(kBlocks * block);
   for (auto& x : flat) x = rng.uniform(-1.0, 1.0);
-  spa::FlockingVecEnv vec(env.config(), kB, 1);
+  spa::VecEnv vec(env, kB, 1);
   std::vector<float> obs(static_cast<std::size_t>(kB) * n * env.observation_spec().dim()),
       rewards(static_cast<std::size_t>(kB) * n), final_obs(obs.size());
   std::vector<char> terminated(kB), truncated(kB);
-  spa::VecOutputs<float> out;
+  spa::VecEnvOutputs<float> out;
   out.obs = obs.data();
   out.rewards = rewards.data();
   out.final_obs = final_obs.data();

@@ -12,7 +12,7 @@ spa_add_test(NAME env_test
   SOURCES flocking_config_test.cpp flocking_spec_test.cpp flocking_layout_test.cpp geometry_test.cpp
     cell_grid_test.cpp
     flocking_env_test.cpp
-    flocking_vec_env_test.cpp
+    flocking_env_in_vec_env_test.cpp
     episode_render_test.cpp episode_raster_test.cpp
   LIBS spa::env)
 

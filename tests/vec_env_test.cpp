@@ -281,3 +281,97 @@ TEST_CASE("vec env: refusals", "[vec_env]") {
   REQUIRE_THROWS_WITH(spa::autoreset_mode_from_name("NextStep"),
                       Catch::Contains("'NextStep'") && Catch::Contains("same_step, next_step or disabled"));
 }
+
+TEST_CASE("vec env: replay puts an env back mid-episode; observe writes the current observations", "[vec_env]") {
+  // an on-policy trainer's resume: env 0 replayed 2 steps into seed 11's episode (3 steps long),
+  // env 1 at the start of seed 12's; then the same steps as an env that never stopped
+  VecEnv straight(CountingEnv(), 2), resumed(CountingEnv(), 2);
+  Buffers a(2), b(2);
+  straight.reset(11, a.outputs());
+  straight.step(constant_actions(2, 0.5).data(), a.outputs());
+  straight.step(constant_actions(2, 0.5).data(), a.outputs());  // env 1 (seed 12, 2 steps) restarts as 13
+  resumed.replay(0, 11, std::vector<double>(4, 0.5));
+  resumed.replay(1, 13, {});
+  resumed.set_next_seed(straight.next_seed());
+  resumed.observe(b.outputs());
+  CHECK(resumed.episode_seed(0) == 11);
+  CHECK(b.obs == a.obs);
+  straight.step(constant_actions(2, -0.5).data(), a.outputs());
+  resumed.step(constant_actions(2, -0.5).data(), b.outputs());
+  CHECK(b.obs == a.obs);
+  CHECK(b.seed == a.seed);
+  CHECK(b.rewards == a.rewards);
+  CHECK(resumed.next_seed() == straight.next_seed());
+  // a replay that would end the episode, or the wrong number of values, is refused
+  CHECK_THROWS_WITH(resumed.replay(0, 11, std::vector<double>(8, 0.5)), Catch::Contains("ends at step 4"));
+  CHECK_THROWS_AS(resumed.replay(0, 11, std::vector<double>(3, 0.5)), std::invalid_argument);
+}
+
+namespace {
+
+// two agents that see each other as one neighbour record: agent 0's record holds agent 1 on odd
+// steps only (padding, id -1, on even ones)
+class NeighbourEnv final : public spa::MultiAgentEnv {
+ public:
+  NeighbourEnv() {
+    obs_.low = {0, 0};
+    obs_.high = {1, 1};
+    obs_.slices = {{"others", 0, 2, 1}};
+    act_.low = {-1};
+    act_.high = {1};
+    spec_.outcomes = {"running", "ended"};
+    spec_.metrics = {{"return", spa::MetricSpec::Of::kReturn, 0}};
+  }
+  int num_agents() const override { return 2; }
+  const spa::BoxSpec& observation_spec() const override { return obs_; }
+  const spa::BoxSpec& action_spec() const override { return act_; }
+  int max_episode_steps() const override { return 3; }
+  const spa::EpisodeSpec& episode_spec() const override { return spec_; }
+  const AgentArray& reset(std::uint64_t) override {
+    r_ = spa::StepResult{};
+    r_.observations = AgentArray::Zero(2, 2);
+    return r_.observations;
+  }
+  const spa::StepResult& step(const AgentArray&) override {
+    r_.t += 1;
+    r_.rewards = Eigen::ArrayXd::Zero(2);
+    r_.truncated = r_.t == 3;
+    r_.outcome = r_.truncated ? 1 : 0;
+    return r_;
+  }
+  void observed_neighbours(std::vector<int>& ids) const override {
+    ids = {r_.t % 2 == 1 ? 1 : -1, 0};
+  }
+  std::unique_ptr<spa::MultiAgentEnv> clone() const override { return std::make_unique<NeighbourEnv>(*this); }
+
+ private:
+  spa::BoxSpec obs_, act_;
+  spa::EpisodeSpec spec_;
+  spa::StepResult r_;
+};
+
+}  // namespace
+
+TEST_CASE("vec env: the neighbour ids of the observations, and of an episode's last one", "[vec_env]") {
+  VecEnv vec(NeighbourEnv(), 1);
+  CHECK(vec.neighbour_records() == 1);
+  std::vector<double> obs(4), final_obs(4);
+  std::vector<std::int32_t> ids(2, 7), final_ids(2, 7);
+  VecEnvOutputs<double> out;
+  out.obs = obs.data();
+  out.final_obs = final_obs.data();
+  out.neighbour_ids = ids.data();
+  out.final_neighbour_ids = final_ids.data();
+  vec.reset(0, out);
+  CHECK(ids == std::vector<std::int32_t>{-1, 0});  // t = 0
+  const std::vector<double> act(2, 0.0);
+  vec.step(act.data(), out);
+  CHECK(ids == std::vector<std::int32_t>{1, 0});  // t = 1
+  CHECK(final_ids == std::vector<std::int32_t>{-1, -1});  // no episode ended
+  vec.step(act.data(), out);
+  vec.step(act.data(), out);  // t = 3 ends it: its last ids are t = 3's, the new episode's t = 0's
+  CHECK(final_ids == std::vector<std::int32_t>{1, 0});
+  CHECK(ids == std::vector<std::int32_t>{-1, 0});
+  // an env without a set of records has none to report
+  CHECK(VecEnv(CountingEnv(), 1).neighbour_records() == 0);
+}

@@ -5,7 +5,6 @@ add_library(spa_env
   geometry.cpp
   cell_grid.cpp
   flocking_env.cpp
-  flocking_vec_env.cpp
   episode_render.cpp
   episode_raster.cpp
 )

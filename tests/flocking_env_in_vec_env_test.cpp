@@ -1,6 +1,7 @@
-// FlockingVecEnv against B FlockingEnvs stepped one by one with the same actions and the
-// auto-reset seed rule written out here: env i starts with seed s + i, and each episode that
-// ends takes the next seed from s + B on, in environment order within a step.
+// The flocking env batched by core's VecEnv, against B FlockingEnvs stepped one by one with the
+// same actions and the auto-reset seed rule written out here: env i starts with seed s + i, and
+// each episode that ends takes the next seed from s + B on, in environment order within a step;
+// its reward terms and info columns (the spec's, by index) come through.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -10,13 +11,24 @@
 #include <vector>
 
 #include "core/rng.hpp"
-#include "flocking/flocking_vec_env.hpp"
+#include "core/vec_env.hpp"
+#include "flocking/flocking_env.hpp"
 
 using spa::AgentArray;
 using spa::FlockingConfig;
 using spa::FlockingEnv;
-using spa::FlockingVecEnv;
-using spa::VecOutputs;
+using spa::VecEnv;
+using spa::VecEnvOutputs;
+
+namespace {
+
+// a VecEnv of B FlockingEnvs (the config validated by the env's constructor)
+VecEnv flocking_vec(const FlockingConfig& config, int b, int threads = 1,
+                    spa::AutoresetMode mode = spa::AutoresetMode::kSameStep) {
+  return VecEnv(FlockingEnv(config), b, threads, mode);
+}
+
+}  // namespace
 
 namespace {
 
@@ -33,13 +45,14 @@ struct Buffers {
         dist(std::size_t(b) * n), final_obs(std::size_t(b) * n * d), terminated(b), truncated(b),
         outcome(b), length(b), seed(b) {}
 
-  VecOutputs<double> outputs() {
-    VecOutputs<double> o;
+  VecEnvOutputs<double> outputs() {
+    VecEnvOutputs<double> o;
     o.obs = obs.data();
     o.rewards = rewards.data();
     o.reward_terms = terms.data();
-    o.force = force.data();
-    o.flock_distance = dist.data();
+    o.info.assign(spa::kNumInfoColumns, nullptr);
+    o.info[spa::kInfoForce] = force.data();
+    o.info[spa::kInfoFlockDistance] = dist.data();
     o.final_obs = final_obs.data();
     o.terminated = reinterpret_cast<bool*>(terminated.data());
     o.truncated = reinterpret_cast<bool*>(truncated.data());
@@ -60,7 +73,7 @@ void check_against_single_envs(int threads) {
   FlockingConfig config;
   config.num_obstacles = 6;
   const int b = 5, n = config.num_agents, d = config.observation_dim(), A = config.action_dim();
-  FlockingVecEnv vec(config, b, threads);
+  VecEnv vec = flocking_vec(config, b, threads);
   Buffers buf(b, n, d);
   vec.reset(100, buf.outputs());
 
@@ -118,15 +131,15 @@ TEST_CASE("vec env: B envs step as B single envs with the auto-reset seed rule",
 
 TEST_CASE("vec env: float outputs are the double values rounded", "[vec_env]") {
   FlockingConfig config;
-  FlockingVecEnv a(config, 3), b(config, 3);
+  VecEnv a = flocking_vec(config, 3), b = flocking_vec(config, 3);
   const int n = config.num_agents, d = config.observation_dim();
   std::vector<double> obs_d(std::size_t(3) * n * d);
   std::vector<float> obs_f(obs_d.size()), rew_f(std::size_t(3) * n);
   std::vector<double> rew_d(rew_f.size());
-  VecOutputs<double> od;
+  VecEnvOutputs<double> od;
   od.obs = obs_d.data();
   od.rewards = rew_d.data();
-  VecOutputs<float> of;
+  VecEnvOutputs<float> of;
   of.obs = obs_f.data();
   of.rewards = rew_f.data();
   a.reset(5, od);
@@ -144,7 +157,7 @@ TEST_CASE("vec env: float outputs are the double values rounded", "[vec_env]") {
 TEST_CASE("vec env: a non-finite action is refused before any env moves", "[vec_env]") {
   FlockingConfig config;
   const int b = 4, n = config.num_agents, d = config.observation_dim(), A = config.action_dim();
-  FlockingVecEnv vec(config, b, 2), ref(config, b, 1);
+  VecEnv vec = flocking_vec(config, b, 2), ref = flocking_vec(config, b, 1);
   Buffers out(b, n, d), expect(b, n, d);
   vec.reset(0, out.outputs());
   ref.reset(0, expect.outputs());
@@ -166,13 +179,13 @@ TEST_CASE("vec env: a non-finite action is refused before any env moves", "[vec_
 
 TEST_CASE("vec env: bad sizes and stepping before reset are refused", "[vec_env]") {
   FlockingConfig config;
-  REQUIRE_THROWS_WITH(FlockingVecEnv(config, 0), Catch::Contains("num_envs = 0"));
-  REQUIRE_THROWS_WITH(FlockingVecEnv(config, 2, 0), Catch::Contains("threads = 0"));
+  REQUIRE_THROWS_WITH(flocking_vec(config, 0), Catch::Contains("num_envs = 0"));
+  REQUIRE_THROWS_WITH(flocking_vec(config, 2, 0), Catch::Contains("threads = 0"));
   config.num_rays = 0;
-  REQUIRE_THROWS_AS(FlockingVecEnv(config, 2), std::invalid_argument);
-  FlockingVecEnv vec(FlockingConfig{}, 2);
+  REQUIRE_THROWS_AS(flocking_vec(config, 2), std::invalid_argument);
+  VecEnv vec = flocking_vec(FlockingConfig{}, 2);
   std::vector<double> actions(2 * 3 * 3, 0.0), obs(2 * 3 * 16);
-  VecOutputs<double> o;
+  VecEnvOutputs<double> o;
   o.obs = obs.data();
   REQUIRE_THROWS_AS(vec.step(actions.data(), o), std::logic_error);
 }
@@ -202,7 +215,7 @@ TEST_CASE("vec env: next_step returns the last observation and starts the next e
   // timeout step returns its own observation, and the step after it the seed s + B episode's
   FlockingConfig config;
   const int b = 2, n = config.num_agents, d = config.observation_dim(), A = config.action_dim();
-  FlockingVecEnv vec(config, b, 1, spa::AutoresetMode::kNextStep);
+  VecEnv vec = flocking_vec(config, b, 1, spa::AutoresetMode::kNextStep);
   REQUIRE(vec.autoreset_mode() == spa::AutoresetMode::kNextStep);
   Buffers buf(b, n, d);
   vec.reset(40, buf.outputs());
