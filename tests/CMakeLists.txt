@@ -3,7 +3,7 @@ target_link_libraries(spa_test_main PUBLIC Catch2::Catch2)
 
 # --- spa::core ---
 spa_add_test(NAME core_test
-  SOURCES types_test.cpp rng_test.cpp config_io_test.cpp config_fields_test.cpp evaluator_test.cpp vec_env_test.cpp xml_test.cpp
+  SOURCES types_test.cpp rng_test.cpp config_io_test.cpp config_fields_test.cpp evaluator_test.cpp vec_env_test.cpp xml_test.cpp event_file_test.cpp
     run_lock_test.cpp run_dir_test.cpp run_paths_test.cpp
   LIBS spa::core spa::env spa::apf)
 

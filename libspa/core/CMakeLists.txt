@@ -9,6 +9,7 @@ add_library(spa_core
   run_lock.cpp
   run_dir.cpp
   run_paths.cpp
+  event_file.cpp
   ${PROJECT_BINARY_DIR}/generated/version.cpp
 )
 # the version and commit (core/version.hpp), rewritten at every build only when they change

@@ -250,6 +250,9 @@ struct FieldList<TrainConfig> {
     visit(Field{"prior", "", "the sub-optimal policy mu of SPA-MARL's targets and BC's data, one of the env's priors",
                 kAnyValue},
           c.prior);
+    visit(Field{"tensorboard", "", "write TensorBoard event files under RUN/tb (training scalars, evaluations, hparams)",
+                kAnyValue},
+          c.tensorboard);
   }
 };
 

@@ -160,6 +160,8 @@ struct TrainConfig {
   /// priors (its registry entry's): for flocking apf (the paper's), boids or olfati-saber (the
   /// paper's future work; docs/priors.md); an env's defaults may name another
   std::string prior = "apf";
+  /// write TensorBoard event files under RUN/tb (docs/learners.md, "TensorBoard")
+  bool tensorboard = true;
 
   /// Throws std::invalid_argument naming "train.<field>", its value and what was expected.
   void validate() const;

@@ -3,8 +3,10 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 
@@ -81,7 +83,7 @@ Json TrainingRun::fingerprint() const {
   to_json(train, tc_);
   // budget and bookkeeping may change between a run and its resumption
   for (const char* key : {"episodes", "env_steps", "bc_iterations", "threads", "save_every",
-                          "bc_save_every", "progress_window"})
+                          "bc_save_every", "progress_window", "tensorboard"})
     train.erase(key);
   // 2: the replay buffer's queue of episode-ending observations (and learner.noise_type);
   // 3: train.csv's q_mu column
@@ -106,6 +108,7 @@ void TrainingRun::start() {
                                                state_.train_csv_bytes);
     eval_csv_ = std::make_unique<CsvAppender>(dir_.eval_csv(), eval_csv_header(env_->episode_spec()),
                                               state_.eval_csv_bytes);
+    if (tc_.tensorboard) open_tensorboard(state_.train_csv_bytes >= 0);
   }
   started_ = std::chrono::steady_clock::now();
   episodes_at_start_ = state_.episode;
@@ -190,9 +193,145 @@ void TrainingRun::append_train_row(std::uint64_t seed, int outcome, int length, 
     mean_return += ret / n_;
   }
   train_csv_->append(row + values);
-  state_.recent.emplace_back(outcome == env_->episode_spec().success_outcome, mean_return);
+  const bool success = outcome == env_->episode_spec().success_outcome;
+  state_.recent.emplace_back(success, mean_return);
   while (static_cast<int>(state_.recent.size()) > tc_.progress_window) state_.recent.pop_front();
   ++state_.episode;
+  if (!tb_) return;
+  // the window's sums: the return, the success, and the algorithm's columns as the row has them
+  std::vector<double> window_values = {mean_return, success ? 1.0 : 0.0};
+  for (const auto& field : split_csv_line(values.substr(values.empty() || values[0] != ',' ? 0 : 1)))
+    window_values.push_back(field.empty() || field == "nan" ? std::nan("") : std::strtod(field.c_str(), nullptr));
+  add_to_window(window_values);
+  if (state_.episode % tc_.progress_window == 0) write_window();
+}
+
+// --- TensorBoard ------------------------------------------------------------------------------
+
+namespace {
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// the hyper-parameters of a section as the HParams dashboard's (section.key: number, string or
+// flag; lists as their JSON text)
+void add_hparams(std::vector<HParam>& out, const std::string& section, const Json& j) {
+  for (const auto& item : j.items()) {
+    const std::string name = section + "." + item.key();
+    const Json& v = item.value();
+    if (v.is_boolean()) out.push_back({name, v.get<bool>()});
+    else if (v.is_number()) out.push_back({name, v.get<double>()});
+    else if (v.is_string()) out.push_back({name, v.get<std::string>()});
+    else out.push_back({name, v.dump()});
+  }
+}
+
+}  // namespace
+
+template <class F>
+void TrainingRun::tb(F&& f) {
+  if (!tb_) return;
+  try {
+    f(*tb_);
+  } catch (const std::exception& e) {
+    log_->warn("TensorBoard events stop here ({}); training goes on, its CSVs and checkpoints as ever", e.what());
+    tb_.reset();
+  }
+}
+
+void TrainingRun::open_tensorboard(bool resumed) {
+  const auto dir = dir_.root / "tb";
+  // a resume: the events the earlier process wrote after this checkpoint go, so that no step is
+  // written twice; an evaluation at the checkpoint's own step stays only when the checkpoint
+  // holds it (a periodic one; a completed run's final evaluation follows its checkpoint)
+  if (resumed) {
+    try {
+      const bool eval_at_checkpoint = state_.has_eval && state_.last_eval_at == eval_position();
+      for (const auto& f : trim_event_files(dir, state_.env_steps, eval_at_checkpoint ? "" : "eval/"))
+        log_->info("TensorBoard events after the checkpoint removed from {}", f.string());
+    } catch (const std::exception& e) {
+      log_->warn("the TensorBoard events of before could not be cut back to the checkpoint ({})", e.what());
+    }
+  }
+  try {
+    tb_ = std::make_unique<EventFileWriter>(dir, now_s());
+  } catch (const std::exception& e) {
+    log_->warn("no TensorBoard events ({}); training goes on, its CSVs and checkpoints as ever", e.what());
+    return;
+  }
+  window_.names = {"return", "success"};
+  for (const auto& c : split_csv_line(train_columns())) window_.names.push_back(c);
+  window_.sums.assign(window_.names.size(), 0.0);
+  window_.counts.assign(window_.names.size(), 0);
+  window_.since = std::chrono::steady_clock::now();
+  window_.updates_at_start = state_.updates;
+  if (!resumed) {
+    std::vector<HParam> hp;
+    Json learner, train;
+    fingerprint_algorithm(learner);  // the learner fields the algorithm reads (and ppo's)
+    for (const auto& item : learner.items())
+      if (item.value().is_object()) add_hparams(hp, item.key(), item.value());
+    to_json(train, tc_);
+    add_hparams(hp, "train", train);
+    hp.push_back({"env.num_agents", static_cast<double>(n_)});
+    tb([&](EventFileWriter& w) { w.hparams(hp, "", now_s()); });
+    return;
+  }
+  // the window in progress at the checkpoint, from train.csv's rows since its last multiple
+  const std::int64_t in_window = state_.episode % tc_.progress_window;
+  if (in_window == 0) return;
+  const CsvTable t = read_csv_table(dir_.train_csv());
+  std::vector<int> column(window_.names.size(), -1);
+  std::vector<int> returns;
+  int outcome_col = -1;
+  for (int k = 0; k < static_cast<int>(t.header.size()); ++k) {
+    if (t.header[k].rfind("return_", 0) == 0) returns.push_back(k);
+    if (t.header[k] == "outcome") outcome_col = k;
+    for (std::size_t c = 2; c < window_.names.size(); ++c)
+      if (t.header[k] == window_.names[c]) column[c] = k;
+  }
+  const std::string success_name = env_->episode_spec().outcome_name(env_->episode_spec().success_outcome);
+  for (std::size_t r = t.rows.size() - static_cast<std::size_t>(std::min<std::int64_t>(in_window, t.rows.size()));
+       r < t.rows.size(); ++r) {
+    const auto& f = t.rows[r].fields;
+    std::vector<double> values(window_.names.size(), std::nan(""));
+    double mean_return = 0.0;
+    for (int k : returns) mean_return += std::strtod(f[k].c_str(), nullptr) / static_cast<double>(returns.size());
+    values[0] = mean_return;
+    values[1] = outcome_col >= 0 && f[outcome_col] == success_name ? 1.0 : 0.0;
+    for (std::size_t c = 2; c < values.size(); ++c)
+      if (column[c] >= 0 && f[column[c]] != "nan") values[c] = std::strtod(f[column[c]].c_str(), nullptr);
+    add_to_window(values);
+  }
+}
+
+void TrainingRun::add_to_window(const std::vector<double>& values) {
+  for (std::size_t c = 0; c < values.size() && c < window_.sums.size(); ++c)
+    if (std::isfinite(values[c])) {
+      window_.sums[c] += values[c];
+      ++window_.counts[c];
+    }
+}
+
+void TrainingRun::write_window() {
+  const auto now = std::chrono::steady_clock::now();
+  const double seconds = std::chrono::duration<double>(now - window_.since).count();
+  const double wall = now_s();
+  tb([&](EventFileWriter& w) {
+    for (std::size_t c = 0; c < window_.names.size(); ++c)
+      if (window_.counts[c] > 0)
+        w.scalar("train/" + window_.names[c], state_.env_steps, window_.sums[c] / static_cast<double>(window_.counts[c]),
+                 wall);
+    if (seconds > 0)
+      w.scalar("train/updates_per_s", state_.env_steps, static_cast<double>(state_.updates - window_.updates_at_start) / seconds,
+               wall);
+    w.flush();
+  });
+  std::fill(window_.sums.begin(), window_.sums.end(), 0.0);
+  std::fill(window_.counts.begin(), window_.counts.end(), 0);
+  window_.since = now;
+  window_.updates_at_start = state_.updates;
 }
 
 // --- evaluation and outputs ------------------------------------------------------------------
@@ -232,6 +371,14 @@ void TrainingRun::periodic_eval(std::int64_t at) {
     summary += fmt::format("{}{} {:.3f}", k ? ", " : "", state_.last_eval.names[k], m.mean);
   }
   eval_csv_->append(row + "\n");
+  tb([&](EventFileWriter& w) {
+    const double wall = now_s();
+    for (std::size_t k = 0; k < state_.last_eval.names.size(); ++k) {
+      w.scalar("eval/" + state_.last_eval.names[k], state_.env_steps, state_.last_eval.values[k].mean, wall);
+      w.scalar("eval/" + state_.last_eval.names[k] + "_se", state_.env_steps, state_.last_eval.values[k].stderr_, wall);
+    }
+    w.flush();
+  });
   // an RL run counts its updates, BC its fit's iterations
   if (is_behaviour_cloning(lc_))
     log_->info("eval after {} episodes, {} iterations: {}", state_.episode, state_.iteration, summary);
@@ -261,6 +408,7 @@ void TrainingRun::check_parameters() {
 std::filesystem::path TrainingRun::save_checkpoint(const std::string& file, bool resumable) {
   check_parameters();
   prepare_state();
+  tb([](EventFileWriter& w) { w.flush(); });
   state_.train_csv_bytes = train_csv_->bytes();
   state_.eval_csv_bytes = eval_csv_->bytes();
   const auto path = dir_.checkpoint(file);

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "core/event_file.hpp"
 #include "core/run_dir.hpp"
 #include "learn/algorithm_registry.hpp"
 #include "learn/checkpoint_file.hpp"
@@ -129,6 +130,25 @@ class TrainingRun {
   void save_latest() { last_checkpoint_ = save_checkpoint("latest.ckpt", true); }
   /// "completed", "interrupted" or "numerical_fault" (then with the error).
   void write_results(const std::string& status, const std::string& error = "");
+
+  // TensorBoard (RUN/tb): the writer, and the training window's sums of every train.csv column
+  // since the last multiple of train.progress_window (a resume rebuilds them from train.csv)
+  struct TbWindow {
+    std::vector<std::string> names;  // "return", "success", then the algorithm's columns
+    std::vector<double> sums;
+    std::vector<std::int64_t> counts;  // finite values only
+    std::chrono::steady_clock::time_point since;
+    std::int64_t updates_at_start = 0;
+  };
+  void open_tensorboard(bool resumed);
+  void add_to_window(const std::vector<double>& values);
+  void write_window();
+  /// Runs f on the writer; a failure is one warning and the end of the event files (training
+  /// goes on: the CSVs and checkpoints are what the run is).
+  template <class F>
+  void tb(F&& f);
+  std::unique_ptr<EventFileWriter> tb_;
+  TbWindow window_;
 
   std::unique_ptr<CsvAppender> train_csv_, eval_csv_;
   std::filesystem::path last_checkpoint_;
