@@ -31,7 +31,8 @@ endforeach()
 # and reports itself skipped (77) where no Python imports torch
 foreach(case actor errors)
   add_test(NAME cli_export_${case}
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_test.sh $<TARGET_FILE:spa-cli> ${case})
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_test.sh $<TARGET_FILE:spa-cli>
+                   ${PROJECT_BINARY_DIR}/python ${case})
   set_tests_properties(cli_export_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 endforeach()
 

@@ -1,12 +1,16 @@
 #!/usr/bin/env bash
-# spa-cli export tests, one ctest entry per case. Usage: export_test.sh SPA_CLI CASE
-# `actor` needs a Python with PyTorch: it tries $SPA_TEST_PYTHON, python3, then /usr/bin/python3
-# (a pyenv python3 ahead on PATH may lack Debian's python3-torch) and exits 77 (skipped) when
-# none imports torch. The marl-eval export of a real sweep is sweep_test.sh's marl_eval case.
+# spa-cli export tests, one ctest entry per case. Usage: export_test.sh SPA_CLI PYTHON_DIR CASE
+# (PYTHON_DIR: the build's python/, whose spa_marl.torch_actor.FlockActor is the one module the
+# file loads into). `actor` needs a Python with PyTorch: it tries $SPA_TEST_PYTHON, python3, then
+# /usr/bin/python3 (a pyenv python3 ahead on PATH may lack Debian's python3-torch) and exits 77
+# (skipped) when none imports torch. Every env's and network's export against our actor on 1 000
+# observations is onnx_export_test.sh's; the marl-eval export of a real sweep is sweep_test.sh's
+# marl_eval case.
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cli="$(readlink -f "$1")"
-case_name="$2"
+pydir="$(readlink -f "$2")"
+case_name="$3"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 cd "$work"
@@ -22,10 +26,10 @@ case "$case_name" in
   actor)
     py=""
     for p in "${SPA_TEST_PYTHON:-}" python3 /usr/bin/python3; do
-      [ -n "$p" ] && "$p" -c 'import torch' >/dev/null 2>&1 && { py="$p"; break; }
+      [ -n "$p" ] && PYTHONPATH="$pydir" "$p" -c 'import torch, spa_marl' >/dev/null 2>&1 && { py="$p"; break; }
     done
     if [ -z "$py" ]; then
-      echo "SKIPPED: no Python that imports torch (tried \$SPA_TEST_PYTHON, python3, /usr/bin/python3)"
+      echo "SKIPPED: no Python that imports torch and spa_marl (tried \$SPA_TEST_PYTHON, python3, /usr/bin/python3)"
       exit 77
     fi
     tiny_train r
@@ -41,20 +45,10 @@ case "$case_name" in
     for s in 1 2 3; do
       expect 0 "wrote" "$cli" render --run runs/r --seed "$s" --out "ep$s.svg" --json "ep$s.json"
     done
-    "$py" - actor.pt runs/r/config.json ep1.json ep2.json ep3.json <<'EOF' || fail "the exported actors differ"
+    PYTHONPATH="$pydir" "$py" - actor.pt runs/r/config.json ep1.json ep2.json ep3.json <<'EOF' || fail "the exported actors differ"
 import json, sys
 import torch
-
-class FlockActor(torch.nn.Module):   # agents' actors, each: Linear, Tanh, ..., Linear, Tanh
-    def __init__(self, num_agents, obs_dim, act_dim, hidden):
-        super().__init__()
-        widths = [obs_dim, *hidden, act_dim]
-        self.agents = torch.nn.ModuleList(
-            torch.nn.Sequential(*[m for k in range(len(widths) - 1)
-                                  for m in (torch.nn.Linear(widths[k], widths[k + 1]), torch.nn.Tanh())])
-            for _ in range(num_agents))
-    def forward(self, obs):  # [..., num_agents, obs_dim] -> [..., num_agents, act_dim]
-        return torch.stack([net(obs[..., i, :]) for i, net in enumerate(self.agents)], dim=-2)
+from spa_marl.torch_actor import FlockActor  # the one definition (docs/cli.md shows it)
 
 d = torch.load(sys.argv[1])
 assert type(d) is dict, type(d)
@@ -70,7 +64,7 @@ assert d["hidden"] == cfg["learner"]["actor_hidden"], (d["hidden"], cfg["learner
 assert all(type(x) is int for x in [d["num_agents"], d["obs_dim"], d["act_dim"], *d["hidden"]])
 sd = d["state_dict"]
 assert all(v.dtype == torch.float32 for v in sd.values())
-net = FlockActor(d["num_agents"], d["obs_dim"], d["act_dim"], d["hidden"])
+net = FlockActor(d["num_agents"], d["obs_dim"], d["act_dim"], d["hidden"], d["shared"])
 assert list(sd) == list(net.state_dict()), (list(sd), list(net.state_dict()))
 net.load_state_dict(sd, strict=True)
 worst, count = 0.0, 0

@@ -171,3 +171,33 @@ def test_a_shared_actor_flies_another_n(cli, tmp_path, set_run):
     got = spa_marl.evaluate(policy, episodes=50)
     assert got["metrics"] == cli_metrics(cli, tmp_path, "--run", str(set_run), "--episodes", "50",
                                          "--set", "env.num_agents=6")
+
+
+def test_a_shared_actor_as_torch_module_acts_for_every_agent(cli, tmp_path, set_run):
+    # one network for all: to_torch() and the exported file apply it to each agent's row, at the
+    # trained n and at another, as the native actor does (not only to the first agent's)
+    torch = pytest.importorskip("torch", reason="Python PyTorch (python3-torch) is not installed")
+    from spa_marl.torch_actor import FlockActor
+    policy = spa_marl.load_policy(set_run)
+    w = policy.weights()
+    assert w["shared"] is True and w["num_agents"] == 1
+    modules = [policy.to_torch()]
+    if os.environ.get("SPA_CLI_HAS_TORCH") == "1":
+        run_cli(cli, "export", "--run", str(set_run), "--out", str(tmp_path / "set.pt"))
+        modules.append(FlockActor.load(tmp_path / "set.pt"))
+    obs_dim = w["obs_dim"]
+    for n in (4, 9):
+        obs = np.random.default_rng(n).uniform(-1, 1, (16, n, obs_dim))
+        want = spa_marl.load_policy(set_run, num_agents=n).act(obs)
+        for module in modules:
+            assert module.shared
+            with torch.no_grad():
+                got = module(torch.from_numpy(obs).float()).numpy()
+            assert got.shape == (16, n, w["act_dim"])
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-6)
+    # a per-agent module refuses a row count that is not its agents'
+    per_agent = FlockActor(3, obs_dim, w["act_dim"], w["hidden"])
+    with pytest.raises(ValueError, match=r"expected \[\.\.\., 3, obs_dim\]"):
+        per_agent(torch.zeros(2, 5, obs_dim))
+    with pytest.raises(ValueError, match="shared"):
+        FlockActor(2, obs_dim, w["act_dim"], w["hidden"], shared=True)

@@ -457,6 +457,7 @@ class PolicyHandle {
     d["obs_dim"] = w.obs_dim;
     d["act_dim"] = w.act_dim;
     d["hidden"] = w.hidden;
+    d["shared"] = w.shared;
     py::array_t<float> params(static_cast<py::ssize_t>(w.params.size()));
     std::copy(w.params.begin(), w.params.end(), params.mutable_data());
     d["params"] = params;

@@ -67,7 +67,9 @@ class TrainedPolicy(_PolicyBase):
 
     def weights(self):
         """Shapes and per-layer parameters as NumPy arrays: {"num_agents", "obs_dim", "act_dim",
-        "hidden", "layers": [(W [n, in, out], b [n, out]), ...]} with y = tanh(x @ W + b)."""
+        "hidden", "shared", "layers": [(W [n, in, out], b [n, out]), ...]} with y = tanh(x @ W + b).
+        shared (learner.network = set or attention): n is 1 and that one network acts for every
+        agent."""
         w = self._handle.weights()
         n = w["num_agents"]
         widths = [w["obs_dim"], *w["hidden"], w["act_dim"]]
@@ -80,7 +82,7 @@ class TrainedPolicy(_PolicyBase):
             at += n * fan_out
             layers.append((weight, bias))
         return {"num_agents": n, "obs_dim": w["obs_dim"], "act_dim": w["act_dim"],
-                "hidden": list(w["hidden"]), "layers": layers}
+                "hidden": list(w["hidden"]), "shared": bool(w["shared"]), "layers": layers}
 
     def to_torch(self):
         """The actors as an ordinary torch.nn.Module (spa_marl.torch_actor.FlockActor)."""
