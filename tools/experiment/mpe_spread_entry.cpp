@@ -80,8 +80,13 @@ EnvEntry mpe_spread_env_entry() {
   e.reference_label = "nearest-landmark policy";
   e.episode_spec = mpe_spread_episode_spec;
   e.action_mapping = [](const EnvSections&) {
-    return std::string("u in [-1, 1]^5 -> MPE2's continuous action a = (u + 1) / 2 in [0, 1]^5: (no-op, +x, -x, +y, -y); "
-                       "the force is (a1 - a2, a3 - a4) * env.sensitivity, as in MPE2's simple_spread_v3");
+    // MPE2's simple_env.py: u[0] += action[2] - action[1]; u[1] += action[4] - action[3]
+    // (action_force in mpe_spread_env.cpp); onnx_export_test's mpe_spread case steps the env by
+    // this sentence's rule
+    return std::string("u in [-1, 1]^5, clipped, -> MPE2's continuous action a = (u + 1) / 2 in [0, 1]^5, "
+                       "indexed from 0: a0 no-op, a1 move_left (-x), a2 move_right (+x), a3 move_down (-y), "
+                       "a4 move_up (+y); the force is (a2 - a1, a4 - a3) * env.sensitivity, as in MPE2's "
+                       "simple_spread_v3");
   };
   e.render = [](const EnvSections& sections, Policy& policy, std::uint64_t seed, const std::string& title) {
     MpeSpreadEnv env(dynamic_cast<const MpeSpreadSections&>(sections).env);
