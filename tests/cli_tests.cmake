@@ -61,9 +61,11 @@ foreach(case layout unwritable example)
   set_tests_properties(install_${case} PROPERTIES TIMEOUT 600)
 endforeach()
 
-# spa-cli export --format onnx, checked by onnx.checker and ONNX Runtime (tests/onnx_export_test.sh);
-# skipped (77) where python3-onnx or onnxruntime-node are missing (scripts/setup.sh --tests installs them)
-foreach(case flocking set mpe_spread errors)
+# spa-cli export of every env's and network's actors as ONNX (checked by onnx.checker, run by ONNX
+# Runtime) and torch.load files (and to_torch()), against our actor (tests/onnx_export_test.sh);
+# skipped (77) where python3-onnx, python3-torch or onnxruntime-node are missing (scripts/setup.sh
+# --tests installs them)
+foreach(case flocking_mlp flocking_set flocking_attention mpe_spread_mlp mpe_spread_set mpe_spread_attention errors)
   add_test(NAME cli_export_onnx_${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/onnx_export_test.sh $<TARGET_FILE:spa-cli>
                    ${PROJECT_BINARY_DIR}/python ${case})

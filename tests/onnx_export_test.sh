@@ -1,12 +1,17 @@
 #!/usr/bin/env bash
-# spa-cli export --format onnx (docs/deploy.md), one ctest entry per case.
+# spa-cli export of a run's actors (docs/deploy.md, docs/cli.md), one ctest entry per case.
 # Usage: onnx_export_test.sh SPA_CLI PYTHON_DIR CASE   (PYTHON_DIR: the build's python/, spa_marl)
-#   flocking, set, mpe_spread: a tiny run exported, checked by onnx.checker (python3-onnx) and
-#     run by ONNX Runtime (onnxruntime-node, installed by scripts/setup.sh --tests) on 1 000
-#     observations of the run's env, against our own actor's actions to 1e-6
+#   <env>_<network> (flocking_mlp, flocking_set, flocking_attention, mpe_spread_mlp,
+#     mpe_spread_set, mpe_spread_attention): a small run trained, exported as ONNX (checked by
+#     onnx.checker, python3-onnx, and run by ONNX Runtime, onnxruntime-node: scripts/setup.sh
+#     --tests) and as a torch.load file; ONNX Runtime, FlockActor.load of the file and
+#     load_policy(run).to_torch() each act on 1 000 observations from the actor's own
+#     trajectories, against our actor's actions, to 1e-6 or where float32 cannot give that to
+#     twice float32's own error on those rows (tests/onnx/actor_rows.py says why); a shared actor
+#     also flies twice its agents. mpe-spread's metadata also flies the env by its action rule.
 #   errors: bad --format, a run without a checkpoint, an unwritable --out: refused, nothing left
-# The ONNX cases exit 77 (skipped) where no Python imports onnx and spa_marl or no node and
-# onnxruntime-node are found; CI installs both (scripts/setup.sh --tests).
+# The export cases exit 77 (skipped) where no Python imports onnx, torch and spa_marl or no node
+# and onnxruntime-node are found; CI installs them (scripts/setup.sh --tests).
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cli="$(readlink -f "$1")"
@@ -21,9 +26,9 @@ ort_dir="${SPA_ORT_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}/spa-marl/onnxruntime-nod
 need_runtimes() {
   py=""
   for p in "${SPA_TEST_PYTHON:-}" python3 /usr/bin/python3; do
-    [ -n "$p" ] && PYTHONPATH="$pydir" "$p" -c 'import onnx, spa_marl' > /dev/null 2>&1 && { py="$p"; break; }
+    [ -n "$p" ] && PYTHONPATH="$pydir" "$p" -c 'import onnx, torch, spa_marl' > /dev/null 2>&1 && { py="$p"; break; }
   done
-  [ -n "$py" ] || { echo "SKIPPED: no Python imports onnx and spa_marl (Debian: python3-onnx; scripts/setup.sh --tests)"; exit 77; }
+  [ -n "$py" ] || { echo "SKIPPED: no Python imports onnx, torch and spa_marl (Debian: python3-onnx, python3-torch; scripts/setup.sh --tests)"; exit 77; }
   command -v node > /dev/null && [ -d "$ort_dir/node_modules/onnxruntime-node" ] ||
     { echo "SKIPPED: no node or no onnxruntime-node in $ort_dir (scripts/setup.sh --tests)"; exit 77; }
 }
@@ -46,12 +51,28 @@ print("onnx.checker", onnx.__version__, "accepts", sys.argv[1], "opset", m.opset
 PY
 }
 
-# compare ONNX RUN [whole [num_agents]]: 1 000 observations of RUN's env, ONNX Runtime against ours
+# compare RUN [num_agents]: 1 000 observations of RUN's env (actor_rows.py), ONNX Runtime (a
+# shared actor's rows n at a time and all at once), the torch.load file and to_torch() against ours
 compare() {
-  local model="$1" run="$2" mode="${3:-}" n="${4:-}"
-  PYTHONPATH="$pydir" "$py" "$here/onnx/actor_rows.py" "$run" rows.json 1000 $n > /dev/null || fail "actor_rows.py failed"
-  NODE_PATH="$ort_dir/node_modules" node "$here/onnx/ort_compare.js" "$model" rows.json 1e-6 $mode ||
-    fail "ONNX Runtime's actions differ from ours ($model)"
+  local run="$1" n="${2:-}" mode=""
+  PYTHONPATH="$pydir" "$py" "$here/onnx/actor_rows.py" "$run" rows.json 1000 $n || fail "actor_rows.py failed"
+  NODE_PATH="$ort_dir/node_modules" node "$here/onnx/ort_compare.js" actor.onnx rows.json ||
+    fail "ONNX Runtime's actions differ from ours"
+  if grep -q '"shared": "true"' meta.json; then
+    NODE_PATH="$ort_dir/node_modules" node "$here/onnx/ort_compare.js" actor.onnx rows.json whole ||
+      fail "ONNX Runtime's actions on all rows at once differ from ours"
+  fi
+  PYTHONPATH="$pydir" "$py" "$here/onnx/torch_compare.py" "$run" rows.json actor.pt $n ||
+    fail "the torch exports' actions differ from ours"
+}
+
+# exports ENV AGENTS: both files of runs/r, the ONNX model checked, its metadata kept in meta.json
+exports() {
+  expect 0 "wrote actor.onnx: $2.*\(ONNX\)" "$cli" export --run runs/r --format onnx --out actor.onnx
+  expect 0 "wrote actor.pt: $2.*\(torch.load\)" "$cli" export --run runs/r --out actor.pt
+  check_model actor.onnx "$1"
+  PYTHONPATH="$pydir" "$py" -c 'import json, sys, onnx
+json.dump({p.key: p.value for p in onnx.load(sys.argv[1]).metadata_props}, open("meta.json", "w"))' actor.onnx
 }
 
 tiny_train() {  # NAME ARGS...
@@ -60,29 +81,47 @@ tiny_train() {  # NAME ARGS...
     --set learner.warmup_transitions=100 --set train.eval_every=10 --set train.eval_episodes=4 "$@"
 }
 
+set6="--set env.num_agents=6 --set env.neighbours=4"
+spread_set="--set env.num_agent_neighbors=2 --set env.num_landmark_neighbors=3 --set env.others_as_set=true"
 case "$case_name" in
-  flocking)
+  flocking_mlp)
     need_runtimes
     tiny_train r
-    expect 0 "wrote actor.onnx: 3 actors.*\(ONNX\)" "$cli" export --run runs/r --format onnx --out actor.onnx
-    check_model actor.onnx flocking
-    compare actor.onnx runs/r
+    exports flocking "3 actors"
+    compare runs/r
+    # docs/deploy.md's Node snippet, as written there, as a .js file (CommonJS: no top-level await)
+    awk '/^```js$/{f=1; next} /^```$/{f=0} f' "$here/../docs/deploy.md" > run_actor.js
+    [ -s run_actor.js ] || fail "no js snippet in docs/deploy.md"
+    NODE_PATH="$ort_dir/node_modules" node run_actor.js > snippet.out 2>&1 || fail "docs/deploy.md's Node snippet fails: $(cat snippet.out)"
+    grep -q "\[ 3, 3 \]" snippet.out || fail "docs/deploy.md's Node snippet printed: $(cat snippet.out)"
     ;;
-  set)
+  flocking_set | flocking_attention)
     need_runtimes
-    tiny_train r --set env.num_agents=6 --set env.neighbours=4 --set learner.network=set
-    expect 0 "wrote actor.onnx: 1 shared actor" "$cli" export --run runs/r --format onnx --out actor.onnx
-    check_model actor.onnx flocking
-    # the free 'agents' dimension: all 1 000 rows at once, and the n = 6 actor flying 12 agents
-    compare actor.onnx runs/r whole
-    compare actor.onnx runs/r "" 12
+    if [ "$case_name" = flocking_set ]; then tiny_train r $set6 --set learner.network=set
+    else tiny_train r $set6 --set learner.network=attention --set learner.backend=torch; fi
+    exports flocking "1 shared actor"
+    # the free 'agents' dimension: the n = 6 actor flying 6 and 12 agents
+    compare runs/r
+    compare runs/r 12
     ;;
-  mpe_spread)
+  mpe_spread_mlp)
     need_runtimes
-    tiny_train r --env mpe-spread
-    expect 0 "wrote actor.onnx: 3 actors" "$cli" export --run runs/r --format onnx --out actor.onnx
-    check_model actor.onnx mpe-spread
-    compare actor.onnx runs/r
+    # long enough for the weights to leave their initial scale: the trained actor's float32
+    # error, not a fresh one's, is what the tolerance is about
+    expect 0 "done" "$cli" train --env mpe-spread --algo maddpg --episodes 3000 --name r --runs-dir runs \
+      --set train.eval_every=1500 --set train.eval_episodes=4
+    exports mpe-spread "3 actors"
+    # the metadata's action rule, followed literally, moves an agent where it says
+    PYTHONPATH="$pydir" "$py" "$here/onnx/action_mapping_check.py" actor.onnx || fail "the metadata's action mapping is wrong"
+    compare runs/r
+    ;;
+  mpe_spread_set | mpe_spread_attention)
+    need_runtimes
+    if [ "$case_name" = mpe_spread_set ]; then tiny_train r --env mpe-spread $spread_set --set learner.network=set
+    else tiny_train r --env mpe-spread $spread_set --set learner.network=attention --set learner.backend=torch; fi
+    exports mpe-spread "1 shared actor"
+    compare runs/r
+    compare runs/r 6
     ;;
   errors)
     tiny_train r
