@@ -313,3 +313,38 @@ def test_gymnasium_normalize_reward_on_the_team_reward(name, mode):
         np.testing.assert_allclose(got[1] * scale, want[1], rtol=1e-6, atol=1e-9)
         scales.append(float(scale))
     assert np.all(np.isfinite(scales)) and len(set(scales)) > 10  # the statistics move
+
+
+@pytest.mark.parametrize("name", list(ENVS))
+def test_per_agent_rewards_name_team_reward_where_they_cannot_broadcast(name):
+    # the default rewards [B, n] in a wrapper's [B] accumulator: the advice, not NumPy's bare
+    # broadcast error; everywhere else they are a plain array. B = 4 here: where B == n NumPy
+    # reads a [B] array as one value per agent and broadcasts it without complaint (only the
+    # in-place += of RecordEpisodeStatistics still fails, and says so)
+    b = 4
+    vec = spa_marl.make_vec_env(name, b, **ENVS[name])
+    vec.reset(seed=0)
+    rewards = vec.step(np.zeros(vec.action_space.shape, vec.dtype))[1]
+    assert isinstance(rewards, np.ndarray) and rewards.shape == (b, vec.num_agents)
+    assert type(rewards.mean(axis=1)) is np.ndarray and type(rewards * 2) is np.ndarray
+    with pytest.raises(ValueError, match=r"broadcast.*construct the env with team_reward=True"):
+        returns = np.zeros(b)
+        returns += rewards  # what RecordEpisodeStatistics does
+    with pytest.raises(ValueError, match="team_reward=True"):
+        np.zeros(b) * 0.9 + rewards  # what NormalizeReward does
+    with pytest.raises(ValueError, match="team_reward=True"):
+        returns = np.zeros(vec.num_agents)
+        returns += rewards  # B == n: the += still fails
+
+
+@pytest.mark.parametrize("wrapper", ["RecordEpisodeStatistics", "NormalizeReward"])
+@pytest.mark.parametrize("name", list(ENVS))
+def test_gymnasium_reward_wrappers_without_team_reward_say_so(name, wrapper):
+    pytest.importorskip("gymnasium")
+    import gymnasium.wrappers.vector as wrappers
+    b = 4
+    vec = spa_marl.make_vec_env(name, b, **ENVS[name])
+    wrapped = getattr(wrappers, wrapper)(vec)
+    wrapped.reset(seed=0)
+    with pytest.raises(ValueError, match="team_reward=True"):
+        wrapped.step(np.zeros(vec.action_space.shape, vec.dtype))

@@ -70,8 +70,9 @@ def test_every_registry_env_has_its_classes_and_the_factory_builds_them():
 
 
 @pytest.mark.parametrize("kwargs, error, message", [
-    ({"num_obstacles": 3}, KeyError, "num_obstacles"),
-    ({"config": {"apf": {}}}, KeyError, "section 'apf' of env mpe-spread"),
+    ({"num_obstacles": 3}, KeyError, "'num_obstacles' of env mpe-spread: a field of env flocking"),
+    ({"env.num_obstacles": 3}, KeyError, "'env.num_obstacles' of env mpe-spread: a field of env flocking"),
+    ({"config": {"apf": {}}}, KeyError, r"section 'apf' of env mpe-spread.*\(apf is a section of env flocking\)"),
     ({"preset": "literal"}, ValueError, "preset = 'literal'"),
     ({"max_cycles": 0}, ValueError, "env.max_cycles = 0"),
     ({"config": spa_marl.make_config()}, ValueError, "env = 'mpe-spread'.*env_name = 'flocking'"),

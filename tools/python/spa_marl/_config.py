@@ -64,6 +64,24 @@ def _read(config):
     raise TypeError(f"config: expected None, a dict, a JSON file path or a Config, got {type(config).__name__}")
 
 
+def _other_env_with(env, key, section=None):
+    """The other env whose defaults have `key` (in `section` where given), as the C++ side names
+    it: "a field of env flocking", not "not a field of any section"."""
+    for other in _core.env_names():
+        if other == env:
+            continue
+        d = _defaults_of(other)
+        if any(key in d[s] for s in d if section in (None, s)):
+            return other
+    return None
+
+
+def _another_envs_field(name, env, owner):
+    return KeyError(f"unknown config key '{name}' of env {env}: a field of env {owner} "
+                    f"(spa_marl.defaults({owner!r}); the env is chosen with env={owner!r} or "
+                    f"spa_marl.make_env({owner!r}), and this config's is {env})")
+
+
 def _check_keys(doc, env="flocking"):
     defaults_ = _defaults_of(env)
     sections = tuple(defaults_)
@@ -72,12 +90,17 @@ def _check_keys(doc, env="flocking"):
         if section == "env_name":
             continue  # checked against the registry by the C++ side
         if section not in defaults_:
+            owner = next((o for o in _core.env_names() if o != env and section in _defaults_of(o)), None)
             raise KeyError(f"unknown config section '{section}'{' of env ' + env if hint else ''}: "
-                           f"expected one of {', '.join(sections)}")
+                           f"expected one of {', '.join(sections)}" +
+                           (f" ({section} is a section of env {owner})" if owner else ""))
         if not isinstance(fields, dict):
             raise ValueError(f"invalid {section} = {json.dumps(fields)}: expected an object of fields")
         for key in fields:
             if key not in defaults_[section]:
+                owner = _other_env_with(env, key, section)
+                if owner:
+                    raise _another_envs_field(f"{section}.{key}", env, owner)
                 raise KeyError(f"unknown config key '{section}.{key}' of env {env} "
                                f"(see spa_marl.defaults({env!r})['{section}'])" if hint else
                                f"unknown config key '{section}.{key}' (see spa_marl.defaults()['{section}'])")
@@ -92,6 +115,9 @@ def _qualify(key, env="flocking"):
     sections = tuple(defaults_)
     owners = [s for s in sections if key in defaults_[s]]
     if not owners:
+        owner = _other_env_with(env, key)
+        if owner:
+            raise _another_envs_field(key, env, owner)
         raise KeyError(f"unknown config key '{key}': not a field of any section ({', '.join(sections)})")
     if len(owners) > 1:
         spelled = " or ".join(f"'{s}.{key}'" for s in owners)

@@ -30,6 +30,30 @@ def _warn_no_render_mode(env):
                   "with render_mode='rgb_array' (or 'human')", stacklevel=3)
 
 
+class AgentRewards(np.ndarray):
+    """A vector env's rewards [num_envs, num_agents] (team_reward=False): a NumPy array in every
+    respect, whose one addition is the advice where an operation cannot broadcast it. Gymnasium's
+    reward wrappers (RecordEpisodeStatistics, NormalizeReward) add it to arrays [num_envs], which
+    NumPy refuses with a bare "operands could not be broadcast" that names neither the env nor
+    the fix; their results are plain arrays. (Where num_envs == num_agents NumPy reads an array
+    [num_envs] as one value per agent and broadcasts it without complaint: only an in-place
+    accumulation, RecordEpisodeStatistics', still fails and says so.)"""
+
+    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+        plain = [np.asarray(x) if isinstance(x, AgentRewards) else x for x in inputs]
+        if "out" in kwargs:
+            kwargs["out"] = tuple(np.asarray(o) if isinstance(o, AgentRewards) else o for o in kwargs["out"])
+        try:
+            return getattr(ufunc, method)(*plain, **kwargs)
+        except ValueError as e:
+            if "broadcast" not in str(e):
+                raise
+            raise ValueError(f"{e}: these are a vector env's rewards [num_envs, num_agents] {self.shape}, one per "
+                             "agent; Gymnasium's RecordEpisodeStatistics and NormalizeReward expect [num_envs]: "
+                             "construct the env with team_reward=True (rewards [num_envs], the mean over the "
+                             "agents)") from None
+
+
 def _env_class(name, base, members, env_attrs, doc):
     """A class `name` deriving from `base` (the ecosystem's, or object) directly, with the
     methods of the class `members` and the attributes `env_attrs`: every env's class is then a
@@ -351,8 +375,7 @@ class _VecEnvMembers:
         """(observations, rewards, terminated, truncated, infos); RuntimeError before reset()."""
         self._check_open("step")
         observations, rewards, terminated, truncated, infos = self._vec.step(actions)
-        if self.team_reward:
-            rewards = rewards.mean(axis=1)
+        rewards = rewards.mean(axis=1) if self.team_reward else rewards.view(AgentRewards)
         return observations, rewards, terminated, truncated, infos
 
     def render(self):
@@ -461,8 +484,8 @@ _VEC_DOC = """
     outputs; `seed`: the first seed of an unseeded first reset() (a later unseeded reset()
     continues the seed counter); `render_mode`: None or "rgb_array" (render() returns a tuple
     of B frames [H, W, 3]); `team_reward`: rewards [B], the mean over the agents, which
-    Gymnasium's reward wrappers (RecordEpisodeStatistics, NormalizeReward) expect, instead of
-    [B, n]. One vector env is used by one thread at a time: a call while another thread's is
+    Gymnasium's reward wrappers (RecordEpisodeStatistics, NormalizeReward) need, instead of
+    [B, n] (an AgentRewards array, which says so where such a wrapper cannot broadcast it). One vector env is used by one thread at a time: a call while another thread's is
     running raises RuntimeError.
     """
 
