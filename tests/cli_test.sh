@@ -211,6 +211,16 @@ case "$case_name" in
       --set learner.backend=torch --set learner.network=attention --set env.neighbours=4 \
       --set env.num_agents=6 --set learner.warmup_transitions=64 --set learner.batch_size=32
     expect 0 "success_rate" "$cli" evaluate --run runs/a --episodes 5 --set env.num_agents=9 --out ev
+    # evaluation flies the actors natively whatever the backend: --set learner.backend=native is
+    # said to change nothing, not refused for the critic's network
+    expect 0 "learner.backend=native: left out; a run's actors always fly on the native runtime" \
+      "$cli" evaluate --run runs/a --episodes 5 --set learner.backend=native --out ev-native
+    expect 0 "success_rate" "$cli" evaluate --run runs/a --episodes 5 --out ev-plain
+    cmp ev-native/episodes.csv ev-plain/episodes.csv || fail "evaluate --set learner.backend=native flew otherwise"
+    # BC trains no critic: attention is refused for it, before anything is written
+    expect 2 "learner.network = attention with learner.algo = bc: behaviour cloning trains no critic" "$cli" train \
+      --algo bc --episodes 3 --runs-dir runs --name bad --set learner.network=attention --set learner.backend=torch \
+      --set env.neighbours=4
     expect 2 "learner.network = attention.*set learner.backend = torch" "$cli" train --algo spa-marl \
       --episodes 3 --runs-dir runs --name bad --set learner.network=attention --set env.neighbours=4
     expect 2 "learner.network = attention with env.neighbours = 0" "$cli" train --algo spa-marl \
@@ -276,7 +286,16 @@ case "$case_name" in
       "$cli" evaluate --env mpe-spread --policy apf --out o
     expect 2 "invalid train.prior = apf: expected one of nearest-landmark \| assignment" \
       "$cli" evaluate --env mpe-spread --set train.prior=apf --out o
-    expect 2 "invalid --preset = literal: expected none" "$cli" evaluate --env mpe-spread --preset literal --out o
+    expect 2 "invalid --preset = literal: env mpe-spread has no presets; literal is a preset of env flocking$" \
+      "$cli" evaluate --env mpe-spread --preset literal --out o
+    expect 2 "--env: expected one of flocking \| mpe-spread, got ''" "$cli" evaluate --env "" --out o
+    # help derived from each env's entry, not flocking's alone
+    expect 0 "the env's metrics: flocking's 7, mpe-spread's 4" "$cli" evaluate --help
+    grep -q "seven metrics" <<< "$last_out" && fail "evaluate --help counts flocking's metrics only"
+    expect 0 "default: train.episodes, env flocking: 200000; env mpe-spread: 30000" "$cli" train --help
+    expect 0 "env flocking: 200000; env mpe-spread: 30000" "$cli" sweep --help
+    grep -q "the env's first prior: env flocking: apf; env mpe-spread: nearest-landmark" <<< "$last_out" ||
+      fail "sweep --help names the APF evaluation only"
     expect 2 "a field of env mpe-spread" "$cli" evaluate --set env.local_ratio=0.2 --out o
     expect 2 "invalid apf: a field of env flocking" "$cli" config --env mpe-spread --config <(echo '{"apf": {}}')
     expect 2 "invalid env.num_agents = 100000: expected an integer in \[1, 1024\]" "$cli" evaluate --env mpe-spread --set env.num_agents=100000 --out o
@@ -290,6 +309,17 @@ case "$case_name" in
     expect 0 "coverage_rate" "$cli" train --resume runs/sp --episodes 400
     expect 0 "policy sp \\(30 episodes\\)" "$cli" evaluate --run runs/sp --episodes 30 --out ev
     expect 2 "the run was trained on env mpe-spread" "$cli" evaluate --run runs/sp --env flocking --out ev2
+    # another env's field under --run: the run's env, which cannot be chosen again (no "--env flocking")
+    expect 2 "a field of env flocking, and this run's env is mpe-spread .*a run flies only the env it was trained on\)$" \
+      "$cli" evaluate --run runs/sp --set env.num_obstacles=3 --out ev2
+    # --init-from a run of another env: said so, not by a tensor's shape; nothing written
+    expect 2 "--init-from runs/sp: a run of env mpe-spread, and this run's env is flocking" "$cli" train \
+      --algo spa-marl --episodes 3 --name from-spread --init-from runs/sp
+    [ ! -e runs/from-spread ] || fail "a refused --init-from left a directory"
+    # a bad value in a run's config.json is named with the file
+    cp -r runs/sp bad-run && sed -i 's/"max_cycles": 25/"max_cycles": 0/' bad-run/config.json
+    expect 2 "'bad-run/config.json': invalid env.max_cycles = 0" "$cli" evaluate --run bad-run --out ev2
+    rm -rf bad-run
     [ ! -e ev2 ] || fail "ev2 was written"
     # the same seed, the same bits
     expect 0 "coverage_rate" "$cli" train --env mpe-spread --algo spa-marl --episodes 400 --seed 1 --name sp2 \

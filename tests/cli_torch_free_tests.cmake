@@ -21,7 +21,7 @@ endforeach()
 
 # spa-cli report of a committed sweep summary, and that page in headless chromium (skipped, 77,
 # where chromium is missing)
-foreach(case summary browser)
+foreach(case summary spread_summary browser)
   add_test(NAME cli_report_${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:spa-cli> ${case})
   set_tests_properties(cli_report_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)

@@ -53,9 +53,18 @@ case "$case_name" in
     cmake --build "$work/build" -j 2 > "$work/build.log" 2>&1 || fail "building the example: $(tail -30 "$work/build.log")"
     cli="$work/build/rendezvous-cli"
     expect 0 "rendezvous" "$cli" train --help
+    # it calls itself by its own name, in its help, version and hints
+    expect 0 "^rendezvous-cli: SPA-MARL on the registered envs \(flocking, mpe-spread, rendezvous\)" "$cli" --help
+    grep -q "spa-cli" <<< "$last_out" && fail "rendezvous-cli --help says spa-cli: $last_out"
+    expect 0 "^rendezvous-cli [0-9]+\.[0-9]+\.[0-9]+ \(commit" "$cli" --version
+    expect 2 "unknown subcommand 'trian'; did you mean 'train'\?.*rendezvous-cli --help" "$cli" trian
+    # config --fields lists the env's own fields, though its entry declares no help for them
+    expect 0 "\| \`env.gather_radius\` \| \`0.15\` \|" "$cli" config --fields --env rendezvous
+    grep -q '| `centroid.gain` | `4.0` |' <<< "$last_out" || fail "config --fields lacks the centroid section: $last_out"
     expect 0 "gathered_rate" "$cli" evaluate --env rendezvous --policy local-centroid --episodes 50 --out "$work/prior"
     for algo in spa-marl maddpg; do
       expect 0 "gathered_rate" "$cli" train --env rendezvous --algo "$algo" --episodes 300 --name "$algo" --runs-dir "$work/runs"
+      grep -q "evaluate it with: rendezvous-cli evaluate --run" <<< "$last_out" || fail "the hint names another program"
       expect 0 "gathered_rate" "$cli" evaluate --run "$work/runs/$algo" --episodes 50 --out "$work/eval-$algo"
       grep -q '"env_name": "rendezvous"' "$work/runs/$algo/config.json" || fail "$algo's config.json does not name rendezvous"
       grep -q '"prior": "local-centroid"' "$work/runs/$algo/config.json" || fail "$algo's prior is not the env's controller"
@@ -63,6 +72,13 @@ case "$case_name" in
     # the env's own sections and refusals come through the registry like a built-in env's
     expect 2 "invalid env.gather_radius = -1" "$cli" evaluate --env rendezvous --policy local-centroid --set env.gather_radius=-1
     expect 2 "no config key 'apf'" "$cli" evaluate --env rendezvous --policy local-centroid --set apf.k_att=1
+    # a sweep's report gives the line that makes it again with this program and its --env
+    expect 0 "done" "$cli" sweep --env rendezvous --algos maddpg --seeds 0 --episodes 40 --eval-episodes 10 \
+      --out "$work/sw" --set train.eval_every=20 --set train.eval_episodes=4
+    expect 0 "local-centroid controller" "$cli" report "$work/sw" --out "$work/rep"
+    grep -q "rendezvous-cli sweep --algos maddpg --seeds 0 --episodes 40 --eval-episodes 10 --env rendezvous" "$work/rep/index.html" ||
+      fail "the report's sweep line: $(grep -o '[a-z-]*cli sweep [^<]*' "$work/rep/index.html")"
+    grep -q "(absent) now" "$work/rep/index.html" && fail "the report compares with another env's defaults"
     # the built-in envs are still there
     expect 0 "success_rate" "$cli" evaluate --policy apf --episodes 10 --out "$work/apf"
     ;;

@@ -99,6 +99,27 @@ case "$case_name" in
     cp -r "$root/docs/results/priors-15k/boids" boids
     expect 0 "; 1 of its 3 seeds beats it, the others do not\.$" "$cli" report boids --out repb
     ;;
+  spread_summary)
+    # an mpe-spread sweep's summary: its configuration against mpe-spread's defaults (not
+    # flocking's: no apf, boids, ... field "(absent) now"), the sweep line with its --env, and the
+    # text table's columns in line although the reference label is longer than an algorithm's
+    cp -r "$root/docs/results/spread-n3-60k" sp
+    expect 0 "against 34.6 % for the nearest-landmark policy" "$cli" report sp --out rep
+    page=rep/index.html
+    grep -q "(absent) now" "$page" && fail "the configuration is compared with another env's defaults"
+    grep -q '<tr><td>spa-marl</td><td style="text-align:left">none</td></tr>' "$page" ||
+      fail "spa-marl's configuration differs from mpe-spread's defaults"
+    grep -q 'spa-cli config --env mpe-spread --set learner.algo=ALGO' "$page" || fail "the defaults' command lacks --env"
+    line="$(grep -o 'spa-cli sweep --algos maddpg,spa-marl[^<]*' "$page")"
+    grep -q -- "--env mpe-spread" <<< "$line" || fail "the sweep line lacks --env mpe-spread: $line"
+    table="$(grep -E '^(method|maddpg|spa-marl|nearest-landmark policy) +(seeds|[0-9]+|-) ' <<< "$last_out")"
+    [ "$(wc -l <<< "$table")" -eq 4 ] || fail "the text table has not 4 rows: $table"
+    [ "$(awk '{ print length($0) }' <<< "$table" | sort -u | wc -l)" -eq 1 ] || fail "the text table's rows differ in width: $table"
+    # the line, into a fresh directory, is accepted (planned and written out, not trained: --emit slurm)
+    read -ra words <<< "${line#spa-cli }"
+    words[${#words[@]}-1]=again
+    expect 0 "submit with" "$cli" "${words[@]}" --emit slurm
+    ;;
   browser)
     browser="$(command -v chromium || command -v chromium-browser || true)"
     [ -n "$browser" ] || { echo "chromium is not installed: skipped"; exit 77; }

@@ -27,6 +27,19 @@ std::string name_list() {
 
 }  // namespace
 
+std::vector<FieldRow> EnvSections::field_rows() const {
+  // what config --print-defaults shows, so that config --fields leaves out no field of the env
+  Json doc;
+  write(doc);
+  std::vector<FieldRow> rows;
+  for (const auto& section : section_names()) {
+    if (!doc.contains(section) || !doc.at(section).is_object()) continue;
+    for (const auto& [key, value] : doc.at(section).items())
+      rows.push_back({section + "." + key, value.dump(), "", "", "(no help declared by the env)"});
+  }
+  return rows;
+}
+
 void register_env(EnvEntry entry) {
   if (entry.name.empty() || !entry.defaults || !entry.episode_spec)
     throw std::invalid_argument("register_env: an entry needs a name, defaults and an episode spec");

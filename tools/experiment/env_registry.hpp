@@ -49,8 +49,9 @@ class EnvSections {
   virtual void check_learner(const LearnerConfig& learner) const { (void)learner; }
 
   /// The reference table's rows of every owned section (spa-cli config --fields,
-  /// docs/config.md), these values as the defaults; empty where the env declares none.
-  virtual std::vector<FieldRow> field_rows() const { return {}; }
+  /// docs/config.md), these values as the defaults. An env that declares none (examples/custom_env)
+  /// gets a row per key of write(), its value and "(no help declared by the env)".
+  virtual std::vector<FieldRow> field_rows() const;
 
   virtual int num_agents() const = 0;
   virtual std::unique_ptr<MultiAgentEnv> make_env() const = 0;

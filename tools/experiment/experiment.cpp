@@ -27,10 +27,13 @@ std::string other_env_with(const std::string& key, const std::string& env_name) 
   return "";
 }
 
-[[noreturn]] void refuse_other_env(const std::string& key, const std::string& owner, const ExperimentConfig& c) {
-  throw std::invalid_argument("invalid " + key + ": a field of env " + owner + ", and this experiment's env is " +
-                              c.env_name() + " (its fields: `spa-cli config --print-defaults --env " +
-                              c.env_name() + "`; or choose --env " + owner + ")");
+/// `of_run`: the experiment is a run's (evaluate --run, ...), whose env cannot be chosen again.
+[[noreturn]] void refuse_other_env(const std::string& key, const std::string& owner, const ExperimentConfig& c,
+                                   bool of_run = false) {
+  throw std::invalid_argument("invalid " + key + ": a field of env " + owner + ", and this " +
+                              (of_run ? "run's" : "experiment's") + " env is " + c.env_name() +
+                              " (its fields: `config --print-defaults --env " + c.env_name() + "`; " +
+                              (of_run ? "a run flies only the env it was trained on)" : "or choose --env " + owner + ")"));
 }
 
 }  // namespace
@@ -153,6 +156,13 @@ void validate(const ExperimentConfig& c) {
                 (owner.empty() ? "" : "; " + c.train.prior + " is a prior of env " + owner));
   }
   c.sections().check_learner(c.learner);
+  // BC fits actors only: the attention network is a critic's, so under BC it would be the set
+  // network's shared actor under another name (checked here, across the learner's fields, to
+  // leave learn_config's own checks as they are)
+  if (is_behaviour_cloning(c.learner) && c.learner.network == NetworkKind::kAttention)
+    throw std::invalid_argument("invalid learner.network = attention with learner.algo = " + c.learner.algo +
+                                ": behaviour cloning trains no critic, and attention is the critic's; expected mlp "
+                                "(an actor per agent) or set (one shared actor)");
 }
 
 std::vector<std::string> preset_names(const std::string& env_name) {
@@ -176,9 +186,18 @@ Json preset_patch(const std::string& name, const std::string& env_name) {
     if (p.first == name) return p.second;
   std::string list;
   for (const auto& p : e.presets) list += (list.empty() ? "" : " | ") + p.first;
-  throw std::invalid_argument("invalid --preset = " + name + ": expected " +
-                              (list.empty() ? "none (env " + env_name + " has no presets)" : list) +
-                              (env_name == default_env_name() ? "" : " (the presets of env " + env_name + ")"));
+  throw std::invalid_argument("invalid --preset = " + name + ": " +
+                              (list.empty() ? "env " + env_name + " has no presets"
+                                            : "expected " + list +
+                                                  (env_name == default_env_name() ? "" : " (the presets of env " + env_name + ")")) +
+                              [&] {
+                                // a preset of another env: named as such
+                                for (const auto& other : env_entries())
+                                  for (const auto& p : other.presets)
+                                    if (other.name != env_name && p.first == name)
+                                      return "; " + name + " is a preset of env " + other.name;
+                                return std::string();
+                              }());
 }
 
 const std::vector<std::string>& policy_names(const ExperimentConfig& c) { return c.entry().policies; }
@@ -243,6 +262,28 @@ ExperimentConfig run_config_from_json(const Json& doc) {
 
 ExperimentConfig experiment_from_json(const Json& doc) { return resolved(parsed_unresolved(doc)); }
 
+namespace {
+
+template <class Parse>
+ExperimentConfig from_file(const std::filesystem::path& file, Parse parse) {
+  const Json doc = read_json_file(file);  // names the file itself when it cannot
+  try {
+    return parse(doc);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("'" + file.string() + "': " + e.what());
+  }
+}
+
+}  // namespace
+
+ExperimentConfig run_config_from_file(const std::filesystem::path& config_json) {
+  return from_file(config_json, [](const Json& d) { return run_config_from_json(d); });
+}
+
+ExperimentConfig experiment_from_file(const std::filesystem::path& config_json) {
+  return from_file(config_json, [](const Json& d) { return experiment_from_json(d); });
+}
+
 ExperimentConfig load_experiment(const std::optional<std::filesystem::path>& config_file,
                                  const std::vector<std::string>& overrides,
                                  const std::optional<std::filesystem::path>& env_config_file,
@@ -278,7 +319,7 @@ ExperimentConfig load_experiment(const std::optional<std::filesystem::path>& con
       apply_override(doc, assignment);
     } catch (const std::invalid_argument&) {
       const std::string owner = key == assignment ? "" : other_env_with(key, c.env_name());
-      if (!owner.empty()) refuse_other_env(key, owner, c);
+      if (!owner.empty()) refuse_other_env(key, owner, c, base_is_run);
       throw;
     }
     if (key == "env_name")

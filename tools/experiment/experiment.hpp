@@ -110,4 +110,9 @@ ExperimentConfig run_config_from_json(const Json& doc);
 /// Parses a document holding every section (config.json of a run); validates and resolves.
 ExperimentConfig experiment_from_json(const Json& doc);
 
+/// run_config_from_json and experiment_from_json of a run's config.json file: a bad value throws
+/// std::invalid_argument naming the file ("'runs/r/config.json': invalid env.num_agents = 0: ...").
+ExperimentConfig run_config_from_file(const std::filesystem::path& config_json);
+ExperimentConfig experiment_from_file(const std::filesystem::path& config_json);
+
 }  // namespace spa

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "common.hpp"
 #include "core/version.hpp"
 #include "interrupt.hpp"
 #include "spa-cli/cli.hpp"
@@ -53,7 +54,7 @@ std::string unknown_subcommand(const CLI::App& app, const std::string& word) {
   for (const char* flag : {"version", "help"})
     if (word == flag) nearest = std::string("--") + flag;
   return "unknown subcommand '" + word + "'" + (nearest.empty() ? "" : "; did you mean '" + nearest + "'?") +
-         " (subcommands: " + list + "; spa-cli --help)";
+         " (subcommands: " + list + "; " + spa::cli::program_name() + " --help)";
 }
 
 }  // namespace
@@ -67,10 +68,14 @@ int spa::cli::run(int argc, char** argv) {
   spa::register_torch_backend();  // learner.backend = torch
 #endif
 
-  CLI::App app{"spa-cli: SPA-MARL flocking control and other tasks — train, evaluate, render, sweep, plot, "
-               "report, export, config"};
+  const std::string& self = spa::cli::program_name();
+  std::string envs;
+  for (const auto& e : spa::env_entries()) envs += (envs.empty() ? "" : ", ") + e.name;
+  CLI::App app{self + ": SPA-MARL on the registered envs (" + envs +
+                   ") — train, evaluate, render, sweep, plot, report, export, config",
+               self};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("spa-cli ") + spa::version() + " (commit " + spa::build_commit() + ")");
+  app.set_version_flag("--version", self + " " + spa::version() + " (commit " + spa::build_commit() + ")");
   setup_evaluate(app);
   setup_config(app);
   setup_render(app);

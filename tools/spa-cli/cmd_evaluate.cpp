@@ -1,4 +1,5 @@
-// spa-cli evaluate: the seven metrics of a policy over N seeded episodes (SPEC section 8).
+// spa-cli evaluate: the metrics of a policy over N seeded episodes, as the env's episode spec lists
+// them (flocking: SPEC section 8's seven).
 
 #include <spdlog/spdlog.h>
 
@@ -78,7 +79,10 @@ void run_evaluate(const EvaluateOptions& opt) {
 
 void setup_evaluate(CLI::App& app) {
   auto opt = std::make_shared<EvaluateOptions>();
-  auto* cmd = app.add_subcommand("evaluate", "evaluate a policy over N seeded episodes (seven metrics)");
+  std::string counts;
+  for (const auto& e : env_entries())
+    counts += (counts.empty() ? "" : ", ") + e.name + "'s " + std::to_string(e.episode_spec().metrics.size());
+  auto* cmd = app.add_subcommand("evaluate", "evaluate a policy over N seeded episodes (the env's metrics: " + counts + ")");
   add_policy_flags(*cmd, opt->source);
   add_config_flags(*cmd, opt->config);
   opt->episodes_flag = cmd->add_option("--episodes", opt->episodes, "number of episodes (default: eval.episodes = 2500)");

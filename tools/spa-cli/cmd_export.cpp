@@ -66,11 +66,11 @@ void export_actor(const ExportOptions& opt) {
   if (!fs::is_regular_file(RunDir(run).config()))
     throw std::invalid_argument("--run '" + run.string() + "': not a run directory (no config.json)");
   // the run's env checks the checkpoint's shapes, as evaluate does
-  const ExperimentConfig config = experiment_from_json(read_json_file(RunDir(run).config()));
+  const ExperimentConfig config = experiment_from_file(RunDir(run).config());
 #ifdef SPA_HAVE_LEARN
 #ifndef SPA_HAVE_TORCH
   if (opt.format != "onnx")
-    throw std::invalid_argument("--format " + opt.format + ": this spa-cli was built without LibTorch "
+    throw std::invalid_argument("--format " + opt.format + ": this " + program_name() + " was built without LibTorch "
                                 "(SPA_WITH_TORCH=OFF), which writes torch.load's format; expected --format onnx");
 #endif
   const auto env = make_env(config);

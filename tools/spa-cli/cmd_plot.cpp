@@ -86,7 +86,7 @@ std::optional<EvalMetrics> reference_metrics(const std::vector<fs::path>& inputs
     if (doc.contains("metrics")) return metrics_from_json(doc.at("metrics"), names);
   }
   if (runs.empty() || !fs::is_regular_file(RunDir(runs.front().dir).config())) return std::nullopt;
-  const ExperimentConfig cfg = experiment_from_json(read_json_file(RunDir(runs.front().dir).config()));
+  const ExperimentConfig cfg = experiment_from_file(RunDir(runs.front().dir).config());
   const auto env = make_env(cfg);
   const auto policy = make_policy(reference, cfg);
   spdlog::info("evaluating the {} policy for the reference line ({} episodes, the env of {})", reference,
@@ -114,7 +114,7 @@ void label_by_config(std::vector<RunCurve>& runs) {
     by_algo[runs[k].algo].push_back(k);
     if (!fs::is_regular_file(RunDir(runs[k].dir).config())) continue;
     // the fields that follow n compared as their rule ("auto"), so that only n itself differs
-    Json doc = to_json(run_config_from_json(read_json_file(RunDir(runs[k].dir).config())));
+    Json doc = to_json(run_config_from_file(RunDir(runs[k].dir).config()));
     for (const char* key : {"seed", "threads", "save_every", "bc_save_every"}) doc["train"].erase(key);
     doc["eval"].erase("threads");
     flatten(doc, "", configs[k]);

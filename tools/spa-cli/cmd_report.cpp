@@ -149,7 +149,8 @@ std::string format_count(double v) {
   return fmt::format("{:.0f}", v);
 }
 
-/// The `spa-cli sweep` command that makes this sweep again (its manifest's flags).
+/// The sweep command that makes this sweep again (its manifest's flags, --env included), named by
+/// the binary that ran it (spa-cli, or a program of one's own such as rendezvous-cli).
 std::string sweep_command(const SweepManifest& m, const fs::path& dir) {
   std::vector<std::string> args{"sweep", "--algos"};
   std::string algos, seeds;
@@ -160,21 +161,23 @@ std::string sweep_command(const SweepManifest& m, const fs::path& dir) {
   args.insert(args.end(), {"--eval-episodes", std::to_string(m.eval_episodes)});
   // the sweep's default packs every seed together; any other size is spelled out
   if (m.pack != static_cast<int>(m.seeds.size())) args.insert(args.end(), {"--pack", std::to_string(m.pack)});
-  if (!m.config.preset.empty()) args.insert(args.end(), {"--preset", m.config.preset});
-  if (!m.config.config_file.empty()) args.insert(args.end(), {"--config", m.config.config_file});
-  if (!m.config.env_config_file.empty()) args.insert(args.end(), {"--env-config", m.config.env_config_file});
-  for (const auto& o : m.config.overrides) args.insert(args.end(), {"--set", o});
+  append_config_flags(m.config, args);
+  if (!m.init_from.empty()) args.insert(args.end(), {"--init-from", m.init_from});
   args.insert(args.end(), {"--out", dir.filename().string()});
-  return "spa-cli" + join_quoted(args);
+  const std::string made_by = fs::path(m.spa_cli).filename().string();
+  return (made_by.empty() ? program_name() : made_by) + join_quoted(args);
 }
 
 /// What an algorithm's runs change against the defaults of its preset: the sweep's --preset,
 /// --config and --set flags as they resolve (the budget and seed are shown in their own tables).
 std::vector<std::string> config_differences(const SweepManifest& m, const std::string& algo) {
   const SweepMember member{algo, m.seeds.empty() ? 0 : m.seeds.front(), algo};
+  const ExperimentConfig used_config = member_config(m, member, 1);
+  // against the defaults of the sweep's own env (its entry's patch included), not flocking's
   ConfigFlags plain;
+  plain.env = used_config.env_name();
   plain.overrides.push_back("learner.algo=" + algo);
-  Json base = to_json(load_experiment(plain)), used = to_json(member_config(m, member, 1));
+  Json base = to_json(load_experiment(plain)), used = to_json(used_config);
   for (Json* j : {&base, &used}) {
     (*j)["train"].erase("seed");
     (*j)["train"].erase("episodes");
@@ -288,11 +291,16 @@ struct Report {
 /// Table 1 for a terminal: a row per method, mean (standard error) per metric.
 std::string text_table(const std::vector<AlgoResult>& algos, const std::optional<EvalMetrics>& apf,
                        const std::vector<std::string>& names, const ReportEnv& e) {
-  std::string t = fmt::format("{:<18} {:>5}", "method", "seeds");
+  // the first column as wide as its longest label: an env's reference label ("nearest-landmark
+  // policy") may be longer than any algorithm's name
+  std::size_t w = 18;
+  for (const auto& a : algos) w = std::max(w, a.algo.size());
+  w = std::max(w, e.label.size());
+  std::string t = fmt::format("{:<{}} {:>5}", "method", w, "seeds");
   for (const auto& n : names) t += fmt::format(" {:>18}", n);
   t += "\n";
   const auto row = [&](const std::string& label, const std::string& seeds, const std::optional<EvalMetrics>& m) {
-    t += fmt::format("{:<18} {:>5}", label, seeds);
+    t += fmt::format("{:<{}} {:>5}", label, w, seeds);
     for (const auto& n : names) {
       const int d = decimals(n);
       t += m ? fmt::format(" {:>18}", fmt::format("{:.{}f} ({:.{}f})", m->at(n).mean, d, m->at(n).stderr_, d))
@@ -324,14 +332,14 @@ SweepReadback read_sweep(const fs::path& dir, const ReportOptions& opt) {
   if (!fs::is_regular_file(manifest_file)) {
     if (fs::is_regular_file(RunDir(dir).config()))
       throw std::invalid_argument("report: '" + dir.string() +
-                                  "' is a training run, not a sweep; report reads a sweep directory (spa-cli sweep "
-                                  "... --out DIR). For one run: spa-cli evaluate --run " + dir.string() +
-                                  " (the metrics) and spa-cli plot " + dir.string() + " --out FIGS (its curves)");
+                                  "' is a training run, not a sweep; report reads a sweep directory (" + program_name() + " sweep "
+                                  "... --out DIR). For one run: " + program_name() + " evaluate --run " + dir.string() +
+                                  " (the metrics) and " + program_name() + " plot " + dir.string() + " --out FIGS (its curves)");
     throw std::invalid_argument("report: '" + dir.string() + "' is not a sweep directory (no sweep.json)");
   }
   if (!fs::is_regular_file(results_file))
     throw std::invalid_argument("report: '" + results_file.string() +
-                                "' is missing; aggregate the sweep first (spa-cli sweep --out " + dir.string() +
+                                "' is missing; aggregate the sweep first (" + program_name() + " sweep --out " + dir.string() +
                                 " --aggregate-only)");
   SweepReadback d;
   d.dir = dir;
@@ -565,8 +573,11 @@ std::string config_section(const SweepReadback& d) {
   const auto& m = d.m;
   const auto& algos = d.algos;
   std::string h;
+  const std::string env = load_experiment(m.config).env_name();
   h += "<h2 id=\"config\">Configuration against the defaults</h2>\n<p class=\"note\">What each algorithm's "
-       "runs change against the defaults of its preset (<code>spa-cli config --set learner.algo=ALGO</code>); "
+       "runs change against the defaults of its preset on env " + esc(env) + " (<code>" + esc(program_name()) +
+       " config" + (env == default_env_name() ? std::string() : " --env " + esc(env)) +
+       " --set learner.algo=ALGO</code>); "
        "budget and seeds are above.</p>\n<table id=\"config-data\">\n<tr><th>algorithm</th><th>differences</th></tr>\n";
   for (const auto& a : algos) {
     std::string diffs;
@@ -647,7 +658,7 @@ void run_report(const ReportOptions& opt) {
 
 void setup_report(CLI::App& app, int argc, char** argv) {
   auto opt = std::make_shared<ReportOptions>();
-  opt->command_line = "spa-cli" + join_quoted(std::vector<std::string>(argv + 1, argv + argc));
+  opt->command_line = program_name() + join_quoted(std::vector<std::string>(argv + 1, argv + argc));
   auto* cmd = app.add_subcommand("report", "one self-contained index.html of a sweep: tables, curves, "
                                            "trajectories, configuration and commands");
   cmd->add_option("sweep", opt->sweep, "the sweep directory (sweep.json, results.json)")->required()->check(path_flag());

@@ -232,12 +232,14 @@ void setup_sweep(CLI::App& app) {
                      ->delimiter(','));
   plan.push_back(cmd->add_option("--seeds", opt->seeds, "comma-separated run seeds, e.g. 0,1,2")->delimiter(','));
   plan.push_back(cmd->add_option("--episodes", opt->episodes,
-                                 "training episodes of every run (default: train.episodes = 200000)"));
+                                 "training episodes of every run (default: train.episodes, " +
+                                     per_env_help([](const ExperimentConfig& c) { return std::to_string(c.train.episodes); }) + ")"));
   plan.push_back(cmd->add_option("--eval-episodes", opt->eval_episodes,
-                                 "episodes of each run's final evaluation and of the APF one")
+                                 "episodes of each run's final evaluation and of the reference policy's (the env's "
+                                 "first prior: " + per_env_help([](const ExperimentConfig& c) { return c.entry().priors.front(); }) + ")")
                      ->capture_default_str());
   plan.push_back(cmd->add_option("--pack", opt->pack,
-                                 "seeds of one algorithm trained together in one process (spa-cli train "
+                                 "seeds of one algorithm trained together in one process (" + program_name() + " train "
                                  "--seeds); 1 trains every run alone (default: all of --seeds)"));
   auto* jobs = cmd->add_option("--jobs", opt->jobs,
                                "child processes at a time (default: cores / --threads-per-run); with "
@@ -253,7 +255,9 @@ void setup_sweep(CLI::App& app) {
                                  "sweep's run of the same name (train --init-from), e.g. the set network "
                                  "trained at fewer agents: one stage of a curriculum over n")
                      ->check(path_flag()));
-  cmd->add_option("--out", opt->out, "the sweep directory (runs/, logs/, apf/, aggregate.csv, results.json)")
+  cmd->add_option("--out", opt->out,
+                  "the sweep directory (runs/, logs/, the reference policy's evaluation in a directory of its name "
+                  "(apf/ for flocking), aggregate.csv, results.json)")
       ->check(path_flag())
       ->capture_default_str();
   plan.push_back(cmd->add_option("--emit", opt->emit,

@@ -208,6 +208,7 @@ void check_init_from(const ExperimentConfig& cfg, const std::string& source) {
     throw std::invalid_argument("--init-from starts an RL algorithm's networks; learner.algo = " +
                                 cfg.learner.algo + " fits its actors to mu's data from scratch");
   const fs::path path = init_from_checkpoint(source);
+  refuse_checkpoint_of_other_env("--init-from", path, cfg.env_name());
   const auto env = make_env(cfg);
   Rng rng(0);
   Learner probe(cfg.learner, env->num_agents(), env->observation_spec().dim(), env->action_spec().dim(),
@@ -337,7 +338,7 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
                                   "' is missing (no config.json); a pack resumes only whole");
     Member m;
     m.dir = d;
-    m.cfg = experiment_from_json(read_json_file(RunDir(d).config()));
+    m.cfg = experiment_from_file(RunDir(d).config());
     // what the run has done (results.json, written when it stopped; absent after a kill)
     if (fs::is_regular_file(RunDir(d).results())) {
       const Json done = read_json_file(RunDir(d).results());
@@ -513,7 +514,7 @@ void report_results(const std::vector<Member>& members, const std::vector<TrainR
   if (!interrupted.empty()) {
     progress.end_line();
     throw Interrupted("interrupted; checkpoint written in " + interrupted +
-                      "; continue with: spa-cli train --resume " + members.front().dir.string());
+                      "; continue with: " + program_name() + " train --resume " + members.front().dir.string());
   }
   if (!faults.empty())
     throw std::runtime_error("numerical fault; each run's checkpoints/latest.ckpt is its last good state:" + faults);
@@ -521,11 +522,11 @@ void report_results(const std::vector<Member>& members, const std::vector<TrainR
   getrusage(RUSAGE_SELF, &usage);
   spdlog::info("peak resident memory of this process: {:.1f} MiB", static_cast<double>(usage.ru_maxrss) / 1024.0);
   if (!pack) {
-    spdlog::info("evaluate it with: spa-cli evaluate --run {}", members.front().dir.string());
+    spdlog::info("evaluate it with: {} evaluate --run {}", program_name(), members.front().dir.string());
   } else {
     std::string dirs;
     for (const auto& m : members) dirs += (dirs.empty() ? "" : " ") + shell_quote(m.dir.string());
-    spdlog::info("evaluate each with: for r in {}; do spa-cli evaluate --run \"$r\"; done", dirs);
+    spdlog::info("evaluate each with: for r in {}; do {} evaluate --run \"$r\"; done", dirs, program_name());
   }
 }
 
@@ -588,8 +589,8 @@ void setup_train(CLI::App& app, int argc, char** argv) {
                         return h;
                       }());
   opt->episodes_flag = cmd->add_option("--episodes", opt->episodes,
-                                       "training episodes (default: train.episodes = " +
-                                           std::to_string(TrainConfig{}.episodes) +
+                                       "training episodes (default: train.episodes, " +
+                                           per_env_help([](const ExperimentConfig& c) { return std::to_string(c.train.episodes); }) +
                                            "; with --algo bc, the prior's episodes it collects: "
                                            "train.bc_episodes)");
   opt->env_steps_flag = cmd->add_option(

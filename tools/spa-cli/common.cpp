@@ -1,5 +1,7 @@
 #include "common.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 
 #include "core/run_dir.hpp"
@@ -13,7 +15,7 @@ namespace spa::cli {
 namespace fs = std::filesystem;
 
 void no_learner(const std::string& what) {
-  throw std::invalid_argument(what + " needs the learners, and this spa-cli was built without them "
+  throw std::invalid_argument(what + " needs the learners, and this " + program_name() + " was built without them "
                               "(SPA_BUILD_LEARN=OFF); evaluate --policy, render --policy, "
                               "config, plot, sweep --aggregate-only and export --marl-eval work here");
 }
@@ -58,10 +60,25 @@ std::string self_path() {
   return ec ? std::string("/proc/self/exe") : p.string();
 }
 
+const std::string& program_name() {
+  // computed once: the binary does not change while it runs
+  static const std::string name = [] {
+    const std::string file = fs::path(self_path()).filename().string();
+    return file.empty() || file == "exe" ? std::string("spa-cli") : file;
+  }();
+  return name;
+}
+
 void add_config_flags(CLI::App& cmd, ConfigFlags& flags) {
   cmd.add_option("--env", flags.env,
                  "the environment: " + join(env_names(), " | ") +
-                     " (default: the config file's env_name, else flocking; docs/envs.md)");
+                     " (default: the config file's env_name, else flocking; docs/envs.md)")
+      // an empty --env would otherwise be no --env at all, i.e. flocking
+      ->check(CLI::Validator(
+          [](std::string& value) -> std::string {
+            return value.empty() ? "expected one of " + join(env_names(), " | ") + ", got ''" : "";
+          },
+          "ENV"));
   cmd.add_option("--preset", flags.preset,
                  "a named configuration applied over the defaults, before --config and --set: " + preset_help());
   cmd.add_option("--config", flags.config_file,
@@ -82,6 +99,12 @@ std::string policy_help() {
   std::string help;
   for (const auto& e : env_entries())
     help += (help.empty() ? "" : "; ") + std::string("env ") + e.name + ": " + join(e.policy_help, ", ");
+  return help;
+}
+
+std::string per_env_help(const std::function<std::string(const ExperimentConfig&)>& value) {
+  std::string help;
+  for (const auto& e : env_entries()) help += (help.empty() ? "" : "; ") + std::string("env ") + e.name + ": " + value(ExperimentConfig(e.name));
   return help;
 }
 
@@ -106,6 +129,27 @@ fs::path checkpoint_path(const PolicySource& source) {
   return ckpt;
 }
 
+namespace {
+
+/// The flags a run is flown with: a --set learner.backend=... left out, said so, because the
+/// trained actors always run natively (ActorPolicy) and the learner section is not used; applied,
+/// it would be checked against the run's network (attention under native is refused) for nothing.
+ConfigFlags flags_for_flying(ConfigFlags flags) {
+  const std::string key = "learner.backend=";
+  auto& o = flags.overrides;
+  for (auto it = o.begin(); it != o.end();) {
+    if (it->rfind(key, 0) != 0) {
+      ++it;
+      continue;
+    }
+    spdlog::info("--set {}: left out; a run's actors always fly on the native runtime, whichever backend trained them", *it);
+    it = o.erase(it);
+  }
+  return flags;
+}
+
+}  // namespace
+
 LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags) {
   LoadedPolicy loaded;
   if (!source.run_dir.empty()) {
@@ -117,8 +161,7 @@ LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags) {
       throw std::invalid_argument("--run " + source.run_dir + ": not a run directory (no config.json)");
     // the run's own config is the base, so the env matches the one it was trained on
     // the fields that followed n in the run follow a --set env.num_agents here
-    loaded.config = load_experiment(
-        flags, run_config_from_json(read_json_file(RunDir(run).config())), true);
+    loaded.config = load_experiment(flags_for_flying(flags), run_config_from_file(RunDir(run).config()), true);
 #ifdef SPA_HAVE_LEARN
     const auto env = make_env(loaded.config);
     loaded.policy = load_trained_policy(checkpoint_path(source), env.get());
@@ -158,6 +201,16 @@ const CLI::Validator& path_flag() {
       },
       "PATH");
   return v;
+}
+
+void refuse_checkpoint_of_other_env(const std::string& flag, const fs::path& checkpoint, const std::string& env_name) {
+  const fs::path dir = checkpoint.parent_path();
+  const fs::path run = dir.filename() == "checkpoints" ? dir.parent_path() : fs::path();
+  if (run.empty() || !fs::is_regular_file(RunDir(run).config())) return;
+  const std::string there = env_name_of(read_json_file(RunDir(run).config()));
+  if (there != env_name)
+    throw std::invalid_argument(flag + " " + run.string() + ": a run of env " + there + ", and this run's env is " +
+                                env_name + "; networks start only from a run of the same env");
 }
 
 void prepare_output_dir(const fs::path& dir, const std::vector<std::string>& files, bool force) {

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -40,6 +41,9 @@ std::string lowercase(std::string text);
 
 /// The absolute path of this binary (/proc/self/exe resolved; that name itself if it cannot be).
 std::string self_path();
+/// This binary's file name, as its help, version and hints call it: spa-cli, or a program of
+/// one's own over spa::cli::run (examples/custom_env's rendezvous-cli).
+const std::string& program_name();
 
 /// Flags every config-reading subcommand takes.
 struct ConfigFlags {
@@ -60,6 +64,9 @@ const CLI::Validator& path_flag();
 ExperimentConfig load_experiment(const ConfigFlags& flags, ExperimentConfig base = {}, bool base_is_run = false);
 /// --policy's help: every env's built-in policies.
 std::string policy_help();
+/// A default as every registered env has it, for help texts: "env flocking: 200000; env
+/// mpe-spread: 30000" (`value` reads it from the env's default experiment).
+std::string per_env_help(const std::function<std::string(const ExperimentConfig&)>& value);
 
 /// Where a policy comes from: a built-in name ("apf") or a training run directory.
 struct PolicySource {
@@ -82,6 +89,13 @@ LoadedPolicy load_policy(const PolicySource& source, const ConfigFlags& flags);
 /// checkpoints/latest.ckpt), else RUN/checkpoints/NAME or the path as given. Throws
 /// std::invalid_argument when neither exists.
 std::filesystem::path checkpoint_path(const PolicySource& source);
+
+/// Refuses (std::invalid_argument) a checkpoint of a run of another env than `env_name` (train
+/// --init-from): the run's config.json beside it (RUN, or RUN/checkpoints/X.ckpt) names the
+/// env, so that the refusal says "another env" rather than a tensor's shape. A checkpoint
+/// outside a run directory is left to the shapes' check.
+void refuse_checkpoint_of_other_env(const std::string& flag, const std::filesystem::path& checkpoint,
+                                    const std::string& env_name);
 
 /// Refuses (std::invalid_argument) if any of `files` exists in `dir` and !force; creates `dir`.
 void prepare_output_dir(const std::filesystem::path& dir, const std::vector<std::string>& files,

@@ -152,7 +152,7 @@ fs::path run_dir(const fs::path& dir, const SweepMember& member) { return dir / 
 std::string run_config_difference(const fs::path& run, const ExperimentConfig& expected) {
   // read back through the config structs, so that a config.json of an earlier build, without
   // the fields added since, compares by the defaults it was trained with
-  Json there = to_json(experiment_from_json(read_json_file(RunDir(run).config())));
+  Json there = to_json(experiment_from_file(RunDir(run).config()));
   Json now = to_json(expected);
   // threads change speed, not results
   for (Json* j : {&there, &now})

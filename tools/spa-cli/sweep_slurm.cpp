@@ -57,7 +57,7 @@ std::string array_script(const SlurmSweep& sw, int max_parallel, bool force) {
   if (max_parallel > 0) array += "%" + std::to_string(max_parallel);
   std::string s;
   s += "#!/bin/bash\n";
-  s += "# Written by `spa-cli sweep --emit slurm`. One array task per line of runs.txt (label algo seeds): it\n";
+  s += "# Written by `" + program_name() + " sweep --emit slurm`. One array task per line of runs.txt (label algo seeds): it\n";
   s += "# trains that pack of seeds in one process (resumes it, or skips the runs already finished) and\n";
   s += "# evaluates each of its runs.\n";
   s += "#SBATCH --job-name=spa-sweep\n";
@@ -72,7 +72,7 @@ std::string array_script(const SlurmSweep& sw, int max_parallel, bool force) {
   s += "echo \"=== $(date '+%F %T') slurm task ${SLURM_ARRAY_JOB_ID:-?}_${SLURM_ARRAY_TASK_ID} on $(hostname): $label"
        " (restart ${SLURM_RESTART_COUNT:-0})\"\n";
   s += "# skip what is finished, resume what is checkpointed, train the rest: the local sweep's rule, in\n";
-  s += "# spa-cli. Slurm's SIGTERM (preemption, scontrol requeue) checkpoints the training; the requeued\n";
+  s += "# " + program_name() + ". Slurm's SIGTERM (preemption, scontrol requeue) checkpoints the training; the requeued\n";
   s += "# task resumes it.\n";
   s += "exec \"$spa_cli\" sweep --out \"$sweep\" --member \"$label\" --threads-per-run " + sw.threads +
        (force ? " --force" : "") + "\n";
@@ -85,7 +85,7 @@ std::string aggregate_script(const SlurmSweep& sw) {
   append_config_flags(sw.m.config, apf_flags);
   std::string a;
   a += "#!/bin/bash\n";
-  a += "# Written by `spa-cli sweep --emit slurm`; runs after every task of sweep.sbatch succeeded:\n";
+  a += "# Written by `" + program_name() + " sweep --emit slurm`; runs after every task of sweep.sbatch succeeded:\n";
   a += "# evaluates the APF controller once, then pools the runs' evaluations into aggregate.csv.\n";
   a += "#SBATCH --job-name=spa-sweep-aggregate\n";
   a += task_preamble(sw, "aggregate-%j.out");
