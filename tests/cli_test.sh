@@ -192,6 +192,12 @@ case "$case_name" in
     grep -q '"backend": "torch"' runs/t/config.json || fail "config.json lacks learner.backend"
     expect 0 "success_rate" "$cli" evaluate --run runs/t --episodes 5 --out ev
     expect 0 "done in" "$cli" train --resume runs/t --episodes 40 --set learner.backend=native
+    # the move is recorded: config.json and command.txt say native, log.txt names it, and a plain
+    # --resume goes on under native
+    grep -q '"backend": "native"' runs/t/config.json || fail "config.json still says torch after the move"
+    grep -q -- "--set learner.backend=native" runs/t/command.txt || fail "command.txt lacks the move"
+    grep -q "learner.backend native, learner.network mlp" runs/t/log.txt || fail "log.txt does not name the backend"
+    expect 0 "learner.backend native" "$cli" train --resume runs/t --episodes 45
     expect 0 "done in" "$cli" train --algo spa-marl --episodes 20 --seed 2 --runs-dir runs --name n \
       --init-from runs/t --set learner.warmup_transitions=64 --set learner.batch_size=64
     expect 0 "wrote" "$cli" export --run runs/t --out a.pt
@@ -381,6 +387,11 @@ case "$case_name" in
     [ "$(cat runs/r/results.json runs/r/metrics/*.csv | md5sum)" = "$before" ] || fail "a refused resume wrote"
     expect 0 "done" "$cli" train --resume runs/r --episodes 40
     grep -q '"episodes": 40' runs/r/results.json || fail "the resumed run did not reach 40 episodes"
+    # config.json now records the budget the run has, so the hint and the refusal agree with it
+    expect 0 "runs/r is complete \(40 episodes, budget train.episodes = 40\); nothing to resume: give --episodes above 40 " \
+      "$cli" train --resume runs/r
+    expect 2 "--episodes 35: r has done 40 episodes already.*give --episodes above 40" "$cli" train --resume runs/r --episodes 35
+    grep -q "train --resume runs/r --episodes 40$" runs/r/command.txt || fail "command.txt lacks the resume"
     # BC: --episodes is the prior's episodes it collects, and its log says what BC does
     expect 0 "behaviour cloning of the prior apf: 5 of its episodes, then 200 fit iterations" "$cli" train --algo bc \
       --episodes 5 --seed 1 --name bc --runs-dir runs --set train.bc_iterations=200 --set train.bc_eval_every=100 \

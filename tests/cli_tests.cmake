@@ -18,7 +18,8 @@ endforeach()
 
 # reliability of training: signals, SIGKILL + resume, hostile input (tests/reliability_test.sh)
 set(SPA_RELIABILITY_CASES
-  sigint sigterm sigkill_resume sigkill_resume_pack concurrent_run existing_run_dir corrupted_checkpoint mismatched_checkpoint hostile_input
+  sigint sigterm sigkill_resume sigkill_resume_pack concurrent_run existing_run_dir corrupted_checkpoint mismatched_checkpoint
+  stale_temporaries hostile_input
   disk_full_checkpoint disk_full_csv read_only)
 foreach(case ${SPA_RELIABILITY_CASES})
   add_test(NAME reliability_${case}

@@ -95,6 +95,11 @@ case "$case_name" in
     kill_and_resume "$pid" "0.01 0.3 0.05 0.7 0.15 0.4 0.25 0.6" runs/k
     cmp runs/ref/metrics/train.csv runs/k/metrics/train.csv || fail "train.csv differs from the uninterrupted run"
     cmp runs/ref/metrics/eval.csv runs/k/metrics/eval.csv || fail "eval.csv differs from the uninterrupted run"
+    # resumes that change nothing leave config.json and command.txt as the run made them
+    cmp runs/ref/config.json runs/k/config.json || fail "a plain resume rewrote config.json"
+    [ "$(wc -l < runs/k/command.txt)" -eq 1 ] || fail "a plain resume added to command.txt"
+    # no temporary file of a killed writer is left behind once the run has been resumed
+    ls runs/k/*.tmp.* runs/k/checkpoints/*.tmp.* runs/k/metrics/*.tmp.* 2>/dev/null && fail "temporary files left"
     "$cli" evaluate --run runs/ref --episodes 20 --out e1 > /dev/null 2>&1 || fail "evaluate ref"
     "$cli" evaluate --run runs/k --episodes 20 --out e2 > /dev/null 2>&1 || fail "evaluate k"
     cmp e1/episodes.csv e2/episodes.csv || fail "the final policies differ"
@@ -144,11 +149,12 @@ case "$case_name" in
     ckpt=runs/r/checkpoints/latest.ckpt
     cp "$ckpt" good.ckpt
     head -c $(( $(stat -c %s good.ckpt) / 2 )) good.ckpt > "$ckpt"
-    before=$(md5sum runs/r/metrics/train.csv)
+    before=$(md5sum runs/r/metrics/train.csv) log_before=$(md5sum < runs/r/log.txt)
     expect 2 "latest.ckpt" "$cli" train --resume runs/r --episodes 20
     expect 2 "latest.ckpt" "$cli" evaluate --run runs/r --episodes 5 --out e
     [ ! -e e ] || fail "evaluate wrote output"
     [ "$(md5sum runs/r/metrics/train.csv)" = "$before" ] || fail "a failed resume touched the metrics"
+    [ "$(md5sum < runs/r/log.txt)" = "$log_before" ] || fail "a refused resume wrote to log.txt"
     # one flipped byte in the middle
     cp good.ckpt "$ckpt"
     printf '\xff' | dd of="$ckpt" bs=1 seek=$(( $(stat -c %s good.ckpt) / 3 )) conv=notrunc 2>/dev/null
@@ -159,9 +165,39 @@ case "$case_name" in
     expect 0 "done" "$cli" train --algo spa-marl --episodes 3 --name b --runs-dir runs "${tiny[@]}" \
       --set 'learner.actor_hidden=[32,32]' --set env.num_agents=2
     cp runs/b/checkpoints/latest.ckpt runs/a/checkpoints/latest.ckpt
+    before=$(cat runs/a/log.txt runs/a/config.json runs/a/command.txt | md5sum)
     expect 2 "another configuration|holds actors" "$cli" train --resume runs/a --episodes 10
+    # a usage error writes nothing: not "resuming run directory" in log.txt, not the new budget
+    [ "$(cat runs/a/log.txt runs/a/config.json runs/a/command.txt | md5sum)" = "$before" ] ||
+      fail "a refused resume wrote to the run: $(tail -3 runs/a/log.txt)"
     expect 2 "another configuration|holds actors" "$cli" evaluate --run runs/a --episodes 5 --out e
     [ ! -e e ] || fail "evaluate wrote output"
+    ;;
+  stale_temporaries)
+    # a writer killed mid-write leaves <file>.tmp.<pid>; the resume removes those whose writer is
+    # gone, keeps a live process's, and says so in log.txt; and a resume that raises the budget
+    # or moves the backend records it in config.json and command.txt
+    expect 0 "done" "$cli" train --algo spa-marl --episodes 8 --name r --runs-dir runs "${tiny[@]}"
+    sh -c 'exit 0' & gone=$!
+    wait "$gone"
+    sleep 60 & live=$!
+    for f in checkpoints/latest.ckpt results.json metrics/train.csv; do
+      head -c 1000 /dev/urandom > "runs/r/$f.tmp.$gone"
+    done
+    echo x > "runs/r/checkpoints/latest.ckpt.tmp.$live"
+    expect 0 "done" "$cli" train --resume runs/r --episodes 12 --set learner.backend=native
+    kill "$live"
+    ls runs/r/*.tmp.$gone runs/r/checkpoints/*.tmp.$gone runs/r/metrics/*.tmp.$gone 2>/dev/null &&
+      fail "a gone writer's temporary files are left"
+    [ -e "runs/r/checkpoints/latest.ckpt.tmp.$live" ] || fail "a live process's temporary file was removed"
+    [ "$(grep -c "removed .*tmp.$gone, left by a writer that is gone" runs/r/log.txt)" -eq 3 ] || fail "log.txt does not name the removals"
+    grep -q '"episodes": 12' runs/r/config.json || fail "config.json does not record the resumed budget"
+    grep -q "config.json rewritten for the resume: train.episodes = 8 before, 12 now" runs/r/log.txt ||
+      fail "log.txt does not say what the resume changed"
+    [ "$(tail -1 runs/r/command.txt)" = "$(readlink -f "$cli") train --resume runs/r --episodes 12 --set learner.backend=native" ] ||
+      [ "$(tail -1 runs/r/command.txt)" = "$cli train --resume runs/r --episodes 12 --set learner.backend=native" ] ||
+      fail "command.txt lacks the resume: $(cat runs/r/command.txt)"
+    grep -q "learner.backend native, learner.network mlp" runs/r/log.txt || fail "log.txt does not name the backend"
     ;;
   hostile_input)
     expect 2 "algo" "$cli" train --algo dqn --episodes 3 --runs-dir runs

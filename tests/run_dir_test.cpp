@@ -2,8 +2,10 @@
 // writes (a full disk is /dev/full: every write fails with ENOSPC).
 #include <catch2/catch.hpp>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -127,4 +129,36 @@ TEST_CASE("run dir: a failing write names the file and the reason, and nothing m
   } catch (const std::runtime_error& e) {
     CHECK_THAT(e.what(), Catch::Contains("/proc/spa-no-such-dir/m.csv"));
   }
+}
+
+TEST_CASE("run dir: the temporary files of writers that are gone are removed, the others kept",
+          "[run_dir]") {
+  const fs::path root = fresh_dir("stale_tmp");
+  const spa::RunDir d(root);
+  fs::create_directories(d.checkpoints());
+  fs::create_directories(d.metrics());
+  // a pid that no process has: a child that has exited and been waited for
+  const pid_t gone = ::fork();
+  if (gone == 0) ::_exit(0);
+  REQUIRE(gone > 0);
+  int status = 0;
+  REQUIRE(::waitpid(gone, &status, 0) == gone);
+  const std::string dead = std::to_string(gone), self = std::to_string(::getpid());
+  const auto touch = [](const fs::path& p) { std::ofstream(p) << "x"; };
+  const std::vector<fs::path> stale = {d.checkpoints() / ("latest.ckpt.tmp." + dead),
+                                       root / ("results.json.tmp." + dead), d.metrics() / ("x.tmp." + dead)};
+  const std::vector<fs::path> kept = {d.checkpoints() / ("latest.ckpt.tmp." + self),  // ours: being written
+                                      d.checkpoints() / "latest.ckpt.tmp.", d.checkpoints() / "notes.tmp.12ab",
+                                      d.checkpoints() / "latest.ckpt", root / ("config.json.tmp.1")};  // pid 1 runs
+  for (const auto& p : stale) touch(p);
+  for (const auto& p : kept) touch(p);
+  std::vector<fs::path> removed = spa::remove_stale_temporaries(d);
+  std::sort(removed.begin(), removed.end());
+  std::vector<fs::path> want = stale;
+  std::sort(want.begin(), want.end());
+  CHECK(removed == want);
+  for (const auto& p : stale) CHECK_FALSE(fs::exists(p));
+  for (const auto& p : kept) CHECK(fs::exists(p));
+  // a run without checkpoints/ or metrics/ yet: nothing to do, no error
+  CHECK(spa::remove_stale_temporaries(spa::RunDir(fresh_dir("stale_tmp_bare"))).empty());
 }

@@ -9,7 +9,39 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <signal.h>
+#include <unistd.h>
+
 namespace spa {
+
+namespace {
+
+/// The pid of "<file>.tmp.<pid>", or 0 when `name` is not such a name.
+long temporary_writer(const std::string& name) {
+  const auto at = name.rfind(".tmp.");
+  if (at == std::string::npos || at == 0) return 0;
+  const std::string digits = name.substr(at + 5);
+  if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) return 0;
+  return std::stol(digits);
+}
+
+bool process_runs(long pid) { return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM; }
+
+}  // namespace
+
+std::vector<std::filesystem::path> remove_stale_temporaries(const RunDir& run) {
+  std::vector<std::filesystem::path> removed;
+  for (const auto& dir : {run.root, run.checkpoints(), run.metrics()}) {
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+      const long pid = temporary_writer(entry.path().filename().string());
+      if (pid <= 0 || pid == static_cast<long>(::getpid()) || process_runs(pid)) continue;
+      if (!entry.is_regular_file(ec)) continue;
+      if (std::filesystem::remove(entry.path(), ec)) removed.push_back(entry.path());
+    }
+  }
+  return removed;
+}
 
 std::string format_number(double v, int significant) {
   if (!std::isfinite(v)) return "nan";

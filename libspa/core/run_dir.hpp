@@ -38,6 +38,13 @@ struct RunDir {
   std::filesystem::path results() const { return root / "results.json"; }
 };
 
+/// Removes the temporary files of writers that are gone from the run directory, its checkpoints/
+/// and metrics/: "<file>.tmp.<pid>", which write_file_atomic and CheckpointWriter rename into
+/// place, left behind when <pid> was killed mid-write (a SIGKILL, a preemption). A file whose pid
+/// is this process's or still runs is kept. Returns the files removed. For the holder of the
+/// run's lock (RunLock), which no other writer of the run can be.
+std::vector<std::filesystem::path> remove_stale_temporaries(const RunDir& run);
+
 /// How the metrics files (train.csv, eval.csv) write a number: `significant` digits of "%g" (9
 /// round-trips a float, enough for metrics and short rows), non-finite values as "nan".
 std::string format_number(double v, int significant = 9);

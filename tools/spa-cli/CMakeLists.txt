@@ -7,6 +7,7 @@ add_library(spa_cli STATIC
   cli.cpp
   interrupt.cpp
   common.cpp
+  deferred_file_sink.cpp
   cmd_evaluate.cpp
   cmd_config.cpp
   cmd_render.cpp

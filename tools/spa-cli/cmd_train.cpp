@@ -1,11 +1,13 @@
 // spa-cli train: one training run (MADDPG, SPA-MARL, its ablations or BC) into runs/<name>/.
 
-#include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <cstdlib>
 #include <ctime>
 #include <memory>
@@ -16,6 +18,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "core/run_dir.hpp"
+#include "deferred_file_sink.hpp"
 #include "core/run_lock.hpp"
 #include "core/run_paths.hpp"
 #include "interrupt.hpp"
@@ -367,9 +370,9 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
       learner["backend"] = backend;
       from_json(learner, m.cfg.learner);
       m.cfg.learner.validate();
-      // config.json keeps how the run was made; the log says where it went on
+      // config.json then records it (record_resume), so that a later --resume keeps it
       if (m.cfg.learner.backend != was)
-        spdlog::info("{}: resumed under learner.backend = {} (config.json: {})", d.filename().string(),
+        spdlog::info("{}: resumed under learner.backend = {} (trained so far under {})", d.filename().string(),
                      backend_name(m.cfg.learner.backend), backend_name(was));
     }
     m.cfg.train.validate();
@@ -405,10 +408,13 @@ void write_run_files(const std::vector<Member>& members, bool pack, const std::s
 // Each run logs into its own log.txt; in a pack through its own logger (Member::log), its seed on
 // every line, and the console lines carry the logger's name: s<seed>, or the algorithm for the
 // pack's own lines (a default logger of that name over the same sinks while the pack trains).
-// Undone when it goes out of scope.
+// `defer`: log.txt is written only from open_files() on (the lines before it kept), so that a
+// resume refused while its checkpoint is read leaves it as it was. Undone when it goes out of
+// scope.
 class RunLoggers {
  public:
-  RunLoggers(std::vector<Member>& members, bool pack) : pack_(pack), previous_(spdlog::default_logger()) {
+  RunLoggers(std::vector<Member>& members, bool pack, bool defer)
+      : pack_(pack), previous_(spdlog::default_logger()) {
     console_ = previous_;
     if (pack) {
       console_ = std::make_shared<spdlog::logger>(members.front().cfg.learner.algo, previous_->sinks().begin(),
@@ -418,7 +424,8 @@ class RunLoggers {
       for (auto& sink : console_->sinks()) sink->set_pattern("[%H:%M:%S] [%^%l%$] [%n] %v");
     }
     for (auto& m : members) {
-      files_.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(RunDir(m.dir).log().string()));
+      files_.push_back(std::make_shared<DeferredFileSink>(RunDir(m.dir).log()));
+      if (!defer) files_.back()->open();
       files_.back()->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%l] %v");
       if (pack) {
         std::vector<spdlog::sink_ptr> sinks = console_->sinks();
@@ -437,12 +444,39 @@ class RunLoggers {
   RunLoggers& operator=(const RunLoggers&) = delete;
 
   const std::shared_ptr<spdlog::logger>& console() const { return console_; }
+  void open_files() const {
+    for (const auto& f : files_) f->open();
+  }
 
  private:
   bool pack_;
   std::shared_ptr<spdlog::logger> previous_, console_;
-  std::vector<std::shared_ptr<spdlog::sinks::basic_file_sink_mt>> files_;
+  std::vector<std::shared_ptr<DeferredFileSink>> files_;
 };
+
+// A resume, once its checkpoints are accepted: the temporary files of killed writers removed, and
+// where it changed what config.json records (the budget, learner.backend, the threads) config.json
+// says what the run is now, command.txt gains the resume's command line and log.txt what changed,
+// so that a later plain --resume goes on as this one did and plot's labels read the run's budget.
+void record_resume(const std::vector<Member>& members, const std::string& command_line) {
+  for (const auto& m : members) {
+    const RunDir run(m.dir);
+    auto& log = m.log ? *m.log : *spdlog::default_logger();
+    // the leftovers of writers killed mid-write (the lock says that none of this run's runs)
+    for (const auto& f : remove_stale_temporaries(run)) log.info("removed {}, left by a writer that is gone", f.string());
+    const Json was = read_json_file(run.config()), now = run_document(m.cfg);
+    const auto changed = json_differences(was, now, "before");
+    if (changed.empty()) continue;
+    log.info("config.json rewritten for the resume: {}", join(changed, "; "));
+    write_file_atomic(run.config(), now.dump(2) + "\n");
+    std::string commands;
+    if (fs::is_regular_file(run.command())) {
+      std::ifstream in(run.command());
+      commands.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    write_file_atomic(run.command(), commands + command_line + "\n");
+  }
+}
 
 // a trainer per member, started fresh (from --init-from's networks where given) or resumed
 std::vector<std::unique_ptr<Trainer>> make_trainers(const TrainOptions& opt, const std::vector<Member>& members,
@@ -455,6 +489,8 @@ std::vector<std::unique_ptr<Trainer>> make_trainers(const TrainOptions& opt, con
     const Member& m = members[k];
     auto& log = m.log ? m.log : console;
     log->info("{} run directory: {}", resuming ? "resuming" : "training", m.dir.string());
+    log->info("learner.backend {}, learner.network {}", backend_name(m.cfg.learner.backend),
+              network_kind_name(m.cfg.learner.network));
     if (is_behaviour_cloning(m.cfg.learner))
       log->info("algo bc (behaviour cloning of the prior {}: {} of its episodes, then {} fit iterations), seed {}",
                 m.cfg.train.prior, m.cfg.train.bc_episodes, m.cfg.train.bc_iterations, m.cfg.train.seed);
@@ -542,7 +578,8 @@ void run_train(const TrainOptions& opt) {
     for (const auto& m : members)
       spdlog::info("{} is complete ({} episodes, budget train.episodes = {}); nothing to resume: give --episodes "
                    "above {} (or --env-steps) to train it further",
-                   m.dir.string(), m.done_episodes, m.cfg.train.episodes, m.cfg.train.episodes);
+                   m.dir.string(), m.done_episodes, m.cfg.train.episodes,
+                   std::max(m.done_episodes, m.cfg.train.episodes));
     return;
   }
   const bool pack = members.size() > 1 || fs::exists(RunDir(members.front().dir).pack());
@@ -560,8 +597,10 @@ void run_train(const TrainOptions& opt) {
   for (const auto& m : members) locks.emplace_back(m.dir);
   if (!resuming) write_run_files(members, pack, opt.command_line);
 
-  const RunLoggers loggers(members, pack);
+  const RunLoggers loggers(members, pack, /*defer=*/resuming);
   const auto trainers = make_trainers(opt, members, envs, mus, loggers.console());
+  loggers.open_files();  // the checkpoints were accepted: from here on log.txt is written
+  if (resuming) record_resume(members, opt.command_line);
   if (pack) loggers.console()->info("a pack of {} seeds in lock-step, one process", members.size());
   ProgressReporter progress(success_metric_name(members.front().cfg.entry().episode_spec()));
   const std::vector<TrainResult> results = train_members(trainers, progress, pack, stop);
