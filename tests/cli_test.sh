@@ -472,6 +472,11 @@ case "$case_name" in
       grep -q "^maddpg \[env.num_agents=5; train.episodes=4\],2," figs4/curves.csv ||
       fail "the two maddpg configs were pooled: $(cut -d, -f1 figs4/curves.csv | sort -u)"
     expect 0 "wrote" "$cli" plot runs/spa-marl runs/maddpg --out figs5
+    # a trajectory of runs at n = 5 and n = 3: the n = 3 actors cannot fly 5 agents, so each panel
+    # plays its own run's env, said so (no shape error from the actor)
+    expect 0 "env.num_agents 5 and 3.*each panel plays its own policy's env" "$cli" plot runs/maddpg5 runs/spa-marl \
+      --out figs6 --trajectory-seed 3
+    [ -s figs6/trajectory.svg ] || fail "no trajectory of the n = 5 and n = 3 runs"
     for a in maddpg spa-marl; do
       # the legend's line just above the algorithm's text
       c1="$(grep -B1 ">$a (n = " figs/convergence.svg | grep -o 'stroke="#[0-9A-F]*"' | head -1)"

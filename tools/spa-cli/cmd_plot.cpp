@@ -185,13 +185,33 @@ void add_trajectory_figure(const PlotOptions& opt, const std::vector<RunCurve>& 
     else source.run_dir = name;
     loaded.push_back(load_policy(source, ConfigFlags{}));
   }
-  // both panels play the left policy's env, so that they show the same scenario
+  // both panels play the left policy's env, so that they show the same scenario, where the right
+  // one can fly it (a shared actor flies any n); else each plays its own (actors for 3 agents
+  // cannot fly 6)
   const Json left_env = flocking(loaded[0].config).env, right_env = flocking(loaded[1].config).env;
-  if (left_env != right_env)
-    spdlog::warn("the two policies were trained on different env configs; both panels use the first one's");
   FlockingEnv env(flocking(loaded[0].config).env);
   const EpisodeTrace left = record_episode(env, *loaded[0].policy, seed);
-  const EpisodeTrace right = record_episode(env, *loaded[1].policy, seed);
+  EpisodeTrace right;
+  if (left_env == right_env) {
+    right = record_episode(env, *loaded[1].policy, seed);
+  } else {
+    std::string difference;
+    for (const auto& [key, value] : left_env.items())
+      if (!right_env.contains(key) || right_env.at(key) != value)
+        difference += (difference.empty() ? "" : ", ") + ("env." + key + " " + value.dump() + " and " +
+                                                          (right_env.contains(key) ? right_env.at(key).dump() : "-"));
+    try {
+      right = record_episode(env, *loaded[1].policy, seed);
+      spdlog::warn("the two policies were trained on different env configs ({}): both panels play (a) {}'s", difference,
+                   loaded[0].label);
+    } catch (const std::invalid_argument& e) {
+      spdlog::warn("the two policies were trained on different env configs ({}), and (b) {} cannot fly (a) {}'s ({}): "
+                   "each panel plays its own policy's env",
+                   difference, loaded[1].label, loaded[0].label, e.what());
+      FlockingEnv own(flocking(loaded[1].config).env);
+      right = record_episode(own, *loaded[1].policy, seed);
+    }
+  }
   RenderOptions ro;
   ro.title = "Trajectories, seed " + std::to_string(seed);
   auto panel_title = [](const char* tag, const LoadedPolicy& p, const EpisodeTrace& t) {
