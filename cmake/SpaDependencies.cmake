@@ -35,8 +35,14 @@ if(NOT SPA_BUILD_PYTHON STREQUAL "OFF")
   endif()
   if(Python_FOUND AND pybind11_FOUND)
     set(SPA_HAVE_PYTHON ON)
-    set(SPA_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
-      "where cmake --install puts the spa_marl package, relative to the install prefix")
+    set(SPA_PYTHON_INSTALL_DIR auto CACHE STRING
+      "where cmake --install puts the spa_marl package, relative to the install prefix; auto: where \
+Debian's python3 of that prefix looks (tools/python/CMakeLists.txt)")
+    # the fixed default of before, which Debian's python3 searches under /usr alone: a build
+    # configured with it moves to auto, which gives the same under /usr
+    if(SPA_PYTHON_INSTALL_DIR STREQUAL "lib/python3/dist-packages")
+      set_property(CACHE SPA_PYTHON_INSTALL_DIR PROPERTY VALUE auto)
+    endif()
   else()
     message(STATUS "spa_marl Python package not built: Python 3 development files or pybind11 missing")
   endif()
