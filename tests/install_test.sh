@@ -79,6 +79,16 @@ case "$case_name" in
     grep -q "rendezvous-cli sweep --algos maddpg --seeds 0 --episodes 40 --eval-episodes 10 --env rendezvous" "$work/rep/index.html" ||
       fail "the report's sweep line: $(grep -o '[a-z-]*cli sweep [^<]*' "$work/rep/index.html")"
     grep -q "(absent) now" "$work/rep/index.html" && fail "the report compares with another env's defaults"
+    # docs/architecture.md's program over the registry, its two files as written there
+    mkdir -p "$work/step_env"
+    awk '/<!-- library-example/{f=1} f && /^```cpp$/{c=1; next} c && /^```$/{c=0; f=0} c' "$src/docs/architecture.md" \
+      > "$work/step_env/step_env.cpp"
+    awk '/^# CMakeLists.txt beside it/{c=1} c && /^```$/{c=0} c' "$src/docs/architecture.md" > "$work/step_env/CMakeLists.txt"
+    [ -s "$work/step_env/step_env.cpp" ] && [ -s "$work/step_env/CMakeLists.txt" ] || fail "no library example in docs/architecture.md"
+    cmake -S "$work/step_env" -B "$work/step_env/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+          -DCMAKE_PREFIX_PATH="$prefix" "${launcher[@]}" > "$work/step_env.log" 2>&1 &&
+      cmake --build "$work/step_env/build" >> "$work/step_env.log" 2>&1 || fail "docs/architecture.md's example: $(tail -20 "$work/step_env.log")"
+    expect 0 "^mpe-spread: 4 agents, return -[0-9.]+, (covered|uncovered)$" "$work/step_env/build/step_env"
     # the built-in envs are still there
     expect 0 "success_rate" "$cli" evaluate --policy apf --episodes 10 --out "$work/apf"
     ;;
