@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <memory>
 
 #include "experiment/experiment.hpp"
 #include "experiment/flocking_entry.hpp"
@@ -201,13 +203,73 @@ TEST_CASE("experiment: what belongs to another env is refused naming it", "[expe
   CHECK_THROWS_WITH(spa::apply_patch(spa::Json{{"env_name", "flocking"}}, c),
                     Catch::Contains("this experiment's env is mpe-spread"));
   CHECK_THROWS_WITH(spa::make_policy("apf", c), Catch::EndsWith("apf flies env flocking"));
-  CHECK_THROWS_WITH(spa::preset_patch("literal", "mpe-spread"), Catch::StartsWith("invalid --preset = literal: expected none"));
+  CHECK_THROWS_WITH(spa::preset_patch("literal", "mpe-spread"), Catch::Equals("invalid --preset = literal: env mpe-spread has no presets; literal is a preset of env flocking"));
   CHECK_THROWS_WITH(spa::flocking(c), "this needs env flocking, and the experiment's env is mpe-spread");
   // a run's env stays: --env of another is refused, the same one accepted
   CHECK_THROWS_WITH(spa::load_experiment(std::nullopt, {}, {}, c, "", "flocking", true),
                     Catch::StartsWith("--env flocking: the run was trained on env mpe-spread"));
   CHECK(spa::load_experiment(std::nullopt, {}, {}, c, "", "mpe-spread", true).env_name() == "mpe-spread");
+  // another env's field under a run: the run's env, which --env cannot change
+  CHECK_THROWS_WITH(spa::load_experiment(std::nullopt, {"env.num_obstacles=3"}, {}, c, "", "", true),
+                    Catch::Contains("this run's env is mpe-spread") &&
+                        Catch::EndsWith("a run flies only the env it was trained on)"));
+  // BC trains no critic: the attention network (a critic's) is refused for it
+  CHECK_THROWS_WITH(spa::load_experiment(std::nullopt, {"learner.algo=bc", "learner.network=attention",
+                                                        "learner.backend=torch", "env.neighbours=2"}),
+                    Catch::StartsWith("invalid learner.network = attention with learner.algo = bc"));
   // the set network needs the others as a set
   CHECK_THROWS_WITH(spread({"learner.network=set"}), Catch::Contains("env.others_as_set"));
   CHECK_NOTHROW(spread({"learner.network=set", "env.num_agent_neighbors=2", "env.others_as_set=true"}));
+}
+
+namespace {
+
+// an env's sections that declare no field rows (as examples/custom_env's): two plain sections
+struct PlainSections final : spa::EnvSections {
+  double radius = 0.5;
+  int steps = 7;
+  std::unique_ptr<spa::EnvSections> clone() const override { return std::make_unique<PlainSections>(*this); }
+  std::vector<std::string> section_names() const override { return {"env", "ctrl"}; }
+  void write(spa::Json& doc) const override {
+    doc["env"] = {{"radius", radius}};
+    doc["ctrl"] = {{"steps", steps}};
+  }
+  void apply(const std::string&, const spa::Json&) override {}
+  void validate() const override {}
+  int num_agents() const override { return 1; }
+  std::unique_ptr<spa::MultiAgentEnv> make_env() const override { return nullptr; }
+  std::unique_ptr<spa::Policy> make_policy(const std::string&) const override { return nullptr; }
+};
+
+}  // namespace
+
+TEST_CASE("experiment: an env that declares no field rows gets one per field it writes", "[experiment]") {
+  const auto rows = PlainSections().field_rows();
+  REQUIRE(rows.size() == 2);
+  CHECK(rows[0].name == "env.radius");
+  CHECK(rows[0].value == "0.5");
+  CHECK(rows[1].name == "ctrl.steps");
+  CHECK(rows[1].value == "7");
+  CHECK(rows[1].help == "(no help declared by the env)");
+  // the built-in envs keep their own declared rows (units, checks, meanings)
+  const auto spread = spa::ExperimentConfig("mpe-spread").sections().field_rows();
+  REQUIRE_FALSE(spread.empty());
+  CHECK_FALSE(spread.front().help.empty());
+  CHECK(spread.front().help != "(no help declared by the env)");
+}
+
+TEST_CASE("experiment: a run's config.json with a bad value is named with the file", "[experiment]") {
+  const auto dir = std::filesystem::temp_directory_path() / "spa_experiment_test_run";
+  std::filesystem::create_directories(dir);
+  spa::Json doc = spa::run_document(spa::load_experiment(std::nullopt, {}));
+  doc["env"]["num_agents"] = 0;
+  const auto file = dir / "config.json";
+  spa::write_file_atomic(file, doc.dump(2));
+  const std::string head = "'" + file.string() + "': invalid env.num_agents = 0";
+  CHECK_THROWS_WITH(spa::run_config_from_file(file), Catch::StartsWith(head));
+  CHECK_THROWS_WITH(spa::experiment_from_file(file), Catch::StartsWith(head));
+  doc["env"]["num_agents"] = 3;
+  spa::write_file_atomic(file, doc.dump(2));
+  CHECK(spa::experiment_from_file(file).sections().num_agents() == 3);
+  std::filesystem::remove_all(dir);
 }

@@ -201,3 +201,14 @@ def test_a_shared_actor_as_torch_module_acts_for_every_agent(cli, tmp_path, set_
         per_agent(torch.zeros(2, 5, obs_dim))
     with pytest.raises(ValueError, match="shared"):
         FlockActor(2, obs_dim, w["act_dim"], w["hidden"], shared=True)
+
+
+def test_load_policy_names_the_config_file_of_a_bad_value(tmp_path, trained_run):
+    import shutil
+    run = tmp_path / "bad"
+    shutil.copytree(trained_run, run)
+    doc = json.loads((run / "config.json").read_text())
+    doc["env"]["num_agents"] = 0
+    (run / "config.json").write_text(json.dumps(doc))
+    with pytest.raises(ValueError, match=r"bad/config.json': invalid env.num_agents = 0"):
+        spa_marl.load_policy(run)

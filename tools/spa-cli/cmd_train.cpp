@@ -2,14 +2,14 @@
 
 #include <spdlog/spdlog.h>
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <iterator>
 #include <cstdlib>
 #include <ctime>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <set>
 #include <sys/resource.h>
@@ -18,9 +18,9 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "core/run_dir.hpp"
-#include "deferred_file_sink.hpp"
 #include "core/run_lock.hpp"
 #include "core/run_paths.hpp"
+#include "deferred_file_sink.hpp"
 #include "interrupt.hpp"
 #include "nn/cpu_isa.hpp"
 #include "learn/checkpoint_file.hpp"
@@ -152,6 +152,7 @@ struct Member {
   fs::path dir;
   std::shared_ptr<spdlog::logger> log;
   std::int64_t done_episodes = 0;  ///< resumed: the episodes its results.json records
+  std::int64_t done_env_steps = 0;  ///< and its env steps
   bool completed = false;          ///< resumed: finished, and no budget flag raises it
 };
 
@@ -346,6 +347,7 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
     if (fs::is_regular_file(RunDir(d).results())) {
       const Json done = read_json_file(RunDir(d).results());
       m.done_episodes = done.value("episodes", std::int64_t{0});
+      m.done_env_steps = done.value("env_steps", std::int64_t{0});
       m.completed = done.value("status", std::string()) == "completed";
     }
     if (opt.episodes_flag->count() > 0 && is_behaviour_cloning(m.cfg.learner))
@@ -363,6 +365,11 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
     if (opt.episodes_flag->count() > 0) m.cfg.train.episodes = opt.episodes;
     if (opt.env_steps_flag->count() > 0) m.cfg.train.env_steps = opt.env_steps;
     if (opt.threads_flag->count() > 0) m.cfg.train.threads = opt.threads;
+    // config.json records a raised budget when the resume starts (record_resume): a run whose
+    // results.json is of the smaller budget before (a resume that failed, a kill) is not complete
+    if (m.completed && !is_behaviour_cloning(m.cfg.learner))
+      m.completed = m.done_episodes >= m.cfg.train.episodes ||
+                    (m.cfg.train.env_steps > 0 && m.done_env_steps >= m.cfg.train.env_steps);
     if (!backend.empty()) {
       const Backend was = m.cfg.learner.backend;
       Json learner;

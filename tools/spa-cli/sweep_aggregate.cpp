@@ -4,6 +4,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <cstdlib>
@@ -278,13 +279,16 @@ std::string aggregate_table(const fs::path& dir) {
   if (rows.size() < 2 || rows.front().size() < 5) return "";
   // columns: algo, runs, se_over, then each metric and its _se
   const auto& head = rows.front();
-  std::string t = fmt::format("{:<18} {:>5}", "method", "runs");
+  // the first column as wide as its longest name (a registered env's reference policy may be long)
+  std::size_t w = 18;
+  for (const auto& row : rows) w = std::max(w, row.front().size());
+  std::string t = fmt::format("{:<{}} {:>5}", "method", w, "runs");
   for (std::size_t c = 3; c + 1 < head.size(); c += 2) t += fmt::format(" {:>20}", head[c]);
   t += "\n";
   for (std::size_t r = 1; r < rows.size(); ++r) {
     const auto& row = rows[r];
     if (row.size() != head.size()) continue;
-    t += fmt::format("{:<18} {:>5}", row[0], row[1]);
+    t += fmt::format("{:<{}} {:>5}", row[0], w, row[1]);
     for (std::size_t c = 3; c + 1 < row.size(); c += 2) {
       const double mean = std::strtod(row[c].c_str(), nullptr), se = std::strtod(row[c + 1].c_str(), nullptr);
       t += row[c].empty() ? fmt::format(" {:>20}", "-") : fmt::format(" {:>20}", fmt::format("{:.3f} ({:.3f})", mean, se));

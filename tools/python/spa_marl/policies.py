@@ -109,7 +109,11 @@ def load_policy(run_dir, checkpoint="latest", config=None, **overrides):
     # the fields that followed n in the run follow an overridden num_agents (a shared actor flies
     # any n), as with spa-cli evaluate --run
     with open(config_path, encoding="utf-8") as f:
-        base = _core.run_config(f.read())
+        text = f.read()
+    try:
+        base = _core.run_config(text)
+    except ValueError as e:
+        raise ValueError(f"'{config_path}': {e}") from None
     cfg = make_config(config, base=base, **overrides)
     path = run_dir
     if checkpoint != "latest":
