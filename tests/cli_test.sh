@@ -192,6 +192,12 @@ case "$case_name" in
     grep -q '"backend": "torch"' runs/t/config.json || fail "config.json lacks learner.backend"
     expect 0 "success_rate" "$cli" evaluate --run runs/t --episodes 5 --out ev
     expect 0 "done in" "$cli" train --resume runs/t --episodes 40 --set learner.backend=native
+    # the move is recorded: config.json and command.txt say native, log.txt names it, and a plain
+    # --resume goes on under native
+    grep -q '"backend": "native"' runs/t/config.json || fail "config.json still says torch after the move"
+    grep -q -- "--set learner.backend=native" runs/t/command.txt || fail "command.txt lacks the move"
+    grep -q "learner.backend native, learner.network mlp" runs/t/log.txt || fail "log.txt does not name the backend"
+    expect 0 "learner.backend native" "$cli" train --resume runs/t --episodes 45
     expect 0 "done in" "$cli" train --algo spa-marl --episodes 20 --seed 2 --runs-dir runs --name n \
       --init-from runs/t --set learner.warmup_transitions=64 --set learner.batch_size=64
     expect 0 "wrote" "$cli" export --run runs/t --out a.pt
@@ -211,6 +217,16 @@ case "$case_name" in
       --set learner.backend=torch --set learner.network=attention --set env.neighbours=4 \
       --set env.num_agents=6 --set learner.warmup_transitions=64 --set learner.batch_size=32
     expect 0 "success_rate" "$cli" evaluate --run runs/a --episodes 5 --set env.num_agents=9 --out ev
+    # evaluation flies the actors natively whatever the backend: --set learner.backend=native is
+    # said to change nothing, not refused for the critic's network
+    expect 0 "learner.backend=native: left out; a run's actors always fly on the native runtime" \
+      "$cli" evaluate --run runs/a --episodes 5 --set learner.backend=native --out ev-native
+    expect 0 "success_rate" "$cli" evaluate --run runs/a --episodes 5 --out ev-plain
+    cmp ev-native/episodes.csv ev-plain/episodes.csv || fail "evaluate --set learner.backend=native flew otherwise"
+    # BC trains no critic: attention is refused for it, before anything is written
+    expect 2 "learner.network = attention with learner.algo = bc: behaviour cloning trains no critic" "$cli" train \
+      --algo bc --episodes 3 --runs-dir runs --name bad --set learner.network=attention --set learner.backend=torch \
+      --set env.neighbours=4
     expect 2 "learner.network = attention.*set learner.backend = torch" "$cli" train --algo spa-marl \
       --episodes 3 --runs-dir runs --name bad --set learner.network=attention --set env.neighbours=4
     expect 2 "learner.network = attention with env.neighbours = 0" "$cli" train --algo spa-marl \
@@ -276,7 +292,16 @@ case "$case_name" in
       "$cli" evaluate --env mpe-spread --policy apf --out o
     expect 2 "invalid train.prior = apf: expected one of nearest-landmark \| assignment" \
       "$cli" evaluate --env mpe-spread --set train.prior=apf --out o
-    expect 2 "invalid --preset = literal: expected none" "$cli" evaluate --env mpe-spread --preset literal --out o
+    expect 2 "invalid --preset = literal: env mpe-spread has no presets; literal is a preset of env flocking$" \
+      "$cli" evaluate --env mpe-spread --preset literal --out o
+    expect 2 "--env: expected one of flocking \| mpe-spread, got ''" "$cli" evaluate --env "" --out o
+    # help derived from each env's entry, not flocking's alone
+    expect 0 "the env's metrics: flocking's 7, mpe-spread's 4" "$cli" evaluate --help
+    grep -q "seven metrics" <<< "$last_out" && fail "evaluate --help counts flocking's metrics only"
+    expect 0 "default: train.episodes, env flocking: 200000; env mpe-spread: 30000" "$cli" train --help
+    expect 0 "env flocking: 200000; env mpe-spread: 30000" "$cli" sweep --help
+    grep -q "the env's first prior: env flocking: apf; env mpe-spread: nearest-landmark" <<< "$last_out" ||
+      fail "sweep --help names the APF evaluation only"
     expect 2 "a field of env mpe-spread" "$cli" evaluate --set env.local_ratio=0.2 --out o
     expect 2 "invalid apf: a field of env flocking" "$cli" config --env mpe-spread --config <(echo '{"apf": {}}')
     expect 2 "invalid env.num_agents = 100000: expected an integer in \[1, 1024\]" "$cli" evaluate --env mpe-spread --set env.num_agents=100000 --out o
@@ -290,6 +315,17 @@ case "$case_name" in
     expect 0 "coverage_rate" "$cli" train --resume runs/sp --episodes 400
     expect 0 "policy sp \\(30 episodes\\)" "$cli" evaluate --run runs/sp --episodes 30 --out ev
     expect 2 "the run was trained on env mpe-spread" "$cli" evaluate --run runs/sp --env flocking --out ev2
+    # another env's field under --run: the run's env, which cannot be chosen again (no "--env flocking")
+    expect 2 "a field of env flocking, and this run's env is mpe-spread .*a run flies only the env it was trained on\)$" \
+      "$cli" evaluate --run runs/sp --set env.num_obstacles=3 --out ev2
+    # --init-from a run of another env: said so, not by a tensor's shape; nothing written
+    expect 2 "--init-from runs/sp: a run of env mpe-spread, and this run's env is flocking" "$cli" train \
+      --algo spa-marl --episodes 3 --name from-spread --init-from runs/sp
+    [ ! -e runs/from-spread ] || fail "a refused --init-from left a directory"
+    # a bad value in a run's config.json is named with the file
+    cp -r runs/sp bad-run && sed -i 's/"max_cycles": 25/"max_cycles": 0/' bad-run/config.json
+    expect 2 "'bad-run/config.json': invalid env.max_cycles = 0" "$cli" evaluate --run bad-run --out ev2
+    rm -rf bad-run
     [ ! -e ev2 ] || fail "ev2 was written"
     # the same seed, the same bits
     expect 0 "coverage_rate" "$cli" train --env mpe-spread --algo spa-marl --episodes 400 --seed 1 --name sp2 \
@@ -399,6 +435,11 @@ case "$case_name" in
     [ "$(cat runs/r/results.json runs/r/metrics/*.csv | md5sum)" = "$before" ] || fail "a refused resume wrote"
     expect 0 "done" "$cli" train --resume runs/r --episodes 40
     grep -q '"episodes": 40' runs/r/results.json || fail "the resumed run did not reach 40 episodes"
+    # config.json now records the budget the run has, so the hint and the refusal agree with it
+    expect 0 "runs/r is complete \(40 episodes, budget train.episodes = 40\); nothing to resume: give --episodes above 40 " \
+      "$cli" train --resume runs/r
+    expect 2 "--episodes 35: r has done 40 episodes already.*give --episodes above 40" "$cli" train --resume runs/r --episodes 35
+    grep -q "train --resume runs/r --episodes 40$" runs/r/command.txt || fail "command.txt lacks the resume"
     # BC: --episodes is the prior's episodes it collects, and its log says what BC does
     expect 0 "behaviour cloning of the prior apf: 5 of its episodes, then 200 fit iterations" "$cli" train --algo bc \
       --episodes 5 --seed 1 --name bc --runs-dir runs --set train.bc_iterations=200 --set train.bc_eval_every=100 \
@@ -479,6 +520,11 @@ case "$case_name" in
       grep -q "^maddpg \[env.num_agents=5; train.episodes=4\],2," figs4/curves.csv ||
       fail "the two maddpg configs were pooled: $(cut -d, -f1 figs4/curves.csv | sort -u)"
     expect 0 "wrote" "$cli" plot runs/spa-marl runs/maddpg --out figs5
+    # a trajectory of runs at n = 5 and n = 3: the n = 3 actors cannot fly 5 agents, so each panel
+    # plays its own run's env, said so (no shape error from the actor)
+    expect 0 "env.num_agents 5 and 3.*each panel plays its own policy's env" "$cli" plot runs/maddpg5 runs/spa-marl \
+      --out figs6 --trajectory-seed 3
+    [ -s figs6/trajectory.svg ] || fail "no trajectory of the n = 5 and n = 3 runs"
     for a in maddpg spa-marl; do
       # the legend's line just above the algorithm's text
       c1="$(grep -B1 ">$a (n = " figs/convergence.svg | grep -o 'stroke="#[0-9A-F]*"' | head -1)"

@@ -18,7 +18,8 @@ endforeach()
 
 # reliability of training: signals, SIGKILL + resume, hostile input (tests/reliability_test.sh)
 set(SPA_RELIABILITY_CASES
-  sigint sigterm sigkill_resume sigkill_resume_pack concurrent_run existing_run_dir corrupted_checkpoint mismatched_checkpoint hostile_input
+  sigint sigterm sigkill_resume sigkill_resume_pack concurrent_run existing_run_dir corrupted_checkpoint mismatched_checkpoint
+  stale_temporaries hostile_input
   disk_full_checkpoint disk_full_csv read_only)
 foreach(case ${SPA_RELIABILITY_CASES})
   add_test(NAME reliability_${case}
@@ -31,7 +32,8 @@ endforeach()
 # and reports itself skipped (77) where no Python imports torch
 foreach(case actor errors)
   add_test(NAME cli_export_${case}
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_test.sh $<TARGET_FILE:spa-cli> ${case})
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_test.sh $<TARGET_FILE:spa-cli>
+                   ${PROJECT_BINARY_DIR}/python ${case})
   set_tests_properties(cli_export_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 endforeach()
 
@@ -60,9 +62,11 @@ foreach(case layout unwritable example algorithm)
   set_tests_properties(install_${case} PROPERTIES TIMEOUT 600)
 endforeach()
 
-# spa-cli export --format onnx, checked by onnx.checker and ONNX Runtime (tests/onnx_export_test.sh);
-# skipped (77) where python3-onnx or onnxruntime-node are missing (scripts/setup.sh --tests installs them)
-foreach(case flocking set mpe_spread errors)
+# spa-cli export of every env's and network's actors as ONNX (checked by onnx.checker, run by ONNX
+# Runtime) and torch.load files (and to_torch()), against our actor (tests/onnx_export_test.sh);
+# skipped (77) where python3-onnx, python3-torch or onnxruntime-node are missing (scripts/setup.sh
+# --tests installs them)
+foreach(case flocking_mlp flocking_set flocking_attention mpe_spread_mlp mpe_spread_set mpe_spread_attention errors)
   add_test(NAME cli_export_onnx_${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/onnx_export_test.sh $<TARGET_FILE:spa-cli>
                    ${PROJECT_BINARY_DIR}/python ${case})

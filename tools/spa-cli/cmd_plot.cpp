@@ -86,7 +86,7 @@ std::optional<EvalMetrics> reference_metrics(const std::vector<fs::path>& inputs
     if (doc.contains("metrics")) return metrics_from_json(doc.at("metrics"), names);
   }
   if (runs.empty() || !fs::is_regular_file(RunDir(runs.front().dir).config())) return std::nullopt;
-  const ExperimentConfig cfg = experiment_from_json(read_json_file(RunDir(runs.front().dir).config()));
+  const ExperimentConfig cfg = experiment_from_file(RunDir(runs.front().dir).config());
   const auto env = make_env(cfg);
   const auto policy = make_policy(reference, cfg);
   spdlog::info("evaluating the {} policy for the reference line ({} episodes, the env of {})", reference,
@@ -114,7 +114,7 @@ void label_by_config(std::vector<RunCurve>& runs) {
     by_algo[runs[k].algo].push_back(k);
     if (!fs::is_regular_file(RunDir(runs[k].dir).config())) continue;
     // the fields that follow n compared as their rule ("auto"), so that only n itself differs
-    Json doc = to_json(run_config_from_json(read_json_file(RunDir(runs[k].dir).config())));
+    Json doc = to_json(run_config_from_file(RunDir(runs[k].dir).config()));
     for (const char* key : {"seed", "threads", "save_every", "bc_save_every"}) doc["train"].erase(key);
     doc["eval"].erase("threads");
     flatten(doc, "", configs[k]);
@@ -185,13 +185,33 @@ void add_trajectory_figure(const PlotOptions& opt, const std::vector<RunCurve>& 
     else source.run_dir = name;
     loaded.push_back(load_policy(source, ConfigFlags{}));
   }
-  // both panels play the left policy's env, so that they show the same scenario
+  // both panels play the left policy's env, so that they show the same scenario, where the right
+  // one can fly it (a shared actor flies any n); else each plays its own (actors for 3 agents
+  // cannot fly 6)
   const Json left_env = flocking(loaded[0].config).env, right_env = flocking(loaded[1].config).env;
-  if (left_env != right_env)
-    spdlog::warn("the two policies were trained on different env configs; both panels use the first one's");
   FlockingEnv env(flocking(loaded[0].config).env);
   const EpisodeTrace left = record_episode(env, *loaded[0].policy, seed);
-  const EpisodeTrace right = record_episode(env, *loaded[1].policy, seed);
+  EpisodeTrace right;
+  if (left_env == right_env) {
+    right = record_episode(env, *loaded[1].policy, seed);
+  } else {
+    std::string difference;
+    for (const auto& [key, value] : left_env.items())
+      if (!right_env.contains(key) || right_env.at(key) != value)
+        difference += (difference.empty() ? "" : ", ") + ("env." + key + " " + value.dump() + " and " +
+                                                          (right_env.contains(key) ? right_env.at(key).dump() : "-"));
+    try {
+      right = record_episode(env, *loaded[1].policy, seed);
+      spdlog::warn("the two policies were trained on different env configs ({}): both panels play (a) {}'s", difference,
+                   loaded[0].label);
+    } catch (const std::invalid_argument& e) {
+      spdlog::warn("the two policies were trained on different env configs ({}), and (b) {} cannot fly (a) {}'s ({}): "
+                   "each panel plays its own policy's env",
+                   difference, loaded[1].label, loaded[0].label, e.what());
+      FlockingEnv own(flocking(loaded[1].config).env);
+      right = record_episode(own, *loaded[1].policy, seed);
+    }
+  }
   RenderOptions ro;
   ro.title = "Trajectories, seed " + std::to_string(seed);
   auto panel_title = [](const char* tag, const LoadedPolicy& p, const EpisodeTrace& t) {

@@ -1,13 +1,15 @@
 // spa-cli train: one training run (MADDPG, SPA-MARL, its ablations or BC) into runs/<name>/.
 
-#include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <set>
 #include <sys/resource.h>
@@ -18,6 +20,7 @@
 #include "core/run_dir.hpp"
 #include "core/run_lock.hpp"
 #include "core/run_paths.hpp"
+#include "deferred_file_sink.hpp"
 #include "interrupt.hpp"
 #include "nn/cpu_isa.hpp"
 #include "learn/checkpoint_file.hpp"
@@ -160,6 +163,7 @@ struct Member {
   fs::path dir;
   std::shared_ptr<spdlog::logger> log;
   std::int64_t done_episodes = 0;  ///< resumed: the episodes its results.json records
+  std::int64_t done_env_steps = 0;  ///< and its env steps
   bool completed = false;          ///< resumed: finished, and no budget flag raises it
 };
 
@@ -216,6 +220,7 @@ fs::path init_from_checkpoint(const std::string& source) {
 /// run's config, before any directory is made, so that a mismatch leaves nothing behind.
 void check_init_from(const ExperimentConfig& cfg, const std::string& source) {
   const fs::path path = init_from_checkpoint(source);
+  refuse_checkpoint_of_other_env("--init-from", path, cfg.env_name());
   const auto env = make_env(cfg);
   const auto mu = make_policy(cfg.train.prior, cfg);
   try {
@@ -337,11 +342,12 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
                                   "' is missing (no config.json); a pack resumes only whole");
     Member m;
     m.dir = d;
-    m.cfg = experiment_from_json(read_json_file(RunDir(d).config()));
+    m.cfg = experiment_from_file(RunDir(d).config());
     // what the run has done (results.json, written when it stopped; absent after a kill)
     if (fs::is_regular_file(RunDir(d).results())) {
       const Json done = read_json_file(RunDir(d).results());
       m.done_episodes = done.value("episodes", std::int64_t{0});
+      m.done_env_steps = done.value("env_steps", std::int64_t{0});
       m.completed = done.value("status", std::string()) == "completed";
     }
     if (opt.episodes_flag->count() > 0 && is_behaviour_cloning(m.cfg.learner))
@@ -359,6 +365,11 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
     if (opt.episodes_flag->count() > 0) m.cfg.train.episodes = opt.episodes;
     if (opt.env_steps_flag->count() > 0) m.cfg.train.env_steps = opt.env_steps;
     if (opt.threads_flag->count() > 0) m.cfg.train.threads = opt.threads;
+    // config.json records a raised budget when the resume starts (record_resume): a run whose
+    // results.json is of the smaller budget before (a resume that failed, a kill) is not complete
+    if (m.completed && !is_behaviour_cloning(m.cfg.learner))
+      m.completed = m.done_episodes >= m.cfg.train.episodes ||
+                    (m.cfg.train.env_steps > 0 && m.done_env_steps >= m.cfg.train.env_steps);
     if (!backend.empty()) {
       const Backend was = m.cfg.learner.backend;
       Json learner;
@@ -366,9 +377,9 @@ std::vector<Member> resumed_members(const TrainOptions& opt) {
       learner["backend"] = backend;
       from_json(learner, m.cfg.learner);
       m.cfg.learner.validate();
-      // config.json keeps how the run was made; the log says where it went on
+      // config.json then records it (record_resume), so that a later --resume keeps it
       if (m.cfg.learner.backend != was)
-        spdlog::info("{}: resumed under learner.backend = {} (config.json: {})", d.filename().string(),
+        spdlog::info("{}: resumed under learner.backend = {} (trained so far under {})", d.filename().string(),
                      backend_name(m.cfg.learner.backend), backend_name(was));
     }
     m.cfg.train.validate();
@@ -404,10 +415,13 @@ void write_run_files(const std::vector<Member>& members, bool pack, const std::s
 // Each run logs into its own log.txt; in a pack through its own logger (Member::log), its seed on
 // every line, and the console lines carry the logger's name: s<seed>, or the algorithm for the
 // pack's own lines (a default logger of that name over the same sinks while the pack trains).
-// Undone when it goes out of scope.
+// `defer`: log.txt is written only from open_files() on (the lines before it kept), so that a
+// resume refused while its checkpoint is read leaves it as it was. Undone when it goes out of
+// scope.
 class RunLoggers {
  public:
-  RunLoggers(std::vector<Member>& members, bool pack) : pack_(pack), previous_(spdlog::default_logger()) {
+  RunLoggers(std::vector<Member>& members, bool pack, bool defer)
+      : pack_(pack), previous_(spdlog::default_logger()) {
     console_ = previous_;
     if (pack) {
       console_ = std::make_shared<spdlog::logger>(members.front().cfg.learner.algo, previous_->sinks().begin(),
@@ -417,7 +431,8 @@ class RunLoggers {
       for (auto& sink : console_->sinks()) sink->set_pattern("[%H:%M:%S] [%^%l%$] [%n] %v");
     }
     for (auto& m : members) {
-      files_.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(RunDir(m.dir).log().string()));
+      files_.push_back(std::make_shared<DeferredFileSink>(RunDir(m.dir).log()));
+      if (!defer) files_.back()->open();
       files_.back()->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%l] %v");
       if (pack) {
         std::vector<spdlog::sink_ptr> sinks = console_->sinks();
@@ -436,12 +451,39 @@ class RunLoggers {
   RunLoggers& operator=(const RunLoggers&) = delete;
 
   const std::shared_ptr<spdlog::logger>& console() const { return console_; }
+  void open_files() const {
+    for (const auto& f : files_) f->open();
+  }
 
  private:
   bool pack_;
   std::shared_ptr<spdlog::logger> previous_, console_;
-  std::vector<std::shared_ptr<spdlog::sinks::basic_file_sink_mt>> files_;
+  std::vector<std::shared_ptr<DeferredFileSink>> files_;
 };
+
+// A resume, once its checkpoints are accepted: the temporary files of killed writers removed, and
+// where it changed what config.json records (the budget, learner.backend, the threads) config.json
+// says what the run is now, command.txt gains the resume's command line and log.txt what changed,
+// so that a later plain --resume goes on as this one did and plot's labels read the run's budget.
+void record_resume(const std::vector<Member>& members, const std::string& command_line) {
+  for (const auto& m : members) {
+    const RunDir run(m.dir);
+    auto& log = m.log ? *m.log : *spdlog::default_logger();
+    // the leftovers of writers killed mid-write (the lock says that none of this run's runs)
+    for (const auto& f : remove_stale_temporaries(run)) log.info("removed {}, left by a writer that is gone", f.string());
+    const Json was = read_json_file(run.config()), now = run_document(m.cfg);
+    const auto changed = json_differences(was, now, "before");
+    if (changed.empty()) continue;
+    log.info("config.json rewritten for the resume: {}", join(changed, "; "));
+    write_file_atomic(run.config(), now.dump(2) + "\n");
+    std::string commands;
+    if (fs::is_regular_file(run.command())) {
+      std::ifstream in(run.command());
+      commands.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    write_file_atomic(run.command(), commands + command_line + "\n");
+  }
+}
 
 // a trainer per member, started fresh (from --init-from's networks where given) or resumed
 std::vector<std::unique_ptr<Trainer>> make_trainers(const TrainOptions& opt, const std::vector<Member>& members,
@@ -454,6 +496,8 @@ std::vector<std::unique_ptr<Trainer>> make_trainers(const TrainOptions& opt, con
     const Member& m = members[k];
     auto& log = m.log ? m.log : console;
     log->info("{} run directory: {}", resuming ? "resuming" : "training", m.dir.string());
+    log->info("learner.backend {}, learner.network {}", backend_name(m.cfg.learner.backend),
+              network_kind_name(m.cfg.learner.network));
     if (is_behaviour_cloning(m.cfg.learner))
       log->info("algo bc (behaviour cloning of the prior {}: {} of its episodes, then {} fit iterations), seed {}",
                 m.cfg.train.prior, m.cfg.train.bc_episodes, m.cfg.train.bc_iterations, m.cfg.train.seed);
@@ -519,7 +563,7 @@ void report_results(const std::vector<Member>& members, const std::vector<TrainR
   if (!interrupted.empty()) {
     progress.end_line();
     throw Interrupted("interrupted; checkpoint written in " + interrupted +
-                      "; continue with: spa-cli train --resume " + members.front().dir.string());
+                      "; continue with: " + program_name() + " train --resume " + members.front().dir.string());
   }
   if (!faults.empty())
     throw std::runtime_error("numerical fault; each run's checkpoints/latest.ckpt is its last good state:" + faults);
@@ -527,11 +571,11 @@ void report_results(const std::vector<Member>& members, const std::vector<TrainR
   getrusage(RUSAGE_SELF, &usage);
   spdlog::info("peak resident memory of this process: {:.1f} MiB", static_cast<double>(usage.ru_maxrss) / 1024.0);
   if (!pack) {
-    spdlog::info("evaluate it with: spa-cli evaluate --run {}", members.front().dir.string());
+    spdlog::info("evaluate it with: {} evaluate --run {}", program_name(), members.front().dir.string());
   } else {
     std::string dirs;
     for (const auto& m : members) dirs += (dirs.empty() ? "" : " ") + shell_quote(m.dir.string());
-    spdlog::info("evaluate each with: for r in {}; do spa-cli evaluate --run \"$r\"; done", dirs);
+    spdlog::info("evaluate each with: for r in {}; do {} evaluate --run \"$r\"; done", dirs, program_name());
   }
 }
 
@@ -547,7 +591,8 @@ void run_train(const TrainOptions& opt) {
     for (const auto& m : members)
       spdlog::info("{} is complete ({} episodes, budget train.episodes = {}); nothing to resume: give --episodes "
                    "above {} (or --env-steps) to train it further",
-                   m.dir.string(), m.done_episodes, m.cfg.train.episodes, m.cfg.train.episodes);
+                   m.dir.string(), m.done_episodes, m.cfg.train.episodes,
+                   std::max(m.done_episodes, m.cfg.train.episodes));
     return;
   }
   const bool pack = members.size() > 1 || fs::exists(RunDir(members.front().dir).pack());
@@ -565,8 +610,10 @@ void run_train(const TrainOptions& opt) {
   for (const auto& m : members) locks.emplace_back(m.dir);
   if (!resuming) write_run_files(members, pack, opt.command_line);
 
-  const RunLoggers loggers(members, pack);
+  const RunLoggers loggers(members, pack, /*defer=*/resuming);
   const auto trainers = make_trainers(opt, members, envs, mus, loggers.console());
+  loggers.open_files();  // the checkpoints were accepted: from here on log.txt is written
+  if (resuming) record_resume(members, opt.command_line);
   if (pack) loggers.console()->info("a pack of {} seeds in lock-step, one process", members.size());
   ProgressReporter progress(success_metric_name(members.front().cfg.entry().episode_spec()));
   const std::vector<TrainResult> results = train_members(trainers, progress, pack, stop);
@@ -594,8 +641,8 @@ void setup_train(CLI::App& app, int argc, char** argv) {
                         return h;
                       }());
   opt->episodes_flag = cmd->add_option("--episodes", opt->episodes,
-                                       "training episodes (default: train.episodes = " +
-                                           std::to_string(TrainConfig{}.episodes) +
+                                       "training episodes (default: train.episodes, " +
+                                           per_env_help([](const ExperimentConfig& c) { return std::to_string(c.train.episodes); }) +
                                            "; with --algo bc, the prior's episodes it collects: "
                                            "train.bc_episodes)");
   opt->env_steps_flag = cmd->add_option(
