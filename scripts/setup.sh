@@ -20,7 +20,9 @@ packages=(
 tests=no
 if [ "${1:-}" = "--tests" ]; then
   tests=yes
-  packages=(chromium fonts-dejavu-core python3-onnx)
+  # protoc, python3-protobuf and python3-absl: TensorBoard's own event-file reader
+  # (tests/tensorboard_test.sh) from its sources
+  packages=(chromium fonts-dejavu-core python3-onnx protobuf-compiler python3-protobuf python3-absl)
   command -v node > /dev/null || packages+=(nodejs)
   command -v npm > /dev/null || packages+=(npm)
 fi

@@ -66,7 +66,8 @@ endforeach()
 # Runtime) and torch.load files (and to_torch()), against our actor (tests/onnx_export_test.sh);
 # skipped (77) where python3-onnx, python3-torch or onnxruntime-node are missing (scripts/setup.sh
 # --tests installs them)
-foreach(case flocking_mlp flocking_set flocking_attention mpe_spread_mlp mpe_spread_set mpe_spread_attention errors)
+foreach(case flocking_mlp flocking_set flocking_attention mpe_spread_mlp mpe_spread_set mpe_spread_attention
+             mpe_spread_mappo errors)
   add_test(NAME cli_export_onnx_${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/onnx_export_test.sh $<TARGET_FILE:spa-cli>
                    ${PROJECT_BINARY_DIR}/python ${case})
@@ -76,3 +77,8 @@ endforeach()
 # the Debian package CPack makes from this build (tests/deb_test.sh)
 add_test(NAME package_deb COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deb_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(package_deb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# TensorBoard's own loader reads a run's event files, equal to its CSVs (tests/tensorboard_test.sh);
+# skipped (77) without a tensorflow/tensorboard tree, protoc, python3-protobuf or python3-absl
+add_test(NAME cli_tensorboard COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tensorboard_test.sh $<TARGET_FILE:spa-cli>)
+set_tests_properties(cli_tensorboard PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

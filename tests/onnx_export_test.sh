@@ -9,6 +9,7 @@
 #     trajectories, against our actor's actions, to 1e-6 or where float32 cannot give that to
 #     twice float32's own error on those rows (tests/onnx/actor_rows.py says why); a shared actor
 #     also flies twice its agents. mpe-spread's metadata also flies the env by its action rule.
+#   mpe_spread_mappo: the same for a MAPPO run's shared actor and its agent-id actor
 #   errors: bad --format, a run without a checkpoint, an unwritable --out: refused, nothing left
 # The export cases exit 77 (skipped) where no Python imports onnx, torch and spa_marl or no node
 # and onnxruntime-node are found; CI installs them (scripts/setup.sh --tests).
@@ -122,6 +123,20 @@ case "$case_name" in
     exports mpe-spread "1 shared actor"
     compare runs/r
     compare runs/r 6
+    ;;
+  mpe_spread_mappo)
+    # the PPO family's deterministic policy tanh(mu(o)): a shared actor, and one with agent ids,
+    # which deploys as per-agent actors whose first-layer biases hold the ids' weights
+    need_runtimes
+    ppo=(--set ppo.num_envs=8 --set ppo.rollout_steps=25 --set train.eval_every=0)
+    expect 0 "done" "$cli" train --env mpe-spread --algo mappo --env-steps 20000 --name r --runs-dir runs "${ppo[@]}"
+    exports mpe-spread "1 shared actor"
+    compare runs/r
+    rm -rf runs/r actor.onnx actor.pt
+    expect 0 "done" "$cli" train --env mpe-spread --algo mappo --env-steps 20000 --name r --runs-dir runs "${ppo[@]}" \
+      --set ppo.agent_id=true
+    exports mpe-spread "3 actors"
+    compare runs/r
     ;;
   errors)
     tiny_train r

@@ -104,8 +104,10 @@ case "$case_name" in
     for f in config.json metrics/train.csv metrics/eval.csv checkpoints/latest.ckpt; do
       cmp P/runs/again/$f P/runs/fresh/$f || fail "--force run differs from a fresh one in $f"
     done
-    [ "$(cd P/runs/again && find . -type f | sort)" = "$(cd P/runs/fresh && find . -type f | sort)" ] ||
+    # (each run's one TensorBoard event file is named by its time and process)
+    [ "$(cd P/runs/again && find . -type f -not -path './tb/*' | sort)" = "$(cd P/runs/fresh && find . -type f -not -path './tb/*' | sort)" ] ||
       fail "the replaced run kept files of the old one: $(cd P/runs/again && find . -type f | sort)"
+    [ "$(ls P/runs/again/tb | wc -l)" -eq 1 ] || fail "the replaced run kept the old one's event file: $(ls P/runs/again/tb)"
     # an evaluation inside a run (evaluate --run's RUN/eval) is the run's own: replaced with it
     expect 0 "success_rate" "$cli" evaluate --run P/runs/again --episodes 3
     expect 0 "done" "$cli" train --algo spa-marl --episodes 5 --runs-dir P/runs --name again --force "${tiny[@]}"

@@ -102,6 +102,8 @@ void foreign_files(const fs::path& dir, const std::string& rel, bool (*known)(co
 
 bool is_evaluation_file(const std::string& n) { return is_any_of(n, {"metrics.json", "episodes.csv"}); }
 bool is_metrics_file(const std::string& n) { return is_any_of(n, {"train.csv", "eval.csv"}); }
+/// TensorBoard's event files (core/event_file.hpp), and their rewrite's temporary
+bool is_event_file(const std::string& n) { return n.rfind("events.out.tfevents.", 0) == 0; }
 
 /// A folder holding only an evaluation's files (what `evaluate --out` writes).
 bool is_evaluation_dir(const fs::path& dir) {
@@ -129,6 +131,7 @@ std::vector<std::string> foreign_run_entries(const fs::path& dir) {
     } else if (fs::is_directory(st)) {
       if (name == "metrics") foreign_files(e.path(), name + "/", is_metrics_file, out);
       else if (name == "checkpoints") foreign_files(e.path(), name + "/", is_checkpoint_name, out);
+      else if (name == "tb") foreign_files(e.path(), name + "/", is_event_file, out);
       else if (!is_evaluation_dir(e.path())) out.push_back(name + "/");
     } else if (!fs::is_regular_file(st) ||
                !is_any_of(name, {"config.json", "command.txt", "log.txt", "pack.json", RunLock::kFileName,
@@ -184,7 +187,7 @@ void remove_run_files(const fs::path& dir) {
     const std::string name = e.path().filename().string();
     if (name == RunLock::kFileName || is_foreign(name) || is_foreign(name + "/")) continue;
     if (fs::is_directory(e.symlink_status())) {
-      // metrics/ and checkpoints/ are cleared file by file, so that a file put there meanwhile stays
+      // metrics/, checkpoints/ and tb/ are cleared file by file, so that a file put there meanwhile stays
       for (const auto& f : fs::directory_iterator(e.path()))
         if (!is_foreign(name + "/" + f.path().filename().string()) && !is_foreign(name + "/" + f.path().filename().string() + "/"))
           fs::remove(f.path());
