@@ -11,7 +11,7 @@
 #include <random>
 #include <vector>
 
-#include "apf/apf_policy.hpp"
+#include "spa/apf/apf_policy.hpp"
 
 namespace {
 

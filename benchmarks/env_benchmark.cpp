@@ -13,9 +13,9 @@
 #include <cstdlib>
 #include <vector>
 
-#include "core/rng.hpp"
-#include "flocking/flocking_env.hpp"
-#include "core/vec_env.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/flocking/flocking_env.hpp"
+#include "spa/core/vec_env.hpp"
 #include "timing.hpp"
 
 namespace {

@@ -7,9 +7,9 @@
 #include <cstdlib>
 #include <thread>
 
-#include "apf/apf_policy.hpp"
-#include "core/evaluator.hpp"
-#include "flocking/flocking_env.hpp"
+#include "spa/apf/apf_policy.hpp"
+#include "spa/core/evaluator.hpp"
+#include "spa/flocking/flocking_env.hpp"
 
 int main(int argc, char** argv) {
   const int episodes = argc > 1 ? std::atoi(argv[1]) : 2500;

@@ -30,15 +30,15 @@
 #include <string>
 #include <vector>
 
-#include "apf/apf_policy.hpp"
-#include "flocking/flocking_env.hpp"
-#include "nn/cpu_isa.hpp"
-#include "learn/learner.hpp"
-#include "learn_torch/torch_backend.hpp"
+#include "spa/apf/apf_policy.hpp"
+#include "spa/flocking/flocking_env.hpp"
+#include "spa/nn/cpu_isa.hpp"
+#include "spa/learn/learner.hpp"
+#include "spa/learn_torch/torch_backend.hpp"
 #include "portable_gemm.hpp"
 #include "reference_update.hpp"
-#include "nn/small_gemm.hpp"
-#include "learn/trainer.hpp"
+#include "spa/nn/small_gemm.hpp"
+#include "spa/learn/trainer.hpp"
 #include "timing.hpp"
 
 namespace {

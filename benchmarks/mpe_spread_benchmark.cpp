@@ -36,10 +36,10 @@
 #include <string>
 #include <vector>
 
-#include "core/config_io.hpp"
-#include "core/rng.hpp"
-#include "core/vec_env.hpp"
-#include "mpe_spread/mpe_spread_env.hpp"
+#include "spa/core/config_io.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/core/vec_env.hpp"
+#include "spa/mpe_spread/mpe_spread_env.hpp"
 #include "timing.hpp"
 
 namespace {

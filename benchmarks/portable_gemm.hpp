@@ -6,7 +6,7 @@
 
 #include <type_traits>
 
-#include "nn/small_gemm.hpp"
+#include "spa/nn/small_gemm.hpp"
 
 namespace spa::bench {
 

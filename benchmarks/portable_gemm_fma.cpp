@@ -3,7 +3,7 @@
 
 #include "portable_gemm.hpp"
 
-#include "nn/small_gemm_portable.hpp"
+#include "spa/nn/small_gemm_portable.hpp"
 
 namespace spa::bench {
 

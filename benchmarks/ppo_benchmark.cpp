@@ -6,8 +6,10 @@
 //      alternating rounds; the ratios are medians over rounds, with their range;
 //   2. a whole MAPPO training loop (rollouts and updates) on flocking and mpe-spread at B = 128:
 //      env steps per second, and the update's share of the time.
-// Usage: ppo_benchmark [--rounds 5] [--updates 5] [--loop-steps 320000] [--skip-python]
-//                      [--skip-loop]
+// Usage: ppo_benchmark [--rounds 5] [--updates 5] [--minibatches 1,8,64] [--loop-steps 320000]
+//                      [--skip-python] [--skip-loop]
+// (--minibatches: each M in turn; MAPPO's simple_spread configuration is M = 1, one minibatch of
+// every env step, where the products are large and PyTorch's per-operation cost is spread thin)
 // Prints what it measured; the CPU is the one it runs on (spa-cli --version names the kernels'
 // ISA; SPA_ISA forces one).
 
@@ -25,11 +27,11 @@
 #include <string>
 #include <vector>
 
-#include "experiment/experiment.hpp"
-#include "learn/ppo_learner.hpp"
-#include "learn/trainer.hpp"
-#include "learn_torch/torch_backend.hpp"
-#include "nn/cpu_isa.hpp"
+#include "spa/experiment/experiment.hpp"
+#include "spa/learn/ppo_learner.hpp"
+#include "spa/learn/trainer.hpp"
+#include "spa/learn_torch/torch_backend.hpp"
+#include "spa/nn/cpu_isa.hpp"
 #include "reference_ppo_update.hpp"
 #include "timing.hpp"
 
@@ -113,11 +115,13 @@ double time_ms(int updates, F&& f) {
   return median(t);
 }
 
-void update_figures(int rounds, int updates, bool skip_python) {
+void update_figures(int rounds, int updates, bool skip_python, int minibatches) {
   spa::register_torch_backend();
   const bool python = !skip_python && std::system("/usr/bin/python3 -c 'import torch' >/dev/null 2>&1") == 0;
   if (!skip_python && !python) std::printf("python reference skipped: /usr/bin/python3 has no torch\n");
-  const spa::PpoConfig p;  // MAPPO's simple_spread configuration: B 128, T 25, E 10, M 1, 64 x 2
+  // MAPPO's simple_spread configuration: B 128, T 25, E 10, M 1 (or --minibatches), 64 x 2
+  spa::PpoConfig p;
+  p.minibatches = minibatches;
   std::printf("one MAPPO update: E %d epochs x M %d minibatches over T %d x B %d env steps, hidden %d x %zu, "
               "kernels %s\n", p.epochs, p.minibatches, p.rollout_steps, p.num_envs, p.actor_hidden.front(),
               p.actor_hidden.size(), spa::cpu_isa_summary().c_str());
@@ -146,12 +150,13 @@ void update_figures(int rounds, int updates, bool skip_python) {
         auto r = base;
         torch_.update(r, order);
       }));
-      const std::int64_t total = base.samples();
+      const std::int64_t total = base.samples(), R = total / p.minibatches;
       std::vector<std::vector<std::vector<std::int64_t>>> mb(static_cast<std::size_t>(p.epochs));
-      for (auto& e : mb) {
-        e.emplace_back();
-        for (std::int64_t k = 0; k < total; ++k) e.back().push_back(k);
-      }
+      for (auto& e : mb)
+        for (int m = 0; m < p.minibatches; ++m) {
+          e.emplace_back();
+          for (std::int64_t k = m * R; k < (m + 1) * R; ++k) e.back().push_back(k);
+        }
       ref.push_back(time_ms(updates, [&] { reference.update(base, mb); }));
       if (python) {
         py.push_back(python_ms(file, updates));
@@ -215,6 +220,7 @@ void loop_figures(std::int64_t steps) {
 
 int main(int argc, char** argv) {
   int rounds = 5, updates = 5;
+  std::vector<int> minibatches = {1};
   std::int64_t loop_steps = 320000;
   bool skip_python = false, skip_loop = false;
   for (int k = 1; k < argc; ++k) {
@@ -224,14 +230,19 @@ int main(int argc, char** argv) {
     else if (a == "--loop-steps" && k + 1 < argc) loop_steps = std::atoll(argv[++k]);
     else if (a == "--skip-python") skip_python = true;
     else if (a == "--skip-loop") skip_loop = true;
+    else if (a == "--minibatches" && k + 1 < argc) {
+      minibatches.clear();
+      for (const char* t = std::strtok(argv[++k], ","); t; t = std::strtok(nullptr, ",")) minibatches.push_back(std::atoi(t));
+    }
     else {
-      std::fprintf(stderr, "usage: ppo_benchmark [--rounds 5] [--updates 5] [--loop-steps 320000] [--skip-python] [--skip-loop]\n");
+      std::fprintf(stderr, "usage: ppo_benchmark [--rounds 5] [--updates 5] [--minibatches 1,8,64] [--loop-steps 320000] "
+                           "[--skip-python] [--skip-loop]\n");
       return 2;
     }
   }
   spdlog::set_level(spdlog::level::warn);
   torch::set_num_threads(1);
-  update_figures(rounds, updates, skip_python);
+  for (int m : minibatches) update_figures(rounds, updates, skip_python, m);
   if (!skip_loop) loop_figures(loop_steps);
   return 0;
 }

@@ -20,9 +20,9 @@
 #include <string>
 #include <vector>
 
-#include "apf/apf_policy.hpp"
-#include "flocking/flocking_env.hpp"
-#include "learn/learner.hpp"
+#include "spa/apf/apf_policy.hpp"
+#include "spa/flocking/flocking_env.hpp"
+#include "spa/learn/learner.hpp"
 #include "swarm_support.hpp"
 #include "timing.hpp"
 

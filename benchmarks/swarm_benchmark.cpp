@@ -20,13 +20,13 @@
 #include <string>
 #include <vector>
 
-#include "apf/apf_policy.hpp"
-#include "core/evaluator.hpp"
-#include "flocking/flocking_env.hpp"
-#include "learn/learner.hpp"
-#include "learn/replay_buffer.hpp"
-#include "learn/trained_policy.hpp"
-#include "nn/cpu_isa.hpp"
+#include "spa/apf/apf_policy.hpp"
+#include "spa/core/evaluator.hpp"
+#include "spa/flocking/flocking_env.hpp"
+#include "spa/learn/learner.hpp"
+#include "spa/learn/replay_buffer.hpp"
+#include "spa/learn/trained_policy.hpp"
+#include "spa/nn/cpu_isa.hpp"
 #include "swarm_support.hpp"
 #include "timing.hpp"
 

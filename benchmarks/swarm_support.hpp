@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "flocking/flocking_env.hpp"
-#include "learn/replay_buffer.hpp"
+#include "spa/flocking/flocking_env.hpp"
+#include "spa/learn/replay_buffer.hpp"
 #include "timing.hpp"
 
 namespace spa::bench {

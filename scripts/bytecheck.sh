@@ -9,8 +9,9 @@
 # preset, BC, the set network and the torch backend for a few hundred episodes, resumes one,
 # packs two seeds, sweeps, plots, reports and exports (ONNX, marl-eval), each under OUT/old and
 # OUT/new. Then it lists the files that differ, with what differs, leaving out what cannot be
-# equal (wall times and rates, the binary's path, log.txt, the config's new keys when a flag says
-# so). Exit 0 when nothing else differs. About 3 minutes per build on a Zen 5 core.
+# equal (wall times and rates, the binary's path, log.txt, TensorBoard's event files (named and
+# stamped by the clock), the config's new keys when BYTECHECK_NEW_KEYS names them). Exit 0 when
+# nothing else differs. About 3 minutes per build on a Zen 5 core.
 set -uo pipefail
 old="$(realpath "$1")" new="$(realpath "$2")" out="$3"
 allow_keys="${BYTECHECK_NEW_KEYS:-}"  # JSON sections or keys the new build adds ("ppo learner.x")
@@ -90,7 +91,7 @@ EOF
     *.html|*.svg) sed -E 's/[0-9]+(\.[0-9]+)? s\b/<t> s/g; s#[^ "<>]*/spa-cli\b#<spa-cli>#g; s#/[^ "<]*/(old|new)/#<dir>/#g; s/written [0-9T:-]+/written <date>/g' "$f" ;;
     # an ONNX file records the build's version (a commit, "-dirty" for a working tree): its texts
     # and tensors but that
-    *.onnx) strings -n 6 "$f" | grep -v "(commit " ;;
+    *.onnx) strings -n 6 "$f" | grep -v "(commit " | sed -E "s#/(old|new)/#/<dir>/#g" ;;
     *) cat "$f" ;;
   esac
 }
@@ -98,7 +99,7 @@ EOF
 status=0
 while IFS= read -r rel; do
   case "$rel" in
-    */log.txt|*/logs/*.log|*/command.txt|*.lock) continue ;;
+    */log.txt|*/logs/*.log|*/command.txt|*.lock|*/tb/*) continue ;;
   esac
   a="$out/old/$rel" b="$out/new/$rel"
   if [ ! -e "$b" ]; then echo "missing in new: $rel"; status=1; continue; fi
@@ -110,7 +111,7 @@ while IFS= read -r rel; do
   fi
 done < <(cd "$out/old" && find . -type f | sed 's#^\./##' | sort)
 while IFS= read -r rel; do
-  [ -e "$out/old/$rel" ] || { case "$rel" in */log.txt|*/logs/*|*.lock) ;; *) echo "only in new: $rel"; status=1 ;; esac; }
+  [ -e "$out/old/$rel" ] || { case "$rel" in */log.txt|*/logs/*|*.lock|*/tb/*) ;; *) echo "only in new: $rel"; status=1 ;; esac; }
 done < <(cd "$out/new" && find . -type f | sed 's#^\./##' | sort)
 echo "bytecheck: $(cd "$out/old" && find . -type f | wc -l) files compared, status $status"
 exit $status

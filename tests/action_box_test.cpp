@@ -1,6 +1,6 @@
 #include <catch2/catch.hpp>
 
-#include "learn/action_box.hpp"
+#include "spa/learn/action_box.hpp"
 
 TEST_CASE("action box: the angle wraps modulo 2 into [-1, 1), other components clip",
           "[action_box]") {

@@ -5,8 +5,8 @@
 
 #include <algorithm>
 
-#include "learn/algorithm_registry.hpp"
-#include "learn/learn_config.hpp"
+#include "spa/learn/algorithm_registry.hpp"
+#include "spa/learn/learn_config.hpp"
 
 TEST_CASE("algorithm registry: the built-in algorithms, their families and kinds of run", "[registry]") {
   const auto names = spa::algorithm_names();

@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "apf/apf_config.hpp"
+#include "spa/apf/apf_config.hpp"
 
 using spa::ApfConfig;
 using spa::Json;

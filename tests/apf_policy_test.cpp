@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "apf/apf_policy.hpp"
+#include "spa/apf/apf_policy.hpp"
 
 using spa::AgentArray;
 using spa::ApfConfig;

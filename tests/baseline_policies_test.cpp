@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-#include "baselines/baseline_policies.hpp"
-#include "core/evaluator.hpp"
-#include "flocking/flocking_env.hpp"
+#include "spa/baselines/baseline_policies.hpp"
+#include "spa/core/evaluator.hpp"
+#include "spa/flocking/flocking_env.hpp"
 
 using spa::AgentArray;
 using spa::FlockingConfig;

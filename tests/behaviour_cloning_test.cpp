@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
 
-#include "learn/behaviour_cloning.hpp"
-#include "learn_torch/torch_backend.hpp"
+#include "spa/learn/behaviour_cloning.hpp"
+#include "spa/learn_torch/torch_backend.hpp"
 #include "learn_test_support.hpp"
 #include "nn_torch.hpp"
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "boids/boids_policy.hpp"
+#include "spa/boids/boids_policy.hpp"
 
 using spa::ApfConfig;
 using spa::BoidsConfig;

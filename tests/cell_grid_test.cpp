@@ -7,8 +7,8 @@
 #include <utility>
 #include <vector>
 
-#include "core/rng.hpp"
-#include "flocking/cell_grid.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/flocking/cell_grid.hpp"
 
 namespace {
 

@@ -4,7 +4,7 @@
 #include <fstream>
 #include <vector>
 
-#include "learn/checkpoint_file.hpp"
+#include "spa/learn/checkpoint_file.hpp"
 
 namespace fs = std::filesystem;
 

@@ -567,6 +567,14 @@ case "$case_name" in
     for f in metrics/train.csv metrics/eval.csv $ckpts; do
       cmp "runs/baseline/$f" "runs/$isa/$f" || fail "SPA_ISA=$isa and SPA_ISA=baseline differ in $f"
     done
+    # the PPO family likewise: rollouts, epochs, the sampling
+    ppo=(--algo mappo --seed 0 --env-steps 4000 --runs-dir runs --set ppo.num_envs=8 --set ppo.rollout_steps=25
+         --set train.eval_every=20 --set train.eval_episodes=5)
+    expect 0 "kernels $isa \(SPA_ISA\)" env SPA_ISA="$isa" "$cli" train "${ppo[@]}" --name "ppo-$isa"
+    expect 0 "kernels baseline \(SPA_ISA\)" env SPA_ISA=baseline "$cli" train "${ppo[@]}" --name ppo-baseline
+    for f in metrics/train.csv metrics/eval.csv checkpoints/latest.ckpt; do
+      cmp "runs/ppo-baseline/$f" "runs/ppo-$isa/$f" || fail "mappo: SPA_ISA=$isa and SPA_ISA=baseline differ in $f"
+    done
     ;;
   *) fail "unknown case" ;;
 esac

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "core/config_fields.hpp"
+#include "spa/core/config_fields.hpp"
 
 namespace {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "core/config_io.hpp"
+#include "spa/core/config_io.hpp"
 
 using spa::Json;
 

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "nn/cpu_isa.hpp"
+#include "spa/nn/cpu_isa.hpp"
 
 namespace {
 

@@ -5,8 +5,8 @@
 #include <array>
 #include <string>
 
-#include "flocking/episode_raster.hpp"
-#include "flocking/flocking_env.hpp"
+#include "spa/flocking/episode_raster.hpp"
+#include "spa/flocking/flocking_env.hpp"
 
 using spa::FlockingState;
 using spa::RasterOptions;

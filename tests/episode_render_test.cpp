@@ -5,7 +5,7 @@
 #include <memory>
 #include <string>
 
-#include "flocking/episode_render.hpp"
+#include "spa/flocking/episode_render.hpp"
 
 using spa::AgentArray;
 using spa::EpisodeTrace;

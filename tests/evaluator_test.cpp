@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "apf/apf_policy.hpp"
-#include "core/evaluator.hpp"
-#include "flocking/flocking_env.hpp"
+#include "spa/apf/apf_policy.hpp"
+#include "spa/core/evaluator.hpp"
+#include "spa/flocking/flocking_env.hpp"
 
 namespace {
 

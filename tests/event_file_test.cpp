@@ -10,7 +10,7 @@
 #include <sstream>
 #include <string>
 
-#include "core/event_file.hpp"
+#include "spa/core/event_file.hpp"
 #include "test_files.hpp"
 
 namespace {

@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <memory>
 
-#include "experiment/experiment.hpp"
-#include "experiment/flocking_entry.hpp"
-#include "learn/learn_config.hpp"
+#include "spa/experiment/experiment.hpp"
+#include "spa/experiment/flocking_entry.hpp"
+#include "spa/learn/learn_config.hpp"
 
 using spa::flocking;
 

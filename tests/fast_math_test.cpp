@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "core/rng.hpp"
-#include "nn/cpu_isa.hpp"
-#include "nn/exact_fma.hpp"
-#include "nn/fast_math.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/nn/cpu_isa.hpp"
+#include "spa/nn/exact_fma.hpp"
+#include "spa/nn/fast_math.hpp"
 
 TEST_CASE("fast_tanh is within 1e-6 of std::tanh and stays in [-1, 1]") {
   std::vector<float> x;

@@ -7,8 +7,8 @@
 
 #include <torch/torch.h>
 
-#include "nn/cpu_isa.hpp"
-#include "nn/flat_adam.hpp"
+#include "spa/nn/cpu_isa.hpp"
+#include "spa/nn/flat_adam.hpp"
 
 TEST_CASE("flat adam: matches torch::optim::Adam", "[flat_adam]") {
   torch::manual_seed(3);

@@ -9,8 +9,8 @@
 #include <utility>
 #include <vector>
 
-#include "flocking/flocking_config.hpp"
-#include "flocking/flocking_env.hpp"
+#include "spa/flocking/flocking_config.hpp"
+#include "spa/flocking/flocking_env.hpp"
 
 using spa::FlockingConfig;
 using spa::Json;

@@ -10,9 +10,9 @@
 #include <stdexcept>
 #include <vector>
 
-#include "core/rng.hpp"
-#include "core/vec_env.hpp"
-#include "flocking/flocking_env.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/core/vec_env.hpp"
+#include "spa/flocking/flocking_env.hpp"
 
 using spa::AgentArray;
 using spa::FlockingConfig;

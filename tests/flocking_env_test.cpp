@@ -10,10 +10,10 @@
 #include <set>
 #include <vector>
 
-#include "core/rng.hpp"
-#include "flocking/cell_grid.hpp"
-#include "flocking/flocking_env.hpp"
-#include "flocking/geometry.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/flocking/cell_grid.hpp"
+#include "spa/flocking/flocking_env.hpp"
+#include "spa/flocking/geometry.hpp"
 
 using Eigen::Vector2d;
 using spa::AgentArray;

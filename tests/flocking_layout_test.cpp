@@ -4,8 +4,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "flocking/flocking_env.hpp"
-#include "flocking/flocking_layout.hpp"
+#include "spa/flocking/flocking_env.hpp"
+#include "spa/flocking/flocking_layout.hpp"
 
 using spa::ActionMode;
 using spa::FlockingConfig;

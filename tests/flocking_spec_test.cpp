@@ -3,8 +3,8 @@
 #include <string>
 #include <vector>
 
-#include "flocking/flocking_env.hpp"
-#include "flocking/flocking_spec.hpp"
+#include "spa/flocking/flocking_env.hpp"
+#include "spa/flocking/flocking_spec.hpp"
 
 TEST_CASE("outcome names are the ones the CSV files and the docs use") {
   CHECK(std::string(spa::outcome_name(spa::Outcome::kRunning)) == "running");

@@ -8,14 +8,14 @@
 #include <cmath>
 #include <limits>
 
-#include "apf/apf_config.hpp"
-#include "apf/apf_policy.hpp"
-#include "core/evaluator.hpp"
-#include "core/rng.hpp"
-#include "flocking/flocking_config.hpp"
-#include "flocking/flocking_env.hpp"
+#include "spa/apf/apf_config.hpp"
+#include "spa/apf/apf_policy.hpp"
+#include "spa/core/evaluator.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/flocking/flocking_config.hpp"
+#include "spa/flocking/flocking_env.hpp"
 #ifdef SPA_HAVE_LEARN
-#include "learn/learn_config.hpp"
+#include "spa/learn/learn_config.hpp"
 #endif
 
 using spa::Json;

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "flocking/geometry.hpp"
+#include "spa/flocking/geometry.hpp"
 
 using Eigen::Vector2d;
 namespace geo = spa::geometry;

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <vector>
 
-#include "core/rng.hpp"
-#include "nn/layers.hpp"
-#include "nn/mlp.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/nn/layers.hpp"
+#include "spa/nn/mlp.hpp"
 
 using spa::nn::Concat;
 using spa::nn::Dense;

@@ -1,6 +1,6 @@
 #include <catch2/catch.hpp>
 
-#include "learn/learn_config.hpp"
+#include "spa/learn/learn_config.hpp"
 
 using spa::LearnerConfig;
 using spa::TrainConfig;

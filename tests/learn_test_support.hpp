@@ -11,9 +11,9 @@
 #include <memory>
 #include <string>
 
-#include "core/multi_agent_env.hpp"
-#include "core/policy.hpp"
-#include "core/rng.hpp"
+#include "spa/core/multi_agent_env.hpp"
+#include "spa/core/policy.hpp"
+#include "spa/core/rng.hpp"
 
 namespace spa::test {
 

@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <memory>
 
-#include "learn/action_box.hpp"
-#include "learn/learner.hpp"
-#include "learn_torch/torch_backend.hpp"
+#include "spa/learn/action_box.hpp"
+#include "spa/learn/learner.hpp"
+#include "spa/learn_torch/torch_backend.hpp"
 #include "nn_torch.hpp"
 #include "reference_update.hpp"
 

@@ -9,8 +9,8 @@
 
 #include <cstdio>
 
-#include "core/evaluator.hpp"
-#include "learn/trainer.hpp"
+#include "spa/core/evaluator.hpp"
+#include "spa/learn/trainer.hpp"
 #include "learn_test_support.hpp"
 
 namespace fs = std::filesystem;

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "nn/mlp.hpp"
+#include "spa/nn/mlp.hpp"
 #include "nn_torch.hpp"
 
 using spa::test::bias;

@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "mpe_spread/mpe_spread_config.hpp"
+#include "spa/mpe_spread/mpe_spread_config.hpp"
 #include "mpe_spread_test_support.hpp"
 
 using spa::Json;

@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "core/rng.hpp"
-#include "mpe_spread/mpe_spread_env.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/mpe_spread/mpe_spread_env.hpp"
 #include "mpe_spread_test_support.hpp"
 
 using spa::AgentArray;

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "mpe_spread/mpe_spread_env.hpp"
-#include "mpe_spread/mpe_spread_spec.hpp"
+#include "spa/mpe_spread/mpe_spread_env.hpp"
+#include "spa/mpe_spread/mpe_spread_spec.hpp"
 
 TEST_CASE("spread outcome names are the ones the CSV files and the docs use", "[mpe_spread][spec]") {
   CHECK(std::string(spa::spread_outcome_name(spa::SpreadOutcome::kRunning)) == "running");

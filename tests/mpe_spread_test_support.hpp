@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "mpe_spread/mpe_spread_env.hpp"
+#include "spa/mpe_spread/mpe_spread_env.hpp"
 
 namespace spa::test {
 

@@ -3,9 +3,9 @@
 
 #include <catch2/catch.hpp>
 
-#include "learn/network_backend.hpp"
-#include "learn_torch/torch_backend.hpp"
-#include "nn/mlp.hpp"
+#include "spa/learn/network_backend.hpp"
+#include "spa/learn_torch/torch_backend.hpp"
+#include "spa/nn/mlp.hpp"
 
 TEST_CASE("network backend: the native one makes nn::Mlp and FlatAdam", "[backend]") {
   const spa::NetworkBackend& native = spa::network_backend(spa::Backend::kNative);

@@ -4,10 +4,10 @@
 #include <cstdio>
 #include <cstring>
 
-#include "core/rng.hpp"
-#include "nn/cpu_isa.hpp"
-#include "nn/flat_adam.hpp"
-#include "nn/mlp.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/nn/cpu_isa.hpp"
+#include "spa/nn/flat_adam.hpp"
+#include "spa/nn/mlp.hpp"
 
 // The network runtime's bits on every CPU and build: ten training steps of an actor and a critic
 // of the learners' shapes (forward, backward, Adam, soft update) hash to a value recorded on x86,

@@ -8,8 +8,8 @@
 #include <cstdint>
 #include <string>
 
-#include "nn/mlp.hpp"
-#include "nn/network.hpp"
+#include "spa/nn/mlp.hpp"
+#include "spa/nn/network.hpp"
 
 namespace spa::test {
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "olfati_saber/olfati_saber_policy.hpp"
+#include "spa/olfati_saber/olfati_saber_policy.hpp"
 
 using spa::FlockingConfig;
 using spa::OlfatiSaberConfig;

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "learn/onnx_export.hpp"
+#include "spa/learn/onnx_export.hpp"
 
 using spa::ProtoWriter;
 

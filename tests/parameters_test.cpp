@@ -1,6 +1,6 @@
 #include <catch2/catch.hpp>
 
-#include "nn/parameters.hpp"
+#include "spa/nn/parameters.hpp"
 
 using spa::nn::Parameters;
 

@@ -8,10 +8,10 @@
 #include <cmath>
 #include <filesystem>
 
-#include "learn/checkpoint_file.hpp"
-#include "learn/ppo_learner.hpp"
-#include "learn/trained_policy.hpp"
-#include "learn_torch/torch_backend.hpp"
+#include "spa/learn/checkpoint_file.hpp"
+#include "spa/learn/ppo_learner.hpp"
+#include "spa/learn/trained_policy.hpp"
+#include "spa/learn_torch/torch_backend.hpp"
 #include "nn_torch.hpp"
 #include "reference_ppo_update.hpp"
 #include "test_files.hpp"

@@ -3,7 +3,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "learn/ppo_rollout.hpp"
+#include "spa/learn/ppo_rollout.hpp"
 
 TEST_CASE("ppo rollout: GAE by hand, a terminal step bootstraps nothing, a truncated one V(final obs)", "[ppo]") {
   spa::PpoRollout r;

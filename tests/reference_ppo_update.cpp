@@ -16,7 +16,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "learn/ppo_learner.hpp"
+#include "spa/learn/ppo_learner.hpp"
 #include "nn_torch.hpp"
 
 namespace spa {

@@ -13,10 +13,10 @@
 #include <memory>
 #include <vector>
 
-#include "core/types.hpp"
-#include "learn/algorithm_registry.hpp"
-#include "learn/ppo_config.hpp"
-#include "learn/ppo_rollout.hpp"
+#include "spa/core/types.hpp"
+#include "spa/learn/algorithm_registry.hpp"
+#include "spa/learn/ppo_config.hpp"
+#include "spa/learn/ppo_rollout.hpp"
 
 namespace spa {
 

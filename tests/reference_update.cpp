@@ -13,7 +13,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "learn/learner.hpp"
+#include "spa/learn/learner.hpp"
 #include "nn_torch.hpp"
 
 namespace spa {

@@ -10,9 +10,9 @@
 #include <memory>
 #include <vector>
 
-#include "core/rng.hpp"
-#include "learn/learn_config.hpp"
-#include "learn/replay_buffer.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/learn/learn_config.hpp"
+#include "spa/learn/replay_buffer.hpp"
 
 namespace spa {
 

@@ -3,7 +3,7 @@
 #include <cstring>
 #include <set>
 
-#include "learn/replay_buffer.hpp"
+#include "spa/learn/replay_buffer.hpp"
 
 namespace {
 

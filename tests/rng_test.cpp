@@ -3,7 +3,7 @@
 #include <cmath>
 #include <set>
 
-#include "core/rng.hpp"
+#include "spa/core/rng.hpp"
 
 using spa::Rng;
 

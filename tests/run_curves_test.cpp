@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "plot/run_curves.hpp"
+#include "spa/plot/run_curves.hpp"
 
 namespace fs = std::filesystem;
 

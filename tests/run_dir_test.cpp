@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "core/run_dir.hpp"
+#include "spa/core/run_dir.hpp"
 #include "test_files.hpp"
 
 namespace fs = std::filesystem;

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "core/run_lock.hpp"
+#include "spa/core/run_lock.hpp"
 #include "test_files.hpp"
 
 namespace fs = std::filesystem;

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "core/run_paths.hpp"
+#include "spa/core/run_paths.hpp"
 #include "test_files.hpp"
 
 namespace fs = std::filesystem;

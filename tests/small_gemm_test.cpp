@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "core/rng.hpp"
-#include "nn/cpu_isa.hpp"
-#include "nn/small_gemm.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/nn/cpu_isa.hpp"
+#include "spa/nn/small_gemm.hpp"
 
 using spa::GemmInit;
 

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "core/evaluator.hpp"
-#include "core/rng.hpp"
-#include "mpe_spread/mpe_spread_env.hpp"
-#include "spread/spread_policies.hpp"
+#include "spa/core/evaluator.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/mpe_spread/mpe_spread_env.hpp"
+#include "spa/spread/spread_policies.hpp"
 #include "mpe_spread_test_support.hpp"
 
 using spa::AgentArray;

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "plot/svg_chart.hpp"
+#include "spa/plot/svg_chart.hpp"
 
 namespace {
 

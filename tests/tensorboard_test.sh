@@ -47,4 +47,12 @@ check runs/p 8
 expect 0 "done" "$cli" train --algo maddpg --episodes 5 --name off --runs-dir runs --set train.tensorboard=false \
   --set train.eval_every=0
 [ ! -e runs/off/tb ] || fail "train.tensorboard=false wrote tb/"
+# a writer that cannot write (tb/ blocked by a file: as a full or read-only disk) is one warning;
+# the training goes on and completes, its CSVs and checkpoints as ever
+expect 0 "done" "$cli" train --algo maddpg --episodes 10 --name blocked --runs-dir runs --set train.eval_every=5 \
+  --set train.eval_episodes=3
+rm -rf runs/blocked/tb && touch runs/blocked/tb
+expect 0 "no TensorBoard events" "$cli" train --resume runs/blocked --episodes 20
+[ "$(wc -l < runs/blocked/metrics/train.csv)" -eq 21 ] || fail "the blocked run's train.csv is not complete"
+grep -q '"status": "completed"' runs/blocked/results.json || fail "the blocked run did not complete"
 echo "PASS [tensorboard]"

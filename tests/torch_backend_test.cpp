@@ -7,10 +7,10 @@
 #include <cmath>
 #include <filesystem>
 
-#include "learn/checkpoint_file.hpp"
-#include "learn/learner.hpp"
-#include "learn/network_backend.hpp"
-#include "learn_torch/torch_backend.hpp"
+#include "spa/learn/checkpoint_file.hpp"
+#include "spa/learn/learner.hpp"
+#include "spa/learn/network_backend.hpp"
+#include "spa/learn_torch/torch_backend.hpp"
 #include "nn_torch.hpp"
 
 using spa::nn::MlpShape;

@@ -6,10 +6,10 @@
 
 #include <cmath>
 
-#include "learn/network_backend.hpp"
-#include "learn_torch/torch_backend.hpp"
-#include "learn_torch/torch_modules.hpp"
-#include "nn/mlp.hpp"
+#include "spa/learn/network_backend.hpp"
+#include "spa/learn_torch/torch_backend.hpp"
+#include "spa/learn_torch/torch_modules.hpp"
+#include "spa/nn/mlp.hpp"
 #include "nn_torch.hpp"
 
 using spa::nn::MlpShape;

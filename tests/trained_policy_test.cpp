@@ -6,9 +6,9 @@
 #include <fstream>
 #include <iterator>
 
-#include "learn/learner.hpp"
-#include "learn/trained_policy.hpp"
-#include "learn_torch/torch_backend.hpp"
+#include "spa/learn/learner.hpp"
+#include "spa/learn/trained_policy.hpp"
+#include "spa/learn_torch/torch_backend.hpp"
 
 TEST_CASE("trained policy: acts like the actors, clones are independent", "[trained_policy]") {
   spa::LearnerConfig cfg;

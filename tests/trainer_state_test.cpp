@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "learn/trainer_state.hpp"
+#include "spa/learn/trainer_state.hpp"
 
 TEST_CASE("trainer state: phases by name, and a bad name is refused", "[trainer_state]") {
   CHECK(std::string(spa::phase_name(spa::TrainPhase::kTrain)) == "train");

@@ -12,10 +12,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/run_dir.hpp"
-#include "learn/checkpoint_file.hpp"
-#include "learn/replay_buffer.hpp"
-#include "learn/trainer.hpp"
+#include "spa/core/run_dir.hpp"
+#include "spa/learn/checkpoint_file.hpp"
+#include "spa/learn/replay_buffer.hpp"
+#include "spa/learn/trainer.hpp"
 #include "learn_test_support.hpp"
 #include "test_files.hpp"
 

@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "core/types.hpp"
+#include "spa/core/types.hpp"
 
 namespace {
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "core/vec_env.hpp"
+#include "spa/core/vec_env.hpp"
 
 using spa::AgentArray;
 using spa::AutoresetMode;

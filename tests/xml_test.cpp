@@ -1,6 +1,6 @@
 #include <catch2/catch.hpp>
 
-#include "core/xml.hpp"
+#include "spa/core/xml.hpp"
 
 TEST_CASE("xml_escape replaces the five special characters and nothing else") {
   CHECK(spa::xml_escape("a < b & c > \"d\" 'e'") ==

@@ -9,5 +9,5 @@ add_library(spa_env
   episode_raster.cpp
 )
 add_library(spa::env ALIAS spa_env)
-spa_export_library(spa_env env ${PROJECT_SOURCE_DIR}/environments)
+spa_export_library(spa_env env)
 target_link_libraries(spa_env PUBLIC spa::core Threads::Threads PRIVATE $<BUILD_INTERFACE:spa_options>)

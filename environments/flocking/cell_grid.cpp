@@ -1,4 +1,4 @@
-#include "flocking/cell_grid.hpp"
+#include "spa/flocking/cell_grid.hpp"
 
 #include <algorithm>
 #include <cmath>

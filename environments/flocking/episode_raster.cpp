@@ -1,10 +1,10 @@
-#include "flocking/episode_raster.hpp"
+#include "spa/flocking/episode_raster.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-#include "flocking/flocking_env.hpp"
+#include "spa/flocking/flocking_env.hpp"
 
 namespace spa {
 

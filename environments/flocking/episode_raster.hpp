@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "flocking/episode_render.hpp"
-#include "flocking/flocking_state.hpp"
+#include "spa/flocking/episode_render.hpp"
+#include "spa/flocking/flocking_state.hpp"
 
 namespace spa {
 

@@ -1,6 +1,6 @@
-#include "flocking/episode_render.hpp"
+#include "spa/flocking/episode_render.hpp"
 
-#include "core/xml.hpp"
+#include "spa/core/xml.hpp"
 
 #include <algorithm>
 #include <cstdio>

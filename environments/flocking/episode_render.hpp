@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "core/config_io.hpp"
-#include "core/policy.hpp"
-#include "core/types.hpp"
-#include "flocking/flocking_env.hpp"
+#include "spa/core/config_io.hpp"
+#include "spa/core/policy.hpp"
+#include "spa/core/types.hpp"
+#include "spa/flocking/flocking_env.hpp"
 
 namespace spa {
 

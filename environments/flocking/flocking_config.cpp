@@ -1,15 +1,15 @@
-#include "flocking/flocking_config.hpp"
+#include "spa/flocking/flocking_config.hpp"
 
-#include "core/config_fields.hpp"
+#include "spa/core/config_fields.hpp"
 
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 
-#include "core/rng.hpp"
-#include "flocking/flocking_env.hpp"
-#include "flocking/flocking_layout.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/flocking/flocking_env.hpp"
+#include "spa/flocking/flocking_layout.hpp"
 
 namespace spa {
 

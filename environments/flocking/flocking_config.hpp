@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <optional>
 
-#include "core/config_fields.hpp"
-#include "core/config_io.hpp"
+#include "spa/core/config_fields.hpp"
+#include "spa/core/config_io.hpp"
 
 namespace spa {
 

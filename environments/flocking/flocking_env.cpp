@@ -1,4 +1,4 @@
-#include "flocking/flocking_env.hpp"
+#include "spa/flocking/flocking_env.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,10 +8,10 @@
 #include <utility>
 #include <vector>
 
-#include "core/rng.hpp"
-#include "flocking/cell_grid.hpp"
-#include "flocking/flocking_layout.hpp"
-#include "flocking/geometry.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/flocking/cell_grid.hpp"
+#include "spa/flocking/flocking_layout.hpp"
+#include "spa/flocking/geometry.hpp"
 
 namespace spa {
 

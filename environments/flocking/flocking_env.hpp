@@ -6,10 +6,10 @@
 #include <cstdint>
 #include <memory>
 
-#include "core/multi_agent_env.hpp"
-#include "flocking/flocking_config.hpp"
-#include "core/rng.hpp"
-#include "flocking/flocking_state.hpp"
+#include "spa/core/multi_agent_env.hpp"
+#include "spa/flocking/flocking_config.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/flocking/flocking_state.hpp"
 
 namespace spa {
 

@@ -1,4 +1,4 @@
-#include "flocking/flocking_layout.hpp"
+#include "spa/flocking/flocking_layout.hpp"
 
 #include <algorithm>
 #include <cmath>

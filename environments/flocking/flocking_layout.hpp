@@ -10,8 +10,8 @@
 #include <algorithm>
 #include <vector>
 
-#include "core/types.hpp"
-#include "flocking/flocking_config.hpp"
+#include "spa/core/types.hpp"
+#include "spa/flocking/flocking_config.hpp"
 
 namespace spa {
 

@@ -1,4 +1,4 @@
-#include "flocking/flocking_spec.hpp"
+#include "spa/flocking/flocking_spec.hpp"
 
 #include <string>
 

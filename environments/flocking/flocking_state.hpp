@@ -8,9 +8,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/types.hpp"
-#include "flocking/flocking_config.hpp"
-#include "flocking/flocking_spec.hpp"
+#include "spa/core/types.hpp"
+#include "spa/flocking/flocking_config.hpp"
+#include "spa/flocking/flocking_spec.hpp"
 
 namespace spa {
 

@@ -1,4 +1,4 @@
-#include "flocking/geometry.hpp"
+#include "spa/flocking/geometry.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -6,5 +6,5 @@ add_library(spa_mpe_spread
   mpe_spread_render.cpp
 )
 add_library(spa::mpe_spread ALIAS spa_mpe_spread)
-spa_export_library(spa_mpe_spread mpe_spread ${PROJECT_SOURCE_DIR}/environments)
+spa_export_library(spa_mpe_spread mpe_spread)
 target_link_libraries(spa_mpe_spread PUBLIC spa::core PRIVATE $<BUILD_INTERFACE:spa_options>)

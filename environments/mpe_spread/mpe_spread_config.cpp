@@ -1,6 +1,6 @@
-#include "mpe_spread/mpe_spread_config.hpp"
+#include "spa/mpe_spread/mpe_spread_config.hpp"
 
-#include "core/config_fields.hpp"
+#include "spa/core/config_fields.hpp"
 
 #include <cmath>
 #include <optional>

@@ -1,4 +1,4 @@
-#include "mpe_spread/mpe_spread_env.hpp"
+#include "spa/mpe_spread/mpe_spread_env.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <string>
 #include <utility>
 
-#include "core/rng.hpp"
+#include "spa/core/rng.hpp"
 
 namespace spa {
 

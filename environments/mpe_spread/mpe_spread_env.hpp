@@ -17,9 +17,9 @@
 #include <memory>
 #include <vector>
 
-#include "core/multi_agent_env.hpp"
-#include "mpe_spread/mpe_spread_config.hpp"
-#include "mpe_spread/mpe_spread_spec.hpp"
+#include "spa/core/multi_agent_env.hpp"
+#include "spa/mpe_spread/mpe_spread_config.hpp"
+#include "spa/mpe_spread/mpe_spread_spec.hpp"
 
 namespace spa {
 

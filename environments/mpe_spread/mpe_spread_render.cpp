@@ -1,11 +1,11 @@
-#include "mpe_spread/mpe_spread_render.hpp"
+#include "spa/mpe_spread/mpe_spread_render.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
 
-#include "core/xml.hpp"
+#include "spa/core/xml.hpp"
 
 namespace spa {
 

@@ -8,9 +8,9 @@
 
 #include <Eigen/Core>
 
-#include "core/config_io.hpp"
-#include "core/policy.hpp"
-#include "mpe_spread/mpe_spread_env.hpp"
+#include "spa/core/config_io.hpp"
+#include "spa/core/policy.hpp"
+#include "spa/mpe_spread/mpe_spread_env.hpp"
 
 namespace spa {
 

@@ -1,4 +1,4 @@
-#include "mpe_spread/mpe_spread_spec.hpp"
+#include "spa/mpe_spread/mpe_spread_spec.hpp"
 
 namespace spa {
 

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "core/types.hpp"
+#include "spa/core/types.hpp"
 
 namespace spa {
 

@@ -5,11 +5,11 @@
 #include <string>
 #include <vector>
 
-#include "core/run_dir.hpp"
-#include "learn/algorithm_registry.hpp"
-#include "learn/checkpoint_file.hpp"
-#include "learn/network_backend.hpp"
-#include "learn/training_run.hpp"
+#include "spa/core/run_dir.hpp"
+#include "spa/learn/algorithm_registry.hpp"
+#include "spa/learn/checkpoint_file.hpp"
+#include "spa/learn/network_backend.hpp"
+#include "spa/learn/training_run.hpp"
 
 namespace es {
 

@@ -1,6 +1,6 @@
 #include "rendezvous.hpp"
 
-#include "core/rng.hpp"
+#include "spa/core/rng.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -9,9 +9,9 @@
 #include <memory>
 #include <vector>
 
-#include "core/config_io.hpp"
-#include "core/multi_agent_env.hpp"
-#include "core/policy.hpp"
+#include "spa/core/config_io.hpp"
+#include "spa/core/multi_agent_env.hpp"
+#include "spa/core/policy.hpp"
 
 namespace rendezvous {
 

@@ -2,7 +2,7 @@
 // controller by name, and what the generic sections default to here. After register_rendezvous()
 // every spa-cli command takes --env rendezvous.
 
-#include "experiment/env_registry.hpp"
+#include "spa/experiment/env_registry.hpp"
 #include "rendezvous.hpp"
 
 namespace rendezvous {

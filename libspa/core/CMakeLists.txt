@@ -20,7 +20,7 @@ add_custom_target(spa_version
   COMMENT "spa version and commit"
   VERBATIM)
 add_library(spa::core ALIAS spa_core)
-spa_export_library(spa_core core ${PROJECT_SOURCE_DIR}/libspa)
+spa_export_library(spa_core core)
 target_link_libraries(spa_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads
   PRIVATE $<BUILD_INTERFACE:spa_options>)

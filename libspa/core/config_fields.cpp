@@ -1,4 +1,4 @@
-#include "core/config_fields.hpp"
+#include "spa/core/config_fields.hpp"
 
 namespace spa {
 

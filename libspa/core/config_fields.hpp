@@ -26,7 +26,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/config_io.hpp"
+#include "spa/core/config_io.hpp"
 
 namespace spa {
 

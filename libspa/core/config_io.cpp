@@ -1,4 +1,4 @@
-#include "core/config_io.hpp"
+#include "spa/core/config_io.hpp"
 
 #include <cerrno>
 #include <cstdio>

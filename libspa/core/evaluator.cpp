@@ -1,6 +1,6 @@
-#include "core/evaluator.hpp"
+#include "spa/core/evaluator.hpp"
 
-#include "core/config_fields.hpp"
+#include "spa/core/config_fields.hpp"
 
 #include <atomic>
 #include <cmath>

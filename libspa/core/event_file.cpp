@@ -1,4 +1,4 @@
-#include "core/event_file.hpp"
+#include "spa/core/event_file.hpp"
 
 #include <unistd.h>
 

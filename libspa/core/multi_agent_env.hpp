@@ -5,7 +5,7 @@
 #include <memory>
 #include <vector>
 
-#include "core/types.hpp"
+#include "spa/core/types.hpp"
 
 namespace spa {
 

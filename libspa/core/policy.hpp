@@ -4,7 +4,7 @@
 #include <memory>
 #include <string>
 
-#include "core/types.hpp"
+#include "spa/core/types.hpp"
 
 namespace spa {
 

@@ -1,4 +1,4 @@
-#include "core/rng.hpp"
+#include "spa/core/rng.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "core/run_dir.hpp"
+#include "spa/core/run_dir.hpp"
 
 #include <fmt/format.h>
 

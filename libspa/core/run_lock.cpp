@@ -1,4 +1,4 @@
-#include "core/run_lock.hpp"
+#include "spa/core/run_lock.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>

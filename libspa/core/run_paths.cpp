@@ -1,4 +1,4 @@
-#include "core/run_paths.hpp"
+#include "spa/core/run_paths.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <system_error>
 
-#include "core/run_dir.hpp"
-#include "core/run_lock.hpp"
+#include "spa/core/run_dir.hpp"
+#include "spa/core/run_lock.hpp"
 
 namespace spa {
 

@@ -1,4 +1,4 @@
-#include "core/types.hpp"
+#include "spa/core/types.hpp"
 
 #include <set>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "core/vec_env.hpp"
+#include "spa/core/vec_env.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "core/multi_agent_env.hpp"
+#include "spa/core/multi_agent_env.hpp"
 
 namespace spa {
 

@@ -1,4 +1,4 @@
-#include "core/xml.hpp"
+#include "spa/core/xml.hpp"
 
 namespace spa {
 

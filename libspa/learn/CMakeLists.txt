@@ -2,7 +2,7 @@
 # without LibTorch (the sanitizer build, the Python package there) read the same documents.
 add_library(spa_learn_config STATIC learn_config.cpp algorithm_registry.cpp ppo_config.cpp)
 add_library(spa::learn_config ALIAS spa_learn_config)
-spa_export_library(spa_learn_config learn_config ${PROJECT_SOURCE_DIR}/libspa)
+spa_export_library(spa_learn_config learn_config)
 target_link_libraries(spa_learn_config PUBLIC spa::core PRIVATE $<BUILD_INTERFACE:spa_options>)
 if(NOT SPA_BUILD_LEARN)
   return()
@@ -31,5 +31,5 @@ add_library(spa_learn
   trainer.cpp
 )
 add_library(spa::learn ALIAS spa_learn)
-spa_export_library(spa_learn learn ${PROJECT_SOURCE_DIR}/libspa)
+spa_export_library(spa_learn learn)
 target_link_libraries(spa_learn PUBLIC spa::core spa::nn spa::learn_config PRIVATE $<BUILD_INTERFACE:spa_options>)

@@ -1,11 +1,11 @@
-#include "learn/algorithm_registry.hpp"
+#include "spa/learn/algorithm_registry.hpp"
 
 #include <algorithm>
 #include <mutex>
 #include <stdexcept>
 
-#include "learn/learn_config.hpp"
-#include "learn/ppo_config.hpp"
+#include "spa/learn/learn_config.hpp"
+#include "spa/learn/ppo_config.hpp"
 
 namespace spa {
 

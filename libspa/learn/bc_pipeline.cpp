@@ -9,8 +9,8 @@
 #include <memory>
 #include <stdexcept>
 
-#include "learn/behaviour_cloning.hpp"
-#include "learn/off_policy_run.hpp"
+#include "spa/learn/behaviour_cloning.hpp"
+#include "spa/learn/off_policy_run.hpp"
 
 namespace spa {
 

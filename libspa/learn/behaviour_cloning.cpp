@@ -1,9 +1,9 @@
-#include "learn/behaviour_cloning.hpp"
+#include "spa/learn/behaviour_cloning.hpp"
 
 #include <stdexcept>
 #include <string>
 
-#include "learn/action_box.hpp"
+#include "spa/learn/action_box.hpp"
 
 namespace spa {
 

@@ -8,12 +8,12 @@
 #include <memory>
 #include <vector>
 
-#include "learn/checkpoint_file.hpp"
-#include "learn/learn_config.hpp"
-#include "learn/replay_buffer.hpp"
-#include "learn/network_backend.hpp"
-#include "nn/flat_adam.hpp"
-#include "nn/network.hpp"
+#include "spa/learn/checkpoint_file.hpp"
+#include "spa/learn/learn_config.hpp"
+#include "spa/learn/replay_buffer.hpp"
+#include "spa/learn/network_backend.hpp"
+#include "spa/nn/flat_adam.hpp"
+#include "spa/nn/network.hpp"
 
 namespace spa {
 

@@ -1,4 +1,4 @@
-#include "learn/checkpoint_file.hpp"
+#include "spa/learn/checkpoint_file.hpp"
 
 #include <cerrno>
 #include <cstring>

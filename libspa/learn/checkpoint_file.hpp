@@ -15,8 +15,8 @@
 #include <string>
 #include <string_view>
 
-#include "nn/flat_adam.hpp"
-#include "nn/parameters.hpp"
+#include "spa/nn/flat_adam.hpp"
+#include "spa/nn/parameters.hpp"
 
 namespace spa {
 

@@ -1,6 +1,6 @@
-#include "learn/learn_config.hpp"
+#include "spa/learn/learn_config.hpp"
 
-#include "core/config_fields.hpp"
+#include "spa/core/config_fields.hpp"
 
 #include <algorithm>
 #include <cmath>

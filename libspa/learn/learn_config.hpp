@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "core/config_fields.hpp"
-#include "core/config_io.hpp"
-#include "learn/algorithm_registry.hpp"
+#include "spa/core/config_fields.hpp"
+#include "spa/core/config_io.hpp"
+#include "spa/learn/algorithm_registry.hpp"
 
 namespace spa {
 

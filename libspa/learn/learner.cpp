@@ -27,14 +27,14 @@
 // (mu's own action is not smoothed: it is a fixed controller, not the policy being learnt). The
 // actor's loss and DAC's mask read the first critic only, as TD3's actor does.
 
-#include "learn/learner.hpp"
+#include "spa/learn/learner.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
-#include "learn/action_box.hpp"
+#include "spa/learn/action_box.hpp"
 
 namespace spa {
 

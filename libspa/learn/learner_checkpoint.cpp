@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <tuple>
 
-#include "learn/learner.hpp"
+#include "spa/learn/learner.hpp"
 
 namespace spa {
 

@@ -1,4 +1,4 @@
-#include "learn/mini_batch.hpp"
+#include "spa/learn/mini_batch.hpp"
 
 #include <algorithm>
 #include <stdexcept>

@@ -12,9 +12,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/types.hpp"
-#include "learn/replay_buffer.hpp"
-#include "nn/tensor.hpp"
+#include "spa/core/types.hpp"
+#include "spa/learn/replay_buffer.hpp"
+#include "spa/nn/tensor.hpp"
 
 namespace spa {
 

@@ -1,9 +1,9 @@
-#include "learn/network_backend.hpp"
+#include "spa/learn/network_backend.hpp"
 
 #include <stdexcept>
 #include <string>
 
-#include "nn/mlp.hpp"
+#include "spa/nn/mlp.hpp"
 
 namespace spa {
 

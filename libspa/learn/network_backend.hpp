@@ -7,9 +7,9 @@
 
 #include <memory>
 
-#include "learn/learn_config.hpp"
-#include "nn/flat_adam.hpp"
-#include "nn/network.hpp"
+#include "spa/learn/learn_config.hpp"
+#include "spa/nn/flat_adam.hpp"
+#include "spa/nn/network.hpp"
 
 namespace spa {
 

@@ -1,4 +1,4 @@
-#include "learn/off_policy_run.hpp"
+#include "spa/learn/off_policy_run.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "learn/replay_buffer.hpp"
-#include "learn/training_run.hpp"
+#include "spa/learn/replay_buffer.hpp"
+#include "spa/learn/training_run.hpp"
 
 namespace spa {
 

@@ -2,14 +2,14 @@
 // NodeProto, TensorProto, ValueInfoProto, TypeProto, TensorShapeProto, OperatorSetIdProto,
 // StringStringEntryProto). Weights go in raw_data: little-endian float32, as ONNX requires.
 
-#include "learn/onnx_export.hpp"
+#include "spa/learn/onnx_export.hpp"
 
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
 
-#include "core/config_io.hpp"
-#include "core/version.hpp"
+#include "spa/core/config_io.hpp"
+#include "spa/core/version.hpp"
 
 namespace spa {
 

@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "learn/trained_policy.hpp"
+#include "spa/learn/trained_policy.hpp"
 
 namespace spa {
 

@@ -1,7 +1,7 @@
-#include "learn/ppo_config.hpp"
+#include "spa/learn/ppo_config.hpp"
 
-#include "core/run_dir.hpp"
-#include "learn/learn_config.hpp"
+#include "spa/core/run_dir.hpp"
+#include "spa/learn/learn_config.hpp"
 
 #include <cmath>
 

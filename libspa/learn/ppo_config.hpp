@@ -12,8 +12,8 @@
 
 #include <vector>
 
-#include "core/config_fields.hpp"
-#include "core/config_io.hpp"
+#include "spa/core/config_fields.hpp"
+#include "spa/core/config_io.hpp"
 
 namespace spa {
 

@@ -14,7 +14,7 @@
 // before its tanh); the network's backward (libspa/nn, or autograd under the torch backend) does
 // the rest. The detail each step takes from CleanRL's and MAPPO's PPO is named where it happens.
 
-#include "learn/ppo_learner.hpp"
+#include "spa/learn/ppo_learner.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -26,18 +26,18 @@
 #include <tuple>
 #include <vector>
 
-#include "core/rng.hpp"
-#include "core/types.hpp"
-#include "learn/algorithm_registry.hpp"
-#include "learn/checkpoint_file.hpp"
-#include "learn/learn_config.hpp"
-#include "learn/network_backend.hpp"
-#include "learn/ppo_config.hpp"
-#include "learn/ppo_rollout.hpp"
-#include "learn/trained_policy.hpp"
-#include "nn/flat_adam.hpp"
-#include "nn/network.hpp"
-#include "nn/parameters.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/core/types.hpp"
+#include "spa/learn/algorithm_registry.hpp"
+#include "spa/learn/checkpoint_file.hpp"
+#include "spa/learn/learn_config.hpp"
+#include "spa/learn/network_backend.hpp"
+#include "spa/learn/ppo_config.hpp"
+#include "spa/learn/ppo_rollout.hpp"
+#include "spa/learn/trained_policy.hpp"
+#include "spa/nn/flat_adam.hpp"
+#include "spa/nn/network.hpp"
+#include "spa/nn/parameters.hpp"
 
 namespace spa {
 

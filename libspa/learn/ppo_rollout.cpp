@@ -1,4 +1,4 @@
-#include "learn/ppo_rollout.hpp"
+#include "spa/learn/ppo_rollout.hpp"
 
 #include <algorithm>
 #include <cmath>

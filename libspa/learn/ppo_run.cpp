@@ -18,9 +18,9 @@
 #include <limits>
 #include <memory>
 
-#include "core/vec_env.hpp"
-#include "learn/ppo_learner.hpp"
-#include "learn/training_run.hpp"
+#include "spa/core/vec_env.hpp"
+#include "spa/learn/ppo_learner.hpp"
+#include "spa/learn/training_run.hpp"
 
 namespace spa {
 

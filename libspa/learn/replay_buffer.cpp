@@ -1,4 +1,4 @@
-#include "learn/replay_buffer.hpp"
+#include "spa/learn/replay_buffer.hpp"
 
 #include <algorithm>
 #include <cassert>

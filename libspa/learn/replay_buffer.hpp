@@ -22,8 +22,8 @@
 #include <memory>
 #include <vector>
 
-#include "core/rng.hpp"
-#include "core/types.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/core/types.hpp"
 
 namespace spa {
 

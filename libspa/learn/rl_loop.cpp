@@ -11,9 +11,9 @@
 #include <cmath>
 #include <memory>
 
-#include "learn/action_box.hpp"
-#include "learn/learner.hpp"
-#include "learn/off_policy_run.hpp"
+#include "spa/learn/action_box.hpp"
+#include "spa/learn/learner.hpp"
+#include "spa/learn/off_policy_run.hpp"
 
 namespace spa {
 

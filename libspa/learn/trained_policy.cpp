@@ -1,11 +1,11 @@
-#include "learn/trained_policy.hpp"
+#include "spa/learn/trained_policy.hpp"
 
 #include <stdexcept>
 
-#include "core/config_io.hpp"
-#include "core/run_dir.hpp"
-#include "learn/checkpoint_file.hpp"
-#include "learn/network_backend.hpp"
+#include "spa/core/config_io.hpp"
+#include "spa/core/run_dir.hpp"
+#include "spa/learn/checkpoint_file.hpp"
+#include "spa/learn/network_backend.hpp"
 
 namespace spa {
 

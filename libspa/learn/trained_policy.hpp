@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "core/multi_agent_env.hpp"
-#include "core/policy.hpp"
+#include "spa/core/multi_agent_env.hpp"
+#include "spa/core/policy.hpp"
 
 namespace spa {
 

@@ -1,11 +1,11 @@
 // Trainer: one run (RL loop or BC pipeline, training_run.hpp) or a pack of them in lock-step.
 
-#include "learn/trainer.hpp"
+#include "spa/learn/trainer.hpp"
 
-#include "learn/learner.hpp"
-#include "learn/ppo_learner.hpp"
-#include "learn/training_run.hpp"
-#include "nn/cpu_isa.hpp"
+#include "spa/learn/learner.hpp"
+#include "spa/learn/ppo_learner.hpp"
+#include "spa/learn/training_run.hpp"
+#include "spa/nn/cpu_isa.hpp"
 
 namespace spa {
 

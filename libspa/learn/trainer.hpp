@@ -14,14 +14,14 @@
 #include <string>
 #include <vector>
 
-#include "core/evaluator.hpp"
-#include "core/multi_agent_env.hpp"
-#include "core/policy.hpp"
-#include "learn/learn_config.hpp"
-#include "learn/ppo_config.hpp"
-#include "learn/trained_policy.hpp"
-#include "learn/trainer_state.hpp"
-#include "learn/training_types.hpp"
+#include "spa/core/evaluator.hpp"
+#include "spa/core/multi_agent_env.hpp"
+#include "spa/core/policy.hpp"
+#include "spa/learn/learn_config.hpp"
+#include "spa/learn/ppo_config.hpp"
+#include "spa/learn/trained_policy.hpp"
+#include "spa/learn/trainer_state.hpp"
+#include "spa/learn/training_types.hpp"
 
 namespace spdlog {
 class logger;

@@ -1,4 +1,4 @@
-#include "learn/trainer_state.hpp"
+#include "spa/learn/trainer_state.hpp"
 
 #include <stdexcept>
 

@@ -8,9 +8,9 @@
 #include <utility>
 #include <vector>
 
-#include "core/config_io.hpp"
-#include "core/evaluator.hpp"
-#include "core/rng.hpp"
+#include "spa/core/config_io.hpp"
+#include "spa/core/evaluator.hpp"
+#include "spa/core/rng.hpp"
 
 namespace spa {
 

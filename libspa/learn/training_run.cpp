@@ -1,4 +1,4 @@
-#include "learn/training_run.hpp"
+#include "spa/learn/training_run.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -10,8 +10,8 @@
 #include <limits>
 #include <stdexcept>
 
-#include "learn/network_backend.hpp"
-#include "nn/cpu_isa.hpp"
+#include "spa/learn/network_backend.hpp"
+#include "spa/nn/cpu_isa.hpp"
 
 namespace spa {
 

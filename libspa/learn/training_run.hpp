@@ -21,16 +21,16 @@
 #include <string>
 #include <vector>
 
-#include "core/event_file.hpp"
-#include "core/run_dir.hpp"
-#include "learn/algorithm_registry.hpp"
-#include "learn/checkpoint_file.hpp"
-#include "learn/learn_config.hpp"
-#include "learn/ppo_config.hpp"
-#include "learn/trained_policy.hpp"
-#include "learn/trainer_state.hpp"
-#include "learn/training_types.hpp"
-#include "nn/network.hpp"
+#include "spa/core/event_file.hpp"
+#include "spa/core/run_dir.hpp"
+#include "spa/learn/algorithm_registry.hpp"
+#include "spa/learn/checkpoint_file.hpp"
+#include "spa/learn/learn_config.hpp"
+#include "spa/learn/ppo_config.hpp"
+#include "spa/learn/trained_policy.hpp"
+#include "spa/learn/trainer_state.hpp"
+#include "spa/learn/training_types.hpp"
+#include "spa/nn/network.hpp"
 
 namespace spdlog {
 class logger;

@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "core/evaluator.hpp"
-#include "learn/trainer_state.hpp"
+#include "spa/core/evaluator.hpp"
+#include "spa/learn/trainer_state.hpp"
 
 namespace spa {
 

@@ -7,7 +7,7 @@ add_library(spa_learn_torch STATIC
   torch_export.cpp
 )
 add_library(spa::learn_torch ALIAS spa_learn_torch)
-spa_export_library(spa_learn_torch learn_torch ${PROJECT_SOURCE_DIR}/libspa)
+spa_export_library(spa_learn_torch learn_torch)
 target_link_libraries(spa_learn_torch PUBLIC spa::learn ${TORCH_LIBRARIES} PRIVATE $<BUILD_INTERFACE:spa_options>)
 # torch/torch.h costs ~20 s per translation unit; parse it once
 target_precompile_headers(spa_learn_torch PRIVATE <torch/torch.h>)

@@ -13,10 +13,10 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "learn/network_backend.hpp"
-#include "learn_torch/torch_backend.hpp"
-#include "learn_torch/torch_modules.hpp"
-#include "nn/layers.hpp"
+#include "spa/learn/network_backend.hpp"
+#include "spa/learn_torch/torch_backend.hpp"
+#include "spa/learn_torch/torch_modules.hpp"
+#include "spa/nn/layers.hpp"
 
 namespace spa {
 

@@ -9,7 +9,7 @@
 
 #include <filesystem>
 
-#include "learn/trained_policy.hpp"
+#include "spa/learn/trained_policy.hpp"
 
 namespace spa {
 

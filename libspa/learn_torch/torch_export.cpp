@@ -2,8 +2,8 @@
 
 #include <torch/serialize.h>
 
-#include "core/config_io.hpp"
-#include "learn_torch/torch_backend.hpp"
+#include "spa/core/config_io.hpp"
+#include "spa/learn_torch/torch_backend.hpp"
 
 namespace spa {
 

@@ -1,9 +1,9 @@
-#include "learn_torch/torch_modules.hpp"
+#include "spa/learn_torch/torch_modules.hpp"
 
 #include <cmath>
 #include <stdexcept>
 
-#include "nn/fast_math.hpp"
+#include "spa/nn/fast_math.hpp"
 
 namespace spa::torch_nn {
 

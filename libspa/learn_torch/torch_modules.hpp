@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "nn/network.hpp"
+#include "spa/nn/network.hpp"
 
 namespace spa::torch_nn {
 

@@ -19,7 +19,7 @@ add_library(spa_nn STATIC
   mlp.cpp
 )
 add_library(spa::nn ALIAS spa_nn)
-spa_export_library(spa_nn nn ${PROJECT_SOURCE_DIR}/libspa)
+spa_export_library(spa_nn nn)
 target_link_libraries(spa_nn PUBLIC spa::core PRIVATE $<BUILD_INTERFACE:spa_options>)
 # the AVX-512 and AVX2 kernels are picked at run time (cpu_isa.cpp; SPA_ISA forces one), so only
 # these files target those instruction sets. All builds give the same bits: their fmas are written out and spa_options turns off

@@ -1,4 +1,4 @@
-#include "nn/cpu_isa.hpp"
+#include "spa/nn/cpu_isa.hpp"
 
 #include <cstdlib>
 #include <stdexcept>

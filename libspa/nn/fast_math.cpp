@@ -1,9 +1,9 @@
 // The baseline x86-64 build of fast_tanh_kernel.hpp and the dispatch to the build cpu_isa() chose.
 
-#include "nn/fast_math.hpp"
+#include "spa/nn/fast_math.hpp"
 
-#include "nn/cpu_isa.hpp"
-#include "nn/fast_tanh_kernel.hpp"
+#include "spa/nn/cpu_isa.hpp"
+#include "spa/nn/fast_tanh_kernel.hpp"
 
 namespace spa {
 

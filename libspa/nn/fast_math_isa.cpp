@@ -3,9 +3,9 @@
 // once with SPA_AVX512_FLAGS and SPA_ISA_SUFFIX=avx512; each is only called after cpu_isa()
 // chose it.
 
-#include "nn/fast_math.hpp"
-#include "nn/fast_tanh_kernel.hpp"
-#include "nn/isa_name.hpp"
+#include "spa/nn/fast_math.hpp"
+#include "spa/nn/fast_tanh_kernel.hpp"
+#include "spa/nn/isa_name.hpp"
 
 
 namespace spa::detail {

@@ -13,7 +13,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "nn/exact_fma.hpp"
+#include "spa/nn/exact_fma.hpp"
 
 namespace spa {
 namespace {

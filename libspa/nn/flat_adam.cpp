@@ -1,12 +1,12 @@
 // The baseline x86-64 build of flat_adam_kernel.hpp's loops and the dispatch to the build
 // cpu_isa() chose.
 
-#include "nn/flat_adam.hpp"
+#include "spa/nn/flat_adam.hpp"
 
 #include <cmath>
 
-#include "nn/cpu_isa.hpp"
-#include "nn/flat_adam_kernel.hpp"
+#include "spa/nn/cpu_isa.hpp"
+#include "spa/nn/flat_adam_kernel.hpp"
 
 namespace spa {
 

@@ -2,9 +2,9 @@
 // compiles this file once with SPA_AVX2_FLAGS and SPA_ISA_SUFFIX=avx2 (adam_avx2, ...) and once
 // with SPA_AVX512_FLAGS and SPA_ISA_SUFFIX=avx512; each is only called after cpu_isa() chose it.
 
-#include "nn/flat_adam.hpp"
-#include "nn/flat_adam_kernel.hpp"
-#include "nn/isa_name.hpp"
+#include "spa/nn/flat_adam.hpp"
+#include "spa/nn/flat_adam_kernel.hpp"
+#include "spa/nn/isa_name.hpp"
 
 
 namespace spa::detail {

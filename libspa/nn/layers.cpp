@@ -1,12 +1,12 @@
-#include "nn/layers.hpp"
+#include "spa/nn/layers.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
 
-#include "nn/fast_math.hpp"
-#include "nn/small_gemm.hpp"
+#include "spa/nn/fast_math.hpp"
+#include "spa/nn/small_gemm.hpp"
 
 namespace spa::nn {
 

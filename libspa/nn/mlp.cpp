@@ -1,4 +1,4 @@
-#include "nn/mlp.hpp"
+#include "spa/nn/mlp.hpp"
 
 #include <algorithm>
 #include <stdexcept>

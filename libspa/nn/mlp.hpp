@@ -16,11 +16,11 @@
 #include <memory>
 #include <vector>
 
-#include "core/rng.hpp"
-#include "nn/layers.hpp"
-#include "nn/network.hpp"
-#include "nn/parameters.hpp"
-#include "nn/tensor.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/nn/layers.hpp"
+#include "spa/nn/network.hpp"
+#include "spa/nn/parameters.hpp"
+#include "spa/nn/tensor.hpp"
 
 namespace spa::nn {
 

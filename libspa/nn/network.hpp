@@ -15,9 +15,9 @@
 #include <memory>
 #include <vector>
 
-#include "core/rng.hpp"
-#include "nn/parameters.hpp"
-#include "nn/tensor.hpp"
+#include "spa/core/rng.hpp"
+#include "spa/nn/parameters.hpp"
+#include "spa/nn/tensor.hpp"
 
 namespace spa::nn {
 

@@ -1,4 +1,4 @@
-#include "nn/parameters.hpp"
+#include "spa/nn/parameters.hpp"
 
 #include <algorithm>
 #include <stdexcept>

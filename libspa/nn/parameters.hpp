@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "nn/flat_adam.hpp"
+#include "spa/nn/flat_adam.hpp"
 
 namespace spa::nn {
 

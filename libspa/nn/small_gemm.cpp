@@ -1,10 +1,10 @@
 // The portable build of small_gemm.hpp (baseline x86-64, and the reference the other builds are
 // tested against) and the dispatch to the build cpu_isa() chose.
 
-#include "nn/small_gemm.hpp"
+#include "spa/nn/small_gemm.hpp"
 
-#include "nn/cpu_isa.hpp"
-#include "nn/small_gemm_portable.hpp"
+#include "spa/nn/cpu_isa.hpp"
+#include "spa/nn/small_gemm_portable.hpp"
 
 namespace spa {
 

@@ -12,7 +12,7 @@
 
 #include <cstring>
 
-#include "nn/small_gemm.hpp"
+#include "spa/nn/small_gemm.hpp"
 
 namespace spa {
 

@@ -6,7 +6,7 @@
 
 #include <immintrin.h>
 
-#include "nn/small_gemm.hpp"
+#include "spa/nn/small_gemm.hpp"
 
 namespace spa {
 

@@ -3,7 +3,7 @@
 // builds on such a CPU, so cpu_isa() never chooses them and the tests skip them; the names
 // forward to the portable loop only so that the dispatch and the tests link unchanged.
 
-#include "nn/small_gemm.hpp"
+#include "spa/nn/small_gemm.hpp"
 
 namespace spa::detail {
 

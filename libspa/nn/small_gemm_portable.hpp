@@ -9,8 +9,8 @@
 
 #include <cstdint>
 
-#include "nn/exact_fma.hpp"
-#include "nn/small_gemm.hpp"
+#include "spa/nn/exact_fma.hpp"
+#include "spa/nn/small_gemm.hpp"
 
 namespace spa::detail {
 namespace {

@@ -1,4 +1,4 @@
-#include "plot/run_curves.hpp"
+#include "spa/plot/run_curves.hpp"
 
 #include <cstdint>
 
@@ -12,8 +12,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "core/config_io.hpp"
-#include "core/run_dir.hpp"
+#include "spa/core/config_io.hpp"
+#include "spa/core/run_dir.hpp"
 
 namespace spa {
 

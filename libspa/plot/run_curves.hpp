@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "plot/svg_chart.hpp"
+#include "spa/plot/svg_chart.hpp"
 
 namespace spa {
 

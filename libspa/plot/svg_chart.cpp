@@ -1,6 +1,6 @@
-#include "plot/svg_chart.hpp"
+#include "spa/plot/svg_chart.hpp"
 
-#include "core/xml.hpp"
+#include "spa/core/xml.hpp"
 
 #include <algorithm>
 #include <cmath>

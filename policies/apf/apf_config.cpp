@@ -1,6 +1,6 @@
-#include "apf/apf_config.hpp"
+#include "spa/apf/apf_config.hpp"
 
-#include "core/config_fields.hpp"
+#include "spa/core/config_fields.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -5,8 +5,8 @@
 #include <optional>
 #include <vector>
 
-#include "core/config_fields.hpp"
-#include "core/config_io.hpp"
+#include "spa/core/config_fields.hpp"
+#include "spa/core/config_io.hpp"
 
 namespace spa {
 

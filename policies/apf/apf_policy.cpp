@@ -1,4 +1,4 @@
-#include "apf/apf_policy.hpp"
+#include "spa/apf/apf_policy.hpp"
 
 #include <algorithm>
 #include <cmath>

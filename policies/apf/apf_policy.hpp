@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "apf/apf_config.hpp"
-#include "core/policy.hpp"
-#include "flocking/flocking_config.hpp"
-#include "flocking/flocking_layout.hpp"
+#include "spa/apf/apf_config.hpp"
+#include "spa/core/policy.hpp"
+#include "spa/flocking/flocking_config.hpp"
+#include "spa/flocking/flocking_layout.hpp"
 
 namespace spa {
 

@@ -3,6 +3,6 @@ add_library(spa_baselines
   baseline_policies.cpp
 )
 add_library(spa::baselines ALIAS spa_baselines)
-spa_export_library(spa_baselines baselines ${PROJECT_SOURCE_DIR}/policies)
+spa_export_library(spa_baselines baselines)
 # the APF controller decodes the observation (heading, rays) and maps forces into the box
 target_link_libraries(spa_baselines PUBLIC spa::core spa::env PRIVATE $<BUILD_INTERFACE:spa_options>)

@@ -1,4 +1,4 @@
-#include "baselines/baseline_policies.hpp"
+#include "spa/baselines/baseline_policies.hpp"
 
 #include <algorithm>
 #include <cmath>

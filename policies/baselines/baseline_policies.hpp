@@ -7,9 +7,9 @@
 #include <memory>
 #include <string>
 
-#include "core/policy.hpp"
-#include "flocking/flocking_config.hpp"
-#include "flocking/flocking_layout.hpp"
+#include "spa/core/policy.hpp"
+#include "spa/flocking/flocking_config.hpp"
+#include "spa/flocking/flocking_layout.hpp"
 
 namespace spa {
 

@@ -1,6 +1,6 @@
-#include "boids/boids_policy.hpp"
+#include "spa/boids/boids_policy.hpp"
 
-#include "core/config_fields.hpp"
+#include "spa/core/config_fields.hpp"
 
 #include <cmath>
 #include <stdexcept>

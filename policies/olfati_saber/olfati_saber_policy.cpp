@@ -1,6 +1,6 @@
-#include "olfati_saber/olfati_saber_policy.hpp"
+#include "spa/olfati_saber/olfati_saber_policy.hpp"
 
-#include "core/config_fields.hpp"
+#include "spa/core/config_fields.hpp"
 
 #include <cmath>
 #include <stdexcept>

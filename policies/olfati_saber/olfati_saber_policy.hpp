@@ -25,10 +25,10 @@
 #include <string>
 #include <vector>
 
-#include "apf/apf_policy.hpp"
-#include "core/config_fields.hpp"
-#include "core/config_io.hpp"
-#include "core/policy.hpp"
+#include "spa/apf/apf_policy.hpp"
+#include "spa/core/config_fields.hpp"
+#include "spa/core/config_io.hpp"
+#include "spa/core/policy.hpp"
 
 namespace spa {
 

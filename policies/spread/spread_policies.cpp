@@ -1,12 +1,12 @@
-#include "spread/spread_policies.hpp"
+#include "spa/spread/spread_policies.hpp"
 
-#include "core/config_fields.hpp"
+#include "spa/core/config_fields.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "mpe_spread/mpe_spread_env.hpp"
+#include "spa/mpe_spread/mpe_spread_env.hpp"
 
 namespace spa {
 

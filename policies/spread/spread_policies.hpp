@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "core/config_fields.hpp"
-#include "core/config_io.hpp"
-#include "core/policy.hpp"
-#include "mpe_spread/mpe_spread_config.hpp"
+#include "spa/core/config_fields.hpp"
+#include "spa/core/config_io.hpp"
+#include "spa/core/policy.hpp"
+#include "spa/mpe_spread/mpe_spread_config.hpp"
 
 namespace spa {
 

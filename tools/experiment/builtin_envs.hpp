@@ -2,7 +2,7 @@
 // The built-in registry entries, each defined in its own file beside the env's sections
 // (flocking_entry.cpp, mpe_spread_entry.cpp); env_registry.cpp lists them.
 
-#include "experiment/env_registry.hpp"
+#include "spa/experiment/env_registry.hpp"
 
 namespace spa {
 

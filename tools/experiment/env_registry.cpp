@@ -1,9 +1,9 @@
-#include "experiment/env_registry.hpp"
+#include "spa/experiment/env_registry.hpp"
 
 #include <algorithm>
 #include <stdexcept>
 
-#include "experiment/builtin_envs.hpp"
+#include "spa/experiment/builtin_envs.hpp"
 
 namespace spa {
 

@@ -12,11 +12,11 @@
 #include <utility>
 #include <vector>
 
-#include "core/config_fields.hpp"
-#include "core/config_io.hpp"
-#include "core/multi_agent_env.hpp"
-#include "core/policy.hpp"
-#include "core/types.hpp"
+#include "spa/core/config_fields.hpp"
+#include "spa/core/config_io.hpp"
+#include "spa/core/multi_agent_env.hpp"
+#include "spa/core/policy.hpp"
+#include "spa/core/types.hpp"
 
 namespace spa {
 

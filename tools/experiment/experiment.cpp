@@ -1,4 +1,4 @@
-#include "experiment/experiment.hpp"
+#include "spa/experiment/experiment.hpp"
 
 #include <algorithm>
 

@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "core/evaluator.hpp"
-#include "core/policy.hpp"
-#include "experiment/env_registry.hpp"
-#include "learn/learn_config.hpp"
-#include "learn/ppo_config.hpp"
+#include "spa/core/evaluator.hpp"
+#include "spa/core/policy.hpp"
+#include "spa/experiment/env_registry.hpp"
+#include "spa/learn/learn_config.hpp"
+#include "spa/learn/ppo_config.hpp"
 
 namespace spa {
 

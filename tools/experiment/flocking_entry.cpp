@@ -1,12 +1,12 @@
-#include "experiment/flocking_entry.hpp"
+#include "spa/experiment/flocking_entry.hpp"
 
-#include "apf/apf_policy.hpp"
-#include "baselines/baseline_policies.hpp"
-#include "experiment/experiment.hpp"
-#include "flocking/episode_render.hpp"
-#include "flocking/flocking_env.hpp"
-#include "flocking/flocking_spec.hpp"
-#include "learn/learn_config.hpp"
+#include "spa/apf/apf_policy.hpp"
+#include "spa/baselines/baseline_policies.hpp"
+#include "spa/experiment/experiment.hpp"
+#include "spa/flocking/episode_render.hpp"
+#include "spa/flocking/flocking_env.hpp"
+#include "spa/flocking/flocking_spec.hpp"
+#include "spa/learn/learn_config.hpp"
 
 namespace spa {
 

@@ -3,11 +3,11 @@
 // "boids" and "olfati_saber", the APF controller and the other flocking controllers as priors, the
 // reward's reference points (still, crash), the preset "literal".
 
-#include "apf/apf_config.hpp"
-#include "boids/boids_policy.hpp"
-#include "experiment/env_registry.hpp"
-#include "flocking/flocking_config.hpp"
-#include "olfati_saber/olfati_saber_policy.hpp"
+#include "spa/apf/apf_config.hpp"
+#include "spa/boids/boids_policy.hpp"
+#include "spa/experiment/env_registry.hpp"
+#include "spa/flocking/flocking_config.hpp"
+#include "spa/olfati_saber/olfati_saber_policy.hpp"
 
 namespace spa {
 

@@ -3,12 +3,12 @@
 // priors nearest-landmark (the sub-optimal one, as APF is for flocking) and assignment (the
 // near-optimal reference), and a picture of an episode.
 
-#include "experiment/builtin_envs.hpp"
-#include "learn/learn_config.hpp"
-#include "mpe_spread/mpe_spread_env.hpp"
-#include "mpe_spread/mpe_spread_spec.hpp"
-#include "spread/spread_policies.hpp"
-#include "mpe_spread/mpe_spread_render.hpp"
+#include "spa/experiment/builtin_envs.hpp"
+#include "spa/learn/learn_config.hpp"
+#include "spa/mpe_spread/mpe_spread_env.hpp"
+#include "spa/mpe_spread/mpe_spread_spec.hpp"
+#include "spa/spread/spread_policies.hpp"
+#include "spa/mpe_spread/mpe_spread_render.hpp"
 
 namespace spa {
 

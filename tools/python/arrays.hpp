@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "flocking/episode_raster.hpp"
+#include "spa/flocking/episode_raster.hpp"
 
 namespace spa_python {
 

@@ -7,8 +7,8 @@
 #include <typeinfo>
 
 #include "arrays.hpp"
-#include "flocking/flocking_env.hpp"
-#include "mpe_spread/mpe_spread_env.hpp"
+#include "spa/flocking/flocking_env.hpp"
+#include "spa/mpe_spread/mpe_spread_env.hpp"
 
 namespace spa_python {
 

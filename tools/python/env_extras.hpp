@@ -8,8 +8,8 @@
 #include <memory>
 #include <vector>
 
-#include "core/multi_agent_env.hpp"
-#include "flocking/episode_raster.hpp"
+#include "spa/core/multi_agent_env.hpp"
+#include "spa/flocking/episode_raster.hpp"
 
 namespace spa_python {
 

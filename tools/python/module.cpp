@@ -17,12 +17,12 @@
 #include <vector>
 
 #include "arrays.hpp"
-#include "core/evaluator.hpp"
-#include "core/vec_env.hpp"
+#include "spa/core/evaluator.hpp"
+#include "spa/core/vec_env.hpp"
 #include "env_extras.hpp"
-#include "experiment/experiment.hpp"
+#include "spa/experiment/experiment.hpp"
 #ifdef SPA_HAVE_LEARN
-#include "learn/trained_policy.hpp"
+#include "spa/learn/trained_policy.hpp"
 #endif
 
 namespace py = pybind11;

@@ -22,10 +22,11 @@ add_library(spa_cli STATIC
 )
 add_library(spa::cli ALIAS spa_cli)
 # the commands' own headers (commands.hpp, common.hpp, ...) stay private; cli.hpp is public as
-# "spa-cli/cli.hpp", from tools/ here as from include/spa installed
+# <spa/spa-cli/cli.hpp>, here as installed
 target_include_directories(spa_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_include_directories(spa_cli PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/tools>
-                                          $<INSTALL_INTERFACE:${SPA_INSTALL_INCLUDEDIR}>)
+spa_header_folder(spa-cli ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(spa_cli PUBLIC $<BUILD_INTERFACE:${SPA_BUILD_INCLUDEDIR}>
+                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(spa_cli PROPERTIES EXPORT_NAME cli)
 target_link_libraries(spa_cli PUBLIC spa::experiment spa::core spa::env spa::apf spa::baselines spa::plot
                       PRIVATE CLI11::CLI11 $<BUILD_INTERFACE:spa_options>)

@@ -13,11 +13,11 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "core/version.hpp"
+#include "spa/core/version.hpp"
 #include "interrupt.hpp"
-#include "spa-cli/cli.hpp"
+#include "spa/spa-cli/cli.hpp"
 #ifdef SPA_HAVE_TORCH
-#include "learn_torch/torch_backend.hpp"
+#include "spa/learn_torch/torch_backend.hpp"
 #endif
 
 namespace {

@@ -7,7 +7,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "core/config_fields.hpp"
+#include "spa/core/config_fields.hpp"
 
 namespace spa::cli {
 

@@ -9,7 +9,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "core/run_paths.hpp"
+#include "spa/core/run_paths.hpp"
 
 namespace spa::cli {
 

@@ -10,14 +10,14 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "core/run_dir.hpp"
-#include "experiment/env_registry.hpp"
+#include "spa/core/run_dir.hpp"
+#include "spa/experiment/env_registry.hpp"
 #ifdef SPA_HAVE_LEARN
-#include "learn/onnx_export.hpp"
-#include "learn/trained_policy.hpp"
+#include "spa/learn/onnx_export.hpp"
+#include "spa/learn/trained_policy.hpp"
 #endif
 #ifdef SPA_HAVE_TORCH
-#include "learn_torch/torch_backend.hpp"
+#include "spa/learn_torch/torch_backend.hpp"
 #endif
 #include "sweep.hpp"
 

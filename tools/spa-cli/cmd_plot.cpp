@@ -16,14 +16,14 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "core/config_io.hpp"
-#include "core/evaluator.hpp"
-#include "core/run_dir.hpp"
-#include "flocking/episode_render.hpp"
-#include "flocking/flocking_env.hpp"
-#include "experiment/flocking_entry.hpp"
-#include "plot/run_curves.hpp"
-#include "plot/svg_chart.hpp"
+#include "spa/core/config_io.hpp"
+#include "spa/core/evaluator.hpp"
+#include "spa/core/run_dir.hpp"
+#include "spa/flocking/episode_render.hpp"
+#include "spa/flocking/flocking_env.hpp"
+#include "spa/experiment/flocking_entry.hpp"
+#include "spa/plot/run_curves.hpp"
+#include "spa/plot/svg_chart.hpp"
 
 namespace spa::cli {
 

@@ -7,7 +7,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "core/config_io.hpp"
+#include "spa/core/config_io.hpp"
 
 namespace spa::cli {
 

@@ -12,11 +12,11 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "core/run_dir.hpp"
-#include "core/run_paths.hpp"
-#include "learn/learn_config.hpp"
+#include "spa/core/run_dir.hpp"
+#include "spa/core/run_paths.hpp"
+#include "spa/learn/learn_config.hpp"
 #ifdef SPA_HAVE_LEARN
-#include "learn/network_backend.hpp"
+#include "spa/learn/network_backend.hpp"
 #endif
 #include "sweep.hpp"
 

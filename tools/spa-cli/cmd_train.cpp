@@ -17,15 +17,15 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "core/run_dir.hpp"
-#include "core/run_lock.hpp"
-#include "core/run_paths.hpp"
+#include "spa/core/run_dir.hpp"
+#include "spa/core/run_lock.hpp"
+#include "spa/core/run_paths.hpp"
 #include "deferred_file_sink.hpp"
 #include "interrupt.hpp"
-#include "nn/cpu_isa.hpp"
-#include "learn/checkpoint_file.hpp"
-#include "learn/learner.hpp"
-#include "learn/trainer.hpp"
+#include "spa/nn/cpu_isa.hpp"
+#include "spa/learn/checkpoint_file.hpp"
+#include "spa/learn/learner.hpp"
+#include "spa/learn/trainer.hpp"
 
 namespace spa::cli {
 

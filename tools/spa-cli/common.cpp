@@ -4,10 +4,10 @@
 
 #include <algorithm>
 
-#include "core/run_dir.hpp"
-#include "core/run_paths.hpp"
+#include "spa/core/run_dir.hpp"
+#include "spa/core/run_paths.hpp"
 #ifdef SPA_HAVE_LEARN
-#include "learn/trained_policy.hpp"
+#include "spa/learn/trained_policy.hpp"
 #endif
 
 namespace spa::cli {

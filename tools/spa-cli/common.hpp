@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "core/policy.hpp"
-#include "experiment/experiment.hpp"
+#include "spa/core/policy.hpp"
+#include "spa/experiment/experiment.hpp"
 
 namespace spa::cli {
 

@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "common.hpp"
-#include "core/config_io.hpp"
+#include "spa/core/config_io.hpp"
 
 namespace spa::cli {
 

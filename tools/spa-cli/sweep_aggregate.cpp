@@ -10,9 +10,9 @@
 #include <cstdlib>
 #include <optional>
 
-#include "core/run_dir.hpp"
-#include "experiment/flocking_entry.hpp"
-#include "learn/learn_config.hpp"
+#include "spa/core/run_dir.hpp"
+#include "spa/experiment/flocking_entry.hpp"
+#include "spa/learn/learn_config.hpp"
 #include "sweep_plan.hpp"
 
 namespace spa::cli {

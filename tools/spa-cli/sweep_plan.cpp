@@ -6,8 +6,8 @@
 #include <ctime>
 #include <stdexcept>
 
-#include "core/run_dir.hpp"
-#include "core/run_paths.hpp"
+#include "spa/core/run_dir.hpp"
+#include "spa/core/run_paths.hpp"
 #include "sweep_plan.hpp"
 
 namespace spa::cli {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "core/evaluator.hpp"
+#include "spa/core/evaluator.hpp"
 #include "sweep.hpp"
 
 namespace spa::cli {
