@@ -6,7 +6,9 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 find_program(SPA_CCACHE ccache)
 if(SPA_CCACHE)
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${SPA_CCACHE})
+  # paths relative to the source tree in ccache's keys, so that a clone elsewhere (CI's fresh
+  # clone of the same commit) reuses what a build of another clone left in the cache
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} ${SPA_CCACHE})
 endif()
 
 # x86 targets get the AVX2 and AVX-512 kernels (picked at run time, libspa/nn/cpu_isa.hpp); any

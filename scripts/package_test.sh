@@ -20,7 +20,18 @@ done
 command -v debootstrap > /dev/null || DEBIAN_FRONTEND=noninteractive apt-get install -y -qq debootstrap >&2
 
 base="${SPA_CHROOT:-/var/tmp/spa-bookworm}"
-mirror="${SPA_DEBIAN_MIRROR:-http://deb.debian.org/debian}"
+# the mirror: SPA_DEBIAN_MIRROR, else the first Debian archive this machine's apt sources use
+# (deb822 .sources files' URIs, or a sources.list deb line), so that no host is named here
+apt_mirror() {
+  local uri
+  uri="$(cat /etc/apt/sources.list.d/*.sources 2> /dev/null | awk '/^URIs:/ { for (k = 2; k <= NF; ++k) print $k }' |
+         grep -v -- '-security' | head -1)"
+  [ -n "$uri" ] || uri="$(awk '$1 == "deb" { for (k = 2; k <= NF; ++k) if ($k ~ /^(https?|file):/) { print $k; exit } }' \
+                          /etc/apt/sources.list 2> /dev/null | grep -v -- '-security' | head -1)"
+  echo "$uri"
+}
+mirror="${SPA_DEBIAN_MIRROR:-$(apt_mirror)}"
+[ -n "$mirror" ] || { echo "package_test: no Debian mirror in /etc/apt/sources*; set SPA_DEBIAN_MIRROR" >&2; exit 2; }
 if [ ! -x "$base/usr/bin/apt-get" ]; then
   echo "package_test: debootstrap bookworm into $base" >&2
   debootstrap --variant=minbase bookworm "$base" "$mirror" > /dev/null

@@ -5,11 +5,9 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cli="$1"
 case_name="$2"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-cd "$work"
 
 . "$here/test_lib.sh"
+enter_scratch
 no_files() { [ -z "$(ls -A "$work")" ] || fail "files were written: $(ls -A "$work")"; }
 
 case "$case_name" in

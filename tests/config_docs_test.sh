@@ -5,8 +5,7 @@
 set -uo pipefail
 cli="$1" src="$2" case_name=config_docs
 . "$(dirname "$0")/test_lib.sh"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
+scratch_dir
 bash "$src/scripts/config_docs.sh" "$cli" "$work/config.md" || fail "scripts/config_docs.sh failed"
 diff -u "$src/docs/config.md" "$work/config.md" > "$work/diff" ||
   fail "docs/config.md is stale (run scripts/config_docs.sh build/tools/spa-cli/spa-cli): $(head -40 "$work/diff")"

@@ -7,6 +7,9 @@
 #include <vector>
 
 #include "spa/core/config_fields.hpp"
+#include "test_files.hpp"
+
+using spa::test::message_of;
 
 namespace {
 
@@ -21,15 +24,6 @@ struct Demo {
 };
 
 const std::initializer_list<std::pair<const char*, Mode>> kModeNames = {{"fast", Mode::kFast}, {"slow", Mode::kSlow}};
-
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
 
 }  // namespace
 

@@ -7,9 +7,8 @@
 set -uo pipefail
 build="$1" case_name=deb
 . "$(dirname "$0")/test_lib.sh"
+scratch_dir
 command -v dpkg-deb > /dev/null || { echo "SKIPPED: no dpkg-deb"; exit 77; }
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
 (cd "$build" && cpack -G DEB -B "$work/out" > "$work/cpack.log" 2>&1) || fail "cpack: $(tail -20 "$work/cpack.log")"
 version="$(sed -n 's/^CMAKE_PROJECT_VERSION:STATIC=//p' "$build/CMakeCache.txt")"
 deb="$work/out/spa-marl_${version}_amd64.deb"

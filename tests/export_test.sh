@@ -11,11 +11,9 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cli="$(readlink -f "$1")"
 pydir="$(readlink -f "$2")"
 case_name="$3"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-cd "$work"
 
 . "$here/test_lib.sh"
+enter_scratch
 
 tiny_train() {
   expect 0 "done" "$cli" train --algo spa-marl --episodes 6 --name "$1" --runs-dir runs \

@@ -11,6 +11,9 @@
 
 #include "spa/flocking/flocking_config.hpp"
 #include "spa/flocking/flocking_env.hpp"
+#include "test_files.hpp"
+
+using spa::test::message_of;
 
 using spa::FlockingConfig;
 using spa::Json;
@@ -18,15 +21,6 @@ using spa::Json;
 namespace {
 
 // the message of the std::invalid_argument that `f` throws, or "" when it does not throw
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
-
 }  // namespace
 
 TEST_CASE("the defaults are the SPEC's numbers and validate", "[config]") {

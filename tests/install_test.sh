@@ -12,8 +12,7 @@
 set -uo pipefail
 build="$1" src="$2" case_name="$3"
 . "$(dirname "$0")/test_lib.sh"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
+scratch_dir
 prefix="$work/prefix"
 
 install_prefix() {

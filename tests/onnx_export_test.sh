@@ -18,10 +18,8 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cli="$(readlink -f "$1")"
 pydir="$(readlink -f "$2")"
 case_name="$3"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-cd "$work"
 . "$here/test_lib.sh"
+enter_scratch
 
 ort_dir="${SPA_ORT_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}/spa-marl/onnxruntime-node}"
 need_runtimes() {

@@ -5,11 +5,9 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cli="$1"
 case_name="$2"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-cd "$work"
 
 . "$here/test_lib.sh"
+enter_scratch
 
 # a small but real training configuration: checkpoints every few episodes
 tiny=(--set learner.warmup_transitions=100 --set train.save_every=4 --set train.eval_every=10

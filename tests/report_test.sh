@@ -7,11 +7,9 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cli="$(readlink -f "$1")"
 case_name="$2"
 root="$(cd "$here/.." && pwd)"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-cd "$work"
 
 . "$here/test_lib.sh"
+enter_scratch
 
 make_sweep() {
   expect 0 "done" "$cli" sweep --algos maddpg,spa-marl --seeds 0,1 --jobs 2 --out sw --episodes 6 \

@@ -11,6 +11,8 @@
 #include "spa/core/run_paths.hpp"
 #include "test_files.hpp"
 
+using spa::test::message_of;
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -42,15 +44,6 @@ fs::path make_run(const std::string& name) {
   put(d / "eval/episodes.csv", "seed\n");
   put(d / "eval-apf/metrics.json", "{}");
   return d;
-}
-
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace

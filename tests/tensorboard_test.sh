@@ -9,14 +9,12 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cli="$(readlink -f "$1")"
 case_name=tensorboard
 . "$here/test_lib.sh"
+enter_scratch
 src="${SPA_TENSORBOARD_SRC:-/work/.mirror/tensorflow+tensorboard/repo}"
 [ -e "$src" ] || { echo "SKIPPED: no tensorflow/tensorboard tree (set SPA_TENSORBOARD_SRC)"; exit 77; }
 command -v protoc > /dev/null || { echo "SKIPPED: no protoc (apt-get install protobuf-compiler)"; exit 77; }
 /usr/bin/python3 -c "import google.protobuf, absl" 2> /dev/null ||
   { echo "SKIPPED: no python3-protobuf or python3-absl"; exit 77; }
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-cd "$work"
 mkdir tb
 if [ -d "$src/tensorboard" ]; then cp -r "$src/tensorboard" tb/
 else git --git-dir="$src" archive HEAD tensorboard 2> /dev/null | tar -x -C tb || true; fi

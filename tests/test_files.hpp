@@ -6,6 +6,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <stdexcept>
 #include <sstream>
 #include <string>
 
@@ -16,6 +18,17 @@ inline std::filesystem::path scratch_path(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   return dir;
+}
+
+/// What f() throws as std::invalid_argument (a message the tests check), or "" when it throws
+/// nothing.
+inline std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
 }
 
 /// scratch_path(name), created empty.

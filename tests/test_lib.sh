@@ -1,5 +1,16 @@
-# Helpers shared by the shell test scripts (cli_test.sh, reliability_test.sh, sweep_test.sh).
+# Helpers shared by the shell test scripts (cli_test.sh, reliability_test.sh, sweep_test.sh, ...).
 # Source it after setting case_name.
+
+# scratch_dir: $work, a fresh directory removed when the script exits; enter_scratch: the same,
+# and cd into it (every script's prologue, once)
+scratch_dir() {
+  work="$(mktemp -d)"
+  trap 'rm -rf "$work"' EXIT
+}
+enter_scratch() {
+  scratch_dir
+  cd "$work" || exit 1
+}
 
 fail() { echo "FAIL [$case_name]: $*" >&2; exit 1; }
 
