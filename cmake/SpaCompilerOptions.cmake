@@ -7,8 +7,13 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 find_program(SPA_CCACHE ccache)
 if(SPA_CCACHE)
   # paths relative to the source tree in ccache's keys, so that a clone elsewhere (CI's fresh
-  # clone of the same commit) reuses what a build of another clone left in the cache
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} ${SPA_CCACHE})
+  # clone of the same commit) reuses what a build of another clone left in the cache; NOHASHDIR:
+  # a -g build (the sanitizer one) would otherwise key on the working directory, a clone's own;
+  # the sloppiness lets ccache cache the torch target's precompiled header and the units that use
+  # it (without it, every build recompiles them, ~2 minutes on 2 cores)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR}
+      CCACHE_NOHASHDIR=1 CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime
+      ${SPA_CCACHE})
 endif()
 
 # x86 targets get the AVX2 and AVX-512 kernels (picked at run time, libspa/nn/cpu_isa.hpp); any

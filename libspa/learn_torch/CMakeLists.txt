@@ -11,3 +11,7 @@ spa_export_library(spa_learn_torch learn_torch)
 target_link_libraries(spa_learn_torch PUBLIC spa::learn ${TORCH_LIBRARIES} PRIVATE $<BUILD_INTERFACE:spa_options>)
 # torch/torch.h costs ~20 s per translation unit; parse it once
 target_precompile_headers(spa_learn_torch PRIVATE <torch/torch.h>)
+if(SPA_CCACHE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # ccache caches a unit that includes a GCC precompiled header only when told where it went
+  target_compile_options(spa_learn_torch PRIVATE -fpch-preprocess)
+endif()
