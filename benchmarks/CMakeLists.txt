@@ -3,10 +3,10 @@ add_executable(apf_benchmark apf_benchmark.cpp)
 target_link_libraries(apf_benchmark PRIVATE spa::apf spa_options)
 # env steps/s and resets/s on one thread (owner: env)
 add_executable(env_benchmark env_benchmark.cpp)
-target_link_libraries(env_benchmark PRIVATE spa::env spa_options)
+target_link_libraries(env_benchmark PRIVATE spa::flocking spa_options)
 
 add_executable(eval_benchmark eval_benchmark.cpp)
-target_link_libraries(eval_benchmark PRIVATE spa::core spa::env spa::apf spa_options)
+target_link_libraries(eval_benchmark PRIVATE spa::core spa::flocking spa::apf spa_options)
 
 # --- spa::learn (issue 4): update cost, acting latency, training speed, memory ---
 if(SPA_HAVE_TORCH)
@@ -25,7 +25,7 @@ if(SPA_HAVE_TORCH)
     add_executable(learn_benchmark learn_benchmark.cpp ${PROJECT_SOURCE_DIR}/tests/reference_update.cpp
       $<TARGET_OBJECTS:portable_gemm_fma256> $<TARGET_OBJECTS:portable_gemm_fma128>)
     target_include_directories(learn_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-    target_link_libraries(learn_benchmark PRIVATE spa::learn spa::learn_torch spa::env spa::apf spa_options)
+    target_link_libraries(learn_benchmark PRIVATE spa::learn spa::learn_torch spa::flocking spa::apf spa_options)
     target_compile_definitions(learn_benchmark PRIVATE SPA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     target_precompile_headers(learn_benchmark REUSE_FROM spa_learn_torch)
     target_compile_options(learn_benchmark PRIVATE -fPIC)  # the PCH was built -fPIC
@@ -41,7 +41,7 @@ if(SPA_HAVE_TORCH)
 
   # --- issue 13: env, APF and update cost against the number of agents ---
   add_executable(scaling_benchmark scaling_benchmark.cpp)
-  target_link_libraries(scaling_benchmark PRIVATE spa::learn spa::learn_torch spa::env spa::apf spa_options)
+  target_link_libraries(scaling_benchmark PRIVATE spa::learn spa::learn_torch spa::flocking spa::apf spa_options)
   target_precompile_headers(scaling_benchmark REUSE_FROM spa_learn_torch)
   target_compile_options(scaling_benchmark PRIVATE -fPIC)
 
@@ -49,7 +49,7 @@ endif()
 if(SPA_BUILD_LEARN)
   # --- issue 35: the cost of a swarm, n = 12 to 192 (torch-free: the learners run on spa::nn) ---
   add_executable(swarm_benchmark swarm_benchmark.cpp)
-  target_link_libraries(swarm_benchmark PRIVATE spa::learn spa::env spa::apf spa_options)
+  target_link_libraries(swarm_benchmark PRIVATE spa::learn spa::flocking spa::apf spa_options)
 endif()
 
 # --- issue 34: MPE's simple_spread, our step against MPE2's Python step, and B clones' env-steps/s

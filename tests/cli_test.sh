@@ -336,6 +336,11 @@ case "$case_name" in
     grep -q '"env": "mpe-spread"' sw/sweep.json || fail "sweep.json does not record --env"
     expect 0 "wrote" "$cli" plot sw --out fig
     grep -q "nearest-landmark policy" fig/convergence.svg || fail "no reference line in the plot"
+    # --reference-line none leaves it out; --apf-line, its earlier name, still does
+    for flag in --reference-line --apf-line; do
+      expect 0 "wrote" "$cli" plot sw --out "fig$flag" "$flag" none
+      ! grep -q "nearest-landmark policy" "fig$flag/convergence.svg" || fail "$flag none drew the reference line"
+    done
     expect 2 "the trajectory figure draws env flocking" "$cli" plot sw --out fig2 --trajectory-seed 1
     expect 0 "wrote" "$cli" report sw --out rep
     grep -q "nearest-landmark policy" rep/index.html || fail "the report lacks the reference row"

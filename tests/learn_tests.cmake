@@ -1,7 +1,7 @@
 # spa::learn tests: one file per source file of libspa/learn, plus mlp_test (libspa/nn's networks
 # against torch) and reference_update.cpp (the autograd statement of the update that learner_test
 # compares with). A stand-in env and policy (learn_test_support.hpp) keep them independent of
-# spa::env and spa::apf, and fast.
+# spa::flocking and spa::apf, and fast.
 spa_add_test(NAME learn_test
   SOURCES
     learn_config_test.cpp

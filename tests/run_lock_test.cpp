@@ -69,9 +69,11 @@ TEST_CASE("run lock: a second process is refused, naming the holder; then takes 
     ::pause();
     ::_exit(0);
   }
-  // the child writes its pid just after it takes the lock: wait for the pid, not the lock
+  // the child writes its pid just after it takes the lock: wait for the pid, not the lock (up to
+  // 30 s: a sanitizer build on a loaded 2-core machine; 600 runs of this case under ASan beside a
+  // test suite and training runs all passed; issue 46)
   const std::string child_pid = "pid " + std::to_string(child);
-  for (int k = 0; k < 500 && spa::RunLock::holder(dir).find(child_pid) != 0; ++k) ::usleep(10000);
+  for (int k = 0; k < 3000 && spa::RunLock::holder(dir).find(child_pid) != 0; ++k) ::usleep(10000);
   CHECK(spa::RunLock::holder(dir).find(child_pid) == 0);
   ::kill(child, SIGKILL);
   ::waitpid(child, nullptr, 0);

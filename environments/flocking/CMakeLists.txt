@@ -1,4 +1,4 @@
-add_library(spa_env
+add_library(spa_flocking
   flocking_config.cpp
   flocking_spec.cpp
   flocking_layout.cpp
@@ -8,6 +8,6 @@ add_library(spa_env
   episode_render.cpp
   episode_raster.cpp
 )
-add_library(spa::env ALIAS spa_env)
-spa_export_library(spa_env env)
-target_link_libraries(spa_env PUBLIC spa::core Threads::Threads PRIVATE $<BUILD_INTERFACE:spa_options>)
+add_library(spa::flocking ALIAS spa_flocking)
+spa_export_library(spa_flocking flocking)
+target_link_libraries(spa_flocking PUBLIC spa::core Threads::Threads PRIVATE $<BUILD_INTERFACE:spa_options>)

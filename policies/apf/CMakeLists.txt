@@ -5,4 +5,4 @@ add_library(spa_apf
 add_library(spa::apf ALIAS spa_apf)
 spa_export_library(spa_apf apf)
 # only the config struct of the env: the policy sees nothing but observations
-target_link_libraries(spa_apf PUBLIC spa::core spa::env PRIVATE $<BUILD_INTERFACE:spa_options>)
+target_link_libraries(spa_apf PUBLIC spa::core spa::flocking PRIVATE $<BUILD_INTERFACE:spa_options>)

@@ -5,4 +5,4 @@ add_library(spa_baselines
 add_library(spa::baselines ALIAS spa_baselines)
 spa_export_library(spa_baselines baselines)
 # the APF controller decodes the observation (heading, rays) and maps forces into the box
-target_link_libraries(spa_baselines PUBLIC spa::core spa::env PRIVATE $<BUILD_INTERFACE:spa_options>)
+target_link_libraries(spa_baselines PUBLIC spa::core spa::flocking PRIVATE $<BUILD_INTERFACE:spa_options>)

@@ -10,6 +10,6 @@ add_library(spa_experiment STATIC
 )
 add_library(spa::experiment ALIAS spa_experiment)
 spa_export_library(spa_experiment experiment)
-target_link_libraries(spa_experiment PUBLIC spa::core spa::learn_config spa::env spa::apf spa::boids
+target_link_libraries(spa_experiment PUBLIC spa::core spa::learn_config spa::flocking spa::apf spa::boids
                       spa::olfati_saber spa::baselines spa::mpe_spread spa::spread_policies
                       PRIVATE $<BUILD_INTERFACE:spa_options>)

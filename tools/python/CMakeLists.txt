@@ -5,7 +5,7 @@ pybind11_add_module(spa_marl_core MODULE module.cpp arrays.cpp env_extras.cpp)
 set_target_properties(spa_marl_core PROPERTIES
   OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${SPA_PYTHON_DIR}/spa_marl)
-target_link_libraries(spa_marl_core PRIVATE spa::experiment spa::core spa::env spa::mpe_spread
+target_link_libraries(spa_marl_core PRIVATE spa::experiment spa::core spa::flocking spa::mpe_spread
                       spa::apf spa::baselines spa_options)
 if(TARGET spa::learn)
   target_link_libraries(spa_marl_core PRIVATE spa::learn)

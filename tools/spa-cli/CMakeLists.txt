@@ -28,7 +28,7 @@ spa_header_folder(spa-cli ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(spa_cli PUBLIC $<BUILD_INTERFACE:${SPA_BUILD_INCLUDEDIR}>
                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(spa_cli PROPERTIES EXPORT_NAME cli)
-target_link_libraries(spa_cli PUBLIC spa::experiment spa::core spa::env spa::apf spa::baselines spa::plot
+target_link_libraries(spa_cli PUBLIC spa::experiment spa::core spa::flocking spa::apf spa::baselines spa::plot
                       PRIVATE CLI11::CLI11 $<BUILD_INTERFACE:spa_options>)
 if(SPA_BUILD_LEARN)
   target_sources(spa_cli PRIVATE cmd_train.cpp)

@@ -41,7 +41,7 @@ struct PlotOptions {
   std::string trajectory_seed;      ///< empty: no trajectory figure
   std::vector<std::string> trajectory_policies;  ///< two of: apf, a run directory
   std::string success_axis = "fifth-root";       ///< fifth-root (the paper's Fig. 6) | linear
-  std::string apf_line = "auto";                 ///< auto: a sweep's APF evaluation, else evaluated | none
+  std::string reference_line = "auto";           ///< auto: a sweep's reference evaluation, else evaluated | none
 };
 
 // --- the APF controller as a reference line ---
@@ -268,7 +268,7 @@ void run_plot(const PlotOptions& opt) {
                                  lowercase(metric_label(return_metric)),
                                  AxisTransform{AxisScale::kSymlog, opt.reward_linthresh}, algorithm_names());
   std::string subtitle = "line: mean over seeds; band: " + spread_description(spread);
-  if (opt.apf_line == "auto") {
+  if (opt.reference_line == "auto") {
     if (const auto ref = reference_metrics(inputs, selection.runs, entry)) {
       const std::string label = reference_label(entry);
       success.references.push_back({label, ref->at(success_metric).mean, ""});
@@ -342,9 +342,11 @@ void setup_plot(CLI::App& app) {
                   "the success rate's y axis: fifth-root (the paper's Fig. 6, spreads out rates near 0) or linear")
       ->check(CLI::IsMember({"fifth-root", "linear"}))
       ->capture_default_str();
-  cmd->add_option("--apf-line", opt->apf_line,
-                  "auto: draw the APF controller's success and reward as dashed lines (a sweep's apf/ "
-                  "evaluation, else evaluated on the runs' env); none: leave them out")
+  // --apf-line: its name from when flocking was the only env, kept for scripts that give it
+  cmd->add_option("--reference-line,--apf-line", opt->reference_line,
+                  "auto: draw the env's reference policy's success and reward as dashed lines (the APF "
+                  "controller for flocking; a sweep's evaluation of it, else evaluated on the runs' env); "
+                  "none: leave them out")
       ->check(CLI::IsMember({"auto", "none"}))
       ->capture_default_str();
   cmd->callback([opt]() { run_plot(*opt); });

@@ -232,7 +232,7 @@ std::vector<std::string> evaluate_run_args(const SweepManifest& m, const fs::pat
           "--threads", std::to_string(threads), "--out", (run / "eval").string(), "--force"};
 }
 
-std::vector<std::string> evaluate_apf_args(const SweepManifest& m, const fs::path& dir, int threads) {
+std::vector<std::string> evaluate_reference_args(const SweepManifest& m, const fs::path& dir, int threads) {
   const std::string ref = reference_policy(m);
   std::vector<std::string> args{"evaluate", "--policy", ref, "--episodes", std::to_string(m.eval_episodes),
                                 "--threads", std::to_string(threads), "--out", (dir / ref).string(),
@@ -249,7 +249,7 @@ const char* kind_name(SweepTask::Kind k) {
     case SweepTask::kTrain: return "train";
     case SweepTask::kResume: return "resume";
     case SweepTask::kEvaluate: return "evaluate";
-    case SweepTask::kApf: return "evaluate";
+    case SweepTask::kReference: return "evaluate";
   }
   return "?";
 }
@@ -398,7 +398,7 @@ SweepPlan plan_sweep(const SweepManifest& m, const fs::path& dir, const LocalSwe
   if (!plan.whole || read_evaluation(dir / ref, m.eval_episodes))
     ++plan.done;
   else
-    plan.apf = SweepTask{SweepTask::kApf, {}, ref, evaluate_apf_args(m, dir, threads), dir / "logs" / (ref + ".log")};
+    plan.reference = SweepTask{SweepTask::kReference, {}, ref, evaluate_reference_args(m, dir, threads), dir / "logs" / (ref + ".log")};
 
   // a training and an evaluation per selected run, and the APF evaluation
   plan.total = 1;

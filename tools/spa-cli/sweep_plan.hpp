@@ -31,8 +31,8 @@ std::optional<EvalMetrics> read_evaluation(const std::filesystem::path& eval_dir
 
 /// One child process of a local sweep: `spa-cli <args>`, its output appended to `log`.
 struct SweepTask {
-  enum Kind { kTrain, kResume, kEvaluate, kApf } kind;
-  std::vector<int> members;  ///< indices into the members: a pack's (train), one (evaluate), none (apf)
+  enum Kind { kTrain, kResume, kEvaluate, kReference } kind;
+  std::vector<int> members;  ///< indices into the members: a pack's (train), one (evaluate), none (reference)
   std::string label;
   std::vector<std::string> args;
   std::filesystem::path log;
@@ -50,10 +50,10 @@ struct SweepPlan {
   std::vector<bool> selected;        ///< the members this call handles: all, or the pack's
   std::vector<std::string> notes;    ///< per selected member: why it is skipped, resumed or (re)trained
   std::vector<SweepTask> tasks;      ///< what starts first, in order: trainings and evaluations
-  std::optional<SweepTask> apf;      ///< the APF evaluation, when the whole sweep still lacks it
+  std::optional<SweepTask> reference;  ///< the reference policy's evaluation, when the whole sweep still lacks it
   bool whole = true;                 ///< the whole sweep, not one pack
   int done = 0;                      ///< trainings and evaluations found finished
-  int total = 0;                     ///< two per selected run, and the APF evaluation
+  int total = 0;                     ///< two per selected run, and the reference evaluation
 };
 
 /// Skip what is finished, resume what is checkpointed, (re)train the rest: reads the run

@@ -239,7 +239,7 @@ void log_plan(const SweepManifest& m, const fs::path& dir, const LocalSweepOptio
     spdlog::info("sweep {}: pack {} alone, {} thread(s)", dir.string(), opt.member, opt.threads_per_run);
   for (std::size_t i = 0; i < plan.members.size(); ++i)
     if (plan.selected[i]) spdlog::info("{}: {}", plan.members[i].name, plan.notes[i]);
-  if (!plan.apf && plan.whole) {
+  if (!plan.reference && plan.whole) {
     const std::string ref = reference_policy(m);
     spdlog::info("{}: skipped: evaluated ({}/metrics.json present)", ref, ref);
   }
@@ -287,7 +287,7 @@ void run_sweep_locally(const SweepManifest& m, const fs::path& dir, const LocalS
 
   Jobs jobs;
   jobs.ready.assign(plan.tasks.begin(), plan.tasks.end());
-  if (plan.apf) jobs.ready.push_back(*plan.apf);
+  if (plan.reference) jobs.ready.push_back(*plan.reference);
   jobs.done = plan.done;
   jobs.total = plan.total;
   const std::atomic<bool>* stop = install_interrupt_handlers();
