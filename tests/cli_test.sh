@@ -497,6 +497,20 @@ case "$case_name" in
         --set learner.warmup_transitions=100 --set train.eval_every=2 --set train.eval_episodes=3
     done
     expect 0 "wrote" "$cli" plot runs/maddpg runs/spa-marl --out figs --trajectory-seed 3
+    # evaluate --checkpoint best: of the snapshots with a periodic evaluation, the one that scored
+    # highest on it (success, then reward, the later on a full tie), recomputed here from eval.csv
+    expect 0 "done" "$cli" train --algo spa-marl --episodes 8 --name snap --runs-dir runs \
+      --set learner.warmup_transitions=100 --set train.eval_every=2 --set train.eval_episodes=5 --set train.save_every=2
+    want=$(awk -F, 'NR == 2 || ($5 > s || ($5 == s && $11 >= r)) { s = $5; r = $11; e = $1 }
+                    END { printf "episode_%09d.ckpt", e }' runs/snap/metrics/eval.csv)
+    expect 0 "checkpoint best: $want \(success_rate .* 4 checkpoint\(s\) compared" \
+      "$cli" evaluate --run runs/snap --checkpoint best --episodes 3 --out best
+    grep -q "snap@$want" best/metrics.json || fail "best/metrics.json does not name $want"
+    expect 0 "checkpoint best: latest.ckpt .* 1 checkpoint\(s\) compared" \
+      "$cli" evaluate --run runs/maddpg --checkpoint best --episodes 3 --out best1
+    expect 0 "done" "$cli" train --algo maddpg --episodes 2 --name noeval --runs-dir runs --set train.eval_every=0
+    expect 2 "invalid --checkpoint = best: the run has no periodic evaluations" "$cli" evaluate --run runs/noeval --checkpoint best --episodes 3 --out best2
+    [ ! -e best2 ] || fail "a refused evaluation wrote best2"
     for f in convergence.svg success_rate.svg reward.svg curves.csv trajectory.svg; do
       [ -s "figs/$f" ] || fail "figs/$f missing"
     done
