@@ -35,7 +35,7 @@ spa_add_test(NAME priors_test SOURCES boids_policy_test.cpp olfati_saber_policy_
 spa_add_test(NAME baselines_test SOURCES baseline_policies_test.cpp LIBS spa::baselines spa::flocking)
 include(${CMAKE_CURRENT_SOURCE_DIR}/plot_tests.cmake)
 # --- spa::experiment: the composed config and the policies by name ---
-spa_add_test(NAME experiment_test SOURCES experiment_test.cpp LIBS spa::experiment)
+spa_add_test(NAME experiment_test SOURCES experiment_test.cpp best_checkpoint_test.cpp LIBS spa::experiment)
 
 # --- property-based fuzzing of config parsers and env steps ---
 spa_add_test(NAME fuzz_test SOURCES fuzz_test.cpp LIBS spa::flocking spa::apf)

@@ -212,3 +212,12 @@ def test_load_policy_names_the_config_file_of_a_bad_value(tmp_path, trained_run)
     (run / "config.json").write_text(json.dumps(doc))
     with pytest.raises(ValueError, match=r"bad/config.json': invalid env.num_agents = 0"):
         spa_marl.load_policy(run)
+
+
+def test_load_policy_best_checkpoint(trained_run, set_run):
+    # evaluated at 20 and 40 episodes, with only the final checkpoint (latest.ckpt) to hold one
+    best = spa_marl.load_policy(trained_run, checkpoint="best")
+    assert os.path.basename(best.checkpoint) == "latest.ckpt"
+    assert best.config.json() == spa_marl.load_policy(trained_run).config.json()
+    with pytest.raises(ValueError, match="invalid --checkpoint = best: the run has no periodic evaluations"):
+        spa_marl.load_policy(set_run, checkpoint="best")  # train.eval_every = 0

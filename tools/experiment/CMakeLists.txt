@@ -3,6 +3,7 @@
 # policies by name; shared by spa-cli and the Python package, torch-free. It sits above
 # environments/ and policies/: libspa includes neither.
 add_library(spa_experiment STATIC
+  best_checkpoint.cpp
   env_registry.cpp
   experiment.cpp
   flocking_entry.cpp

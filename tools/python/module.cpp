@@ -20,6 +20,7 @@
 #include "spa/core/evaluator.hpp"
 #include "spa/core/vec_env.hpp"
 #include "env_extras.hpp"
+#include "spa/experiment/best_checkpoint.hpp"
 #include "spa/experiment/experiment.hpp"
 #ifdef SPA_HAVE_LEARN
 #include "spa/learn/trained_policy.hpp"
@@ -586,6 +587,19 @@ PYBIND11_MODULE(_core, m) {
         py::arg("env") = "flocking");
   m.def("metric_names", [](const std::string& env) { return spec_of(env).metric_names(); },
         py::arg("env") = "flocking");
+
+  // load_policy(run, checkpoint="best"): spa-cli's --checkpoint best
+  m.def("best_checkpoint", [](const std::string& run) {
+    const spa::BestCheckpoint b = spa::best_checkpoint(run);
+    py::dict d;
+    d["file"] = b.file.string();
+    d["success_metric"] = b.success_metric;
+    d["success"] = b.success;
+    d["return_metric"] = b.return_metric;
+    d["return"] = b.ret;
+    d["compared"] = b.compared;
+    return d;
+  }, py::arg("run"));
 
   // a run directory's config.json as the base of another: the fields that followed n there follow
   // a new num_agents, as `spa-cli evaluate --run R --set env.num_agents=N` has them

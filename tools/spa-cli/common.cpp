@@ -6,6 +6,7 @@
 
 #include "spa/core/run_dir.hpp"
 #include "spa/core/run_paths.hpp"
+#include "spa/experiment/best_checkpoint.hpp"
 #ifdef SPA_HAVE_LEARN
 #include "spa/learn/trained_policy.hpp"
 #endif
@@ -140,80 +141,16 @@ void add_policy_flags(CLI::App& cmd, PolicySource& source) {
       ->capture_default_str();
 }
 
-namespace {
-
-/// --checkpoint best: of the run's periodic snapshots (episode_N.ckpt, BC's iteration_N.ckpt)
-/// and its final checkpoint, the one whose periodic evaluation (eval.csv's row at its episode or
-/// iteration: train.eval_episodes on the periodic seeds, disjoint from the final evaluation's)
-/// has the highest success metric, the higher return breaking a tie, the later one a full tie.
-/// A selection on the periodic seeds, so an evaluation of it on the final seeds stays unbiased.
-fs::path best_checkpoint(const fs::path& run) {
-  const RunDir dir(run);
-  const std::string refused = "invalid --checkpoint = best: ";
-  if (!fs::exists(dir.eval_csv()))
-    throw std::invalid_argument(refused + "the run has no periodic evaluations (" + dir.eval_csv().string() +
-                                " is missing; train.eval_every = 0?)");
-  const CsvTable table = read_csv_table(dir.eval_csv());
-  if (table.rows.empty())
-    throw std::invalid_argument(refused + "the run has no periodic evaluations (" + dir.eval_csv().string() +
-                                " has no rows: train.eval_every = 0?)");
-  const EpisodeSpec spec = make_env(run_config_from_file(dir.config()))->episode_spec();
-  const auto column = [&](const std::string& name) {
-    const auto it = std::find(table.header.begin(), table.header.end(), name);
-    if (it == table.header.end())
-      throw std::invalid_argument(refused + dir.eval_csv().string() + " has no column " + name);
-    return static_cast<std::size_t>(it - table.header.begin());
-  };
-  const std::size_t success = column(success_metric_name(spec)), ret = column(return_metric_name(spec));
-  const std::size_t episode = column("episode"), iteration = column("iteration");
-  // the checkpoint that holds the parameters each row evaluated
-  struct Candidate {
-    fs::path file;
-    double success, ret;
-  };
-  std::vector<Candidate> candidates;
-  std::string final_episode, final_iteration;
-  if (fs::exists(dir.results())) {
-    const Json r = read_json_file(dir.results());
-    if (r.value("status", "") == "completed") {
-      final_episode = std::to_string(r.value("episodes", std::int64_t{-1}));
-      final_iteration = std::to_string(r.value("bc_iterations", std::int64_t{-1}));
-    }
-  }
-  for (const auto& row : table.rows) {
-    if (row.fields.size() != table.header.size()) continue;
-    const std::string& ep = row.fields[episode];
-    const std::string& it = row.fields[iteration];
-    char name[48];
-    std::snprintf(name, sizeof name, "episode_%09lld.ckpt", std::stoll(ep));
-    fs::path file = dir.checkpoint(name);
-    if (it != "0") {  // BC: its snapshots count iterations
-      std::snprintf(name, sizeof name, "iteration_%09lld.ckpt", std::stoll(it));
-      file = dir.checkpoint(name);
-    }
-    if (!fs::exists(file) && ep == final_episode && it == final_iteration) file = dir.latest_checkpoint();
-    if (!fs::exists(file)) continue;
-    candidates.push_back({file, std::stod(row.fields[success]), std::stod(row.fields[ret])});
-  }
-  if (candidates.empty())
-    throw std::invalid_argument(refused + "no checkpoint of " + run.string() +
-                                " holds the parameters of a periodic evaluation (train.save_every a multiple of "
-                                "train.eval_every gives some)");
-  const Candidate* best = &candidates.front();
-  for (const auto& c : candidates)
-    if (c.success > best->success || (c.success == best->success && c.ret >= best->ret)) best = &c;
-  spdlog::info("--checkpoint best: {} ({} {:.4g}, {} {:.4g} on the periodic evaluation; {} checkpoint(s) compared)",
-               best->file.filename().string(), success_metric_name(spec), best->success, return_metric_name(spec),
-               best->ret, candidates.size());
-  return best->file;
-}
-
-}  // namespace
-
 fs::path checkpoint_path(const PolicySource& source) {
   const fs::path run(source.run_dir);
   if (source.checkpoint == "latest") return run;
-  if (source.checkpoint == "best") return best_checkpoint(run);
+  if (source.checkpoint == "best") {
+    const BestCheckpoint best = best_checkpoint(run);
+    spdlog::info("--checkpoint best: {} ({} {:.4g}, {} {:.4g} on the periodic evaluation; {} checkpoint(s) compared)",
+                 best.file.filename().string(), best.success_metric, best.success, best.return_metric, best.ret,
+                 best.compared);
+    return best.file;
+  }
   const fs::path in_run = RunDir(run).checkpoint(source.checkpoint);
   const fs::path ckpt = fs::exists(in_run) ? in_run : fs::path(source.checkpoint);
   if (!fs::exists(ckpt))

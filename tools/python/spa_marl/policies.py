@@ -91,8 +91,9 @@ class TrainedPolicy(_PolicyBase):
 
 
 def load_policy(run_dir, checkpoint="latest", config=None, **overrides):
-    """The trained actors of a spa-cli run directory. `checkpoint`: "latest", a file
-    name in RUN/checkpoints or a path. The run's config.json is the base config (so the env is
+    """The trained actors of a spa-cli run directory. `checkpoint`: "latest", "best" (the
+    checkpoint whose periodic evaluation scored highest, as spa-cli's --checkpoint best; the
+    chosen file is the policy's `checkpoint`), a file name in RUN/checkpoints or a path. The run's config.json is the base config (so the env is
     the one it was trained on); `config` and overrides go over it, as with spa-cli --run: a
     set-network run (one shared actor) loaded with `num_agents=N` flies N agents, its n-rules
     (d_arr, th_f, spawn radius, map) following N."""
@@ -116,6 +117,8 @@ def load_policy(run_dir, checkpoint="latest", config=None, **overrides):
         raise ValueError(f"'{config_path}': {e}") from None
     cfg = make_config(config, base=base, **overrides)
     path = run_dir
+    if checkpoint == "best":
+        checkpoint = _core.best_checkpoint(run_dir)["file"]
     if checkpoint != "latest":
         checkpoint = os.fspath(checkpoint)
         if not isinstance(checkpoint, str) or not checkpoint or "\0" in checkpoint:
