@@ -273,3 +273,35 @@ TEST_CASE("experiment: a run's config.json with a bad value is named with the fi
   CHECK(spa::experiment_from_file(file).sections().num_agents() == 3);
   std::filesystem::remove_all(dir);
 }
+
+namespace {
+
+struct RowSections {
+  int seen = 7;
+};
+struct NamedStill final : spa::Policy {
+  explicit NamedStill(int v) : value(v) {}
+  std::string name() const override { return "still " + std::to_string(value); }
+  void act(const spa::AgentArray& obs, spa::AgentArray& actions) override { actions.setZero(obs.rows(), 1); }
+  std::unique_ptr<spa::Policy> clone() const override { return std::make_unique<NamedStill>(value); }
+  int value;
+};
+const spa::PolicyRow<RowSections> kRows[] = {
+    {"a", "a (a prior)", true, [](const RowSections& s) -> std::unique_ptr<spa::Policy> { return std::make_unique<NamedStill>(s.seen); }},
+    {"b", "b (not one)", false, [](const RowSections&) -> std::unique_ptr<spa::Policy> { return std::make_unique<NamedStill>(2); }},
+    {"c", "c (a prior)", true, [](const RowSections&) -> std::unique_ptr<spa::Policy> { return std::make_unique<NamedStill>(3); }},
+};
+
+}  // namespace
+
+TEST_CASE("experiment: an entry's policies from table rows: order, priors, factories", "[experiment]") {
+  spa::EnvEntry e;
+  spa::add_policies(e, kRows);
+  CHECK(e.policies == std::vector<std::string>{"a", "b", "c"});
+  CHECK(e.policy_help == std::vector<std::string>{"a (a prior)", "b (not one)", "c (a prior)"});
+  CHECK(e.priors == std::vector<std::string>{"a", "c"});
+  const RowSections s;
+  CHECK(dynamic_cast<NamedStill&>(*spa::make_policy_from(kRows, s, "rows", "a")).value == 7);
+  CHECK(dynamic_cast<NamedStill&>(*spa::make_policy_from(kRows, s, "rows", "c")).value == 3);
+  CHECK_THROWS_WITH(spa::make_policy_from(kRows, s, "rows", "d"), "the rows env has no policy 'd'");
+}

@@ -5,9 +5,11 @@
 // Python package reach an env only through an entry here, so adding one is a folder under
 // environments/ (and policies/) plus one entry (docs/envs.md). torch-free.
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -99,6 +101,37 @@ struct EnvEntry {
   /// exported actor (the ONNX model's metadata "action_mapping"); empty: the box only.
   std::function<std::string(const EnvSections& env)> action_mapping;
 };
+
+/// One row of an entry's table of hand-written policies: its name, its line of --policy help,
+/// whether it is one of train.prior's choices, and how it is built from the entry's sections.
+template <class Sections>
+struct PolicyRow {
+  const char* name;
+  const char* help;
+  bool prior;
+  std::unique_ptr<Policy> (*make)(const Sections& sections);
+};
+
+/// entry.policies, policy_help and priors from the rows, in their order (the first prior is the
+/// env's reference policy).
+template <class Sections, std::size_t N>
+void add_policies(EnvEntry& entry, const PolicyRow<Sections> (&rows)[N]) {
+  for (const auto& row : rows) {
+    entry.policies.emplace_back(row.name);
+    entry.policy_help.emplace_back(row.help);
+    if (row.prior) entry.priors.emplace_back(row.name);
+  }
+}
+
+/// The row called `name` built from `sections` (EnvSections::make_policy; the caller has
+/// checked the name); std::invalid_argument naming the env otherwise.
+template <class Sections, std::size_t N>
+std::unique_ptr<Policy> make_policy_from(const PolicyRow<Sections> (&rows)[N], const Sections& sections,
+                                         const std::string& env_name, const std::string& name) {
+  for (const auto& row : rows)
+    if (name == row.name) return row.make(sections);
+  throw std::invalid_argument("the " + env_name + " env has no policy '" + name + "'");
+}
 
 /// Adds an entry (for an env defined outside this tree); std::invalid_argument for a name taken.
 void register_env(EnvEntry entry);

@@ -98,42 +98,32 @@ std::unique_ptr<MultiAgentEnv> FlockingSections::make_env() const {
 
 namespace {
 
-/// A hand-written policy of the flocking entry, built from its sections.
-struct NamedPolicy {
-  const char* name;
-  const char* help;
-  std::unique_ptr<Policy> (*make)(const FlockingSections& c);
-};
-
-// the priors first (train.prior's choices), then the reward's reference points
-const NamedPolicy kPolicies[] = {
-    {"apf", "apf (the paper's sub-optimal policy)",
+// the priors, then the reward's reference points
+const PolicyRow<FlockingSections> kPolicies[] = {
+    {"apf", "apf (the paper's sub-optimal policy)", true,
      [](const FlockingSections& c) -> std::unique_ptr<Policy> {
        return std::make_unique<ApfPolicy>(c.apf, c.env);
      }},
-    {"boids", "boids", [](const FlockingSections& c) -> std::unique_ptr<Policy> {
+    {"boids", "boids", true, [](const FlockingSections& c) -> std::unique_ptr<Policy> {
        return std::make_unique<BoidsPolicy>(c.boids, c.apf, c.env);
      }},
-    {"olfati-saber", "olfati-saber (other flocking controllers, docs/priors.md)",
+    {"olfati-saber", "olfati-saber (other flocking controllers, docs/priors.md)", true,
      [](const FlockingSections& c) -> std::unique_ptr<Policy> {
        return std::make_unique<OlfatiSaberPolicy>(c.olfati_saber, c.env);
      }},
-    {"still", "still (zero thrust)", [](const FlockingSections& c) -> std::unique_ptr<Policy> {
+    {"still", "still (zero thrust)", false, [](const FlockingSections& c) -> std::unique_ptr<Policy> {
        return std::make_unique<StandStillPolicy>(c.env);
      }},
-    {"crash", "crash (full thrust into the nearest obstacle seen)",
+    {"crash", "crash (full thrust into the nearest obstacle seen)", false,
      [](const FlockingSections& c) -> std::unique_ptr<Policy> {
        return std::make_unique<CrashPolicy>(c.env);
      }},
 };
-constexpr int kNumPriors = 3;
 
 }  // namespace
 
 std::unique_ptr<Policy> FlockingSections::make_policy(const std::string& name) const {
-  for (const auto& p : kPolicies)
-    if (name == p.name) return p.make(*this);
-  throw std::invalid_argument("the flocking env has no policy '" + name + "'");
+  return make_policy_from(kPolicies, *this, "flocking", name);
 }
 
 EnvEntry flocking_env_entry() {
@@ -141,12 +131,7 @@ EnvEntry flocking_env_entry() {
   e.name = "flocking";
   e.summary = "the paper's 2-D flocking task (SPEC): agents, obstacles, rangefinders, a target";
   e.defaults = [] { return std::make_unique<FlockingSections>(); };
-  int k = 0;
-  for (const auto& p : kPolicies) {
-    e.policies.emplace_back(p.name);
-    e.policy_help.emplace_back(p.help);
-    if (k++ < kNumPriors) e.priors.emplace_back(p.name);
-  }
+  add_policies(e, kPolicies);
   e.episode_spec = flocking_episode_spec;
   e.reference_label = "APF controller";
   e.presets.emplace_back(

@@ -54,12 +54,23 @@ struct MpeSpreadSections final : EnvSections {
   }
   int num_agents() const override { return env.num_agents; }
   std::unique_ptr<MultiAgentEnv> make_env() const override { return std::make_unique<MpeSpreadEnv>(env); }
-  std::unique_ptr<Policy> make_policy(const std::string& name) const override {
-    if (name == "nearest-landmark") return std::make_unique<NearestLandmarkPolicy>(env, spread);
-    if (name == "assignment") return std::make_unique<AssignmentPolicy>(env, spread);
-    throw std::invalid_argument("the mpe-spread env has no policy '" + name + "'");
-  }
+  std::unique_ptr<Policy> make_policy(const std::string& name) const override;
 };
+
+const PolicyRow<MpeSpreadSections> kPolicies[] = {
+    {"nearest-landmark", "nearest-landmark (each agent to its closest landmark: the sub-optimal prior)", true,
+     [](const MpeSpreadSections& c) -> std::unique_ptr<Policy> {
+       return std::make_unique<NearestLandmarkPolicy>(c.env, c.spread);
+     }},
+    {"assignment", "assignment (a one-to-one matching of agents to landmarks: the near-optimal reference)", true,
+     [](const MpeSpreadSections& c) -> std::unique_ptr<Policy> {
+       return std::make_unique<AssignmentPolicy>(c.env, c.spread);
+     }},
+};
+
+std::unique_ptr<Policy> MpeSpreadSections::make_policy(const std::string& name) const {
+  return make_policy_from(kPolicies, *this, "mpe-spread", name);
+}
 
 }  // namespace
 
@@ -73,10 +84,7 @@ EnvEntry mpe_spread_env_entry() {
   // return flat), measured before this default was set to it and checked on seeds 3-5
   // (docs/results.md, "A second task")
   e.default_patch = Json{{"train", {{"prior", "nearest-landmark"}, {"episodes", 30000}, {"eval_every", 1000}}}};
-  e.policies = {"nearest-landmark", "assignment"};
-  e.priors = {"nearest-landmark", "assignment"};
-  e.policy_help = {"nearest-landmark (each agent to its closest landmark: the sub-optimal prior)",
-                   "assignment (a one-to-one matching of agents to landmarks: the near-optimal reference)"};
+  add_policies(e, kPolicies);
   e.reference_label = "nearest-landmark policy";
   e.episode_spec = mpe_spread_episode_spec;
   e.action_mapping = [](const EnvSections&) {
