@@ -12,7 +12,7 @@
 
 using spa::Json;
 using spa::MpeSpreadConfig;
-using spa::test::invalid_argument_message;
+using spa::test::message_of;
 
 TEST_CASE("the defaults are MPE2's simple_spread_v3 numbers and validate", "[mpe_spread][config]") {
   const MpeSpreadConfig c;
@@ -101,12 +101,12 @@ TEST_CASE("a JSON document only overrides the keys it names", "[mpe_spread][conf
 
 TEST_CASE("from_json rejects unknown keys and wrong types, naming them", "[mpe_spread][config]") {
   MpeSpreadConfig c;
-  CHECK_THAT(invalid_argument_message([&] { from_json(Json{{"N", 3}}, c); }), Catch::Contains("env.N"));
-  CHECK_THAT(invalid_argument_message([&] { from_json(Json{{"num_agents", 2.5}}, c); }),
+  CHECK_THAT(message_of([&] { from_json(Json{{"N", 3}}, c); }), Catch::Contains("env.N"));
+  CHECK_THAT(message_of([&] { from_json(Json{{"num_agents", 2.5}}, c); }),
              Catch::StartsWith("invalid env.num_agents = 2.5"));
-  CHECK_THAT(invalid_argument_message([&] { from_json(Json{{"num_landmarks", "many"}}, c); }),
+  CHECK_THAT(message_of([&] { from_json(Json{{"num_landmarks", "many"}}, c); }),
              Catch::StartsWith("invalid env.num_landmarks = \"many\": expected an integer or \"auto\""));
-  CHECK_THAT(invalid_argument_message([&] { from_json(Json{{"others_as_set", 1}}, c); }),
+  CHECK_THAT(message_of([&] { from_json(Json{{"others_as_set", 1}}, c); }),
              Catch::StartsWith("invalid env.others_as_set = 1: expected a boolean"));
 }
 
@@ -144,7 +144,7 @@ TEST_CASE("every validate() error names its field, value and what is allowed", "
     MpeSpreadConfig c;
     change(c);
     INFO(expected);
-    CHECK_THAT(invalid_argument_message([&] { c.validate(); }), Catch::StartsWith(expected));
+    CHECK_THAT(message_of([&] { c.validate(); }), Catch::StartsWith(expected));
   }
 }
 

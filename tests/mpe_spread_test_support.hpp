@@ -1,12 +1,11 @@
 #pragma once
-// What the MPE spread tests share: hand-built states and the message of a refused input.
+// What the MPE spread tests share: hand-built states (and, through test_files.hpp, message_of).
 
-#include <functional>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "spa/mpe_spread/mpe_spread_env.hpp"
+#include "test_files.hpp"  // message_of, which the files including this one use
 
 namespace spa::test {
 
@@ -26,16 +25,6 @@ inline MpeSpreadState spread_state(const std::vector<std::vector<double>>& agent
   for (Eigen::Index l = 0; l < s.landmark_pos.rows(); ++l)
     s.landmark_pos.row(l) << landmarks[l][0], landmarks[l][1];
   return s;
-}
-
-/// The message of the std::invalid_argument that `f` throws, or "" when it does not throw.
-inline std::string invalid_argument_message(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace spa::test

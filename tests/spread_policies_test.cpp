@@ -22,7 +22,7 @@ using spa::MpeSpreadConfig;
 using spa::MpeSpreadEnv;
 using spa::MpeSpreadState;
 using spa::NearestLandmarkPolicy;
-using spa::test::invalid_argument_message;
+using spa::test::message_of;
 using spa::test::spread_state;
 
 namespace {
@@ -193,13 +193,13 @@ TEST_CASE("the controller config validates and round-trips", "[spread_policies][
   spa::SpreadControllerConfig c;
   CHECK_NOTHROW(c.validate());
   c.pole = 1.0;
-  CHECK_THAT(invalid_argument_message([&] { c.validate(); }),
+  CHECK_THAT(message_of([&] { c.validate(); }),
              Catch::StartsWith("invalid spread.pole = 1: expected a number in [0, 1)"));
   c.pole = 0.5;
   CHECK(spa::Json(c).get<spa::SpreadControllerConfig>().pole == 0.5);
-  CHECK_THAT(invalid_argument_message([&] { spa::Json{{"gain", 2}}.get<spa::SpreadControllerConfig>(); }),
+  CHECK_THAT(message_of([&] { spa::Json{{"gain", 2}}.get<spa::SpreadControllerConfig>(); }),
              Catch::Contains("spread.gain"));
-  CHECK_THAT(invalid_argument_message(
+  CHECK_THAT(message_of(
                  [] { NearestLandmarkPolicy(MpeSpreadConfig{}, spa::SpreadControllerConfig{-0.5}); }),
              Catch::StartsWith("invalid spread.pole = -0.5"));
 }
