@@ -24,7 +24,8 @@ BestCheckpoint best_checkpoint(const fs::path& run) {
   if (table.rows.empty())
     throw std::invalid_argument(refused + "the run has no periodic evaluations (" + dir.eval_csv().string() +
                                 " has no rows: train.eval_every = 0?)");
-  const EpisodeSpec spec = make_env(run_config_from_file(dir.config()))->episode_spec();
+  // the run's env's metric names: its entry's spec, no env built
+  const EpisodeSpec& spec = run_config_from_file(dir.config()).entry().episode_spec();
   BestCheckpoint best;
   best.success_metric = success_metric_name(spec);
   best.return_metric = return_metric_name(spec);
